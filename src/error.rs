@@ -1,0 +1,149 @@
+//! The one error type of the crate.
+//!
+//! Every variant names *what* was wrong and *where* (`at`: a path into the input such as
+//! `fingers[1].joints[3].min` or `grasps[4].fingertips[2].rotation`), so that a message can be
+//! shown to the person who wrote the input without a stack trace.
+
+use std::fmt;
+
+/// Everything that can go wrong when reading a model, a grasp, a joint vector or parameters.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// Text that is not valid JSON, or JSON of the wrong shape.
+    Json {
+        /// Where in the input (a path, or `line L column C`).
+        at: String,
+        /// What the parser said.
+        reason: String,
+    },
+    /// A kinematic model that cannot be used (empty chain, NaN, min > max, ...).
+    Model {
+        /// Path into the model, e.g. `fingers[2].joints[0].max`.
+        at: String,
+        /// What is wrong there.
+        reason: String,
+    },
+    /// A grasp that cannot be used (wrong fingertip count, NaN, non-rotation matrix, ...).
+    Grasp {
+        /// Path into the grasp, e.g. `fingertips[1].rotation`.
+        at: String,
+        /// What is wrong there.
+        reason: String,
+    },
+    /// A joint vector of the wrong length or with values that are not finite or out of range.
+    Joints {
+        /// Path, e.g. `joints[12]`.
+        at: String,
+        /// What is wrong there.
+        reason: String,
+    },
+    /// Solver parameters out of their domain (L ≤ 0, ε ≤ 0, ...).
+    Params {
+        /// The parameter's name.
+        at: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+}
+
+impl Error {
+    pub(crate) fn model(at: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Model {
+            at: at.into(),
+            reason: reason.into(),
+        }
+    }
+    pub(crate) fn grasp(at: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Grasp {
+            at: at.into(),
+            reason: reason.into(),
+        }
+    }
+    pub(crate) fn joints(at: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Joints {
+            at: at.into(),
+            reason: reason.into(),
+        }
+    }
+    pub(crate) fn params(at: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Params {
+            at: at.into(),
+            reason: reason.into(),
+        }
+    }
+    pub(crate) fn json(err: &serde_json::Error) -> Self {
+        Error::Json {
+            at: format!("line {} column {}", err.line(), err.column()),
+            reason: err.to_string(),
+        }
+    }
+
+    /// The path into the input where the problem is.
+    #[must_use]
+    pub fn at(&self) -> &str {
+        match self {
+            Error::Json { at, .. }
+            | Error::Model { at, .. }
+            | Error::Grasp { at, .. }
+            | Error::Joints { at, .. }
+            | Error::Params { at, .. } => at,
+        }
+    }
+
+    /// Prefixes the location with `outer` (`fingertips[1]` becomes `grasps[3].fingertips[1]`).
+    #[must_use]
+    pub fn within(self, outer: &str) -> Self {
+        let join = |at: String| {
+            if at.is_empty() {
+                outer.to_string()
+            } else {
+                format!("{outer}.{at}")
+            }
+        };
+        match self {
+            Error::Json { at, reason } => Error::Json {
+                at: join(at),
+                reason,
+            },
+            Error::Model { at, reason } => Error::Model {
+                at: join(at),
+                reason,
+            },
+            Error::Grasp { at, reason } => Error::Grasp {
+                at: join(at),
+                reason,
+            },
+            Error::Joints { at, reason } => Error::Joints {
+                at: join(at),
+                reason,
+            },
+            Error::Params { at, reason } => Error::Params {
+                at: join(at),
+                reason,
+            },
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (kind, at, reason) = match self {
+            Error::Json { at, reason } => ("invalid JSON", at, reason),
+            Error::Model { at, reason } => ("invalid model", at, reason),
+            Error::Grasp { at, reason } => ("invalid grasp", at, reason),
+            Error::Joints { at, reason } => ("invalid joints", at, reason),
+            Error::Params { at, reason } => ("invalid parameter", at, reason),
+        };
+        if at.is_empty() {
+            write!(f, "{kind}: {reason}")
+        } else {
+            write!(f, "{kind} at {at}: {reason}")
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// Shorthand for results of this crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,12 @@
+//! Kinematics layer: DH rows, the hand-arm tree, forward kinematics and the preset.
+
+mod model;
+mod pose;
+mod preset;
+
+pub use model::{
+    DhRow, DhSpec, Finger, FingerSpec, HandArm, HandArmSpec, Joint, JointSpec, TreeFrames,
+    WristSpec,
+};
+pub use pose::{orthonormality_error, orthonormalize, Pose};
+pub use preset::{rx90_mai, rx90_mai_spec};

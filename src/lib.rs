@@ -1,0 +1,24 @@
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod grasp;
+pub mod kinematics;
+pub mod solver;
+
+pub use error::{Error, Result};
+pub use grasp::Grasp;
+pub use kinematics::{rx90_mai, HandArm, Pose};
+pub use solver::{solve, LimitMode, Params, Solution, Solver, Start, Status};
+
+/// Degrees to radians for a whole joint vector (the interfaces use degrees).
+#[must_use]
+pub fn to_radians(deg: &[f32]) -> Vec<f32> {
+    deg.iter().map(|d| d.to_radians()).collect()
+}
+
+/// Radians to degrees for a whole joint vector.
+#[must_use]
+pub fn to_degrees(rad: &[f32]) -> Vec<f32> {
+    rad.iter().map(|r| r.to_degrees()).collect()
+}

@@ -1,0 +1,12 @@
+//! Solver layer: the metric, the per-joint closed form, the optimiser of Section IV, sampling.
+
+pub mod metric;
+mod objective;
+mod optimizer;
+pub mod sampling;
+
+pub use objective::{Curve, Harmonic, LimitMode};
+pub use optimizer::{
+    finger_errors, solve, start_configuration, DecrementCheck, FingerError, JointMove, Params,
+    Solution, Solver, Start, Status, StepReport,
+};

@@ -1,0 +1,170 @@
+//! The objective as a function of one joint (Sections III-B to III-D).
+//!
+//! Every fingertip frame a revolute joint moves is `P·Rz(θ)·S`. Rotating the joint by `u` from
+//! its current value turns the fingertip about the joint's axis (origin `o`, unit direction `z`,
+//! both in the base frame). With `s = p − o`, `h = p* − o`, `N = R·R*ᵀ` and `w` the axial vector
+//! of `N − Nᵀ`, a few lines of Rodrigues' formula give
+//!
+//! ```text
+//! |p(u) − p*|²     = const − 2[(h·s − (z·s)(z·h)) cos u + z·(s × h) sin u]
+//! 3 − tr(R*ᵀR(u)) = const − (tr N − zᵀNz) cos u + (z·w) sin u
+//! ```
+//!
+//! so the objective of eqs. (13)–(14), `F = (π²/4)(3 − tr) + Δ²/L²`, is `α cos u + β sin u + γ`.
+//! This is eqs. (5)–(14) written with the joint's axis instead of DH entries: it holds for any
+//! revolute joint. Arm joints sum the fingers' coefficients (eq. 15). For the last arm joint the
+//! physical rotation `u` is the same for every finger, so summing in `u` *is* eq. (17): its
+//! offsets δk only appear when the coefficients are written in each finger's absolute angle
+//! `θA + δk` ([`Harmonic::absolute`]).
+//!
+//! Working relative to the current value also keeps `f32` honest: `γ` (hundreds, in units of
+//! L²) never has to be subtracted from itself; the change `α(cos u − 1) + β sin u` is exact to a
+//! few ulps of α and β.
+
+use glam::Vec3;
+
+use super::metric::PI2_OVER_4;
+use crate::kinematics::Pose;
+
+const TAU: f32 = std::f32::consts::TAU;
+
+/// How a joint's optimum is kept inside its range (eqs. 18–20).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LimitMode {
+    /// The exact minimum of `α cos θ + β sin θ` over `[min, max]`: the free minimum or one of
+    /// its copies θ* ± 2πn when inside (ranges wider than 360° included), otherwise the limit
+    /// with the lower objective.
+    #[default]
+    Exact,
+    /// The paper as printed: the principal value `atan2(−β, −α)` in (−π, π], clamped to the
+    /// range by eqs. (19)–(20). Not the constrained minimum; kept to reproduce the paper.
+    Paper,
+}
+
+/// The objective along one joint, relative to its current value `q`:
+/// `F(q + u) = F(q) + a (cos u − 1) + b sin u`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Harmonic {
+    /// Coefficient of cos u.
+    pub a: f32,
+    /// Coefficient of sin u.
+    pub b: f32,
+}
+
+/// The objective along one joint in its absolute value θ: `F(θ) = a cos θ + b sin θ + c`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Curve {
+    /// Coefficient of cos θ.
+    pub a: f32,
+    /// Coefficient of sin θ.
+    pub b: f32,
+    /// Constant term.
+    pub c: f32,
+}
+
+impl Curve {
+    /// F(θ), θ in radians.
+    #[must_use]
+    pub fn eval(&self, theta: f32) -> f32 {
+        self.a * libm::cosf(theta) + self.b * libm::sinf(theta) + self.c
+    }
+}
+
+impl std::ops::AddAssign for Harmonic {
+    fn add_assign(&mut self, rhs: Harmonic) {
+        self.a += rhs.a;
+        self.b += rhs.b;
+    }
+}
+
+impl Harmonic {
+    /// Coefficients of one fingertip's objective along the joint whose axis is the z axis of
+    /// `axis_frame` (the DH frame before the joint), `inv_l2` = 1/L² (mm⁻²).
+    #[inline]
+    #[must_use]
+    pub fn of_joint(axis_frame: &Pose, tip: &Pose, target: &Pose, inv_l2: f32) -> Harmonic {
+        let z = axis_frame.z_axis();
+        let o = axis_frame.pos;
+        // Translation, Δ².
+        let s = tip.pos - o;
+        let h = target.pos - o;
+        let zs = z.dot(s);
+        let zh = z.dot(h);
+        let a_t = -2.0 * (h.dot(s) - zs * zh);
+        let b_t = -2.0 * z.dot(s.cross(h));
+        // Rotation, 3 − tr(R*ᵀR): N = R·R*ᵀ.
+        let n = tip.rot * target.rot.transpose();
+        let tr = n.x_axis.x + n.y_axis.y + n.z_axis.z;
+        let ztnz = z.dot(n * z);
+        // Axial vector of N − Nᵀ (N_ij is column j, row i).
+        let w = Vec3::new(
+            n.y_axis.z - n.z_axis.y,
+            n.z_axis.x - n.x_axis.z,
+            n.x_axis.y - n.y_axis.x,
+        );
+        let a_r = -(tr - ztnz);
+        let b_r = z.dot(w);
+        Harmonic {
+            a: PI2_OVER_4 * a_r + inv_l2 * a_t,
+            b: PI2_OVER_4 * b_r + inv_l2 * b_t,
+        }
+    }
+
+    /// `F(q + u) − F(q) = a (cos u − 1) + b sin u`.
+    #[inline]
+    #[must_use]
+    pub fn change(&self, u: f32) -> f32 {
+        self.a * (libm::cosf(u) - 1.0) + self.b * libm::sinf(u)
+    }
+
+    /// The curve in the absolute joint value θ, given the current value `q` and `F(q)`.
+    #[must_use]
+    pub fn absolute(&self, q: f32, f_at_q: f32) -> Curve {
+        let (s, c) = (libm::sinf(q), libm::cosf(q));
+        Curve {
+            a: self.a * c - self.b * s,
+            b: self.a * s + self.b * c,
+            c: f_at_q - self.a,
+        }
+    }
+
+    /// The step `u` that minimises the objective over the joint's range `[min, max]` (radians),
+    /// the joint being at `q` (inside the range), by `mode`. Returns 0 when the joint does not
+    /// affect the objective.
+    #[must_use]
+    pub fn minimize(&self, q: f32, min: f32, max: f32, mode: LimitMode) -> f32 {
+        if self.a == 0.0 && self.b == 0.0 {
+            return 0.0;
+        }
+        match mode {
+            LimitMode::Exact => self.minimize_exact(min - q, max - q),
+            LimitMode::Paper => {
+                let curve = self.absolute(q, 0.0);
+                // Eq. (18), two-argument form: the stationary point where F'' > 0.
+                let theta = libm::atan2f(-curve.b, -curve.a);
+                // Eqs. (19)–(20).
+                theta.clamp(min, max) - q
+            }
+        }
+    }
+
+    /// Exact minimum of `a cos u + b sin u` over `[lo, hi]` (relative, lo ≤ 0 ≤ hi).
+    fn minimize_exact(&self, lo: f32, hi: f32) -> f32 {
+        let free = libm::atan2f(-self.b, -self.a);
+        // Copies free + 2πn inside [lo, hi]: all equally good; take the one nearest u = 0.
+        let n_lo = libm::ceilf((lo - free) / TAU);
+        let n_hi = libm::floorf((hi - free) / TAU);
+        if n_lo <= n_hi {
+            let n_near = libm::roundf(-free / TAU).clamp(n_lo, n_hi);
+            return (free + n_near * TAU).clamp(lo, hi);
+        }
+        // No interior minimum: the objective is monotone between its extremes on [lo, hi], so
+        // the constrained minimum is the better limit.
+        if self.change(lo) < self.change(hi) {
+            lo
+        } else {
+            hi
+        }
+    }
+}

@@ -1,0 +1,588 @@
+//! The hand-arm inverse kinematics algorithm of Section IV, as a state machine.
+//!
+//! [`Solver::step`] runs one iteration of the pseudocode: OptimizeArm moves the one arm joint
+//! whose optimum lowers the summed objective most, then every finger moves its one best joint;
+//! every tenth iteration the relative decrement `(F_ant − F)/F` is compared with δ and, when it
+//! is smaller, the arm restarts from the next point of a Halton sequence (fingers at mid-range).
+//! [`Solver::run`] is the same code run to the end.
+
+use std::borrow::Borrow;
+
+use serde::Serialize;
+
+use super::metric;
+use super::objective::{Curve, Harmonic, LimitMode};
+use super::sampling::halton;
+use crate::error::{Error, Result};
+use crate::grasp::Grasp;
+use crate::kinematics::{HandArm, Pose, TreeFrames};
+
+/// Parameters of the method. `Default` is the paper's Section V.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct Params {
+    /// L (mm): weighs translation against rotation in eq. (2). Paper: 80.
+    pub weight_l: f32,
+    /// ε: stop when the mean fingertip objective F is below it. Paper: 1e-5.
+    pub epsilon: f32,
+    /// δ: restart when the relative decrement over ten iterations is below it. Paper: 0.01.
+    pub delta: f32,
+    /// I_max: iterations in all, over every trial. Paper: 25,000.
+    pub max_iterations: u32,
+    /// How a joint's optimum is kept inside its range.
+    pub limits: LimitMode,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            weight_l: 80.0,
+            epsilon: 1e-5,
+            delta: 0.01,
+            max_iterations: 25_000,
+            limits: LimitMode::Exact,
+        }
+    }
+}
+
+impl Params {
+    /// Checks every parameter's domain.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.weight_l.is_finite() && self.weight_l > 0.0) {
+            return Err(Error::params(
+                "weight_l",
+                format!("L must be a positive number of mm, got {}", self.weight_l),
+            ));
+        }
+        if !(self.epsilon.is_finite() && self.epsilon > 0.0) {
+            return Err(Error::params(
+                "epsilon",
+                format!("ε must be positive, got {}", self.epsilon),
+            ));
+        }
+        if !(self.delta.is_finite() && self.delta >= 0.0) {
+            return Err(Error::params(
+                "delta",
+                format!("δ must be zero or positive, got {}", self.delta),
+            ));
+        }
+        if self.max_iterations == 0 {
+            return Err(Error::params("max_iterations", "I_max must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// Where the first trial starts.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum Start {
+    /// The first point of the start sequence (arm from Halton, fingers at mid-range).
+    #[default]
+    Sequence,
+    /// A given configuration (radians, inside the limits): a warm start, e.g. the previous
+    /// configuration of a path. Restarts still use the sequence.
+    From(Vec<f32>),
+}
+
+/// Where a solve stands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Neither converged nor out of iterations.
+    Running,
+    /// F < ε, checked by forward kinematics of the configuration.
+    Found,
+    /// I_max iterations without reaching ε.
+    NotFound,
+}
+
+/// One joint moved by one iteration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct JointMove {
+    /// Index in the joint vector (the 34-value layout for the preset).
+    pub joint: usize,
+    /// Value before (radians).
+    pub from: f32,
+    /// Value after (radians).
+    pub to: f32,
+    /// Objective before: the grasp's mean F for an arm move, the finger's F_k for a finger move.
+    pub objective_before: f32,
+    /// The same objective after the move, by forward kinematics.
+    pub objective_after: f32,
+    /// That objective along this joint, over its range, before the move (absolute θ).
+    pub curve: Curve,
+}
+
+/// The relative-decrement test of an iteration that is a multiple of ten.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct DecrementCheck {
+    /// F ten iterations ago (`None` at the first check of a trial).
+    pub previous: Option<f32>,
+    /// `(F_ant − F)/F`, when there is an F_ant.
+    pub relative: Option<f32>,
+    /// Whether it was below δ.
+    pub retry: bool,
+}
+
+/// What one iteration did.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StepReport {
+    /// Iterations done so far, this one included (1-based).
+    pub iteration: u32,
+    /// Trial this iteration belonged to (0 = the first start).
+    pub trial: u32,
+    /// Mean objective F before the iteration.
+    pub objective_before: f32,
+    /// Mean objective F after it (before any restart).
+    pub objective_after: f32,
+    /// The arm joint moved.
+    pub arm: JointMove,
+    /// The joint each finger moved, in finger order.
+    pub fingers: Vec<JointMove>,
+    /// The relative-decrement test, on every tenth iteration.
+    pub check: Option<DecrementCheck>,
+    /// Whether the iteration ended with a retry: the configuration is now the next start.
+    pub restarted: bool,
+    /// Status after the iteration.
+    pub status: Status,
+}
+
+/// Fingertip error of a configuration against a grasp, by forward kinematics.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FingerError {
+    /// Distance between the fingertip and its target (mm).
+    pub position_mm: f32,
+    /// Exact rotation angle between them, eq. (8) (degrees).
+    pub angle_deg: f32,
+    /// The finger's objective F_k.
+    pub objective: f32,
+}
+
+/// The answer of a solve.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Solution {
+    /// Whether the forward kinematics of `joints` meets ε.
+    pub found: bool,
+    /// The configuration (radians), always inside the limits: the converged one, or when not
+    /// found the best one seen.
+    pub joints: Vec<f32>,
+    /// Iterations used, over all trials.
+    pub iterations: u32,
+    /// Restarts made.
+    pub retrials: u32,
+    /// Mean objective F of `joints`.
+    pub objective: f32,
+    /// Per-finger errors of `joints`.
+    pub fingers: Vec<FingerError>,
+}
+
+/// Fingertip errors of configuration `q` against `grasp`, by forward kinematics.
+#[must_use]
+pub fn finger_errors(
+    model: &HandArm,
+    targets: &[Pose],
+    q: &[f32],
+    weight_l: f32,
+) -> Vec<FingerError> {
+    let inv_l2 = 1.0 / (weight_l * weight_l);
+    let frames = model.forward(q);
+    targets
+        .iter()
+        .enumerate()
+        .map(|(k, t)| {
+            let tip = frames.tip(k);
+            FingerError {
+                position_mm: metric::position_error(tip, t),
+                angle_deg: metric::angle(tip, t).to_degrees(),
+                objective: metric::objective(tip, t, inv_l2),
+            }
+        })
+        .collect()
+}
+
+/// The state of one solve, advanced one iteration at a time.
+///
+/// `M` is how the model is held: `&HandArm` for a one-off solve, `Rc<HandArm>` or `HandArm` for a
+/// solver that outlives its caller's borrow (the browser demo).
+#[derive(Clone, Debug)]
+pub struct Solver<M: Borrow<HandArm>> {
+    model: M,
+    targets: Vec<Pose>,
+    params: Params,
+    inv_l2: f32,
+    q: Vec<f32>,
+    frames: TreeFrames,
+    f_k: Vec<f32>,
+    f: f32,
+    iteration: u32,
+    trial: u32,
+    f_ant: Option<f32>,
+    status: Status,
+    best_q: Vec<f32>,
+    best_f: f32,
+    report: StepReport,
+}
+
+impl<M: Borrow<HandArm>> Solver<M> {
+    /// Prepares a solve of `grasp` with `params` from `start`.
+    pub fn new(model: M, grasp: &Grasp, params: Params, start: Start) -> Result<Self> {
+        params.validate()?;
+        let m: &HandArm = model.borrow();
+        grasp.check_for(m)?;
+        let q = match start {
+            Start::Sequence => start_configuration(m, 1),
+            Start::From(q) => {
+                m.check_joints(&q, 1e-6).map_err(|e| e.within("start"))?;
+                clamp_to_limits(m, q)
+            }
+        };
+        let k = m.finger_count();
+        let mut s = Solver {
+            targets: grasp.targets().to_vec(),
+            params,
+            inv_l2: 1.0 / (params.weight_l * params.weight_l),
+            frames: TreeFrames::default(),
+            f_k: vec![0.0; k],
+            f: 0.0,
+            iteration: 0,
+            trial: 0,
+            f_ant: None,
+            status: Status::Running,
+            best_q: q.clone(),
+            best_f: f32::INFINITY,
+            report: StepReport {
+                iteration: 0,
+                trial: 0,
+                objective_before: 0.0,
+                objective_after: 0.0,
+                arm: JointMove::default(),
+                fingers: Vec::with_capacity(k),
+                check: None,
+                restarted: false,
+                status: Status::Running,
+            },
+            q,
+            model,
+        };
+        s.refresh();
+        s.track_best();
+        if s.f < s.params.epsilon {
+            s.status = Status::Found;
+        }
+        s.report.objective_after = s.f;
+        s.report.status = s.status;
+        Ok(s)
+    }
+
+    /// The model being solved.
+    #[must_use]
+    pub fn model(&self) -> &HandArm {
+        self.model.borrow()
+    }
+
+    /// The parameters in use.
+    #[must_use]
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The current configuration (radians).
+    #[must_use]
+    pub fn joints(&self) -> &[f32] {
+        &self.q
+    }
+
+    /// The frames of the current configuration.
+    #[must_use]
+    pub fn frames(&self) -> &TreeFrames {
+        &self.frames
+    }
+
+    /// The target frames.
+    #[must_use]
+    pub fn targets(&self) -> &[Pose] {
+        &self.targets
+    }
+
+    /// Mean objective F of the current configuration.
+    #[must_use]
+    pub fn objective(&self) -> f32 {
+        self.f
+    }
+
+    /// Per-finger objectives F_k of the current configuration.
+    #[must_use]
+    pub fn finger_objectives(&self) -> &[f32] {
+        &self.f_k
+    }
+
+    /// Iterations done.
+    #[must_use]
+    pub fn iterations(&self) -> u32 {
+        self.iteration
+    }
+
+    /// Restarts made.
+    #[must_use]
+    pub fn retrials(&self) -> u32 {
+        self.trial
+    }
+
+    /// Where the solve stands.
+    #[must_use]
+    pub fn status(&self) -> Status {
+        self.status
+    }
+
+    /// What the last [`Solver::step`] did.
+    #[must_use]
+    pub fn last_step(&self) -> &StepReport {
+        &self.report
+    }
+
+    /// FK of the whole tree and every F_k for the current `q`.
+    fn refresh(&mut self) {
+        self.f = refresh(
+            self.model.borrow(),
+            &self.q,
+            &self.targets,
+            self.inv_l2,
+            &mut self.frames,
+            &mut self.f_k,
+        );
+    }
+
+    fn track_best(&mut self) {
+        if self.f < self.best_f {
+            self.best_f = self.f;
+            self.best_q.copy_from_slice(&self.q);
+        }
+    }
+
+    /// Runs one iteration (OptimizeArm, then OptimizeFinger for every finger, then the tests).
+    /// Does nothing once the status is no longer [`Status::Running`].
+    pub fn step(&mut self) -> &StepReport {
+        if self.status != Status::Running {
+            return &self.report;
+        }
+        let model: &HandArm = self.model.borrow();
+        let mode = self.params.limits;
+        let kf = self.f_k.len() as f32;
+        let before = self.f;
+
+        // OptimizeArm: eq. (15)/(17) summed over the fingers; the best arm joint moves.
+        let mut best: Option<(usize, f32, f32, Harmonic)> = None;
+        for j in 0..model.arm_dof() {
+            let mut h = Harmonic::default();
+            for k in 0..self.targets.len() {
+                h += Harmonic::of_joint(
+                    &self.frames.arm[j],
+                    self.frames.tip(k),
+                    &self.targets[k],
+                    self.inv_l2,
+                );
+            }
+            let (lo, hi) = model.limits(j);
+            let u = h.minimize(self.q[j], lo, hi, mode);
+            let change = h.change(u);
+            if best.is_none_or(|b| change < b.2) {
+                best = Some((j, u, change, h));
+            }
+        }
+        let (j, u, _, h) = best.expect("A ≥ 1");
+        let (lo, hi) = model.limits(j);
+        let from = self.q[j];
+        let sum_before: f32 = self.f_k.iter().sum();
+        let curve = h.absolute(from, sum_before);
+        self.q[j] = (from + u).clamp(lo, hi);
+        if self.q[j] != from {
+            self.f = refresh(
+                model,
+                &self.q,
+                &self.targets,
+                self.inv_l2,
+                &mut self.frames,
+                &mut self.f_k,
+            );
+        }
+        self.report.arm = JointMove {
+            joint: j,
+            from,
+            to: self.q[j],
+            objective_before: before,
+            objective_after: self.f,
+            curve: Curve {
+                a: curve.a / kf,
+                b: curve.b / kf,
+                c: curve.c / kf,
+            },
+        };
+
+        // OptimizeFinger for each finger: eq. (14), the best joint of that finger moves.
+        self.report.fingers.clear();
+        for k in 0..self.targets.len() {
+            let start = model.finger_start(k);
+            let n = model.fingers()[k].joints.len();
+            let tip = *self.frames.tip(k);
+            let mut best: Option<(usize, f32, f32, Harmonic)> = None;
+            for i in 0..n {
+                let h = Harmonic::of_joint(
+                    &self.frames.fingers[k][i],
+                    &tip,
+                    &self.targets[k],
+                    self.inv_l2,
+                );
+                let (lo, hi) = model.limits(start + i);
+                let u = h.minimize(self.q[start + i], lo, hi, mode);
+                let change = h.change(u);
+                if best.is_none_or(|b| change < b.2) {
+                    best = Some((start + i, u, change, h));
+                }
+            }
+            let (j, u, _, h) = best.expect("every finger has joints");
+            let (lo, hi) = model.limits(j);
+            let from = self.q[j];
+            let fk_before = self.f_k[k];
+            self.q[j] = (from + u).clamp(lo, hi);
+            if self.q[j] != from {
+                model.finger_forward_into(
+                    &self.q,
+                    k,
+                    &self.frames.arm,
+                    &mut self.frames.fingers[k],
+                );
+                self.f_k[k] = metric::objective(self.frames.tip(k), &self.targets[k], self.inv_l2);
+            }
+            self.report.fingers.push(JointMove {
+                joint: j,
+                from,
+                to: self.q[j],
+                objective_before: fk_before,
+                objective_after: self.f_k[k],
+                curve: h.absolute(from, fk_before),
+            });
+        }
+        self.f = mean(&self.f_k);
+        self.iteration += 1;
+        if self.f < self.best_f {
+            self.best_f = self.f;
+            self.best_q.copy_from_slice(&self.q);
+        }
+
+        self.report.iteration = self.iteration;
+        self.report.trial = self.trial;
+        self.report.objective_before = before;
+        self.report.objective_after = self.f;
+        self.report.restarted = false;
+
+        // Every tenth iteration: the relative decrement test.
+        let mut retry = false;
+        self.report.check = None;
+        if self.iteration % 10 == 0 {
+            let relative = self.f_ant.map(|fa| (fa - self.f) / self.f);
+            retry = relative.is_some_and(|r| r < self.params.delta);
+            self.report.check = Some(DecrementCheck {
+                previous: self.f_ant,
+                relative,
+                retry,
+            });
+            self.f_ant = Some(self.f);
+        }
+
+        if self.f < self.params.epsilon {
+            self.status = Status::Found;
+        } else if self.iteration >= self.params.max_iterations {
+            self.status = Status::NotFound;
+        } else if retry {
+            self.trial += 1;
+            self.q = start_configuration(model, u64::from(self.trial) + 1);
+            self.f_ant = None;
+            self.f = refresh(
+                model,
+                &self.q,
+                &self.targets,
+                self.inv_l2,
+                &mut self.frames,
+                &mut self.f_k,
+            );
+            self.report.restarted = true;
+        }
+        self.report.status = self.status;
+        &self.report
+    }
+
+    /// Steps until found or out of iterations, and reports.
+    pub fn run(&mut self) -> Solution {
+        while self.status == Status::Running {
+            self.step();
+        }
+        self.solution()
+    }
+
+    /// The answer so far: the current configuration when found, otherwise the best one seen.
+    /// `found` is decided by a fresh forward kinematics of the returned joints.
+    #[must_use]
+    pub fn solution(&self) -> Solution {
+        let model: &HandArm = self.model.borrow();
+        let joints = if self.status == Status::Found {
+            self.q.clone()
+        } else {
+            self.best_q.clone()
+        };
+        let fingers = finger_errors(model, &self.targets, &joints, self.params.weight_l);
+        let objective = fingers.iter().map(|e| e.objective).sum::<f32>() / fingers.len() as f32;
+        Solution {
+            found: objective < self.params.epsilon && model.check_joints(&joints, 0.0).is_ok(),
+            joints,
+            iterations: self.iteration,
+            retrials: self.trial,
+            objective,
+            fingers,
+        }
+    }
+}
+
+/// FK of the whole tree and every F_k; returns the mean F.
+fn refresh(
+    model: &HandArm,
+    q: &[f32],
+    targets: &[Pose],
+    inv_l2: f32,
+    frames: &mut TreeFrames,
+    f_k: &mut [f32],
+) -> f32 {
+    model.forward_into(q, frames);
+    for (k, f) in f_k.iter_mut().enumerate() {
+        *f = metric::objective(frames.tip(k), &targets[k], inv_l2);
+    }
+    mean(f_k)
+}
+
+fn mean(v: &[f32]) -> f32 {
+    v.iter().sum::<f32>() / v.len() as f32
+}
+
+fn clamp_to_limits(model: &HandArm, mut q: Vec<f32>) -> Vec<f32> {
+    for (i, v) in q.iter_mut().enumerate() {
+        let (lo, hi) = model.limits(i);
+        *v = v.clamp(lo, hi);
+    }
+    q
+}
+
+/// StartConfiguration (Section IV-A): arm joints from point `index` of the Halton sequence
+/// scaled to their ranges, fingers at mid-range. Index 1 is the default start.
+#[must_use]
+pub fn start_configuration(model: &HandArm, index: u64) -> Vec<f32> {
+    let mut q = model.mid_configuration();
+    for (j, x) in halton(index, model.arm_dof()).enumerate() {
+        let (lo, hi) = model.limits(j);
+        q[j] = (lo + (hi - lo) * x as f32).clamp(lo, hi);
+    }
+    q
+}
+
+/// Solves `grasp` with the paper's method: [`Solver`] run to the end.
+pub fn solve(model: &HandArm, grasp: &Grasp, params: Params, start: Start) -> Result<Solution> {
+    Ok(Solver::new(model, grasp, params, start)?.run())
+}
