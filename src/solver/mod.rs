@@ -1,5 +1,7 @@
 //! Solver layer: the metric, the per-joint closed form, the optimiser of Section IV, sampling.
 
+pub mod dls;
+pub mod experiment;
 pub mod metric;
 mod objective;
 mod optimizer;
@@ -10,3 +12,4 @@ pub use optimizer::{
     finger_errors, solve, start_configuration, DecrementCheck, FingerError, JointMove, Params,
     Solution, Solver, Start, Status, StepReport,
 };
+pub use dls::{solve_dls, DlsParams, DlsSolver};

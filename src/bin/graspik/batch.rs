@@ -1,0 +1,181 @@
+//! `graspik solve` (batch solving of a grasp file) and `graspik gen` (a grasp file from random
+//! configurations).
+
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Args;
+use graspik::grasp::{parse_grasp_file, GraspFile};
+use graspik::solver::experiment;
+use graspik::{to_degrees, Start};
+use serde::Serialize;
+
+use crate::cli::{load_model, runners, LimitsArg, SolveOptions, SolverArg};
+
+/// `graspik solve`.
+#[derive(Args, Debug)]
+pub struct SolveArgs {
+    /// The grasp file: `{"grasps": [{"fingertips": [{"position": [x, y, z], "rotation":
+    /// [[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]]}, ...]}, ...]}` (mm; `-` for stdin).
+    #[arg(value_name = "GRASPS.json")]
+    grasps: PathBuf,
+    /// Start each grasp from the previous grasp's answer (restarts still use the sequence).
+    #[arg(long)]
+    warm_start: bool,
+    /// How the paper's method keeps a joint's optimum inside its range.
+    #[arg(long, value_enum, default_value = "exact")]
+    limits: LimitsArg,
+    /// Which solver.
+    #[arg(long, value_enum, default_value = "paper")]
+    solver: SolverArg,
+    #[command(flatten)]
+    opts: SolveOptions,
+}
+
+/// One output line of `graspik solve`.
+#[derive(Serialize)]
+struct Line {
+    found: bool,
+    /// 34 values, degrees, the layout of NOTES.md.
+    joints: Vec<f32>,
+    iterations: u32,
+    retrials: u32,
+    objective: f32,
+    micros: u64,
+}
+
+/// The line written for a grasp that could not be read or solved.
+#[derive(Serialize)]
+struct ErrorLine {
+    found: bool,
+    error: ErrorBody,
+}
+
+#[derive(Serialize)]
+struct ErrorBody {
+    at: String,
+    message: String,
+}
+
+/// `graspik solve`: exit 0 when every grasp was read (found or not), 1 when some grasp had an
+/// error (reported on stderr and as an `"error"` line; the others are still solved), 2 when the
+/// file itself cannot be used.
+pub fn solve(a: &SolveArgs) -> Result<ExitCode, String> {
+    if a.limits == LimitsArg::Both || a.solver == SolverArg::Both {
+        return Err("solve takes one solver and one limit mode (not `both`)".into());
+    }
+    let model = load_model(&a.opts.model)?;
+    let runner = runners(&a.opts, a.solver, a.limits)?[0];
+    let text = if a.grasps.as_os_str() == "-" {
+        std::io::read_to_string(std::io::stdin()).map_err(|e| format!("cannot read stdin: {e}"))?
+    } else {
+        std::fs::read_to_string(&a.grasps)
+            .map_err(|e| format!("cannot read {}: {e}", a.grasps.display()))?
+    };
+    let grasps = parse_grasp_file(&text).map_err(|e| format!("{}: {e}", a.grasps.display()))?;
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    let mut bad = 0usize;
+    let mut previous: Option<Vec<f32>> = None;
+    for (i, g) in grasps.into_iter().enumerate() {
+        let start = match (&previous, a.warm_start) {
+            (Some(q), true) => Start::From(q.clone()),
+            _ => Start::Sequence,
+        };
+        let t = Instant::now();
+        let solved = g.and_then(|g| {
+            runner
+                .method
+                .solve(&model, &g, runner.params, runner.dls, start)
+                .map_err(|e| e.within(&format!("grasps[{i}]")))
+        });
+        let micros = t.elapsed().as_micros() as u64;
+        let line = match solved {
+            Ok(sol) => {
+                let line = serde_json::to_string(&Line {
+                    found: sol.found,
+                    joints: to_degrees(&sol.joints),
+                    iterations: sol.iterations,
+                    retrials: sol.retrials,
+                    objective: sol.objective,
+                    micros,
+                });
+                previous = Some(sol.joints);
+                line
+            }
+            Err(e) => {
+                bad += 1;
+                eprintln!("grasp {i}: {e}");
+                serde_json::to_string(&ErrorLine {
+                    found: false,
+                    error: ErrorBody {
+                        at: e.at().to_string(),
+                        message: e.to_string(),
+                    },
+                })
+            }
+        }
+        .map_err(|e| e.to_string())?;
+        writeln!(out, "{line}").map_err(|e| format!("cannot write stdout: {e}"))?;
+    }
+    out.flush().map_err(|e| format!("cannot write stdout: {e}"))?;
+    Ok(if bad == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+/// `graspik gen`.
+#[derive(Args, Debug)]
+pub struct GenArgs {
+    /// Number of grasps.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
+    n: u32,
+    /// Seed of the random configurations (the same grasps as `validate --seed`).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The model: `rx90-mai` or a model JSON file.
+    #[arg(long, default_value = "rx90-mai")]
+    model: String,
+    /// Output file (stdout when absent).
+    #[arg(long, short)]
+    out: Option<PathBuf>,
+}
+
+/// A grasp of the generated file: the grasp, plus the configuration that made it (an extra key
+/// that `graspik solve` ignores).
+#[derive(Serialize)]
+struct GenGrasp {
+    #[serde(flatten)]
+    grasp: graspik::grasp::GraspSpec,
+    /// The configuration whose forward kinematics is this grasp (degrees).
+    joints_deg: Vec<f32>,
+}
+
+/// `graspik gen`: `{"grasps": [...]}` made by forward kinematics of random configurations.
+pub fn gen(a: &GenArgs) -> Result<ExitCode, String> {
+    let model = load_model(&a.model)?;
+    let grasps: Vec<GenGrasp> = experiment::random_grasps(&model, a.seed, a.n as usize)
+        .into_iter()
+        .map(|(q, g)| GenGrasp {
+            grasp: g.to_spec(),
+            joints_deg: to_degrees(&q),
+        })
+        .collect();
+    #[derive(Serialize)]
+    struct File {
+        grasps: Vec<GenGrasp>,
+    }
+    let text = serde_json::to_string_pretty(&File { grasps }).map_err(|e| e.to_string())?;
+    // The file must read back as a grasp file.
+    debug_assert!(serde_json::from_str::<GraspFile>(&text).is_ok());
+    match &a.out {
+        Some(p) => std::fs::write(p, text + "\n")
+            .map_err(|e| format!("cannot write {}: {e}", p.display()))?,
+        None => println!("{text}"),
+    }
+    Ok(ExitCode::SUCCESS)
+}

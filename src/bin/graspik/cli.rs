@@ -1,0 +1,188 @@
+//! Argument parsing (clap) and the shared choices: model, limits, solvers.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use graspik::solver::experiment::Method;
+use graspik::solver::DlsParams;
+use graspik::{HandArm, LimitMode, Params};
+
+use crate::{batch, validate};
+
+/// Grasp inverse kinematics of the Stäubli RX90 + MA-I hand (Rosell et al. 2005).
+#[derive(Parser, Debug)]
+#[command(name = "graspik", version, about, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Reproduce the paper's Section V: random reachable grasps (default), warm-started paths
+    /// (--paths) or unreachable grasps (--unreachable), for the paper's method and the baseline.
+    Validate(validate::ValidateArgs),
+    /// Solve every grasp of a JSON file; one JSON line per grasp on stdout, in order.
+    Solve(batch::SolveArgs),
+    /// Write a grasp file made by forward kinematics of random configurations.
+    Gen(batch::GenArgs),
+    /// Time per solve of the seeded random grasps (the native side of benches/wasm).
+    Bench(validate::BenchArgs),
+}
+
+/// `--limits`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum LimitsArg {
+    /// The exact constrained minimum of each joint's objective.
+    Exact,
+    /// The paper's clamp of the principal value, eqs. (19)–(20).
+    Paper,
+    /// Both, side by side (validate only).
+    Both,
+}
+
+impl LimitsArg {
+    /// The modes to run.
+    pub fn modes(self) -> Vec<LimitMode> {
+        match self {
+            LimitsArg::Exact => vec![LimitMode::Exact],
+            LimitsArg::Paper => vec![LimitMode::Paper],
+            LimitsArg::Both => vec![LimitMode::Exact, LimitMode::Paper],
+        }
+    }
+}
+
+/// `--solver`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SolverArg {
+    /// The paper's single-joint method.
+    Paper,
+    /// Damped least squares (Levenberg–Marquardt) baseline.
+    Dls,
+    /// Both, on the same grasps.
+    Both,
+}
+
+impl SolverArg {
+    /// The methods to run.
+    pub fn methods(self) -> Vec<Method> {
+        match self {
+            SolverArg::Paper => vec![Method::Paper],
+            SolverArg::Dls => vec![Method::Dls],
+            SolverArg::Both => vec![Method::Paper, Method::Dls],
+        }
+    }
+}
+
+/// Options shared by every command that solves.
+#[derive(Args, Debug, Clone)]
+pub struct SolveOptions {
+    /// The model: `rx90-mai` (the paper's appendix) or a model JSON file (mm, degrees).
+    #[arg(long, default_value = "rx90-mai")]
+    pub model: String,
+    /// I_max of the paper's method (iterations over all trials).
+    #[arg(long, default_value_t = Params::default().max_iterations)]
+    pub max_iterations: u32,
+    /// Iteration budget of the DLS baseline (about the same time as the paper's I_max).
+    #[arg(long, default_value_t = DlsParams::default().max_iterations)]
+    pub dls_max_iterations: u32,
+}
+
+/// One solver configuration: a method and, for the paper's method, its limit mode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Runner {
+    /// Which solver.
+    pub method: Method,
+    /// The paper's parameters (limit mode included).
+    pub params: Params,
+    /// The baseline's parameters.
+    pub dls: DlsParams,
+}
+
+impl Runner {
+    /// `paper/exact`, `paper/paper-clamp`, `dls`.
+    pub fn label(&self) -> String {
+        match self.method {
+            Method::Paper => format!("paper/{}", limits_name(self.params.limits)),
+            Method::Dls => "dls".to_string(),
+        }
+    }
+
+    /// The limit mode, for the paper's method only.
+    pub fn limits(&self) -> Option<&'static str> {
+        (self.method == Method::Paper).then(|| limits_name(self.params.limits))
+    }
+}
+
+/// `exact` or `clamp`.
+pub fn limits_name(mode: LimitMode) -> &'static str {
+    match mode {
+        LimitMode::Exact => "exact",
+        LimitMode::Paper => "clamp",
+    }
+}
+
+/// Every (method, limit mode) pair asked for; DLS once whatever the limits.
+pub fn runners(opts: &SolveOptions, solver: SolverArg, limits: LimitsArg) -> Result<Vec<Runner>, String> {
+    let base = Params {
+        max_iterations: opts.max_iterations,
+        ..Params::default()
+    };
+    base.validate().map_err(|e| e.to_string())?;
+    let dls = DlsParams {
+        max_iterations: opts.dls_max_iterations,
+        ..DlsParams::from_paper(&base)
+    };
+    dls.validate()
+        .map_err(|e| format!("{e} (--dls-max-iterations)"))?;
+    let mut out = Vec::new();
+    for method in solver.methods() {
+        match method {
+            Method::Paper => {
+                for limits in limits.modes() {
+                    out.push(Runner {
+                        method,
+                        params: Params { limits, ..base },
+                        dls,
+                    });
+                }
+            }
+            Method::Dls => out.push(Runner {
+                method,
+                params: base,
+                dls,
+            }),
+        }
+    }
+    Ok(out)
+}
+
+/// Loads `--model`.
+pub fn load_model(spec: &str) -> Result<HandArm, String> {
+    if spec == "rx90-mai" {
+        return Ok(graspik::rx90_mai());
+    }
+    let path = PathBuf::from(spec);
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| format!("cannot read model file {}: {e}", path.display()))?;
+    HandArm::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Parses the command line and runs it. Errors go to stderr; never a panic on user input.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Validate(a) => validate::run(&a),
+        Command::Solve(a) => batch::solve(&a),
+        Command::Gen(a) => batch::gen(&a),
+        Command::Bench(a) => validate::bench(&a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(msg) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,501 @@
+//! `graspik validate` (the paper's Section V) and `graspik bench`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Args;
+use graspik::solver::experiment::{self, Method, Unreachable};
+use graspik::{Grasp, HandArm, Solution, Start};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::Serialize;
+
+use crate::cli::{load_model, runners, LimitsArg, Runner, SolveOptions, SolverArg};
+use crate::stats::{histogram, Dist, Table};
+
+/// `graspik validate`.
+#[derive(Args, Debug)]
+pub struct ValidateArgs {
+    /// Number of random reachable grasps (the paper: 1,000).
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..))]
+    n: u32,
+    /// Seed of the random configurations (SplitMix64).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// How the paper's method keeps a joint's optimum inside its range.
+    #[arg(long, value_enum, default_value = "exact")]
+    limits: LimitsArg,
+    /// Which solvers to run, on the same grasps.
+    #[arg(long, value_enum, default_value = "both")]
+    solver: SolverArg,
+    /// Write every solve's record (and the summaries) to this JSON file.
+    #[arg(long, value_name = "OUT")]
+    json: Option<PathBuf>,
+    /// Run the path experiment: smooth joint-space paths, each step warm-started from the
+    /// previous answer.
+    #[arg(long)]
+    paths: bool,
+    /// Number of paths.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..))]
+    path_count: u32,
+    /// Configurations per path.
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(2..))]
+    path_steps: u32,
+    /// Largest change of any joint from a path's start to its end (degrees).
+    #[arg(long, default_value_t = 30.0)]
+    path_span_deg: f32,
+    /// Run the unreachable-grasp experiment: every grasp must come back "not found".
+    #[arg(long)]
+    unreachable: bool,
+    /// Unreachable grasps of each kind (a fingertip moved away; the whole grasp out of reach).
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
+    unreachable_n: u32,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+    #[command(flatten)]
+    opts: SolveOptions,
+}
+
+/// One solve, as written by `--json`.
+#[derive(Clone, Debug, Serialize)]
+struct Record {
+    solver: &'static str,
+    limits: Option<&'static str>,
+    /// Index of the grasp (random, unreachable) or of the path.
+    case: usize,
+    /// Step along the path (paths only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    step: Option<usize>,
+    /// How an unreachable grasp was made (unreachable only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    kind: Option<Unreachable>,
+    found: bool,
+    iterations: u32,
+    retrials: u32,
+    objective: f32,
+    micros: f64,
+    max_position_mm: f32,
+    max_angle_deg: f32,
+}
+
+/// One solver's figures over one experiment.
+#[derive(Clone, Debug, Serialize)]
+struct Summary {
+    solver: String,
+    solves: usize,
+    found: usize,
+    success_rate: f64,
+    /// Found in the first trial (no restart).
+    first_trial: usize,
+    under_500_iterations: usize,
+    iterations: Dist,
+    retrials: Dist,
+    millis: Dist,
+    total_seconds: f64,
+}
+
+impl Summary {
+    fn of(label: String, rec: &[Record]) -> Summary {
+        let f = |g: fn(&Record) -> f64| rec.iter().map(g).collect::<Vec<_>>();
+        let found = rec.iter().filter(|r| r.found).count();
+        Summary {
+            solver: label,
+            solves: rec.len(),
+            found,
+            success_rate: found as f64 / rec.len().max(1) as f64,
+            first_trial: rec.iter().filter(|r| r.found && r.retrials == 0).count(),
+            under_500_iterations: rec.iter().filter(|r| r.found && r.iterations < 500).count(),
+            iterations: Dist::of(&f(|r| f64::from(r.iterations))),
+            retrials: Dist::of(&f(|r| f64::from(r.retrials))),
+            millis: Dist::of(&f(|r| r.micros / 1000.0)),
+            total_seconds: rec.iter().map(|r| r.micros).sum::<f64>() / 1e6,
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct Experiment {
+    name: &'static str,
+    description: String,
+    summaries: Vec<Summary>,
+    records: Vec<Record>,
+}
+
+#[derive(Serialize)]
+struct Document<'a> {
+    graspik: &'static str,
+    command: &'static str,
+    model: &'a str,
+    seed: u64,
+    experiments: Vec<Experiment>,
+}
+
+fn timed(runner: &Runner, model: &HandArm, grasp: &Grasp, start: Start) -> Result<(Solution, f64), String> {
+    let t = Instant::now();
+    let sol = runner
+        .method
+        .solve(model, grasp, runner.params, runner.dls, start)
+        .map_err(|e| e.to_string())?;
+    Ok((sol, t.elapsed().as_secs_f64() * 1e6))
+}
+
+fn record(runner: &Runner, case: usize, sol: &Solution, micros: f64) -> Record {
+    Record {
+        solver: runner.method.name(),
+        limits: runner.limits(),
+        case,
+        step: None,
+        kind: None,
+        found: sol.found,
+        iterations: sol.iterations,
+        retrials: sol.retrials,
+        objective: sol.objective,
+        micros,
+        max_position_mm: sol.fingers.iter().map(|e| e.position_mm).fold(0.0, f32::max),
+        max_angle_deg: sol.fingers.iter().map(|e| e.angle_deg).fold(0.0, f32::max),
+    }
+}
+
+fn progress(total: u64, quiet: bool, what: &str) -> ProgressBar {
+    let bar = if quiet {
+        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden())
+    } else {
+        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr())
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} {elapsed_precise} eta {eta}")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(what.to_string());
+    bar
+}
+
+fn pct(a: usize, b: usize) -> String {
+    format!("{a}/{b} ({:.1}%)", 100.0 * a as f64 / b.max(1) as f64)
+}
+
+/// `graspik validate`.
+pub fn run(a: &ValidateArgs) -> Result<ExitCode, String> {
+    let model = load_model(&a.opts.model)?;
+    let runners = runners(&a.opts, a.solver, a.limits)?;
+    if !(a.path_span_deg.is_finite() && a.path_span_deg > 0.0) {
+        return Err(format!(
+            "--path-span-deg must be a positive number of degrees, got {}",
+            a.path_span_deg
+        ));
+    }
+    let mut experiments = Vec::new();
+    let mut ok = true;
+    let random = !(a.paths || a.unreachable);
+    if random {
+        experiments.push(random_grasps(a, &model, &runners)?);
+    }
+    if a.paths {
+        experiments.push(paths(a, &model, &runners)?);
+    }
+    if a.unreachable {
+        let e = unreachable(a, &model, &runners)?;
+        ok &= e.summaries.iter().all(|s| s.found == 0);
+        experiments.push(e);
+    }
+    if let Some(path) = &a.json {
+        let doc = Document {
+            graspik: env!("CARGO_PKG_VERSION"),
+            command: "validate",
+            model: &a.opts.model,
+            seed: a.seed,
+            experiments,
+        };
+        let text = serde_json::to_string(&doc).map_err(|e| e.to_string())?;
+        std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        eprintln!("records written to {}", path.display());
+    }
+    Ok(if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+fn header(runners: &[Runner]) -> Vec<String> {
+    runners.iter().map(Runner::label).collect()
+}
+
+fn random_grasps(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Result<Experiment, String> {
+    let n = a.n as usize;
+    let cases = experiment::random_grasps(model, a.seed, n);
+    let bar = progress((n * runners.len()) as u64, a.quiet, "random grasps");
+    let mut per: Vec<Vec<Record>> = vec![Vec::with_capacity(n); runners.len()];
+    for (i, (_, grasp)) in cases.iter().enumerate() {
+        for (r, runner) in runners.iter().enumerate() {
+            let (sol, us) = timed(runner, model, grasp, Start::Sequence)?;
+            per[r].push(record(runner, i, &sol, us));
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+
+    let summaries: Vec<Summary> = runners
+        .iter()
+        .zip(&per)
+        .map(|(r, rec)| Summary::of(r.label(), rec))
+        .collect();
+    println!(
+        "graspik validate: {n} random reachable grasps (forward kinematics of random joint values \
+         inside the limits), seed {}, model {}, solved from the default start",
+        a.seed,
+        model.name()
+    );
+    println!(
+        "paper: I_max {}, ε {:e}, δ {}, L {} mm; dls: {} iterations, same ε and success test\n",
+        runners[0].params.max_iterations,
+        runners[0].params.epsilon,
+        runners[0].params.delta,
+        runners[0].params.weight_l,
+        runners[0].dls.max_iterations
+    );
+    let mut head = header(runners);
+    head.push("paper, Sect. V".into());
+    let mut t = Table::new(head);
+    let cells = |f: &dyn Fn(&Summary) -> String, paper: &str| {
+        let mut v: Vec<String> = summaries.iter().map(f).collect();
+        v.push(paper.to_string());
+        v
+    };
+    t.row("found", cells(&|s| pct(s.found, s.solves), "1000/1000 (100%)"));
+    t.row("iterations, mean", cells(&|s| format!("{:.0}", s.iterations.mean), "3,997"));
+    t.row("iterations, median", cells(&|s| format!("{:.0}", s.iterations.median), "–"));
+    t.row("iterations, p95", cells(&|s| format!("{:.0}", s.iterations.p95), "–"));
+    t.row("retrials, mean", cells(&|s| format!("{:.1}", s.retrials.mean), "18"));
+    t.row("time per solve, mean (ms)", cells(&|s| format!("{:.2}", s.millis.mean), "–"));
+    t.row("time per solve, median (ms)", cells(&|s| format!("{:.2}", s.millis.median), "–"));
+    t.row("time per solve, p95 (ms)", cells(&|s| format!("{:.2}", s.millis.p95), "–"));
+    t.row("total time (s)", cells(&|s| format!("{:.1}", s.total_seconds), "–"));
+    println!("{}", t.render());
+    for (runner, rec) in runners.iter().zip(&per) {
+        let it: Vec<u32> = rec.iter().map(|r| r.iterations).collect();
+        let rt: Vec<u32> = rec.iter().map(|r| r.retrials).collect();
+        println!(
+            "{}",
+            histogram(
+                &format!("iterations per solve, {} (cf. the paper's Fig. 6)", runner.label()),
+                &it,
+                25
+            )
+        );
+        println!(
+            "{}",
+            histogram(
+                &format!("retrials per solve, {} (cf. the paper's Fig. 7)", runner.label()),
+                &rt,
+                25
+            )
+        );
+    }
+    Ok(Experiment {
+        name: "random",
+        description: format!("{n} random reachable grasps, seed {}", a.seed),
+        summaries,
+        records: per.into_iter().flatten().collect(),
+    })
+}
+
+fn paths(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Result<Experiment, String> {
+    let (count, steps) = (a.path_count as usize, a.path_steps as usize);
+    let span = a.path_span_deg.to_radians();
+    let paths = experiment::smooth_paths(model, a.seed, count, steps, span);
+    let bar = progress((count * steps * runners.len()) as u64, a.quiet, "paths");
+    let mut per: Vec<Vec<Record>> = vec![Vec::new(); runners.len()];
+    let mut cold_found = vec![0usize; runners.len()];
+    for (p, path) in paths.iter().enumerate() {
+        for (r, runner) in runners.iter().enumerate() {
+            // Step 0 from the default start; every later step from the previous answer.
+            let mut start = Start::Sequence;
+            for (s, q) in path.iter().enumerate() {
+                let grasp = Grasp::from_configuration(model, q);
+                let (sol, us) = timed(runner, model, &grasp, start)?;
+                if s == 0 {
+                    cold_found[r] += usize::from(sol.found);
+                } else {
+                    let mut rec = record(runner, p, &sol, us);
+                    rec.step = Some(s);
+                    per[r].push(rec);
+                }
+                start = Start::From(sol.joints);
+                bar.inc(1);
+            }
+        }
+    }
+    bar.finish_and_clear();
+    let summaries: Vec<Summary> = runners
+        .iter()
+        .zip(&per)
+        .map(|(r, rec)| Summary::of(r.label(), rec))
+        .collect();
+    println!(
+        "graspik validate --paths: {count} smooth joint-space paths × {steps} configurations \
+         (every joint moves at most {}° from start to end, smoothstep), seed {}",
+        a.path_span_deg, a.seed
+    );
+    println!(
+        "step 0 solved from the default start (not counted); steps 1–{} warm-started from the \
+         previous answer\n",
+        steps - 1
+    );
+    let mut head = header(runners);
+    head.push("paper, Sect. V".into());
+    let mut t = Table::new(head);
+    let cells = |f: &dyn Fn(usize, &Summary) -> String, paper: &str| {
+        let mut v: Vec<String> = summaries.iter().enumerate().map(|(i, s)| f(i, s)).collect();
+        v.push(paper.to_string());
+        v
+    };
+    t.row("step 0 found (cold)", cells(&|i, _| pct(cold_found[i], count), "–"));
+    t.row("warm steps found", cells(&|_, s| pct(s.found, s.solves), "all"));
+    t.row("found in the first trial", cells(&|_, s| pct(s.first_trial, s.solves), "all"));
+    t.row(
+        "needed a retry",
+        cells(&|_, s| format!("{}", s.solves - s.first_trial), "0"),
+    );
+    t.row(
+        "found with < 500 iterations",
+        cells(&|_, s| pct(s.under_500_iterations, s.solves), "all"),
+    );
+    t.row("iterations, mean", cells(&|_, s| format!("{:.1}", s.iterations.mean), "–"));
+    t.row("iterations, median", cells(&|_, s| format!("{:.0}", s.iterations.median), "–"));
+    t.row("iterations, p95", cells(&|_, s| format!("{:.0}", s.iterations.p95), "–"));
+    t.row("iterations, max", cells(&|_, s| format!("{:.0}", s.iterations.max), "< 500"));
+    t.row("time per step, mean (ms)", cells(&|_, s| format!("{:.3}", s.millis.mean), "88 (2005 PC)"));
+    t.row("time per step, median (ms)", cells(&|_, s| format!("{:.3}", s.millis.median), "–"));
+    t.row("time per step, p95 (ms)", cells(&|_, s| format!("{:.3}", s.millis.p95), "–"));
+    println!("{}", t.render());
+    Ok(Experiment {
+        name: "paths",
+        description: format!(
+            "{count} paths × {steps} steps, span {}°, seed {}",
+            a.path_span_deg, a.seed
+        ),
+        summaries,
+        records: per.into_iter().flatten().collect(),
+    })
+}
+
+fn unreachable(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Result<Experiment, String> {
+    let cases = experiment::unreachable_grasps(model, a.seed, a.unreachable_n as usize);
+    let bar = progress((cases.len() * runners.len()) as u64, a.quiet, "unreachable");
+    let mut per: Vec<Vec<Record>> = vec![Vec::new(); runners.len()];
+    for (i, (kind, grasp)) in cases.iter().enumerate() {
+        for (r, runner) in runners.iter().enumerate() {
+            let (sol, us) = timed(runner, model, grasp, Start::Sequence)?;
+            let mut rec = record(runner, i, &sol, us);
+            rec.kind = Some(*kind);
+            per[r].push(rec);
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    let summaries: Vec<Summary> = runners
+        .iter()
+        .zip(&per)
+        .map(|(r, rec)| Summary::of(r.label(), rec))
+        .collect();
+    println!(
+        "graspik validate --unreachable: {} grasps, {} of each kind: one fingertip moved {} mm \
+         from the others' centroid; the whole grasp moved {} mm away from the base; seed {}\n",
+        cases.len(),
+        a.unreachable_n,
+        experiment::FINGER_SHIFT_MM,
+        experiment::ARM_SHIFT_MM,
+        a.seed
+    );
+    let mut t = Table::new(header(runners));
+    let cells = |f: &dyn Fn(&Summary) -> String| summaries.iter().map(f).collect::<Vec<_>>();
+    let by_kind = |kind: Unreachable| {
+        per.iter()
+            .map(|rec| {
+                let k: Vec<&Record> = rec.iter().filter(|r| r.kind == Some(kind)).collect();
+                format!("{}/{}", k.iter().filter(|r| r.found).count(), k.len())
+            })
+            .collect::<Vec<_>>()
+    };
+    t.row("found (must be 0)", cells(&|s| format!("{}/{}", s.found, s.solves)));
+    t.row("  fingertip moved away", by_kind(Unreachable::FingerMoved));
+    t.row("  grasp out of reach", by_kind(Unreachable::OutOfReach));
+    t.row("iterations, mean", cells(&|s| format!("{:.0}", s.iterations.mean)));
+    t.row("retrials, mean", cells(&|s| format!("{:.1}", s.retrials.mean)));
+    t.row("time to \"not found\", mean (ms)", cells(&|s| format!("{:.1}", s.millis.mean)));
+    t.row("time to \"not found\", max (ms)", cells(&|s| format!("{:.1}", s.millis.max)));
+    t.row("total time (s)", cells(&|s| format!("{:.2}", s.total_seconds)));
+    println!("{}", t.render());
+    let all = summaries.iter().all(|s| s.found == 0);
+    println!(
+        "{}",
+        if all {
+            "PASS: every unreachable grasp came back \"not found\""
+        } else {
+            "FAIL: some unreachable grasp was reported found"
+        }
+    );
+    Ok(Experiment {
+        name: "unreachable",
+        description: format!("{} unreachable grasps, seed {}", cases.len(), a.seed),
+        summaries,
+        records: per.into_iter().flatten().collect(),
+    })
+}
+
+/// `graspik bench`.
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Number of seeded random grasps.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..))]
+    n: u32,
+    /// Seed (the same grasps as `validate --seed` and the wasm bench).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Which solvers.
+    #[arg(long, value_enum, default_value = "both")]
+    solver: SolverArg,
+    /// Limit mode of the paper's method.
+    #[arg(long, value_enum, default_value = "exact")]
+    limits: LimitsArg,
+    #[command(flatten)]
+    opts: SolveOptions,
+}
+
+/// `graspik bench`: one JSON line per solver, `{"solver", "n", "seed", "found", "iterations",
+/// "ms_per_solve"}`; the same work as `bench_solves` in the wasm build.
+pub fn bench(a: &BenchArgs) -> Result<ExitCode, String> {
+    let model = load_model(&a.opts.model)?;
+    let runners = runners(&a.opts, a.solver, a.limits)?;
+    let cases = experiment::random_grasps(&model, a.seed, a.n as usize);
+    for runner in &runners {
+        let t = Instant::now();
+        let (mut found, mut iterations) = (0u32, 0u64);
+        for (_, g) in &cases {
+            let sol = runner
+                .method
+                .solve(&model, g, runner.params, runner.dls, Start::Sequence)
+                .map_err(|e| e.to_string())?;
+            found += u32::from(sol.found);
+            iterations += u64::from(sol.iterations);
+        }
+        let ms = t.elapsed().as_secs_f64() * 1e3 / f64::from(a.n);
+        println!(
+            "{}",
+            serde_json::json!({
+                "solver": runner.method.name(),
+                "limits": runner.limits(),
+                "n": a.n,
+                "seed": a.seed,
+                "found": found,
+                "iterations": iterations,
+                "ms_per_solve": ms,
+            })
+        );
+    }
+    let _ = Method::Paper;
+    Ok(ExitCode::SUCCESS)
+}

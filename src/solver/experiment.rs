@@ -1,0 +1,252 @@
+//! The test sets of Section V, seeded so that every target (the command line, the criterion
+//! benches, the wasm timing) builds the very same grasps: random reachable grasps (forward
+//! kinematics of random joint values inside the limits), smooth joint-space paths, and grasps
+//! that no configuration reaches.
+
+use glam::Vec3;
+
+use super::dls::{solve_dls, DlsParams};
+use super::optimizer::{solve, Params, Solution, Start};
+use super::sampling::SplitMix64;
+use crate::error::Result;
+use crate::grasp::Grasp;
+use crate::kinematics::{HandArm, Pose};
+
+/// Which solver: the paper's single-joint method or the damped-least-squares baseline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Rosell et al., Section IV ([`crate::Solver`]).
+    Paper,
+    /// Damped least squares / Levenberg–Marquardt ([`super::DlsSolver`]).
+    Dls,
+}
+
+impl Method {
+    /// The name used on the command line and in records: `paper` or `dls`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Paper => "paper",
+            Method::Dls => "dls",
+        }
+    }
+
+    /// Parses `paper` or `dls`.
+    #[must_use]
+    pub fn parse(text: &str) -> Option<Method> {
+        match text {
+            "paper" => Some(Method::Paper),
+            "dls" => Some(Method::Dls),
+            _ => None,
+        }
+    }
+
+    /// Solves `grasp` with this method: `params` for the paper's method, `dls` for the baseline.
+    pub fn solve(
+        self,
+        model: &HandArm,
+        grasp: &Grasp,
+        params: Params,
+        dls: DlsParams,
+        start: Start,
+    ) -> Result<Solution> {
+        match self {
+            Method::Paper => solve(model, grasp, params, start),
+            Method::Dls => solve_dls(model, grasp, dls, start),
+        }
+    }
+}
+
+/// Uniform random joint values inside the limits (radians).
+#[must_use]
+pub fn random_configuration(model: &HandArm, rng: &mut SplitMix64) -> Vec<f32> {
+    (0..model.dof())
+        .map(|i| {
+            let (lo, hi) = model.limits(i);
+            rng.range(lo, hi)
+        })
+        .collect()
+}
+
+/// The paper's experiment: `n` configurations drawn with `seed` and the grasps they realise.
+#[must_use]
+pub fn random_grasps(model: &HandArm, seed: u64, n: usize) -> Vec<(Vec<f32>, Grasp)> {
+    let mut rng = SplitMix64::new(seed);
+    (0..n)
+        .map(|_| {
+            let q = random_configuration(model, &mut rng);
+            let g = Grasp::from_configuration(model, &q);
+            (q, g)
+        })
+        .collect()
+}
+
+/// A smooth joint-space path of `steps` configurations: from a random configuration to another
+/// one at most `span` radians away in every joint (inside the limits), eased by smoothstep so
+/// that it starts and ends at rest.
+#[must_use]
+pub fn smooth_path(model: &HandArm, rng: &mut SplitMix64, steps: usize, span: f32) -> Vec<Vec<f32>> {
+    let a = random_configuration(model, rng);
+    let b: Vec<f32> = a
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            let (lo, hi) = model.limits(i);
+            (v + rng.range(-span, span)).clamp(lo, hi)
+        })
+        .collect();
+    (0..steps)
+        .map(|s| {
+            let t = if steps > 1 {
+                s as f32 / (steps - 1) as f32
+            } else {
+                0.0
+            };
+            let t = t * t * (3.0 - 2.0 * t);
+            a.iter()
+                .zip(&b)
+                .enumerate()
+                .map(|(i, (&x, &y))| {
+                    let (lo, hi) = model.limits(i);
+                    (x + (y - x) * t).clamp(lo, hi)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// `count` paths of `steps` configurations each (see [`smooth_path`]), drawn with `seed`.
+#[must_use]
+pub fn smooth_paths(
+    model: &HandArm,
+    seed: u64,
+    count: usize,
+    steps: usize,
+    span: f32,
+) -> Vec<Vec<Vec<f32>>> {
+    let mut rng = SplitMix64::new(seed);
+    (0..count)
+        .map(|_| smooth_path(model, &mut rng, steps, span))
+        .collect()
+}
+
+/// How an unreachable grasp was made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Unreachable {
+    /// One fingertip of a reachable grasp moved [`FINGER_SHIFT_MM`] away from the others.
+    FingerMoved,
+    /// A whole reachable grasp moved [`ARM_SHIFT_MM`] away from the base.
+    OutOfReach,
+}
+
+/// How far [`Unreachable::FingerMoved`] moves a fingertip (mm). The MA-I's fingertips are never
+/// more than about 400 mm apart (tested), so a fingertip this far from the others' centroid
+/// cannot be reached together with them.
+pub const FINGER_SHIFT_MM: f32 = 1000.0;
+
+/// How far [`Unreachable::OutOfReach`] moves a grasp (mm). The RX90 with the hand reaches about
+/// 1,400 mm from its base (tested: under 1,500).
+pub const ARM_SHIFT_MM: f32 = 5000.0;
+
+/// `n` grasps of each kind of [`Unreachable`], built from reachable grasps drawn with `seed`.
+#[must_use]
+pub fn unreachable_grasps(model: &HandArm, seed: u64, n: usize) -> Vec<(Unreachable, Grasp)> {
+    let mut rng = SplitMix64::new(seed);
+    let mut out = Vec::with_capacity(2 * n);
+    for _ in 0..n {
+        let q = random_configuration(model, &mut rng);
+        let tips = model.fingertips(&q);
+        // One fingertip pushed away from the centroid of the others.
+        let k = (rng.next_u64() % tips.len() as u64) as usize;
+        let others: Vec<Vec3> = tips
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != k)
+            .map(|(_, t)| t.pos)
+            .collect();
+        let centroid = if others.is_empty() {
+            Vec3::ZERO
+        } else {
+            others.iter().copied().sum::<Vec3>() / others.len() as f32
+        };
+        let away = (tips[k].pos - centroid).try_normalize().unwrap_or(Vec3::X);
+        let mut moved = tips.clone();
+        moved[k].pos = centroid + away * FINGER_SHIFT_MM;
+        out.push((Unreachable::FingerMoved, grasp_of(moved)));
+
+        // The whole grasp moved away from the base, in the direction of its centroid.
+        let c = tips.iter().map(|t| t.pos).sum::<Vec3>() / tips.len() as f32;
+        let dir = c.try_normalize().unwrap_or(Vec3::X);
+        let moved: Vec<Pose> = tips
+            .iter()
+            .map(|t| Pose::new(t.rot, t.pos + dir * ARM_SHIFT_MM))
+            .collect();
+        out.push((Unreachable::OutOfReach, grasp_of(moved)));
+    }
+    out
+}
+
+fn grasp_of(targets: Vec<Pose>) -> Grasp {
+    Grasp::new(targets).expect("frames made by forward kinematics are valid targets")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::rx90_mai;
+
+    #[test]
+    fn random_grasps_are_seeded_and_inside_the_limits() {
+        let model = rx90_mai();
+        let a = random_grasps(&model, 7, 20);
+        let b = random_grasps(&model, 7, 20);
+        assert_eq!(a, b);
+        for (q, _) in &a {
+            model.check_joints(q, 0.0).unwrap();
+        }
+        assert_ne!(random_grasps(&model, 8, 1)[0].0, a[0].0);
+    }
+
+    #[test]
+    fn unreachable_shifts_exceed_the_workspace() {
+        // Brute force over many random configurations: fingertip spread and reach.
+        let model = rx90_mai();
+        let mut rng = SplitMix64::new(99);
+        let (mut spread, mut reach) = (0.0f32, 0.0f32);
+        for _ in 0..5000 {
+            let q = random_configuration(&model, &mut rng);
+            let tips = model.fingertips(&q);
+            for a in &tips {
+                reach = reach.max(a.pos.length());
+                for b in &tips {
+                    spread = spread.max((a.pos - b.pos).length());
+                }
+            }
+        }
+        assert!(spread < 400.0, "fingertips {spread} mm apart");
+        assert!(reach < 1500.0, "reach {reach} mm");
+        // A fingertip at FINGER_SHIFT_MM from the others' centroid is farther than the spread
+        // from at least one of them; a grasp moved by ARM_SHIFT_MM is beyond the reach.
+        assert!(FINGER_SHIFT_MM > 2.0 * spread);
+        assert!(ARM_SHIFT_MM > 2.0 * reach);
+    }
+
+    #[test]
+    fn paths_are_smooth() {
+        let model = rx90_mai();
+        let paths = smooth_paths(&model, 3, 2, 50, 0.5);
+        for p in &paths {
+            assert_eq!(p.len(), 50);
+            for w in p.windows(2) {
+                let d = w[0]
+                    .iter()
+                    .zip(&w[1])
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0f32, f32::max);
+                assert!(d < 2.0 * 0.5 * 1.5 / 49.0 + 1e-6, "step {d}");
+            }
+        }
+    }
+}
