@@ -1,0 +1,209 @@
+#![cfg(not(target_arch = "wasm32"))]
+//! The `graspik` command line: a file made by `graspik gen` round-trips through `graspik solve`
+//! (checked by forward kinematics, independently of the solver), malformed grasps are reported
+//! by index and field while the others are still solved, and bad arguments give clear errors.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use graspik::grasp::{parse_grasp_file, Grasp};
+use graspik::solver::metric;
+use serde_json::Value;
+
+fn graspik(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_graspik"))
+        .args(args)
+        .output()
+        .expect("the graspik binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn lines(out: &Output) -> Vec<Value> {
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON: {l}: {e}")))
+        .collect()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Checks that `line`'s joints reach `grasp`'s targets by forward kinematics.
+fn assert_reaches(line: &Value, grasp: &Grasp, what: &str) {
+    let model = graspik::rx90_mai();
+    assert_eq!(line["found"], true, "{what}: {line}");
+    let deg: Vec<f32> = line["joints"]
+        .as_array()
+        .expect("joints")
+        .iter()
+        .map(|v| v.as_f64().unwrap() as f32)
+        .collect();
+    assert_eq!(deg.len(), 34, "{what}");
+    let q = graspik::to_radians(&deg);
+    model.check_joints(&q, 1e-4).unwrap();
+    let tips = model.fingertips(&q);
+    for (k, (tip, target)) in tips.iter().zip(grasp.targets()).enumerate() {
+        let dp = metric::position_error(tip, target);
+        let da = metric::angle(tip, target).to_degrees();
+        // F < 1e-5 with L = 80 mm means Δ < 80·√(4e-5) ≈ 0.5 mm and φ < 0.4°; allow degrees
+        // written with f32 precision.
+        assert!(dp < 1.0 && da < 1.0, "{what} finger {k}: {dp} mm, {da}°");
+    }
+    for key in ["iterations", "retrials", "objective", "micros"] {
+        assert!(line[key].is_number(), "{what}: {key} missing in {line}");
+    }
+}
+
+#[test]
+fn gen_then_solve_round_trips() {
+    let file = scratch("round_trip.json");
+    let out = graspik(&["gen", "--n", "5", "--seed", "11", "--out", file.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = std::fs::read_to_string(&file).unwrap();
+    let grasps: Vec<Grasp> = parse_grasp_file(&text)
+        .unwrap()
+        .into_iter()
+        .map(Result::unwrap)
+        .collect();
+    assert_eq!(grasps.len(), 5);
+
+    for extra in [&[][..], &["--warm-start"][..], &["--solver", "dls"][..], &["--limits", "paper"][..]] {
+        let mut args = vec!["solve"];
+        args.extend_from_slice(extra);
+        args.push(file.to_str().unwrap());
+        let out = graspik(&args);
+        let what = format!("solve {extra:?}");
+        assert!(out.status.success(), "{what}: {}", stderr(&out));
+        let got = lines(&out);
+        assert_eq!(got.len(), 5, "{what}: one line per grasp");
+        for (i, (line, g)) in got.iter().zip(&grasps).enumerate() {
+            if extra == ["--limits", "paper"] && line["found"] == false {
+                // The paper's clamp does not always converge (Section V discussion): it must
+                // still say so honestly.
+                assert!(line["objective"].as_f64().unwrap() >= 1e-5);
+                continue;
+            }
+            assert_reaches(line, g, &format!("{what} grasp {i}"));
+        }
+    }
+}
+
+#[test]
+fn malformed_grasps_are_reported_and_the_others_solved() {
+    let file = scratch("good.json");
+    let out = graspik(&["gen", "--n", "4", "--seed", "3", "--out", file.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = std::fs::read_to_string(&file).unwrap();
+    let grasps: Vec<Grasp> = parse_grasp_file(&text)
+        .unwrap()
+        .into_iter()
+        .map(Result::unwrap)
+        .collect();
+
+    // JSON has no NaN: grasp 1 gets a number with no f32 value, then a "NaN" string; grasp 2 a
+    // matrix that is not a rotation.
+    for (bad_value, at1) in [
+        (serde_json::json!(1e39), "grasps[1].fingertips[2].position[1]"),
+        (serde_json::json!("NaN"), "grasps[1]"),
+    ] {
+        let mut doc: Value = serde_json::from_str(&text).unwrap();
+        doc["grasps"][1]["fingertips"][2]["position"][1] = bad_value.clone();
+        doc["grasps"][2]["fingertips"][0]["rotation"][0] = serde_json::json!([2.0, 0.0, 0.0]);
+        let bad = scratch("bad.json");
+        std::fs::write(&bad, doc.to_string()).unwrap();
+        let out = graspik(&["solve", bad.to_str().unwrap()]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(1), "{bad_value}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        let got = lines(&out);
+        assert_eq!(got.len(), 4, "one line per grasp, in order");
+        assert_eq!(got[1]["found"], false);
+        assert_eq!(got[1]["error"]["at"], at1, "{}", got[1]);
+        assert_eq!(got[2]["found"], false);
+        assert_eq!(
+            got[2]["error"]["at"], "grasps[2].fingertips[0].rotation",
+            "{}",
+            got[2]
+        );
+        assert!(got[2]["error"]["message"].as_str().unwrap().contains("not a rotation"));
+        assert!(err.contains("grasp 1:") && err.contains("grasp 2:"), "{err}");
+        assert_reaches(&got[0], &grasps[0], "grasp 0");
+        assert_reaches(&got[3], &grasps[3], "grasp 3");
+    }
+
+    // A grasp with the wrong number of fingertips is reported too.
+    let mut doc: Value = serde_json::from_str(&text).unwrap();
+    doc["grasps"][0]["fingertips"].as_array_mut().unwrap().pop();
+    let bad = scratch("three_fingers.json");
+    std::fs::write(&bad, doc.to_string()).unwrap();
+    let out = graspik(&["solve", bad.to_str().unwrap()]);
+    let got = lines(&out);
+    assert_eq!(got.len(), 4);
+    assert_eq!(got[0]["error"]["at"], "grasps[0].fingertips", "{}", got[0]);
+    assert_reaches(&got[1], &grasps[1], "grasp 1");
+}
+
+#[test]
+fn bad_input_gives_clear_errors_never_a_panic() {
+    let not_json = scratch("not_json.json");
+    std::fs::write(&not_json, "{\"grasps\": [").unwrap();
+    let bad_model = scratch("bad_model.json");
+    std::fs::write(&bad_model, "{\"arm\": []}").unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (&["validate", "--n", "0"], "--n"),
+        (&["validate", "--limits", "sideways"], "sideways"),
+        (&["validate", "--solver", "magic"], "magic"),
+        (&["validate", "--n", "ten"], "ten"),
+        (&["validate", "--path-span-deg=-3", "--paths"], "path-span"),
+        (&["validate", "--max-iterations", "0"], "I_max"),
+        (&["solve", "/nonexistent/grasps.json"], "cannot read"),
+        (&["solve", not_json.to_str().unwrap()], "invalid JSON"),
+        (&["solve", "--model", bad_model.to_str().unwrap(), not_json.to_str().unwrap()], "model"),
+        (&["solve", "--limits", "both", not_json.to_str().unwrap()], "both"),
+        (&["solve"], "GRASPS.json"),
+        (&["frobnicate"], "frobnicate"),
+    ];
+    for (args, needle) in cases {
+        let out = graspik(args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: expected {needle:?} in {err}");
+    }
+}
+
+#[test]
+fn validate_runs_and_writes_records() {
+    let json = scratch("validate.json");
+    let out = graspik(&[
+        "validate", "--n", "3", "--seed", "2", "--solver", "both", "--limits", "both", "--quiet",
+        "--json", json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    for needle in ["paper/exact", "paper/clamp", "dls", "iterations, median", "Fig. 6", "Fig. 7"] {
+        assert!(text.contains(needle), "{needle} missing:\n{text}");
+    }
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let exp = &doc["experiments"][0];
+    assert_eq!(exp["name"], "random");
+    assert_eq!(exp["records"].as_array().unwrap().len(), 9, "3 grasps × 3 solvers");
+    assert_eq!(exp["summaries"].as_array().unwrap().len(), 3);
+
+    let out = graspik(&["validate", "--unreachable", "--unreachable-n", "1", "--quiet"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}{}", stderr(&out));
+    assert!(text.contains("PASS"), "{text}");
+
+    let out = graspik(&[
+        "validate", "--paths", "--path-count", "1", "--path-steps", "5", "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("warm steps found"));
+}
