@@ -4,7 +4,14 @@
 pub mod error;
 pub mod grasp;
 pub mod kinematics;
+#[cfg(feature = "render")]
+pub mod render;
 pub mod solver;
+#[cfg(all(feature = "viewer", target_arch = "wasm32"))]
+pub mod viewer;
+
+#[cfg(feature = "wasm")]
+pub mod bindings;
 
 pub use error::{Error, Result};
 pub use grasp::Grasp;

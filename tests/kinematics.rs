@@ -1,0 +1,222 @@
+//! Forward kinematics against independent computations, the preset, and the JSON model format.
+
+mod support;
+
+use graspik::kinematics::{rx90_mai_spec, HandArm};
+use graspik::solver::sampling::SplitMix64;
+use graspik::{rx90_mai, Error};
+use support::random_configuration;
+
+type M4 = [[f64; 4]; 4];
+
+/// Eq. (1) written out as the paper's matrix (row 3 corrected to `[0, sin α, cos α, d]`), in f64.
+fn dh_matrix(theta: f64, alpha: f64, a: f64, d: f64) -> M4 {
+    let (st, ct) = theta.sin_cos();
+    let (sa, ca) = alpha.sin_cos();
+    [
+        [ct, -ca * st, sa * st, a * ct],
+        [st, ca * ct, -sa * ct, a * st],
+        [0.0, sa, ca, d],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+fn mul(x: &M4, y: &M4) -> M4 {
+    let mut out = [[0.0; 4]; 4];
+    for i in 0..4 {
+        for j in 0..4 {
+            out[i][j] = (0..4).map(|k| x[i][k] * y[k][j]).sum();
+        }
+    }
+    out
+}
+
+/// Fingertip transform of finger `k` straight from the appendix-style spec (degrees), in f64.
+fn reference_fingertip(model: &HandArm, q: &[f32], k: usize) -> M4 {
+    let spec = model.to_spec();
+    let rad = |deg: f64| deg.to_radians();
+    let mut t: M4 = [
+        [1.0, 0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ];
+    for (j, row) in spec.arm.iter().enumerate() {
+        t = mul(
+            &t,
+            &dh_matrix(
+                f64::from(q[j]) + rad(row.theta),
+                rad(row.alpha),
+                row.a,
+                row.d,
+            ),
+        );
+    }
+    let a = spec.arm.len();
+    let f = &spec.fingers[k];
+    let theta6 = f64::from(q[a]) + rad(f.wrist_offset) + rad(f.wrist.theta);
+    t = mul(
+        &t,
+        &dh_matrix(theta6, rad(f.wrist.alpha), f.wrist.a, f.wrist.d),
+    );
+    let start = model.finger_start(k);
+    for (i, row) in f.joints.iter().enumerate() {
+        t = mul(
+            &t,
+            &dh_matrix(
+                f64::from(q[start + i]) + rad(row.theta),
+                rad(row.alpha),
+                row.a,
+                row.d,
+            ),
+        );
+    }
+    t
+}
+
+graspik_test! {
+    fn fk_matches_independent_f64_matrices() {
+        let model = rx90_mai();
+        let mut rng = SplitMix64::new(7);
+        for _ in 0..50 {
+            let q = random_configuration(&model, &mut rng);
+            let tips = model.fingertips(&q);
+            for (k, tip) in tips.iter().enumerate() {
+                let r = reference_fingertip(&model, &q, k);
+                for i in 0..3 {
+                    let p = f64::from(tip.pos[i]);
+                    assert!((p - r[i][3]).abs() < 2e-3, "finger {k} position[{i}]: {p} vs {}", r[i][3]);
+                    for j in 0..3 {
+                        let m = f64::from(tip.rot.col(j)[i]);
+                        assert!((m - r[i][j]).abs() < 2e-5, "finger {k} R[{i}][{j}]: {m} vs {}", r[i][j]);
+                    }
+                }
+            }
+        }
+    }
+}
+
+graspik_test! {
+    fn fk_by_hand_at_the_zero_configuration() {
+        // θ = 0 everywhere (FK does not need the limits). By hand, from the appendix:
+        // F1 = Rx(−90); F2 adds a2 = 450 along x1 = x0 → (450, 0, 0); F3 = Rx(−90)Rx(90) = I;
+        // F4 adds d4 = 450 along z3 = z0 → (450, 0, 450), rotation Rx(−90); F5 = I at the
+        // same point. Finger 1's θ6 row (α 90, a 67, d 276) then puts its frame 6 at
+        // (450 + 67, 0, 450 + 276) = (517, 0, 726) with rotation Rx(90): y6 = z0, z6 = −y0.
+        let model = rx90_mai();
+        let q = vec![0.0; model.dof()];
+        let frames = model.forward(&q);
+        let f5 = frames.arm[5];
+        assert!((f5.pos - glam::Vec3::new(450.0, 0.0, 450.0)).length() < 1e-3, "{:?}", f5.pos);
+        assert!((f5.rot - glam::Mat3::IDENTITY).abs_diff_eq(glam::Mat3::ZERO, 1e-6));
+        let f6 = frames.fingers[0][0];
+        assert!((f6.pos - glam::Vec3::new(517.0, 0.0, 726.0)).length() < 1e-3, "{:?}", f6.pos);
+        assert!(f6.rot.y_axis.abs_diff_eq(glam::Vec3::Z, 1e-6), "{:?}", f6.rot);
+        assert!(f6.rot.z_axis.abs_diff_eq(-glam::Vec3::Y, 1e-6), "{:?}", f6.rot);
+        // Frame 13 is 15 mm (the fingertip sphere's radius) from the sphere centre, frame 10.
+        for k in 0..4 {
+            let centre = frames.fingers[k][4].pos;
+            let tip = frames.tip(k);
+            assert!(((tip.pos - centre).length() - 15.0).abs() < 1e-3);
+            // and its z axis is the outward normal there.
+            assert!(((tip.pos - centre).normalize() - tip.z_axis()).length() < 1e-4);
+        }
+    }
+}
+
+graspik_test! {
+    fn preset_layout_and_conventions() {
+        let model = rx90_mai();
+        assert_eq!(model.dof(), 34);
+        assert_eq!(model.arm_dof(), 6);
+        assert_eq!(model.finger_count(), 4);
+        for k in 0..4 {
+            assert_eq!(model.finger_start(k), 6 + 7 * k);
+            assert_eq!(model.fingers()[k].joints.len(), 7);
+        }
+        let deg = |r: f32| r.to_degrees();
+        // θ6 in finger 1's convention, [−180, 360]; finger 4 sees it shifted by δ4 = −33.7°,
+        // giving the appendix's [−213.7, 326.3].
+        let (lo, hi) = model.limits(5);
+        assert!((deg(lo) + 180.0).abs() < 1e-3 && (deg(hi) - 360.0).abs() < 1e-3);
+        let d4 = deg(model.fingers()[3].wrist_offset);
+        assert!((d4 + 33.7).abs() < 1e-4);
+        assert!((deg(lo) + d4 + 213.7).abs() < 1e-3 && (deg(hi) + d4 - 326.3).abs() < 1e-3);
+        // Finger 2's a8 is 0 as printed.
+        assert_eq!(model.fingers()[1].joints[1].dh.a, 0.0);
+        assert_eq!(model.fingers()[0].joints[1].dh.a, 76.0);
+        // θ13 covers a full turn.
+        let (lo, hi) = model.limits(6 + 6);
+        assert!((deg(hi - lo) - 360.0).abs() < 1e-3);
+    }
+}
+
+graspik_test! {
+    fn preset_round_trips_through_json() {
+        let model = rx90_mai();
+        let text = model.to_json();
+        let back = HandArm::from_json(&text).expect("the preset's own JSON loads");
+        assert_eq!(back, model);
+        assert_eq!(back.to_spec(), &rx90_mai_spec());
+        // A JSON model written by hand (the preset's structure) gives the same FK.
+        let q = model.mid_configuration();
+        assert_eq!(back.fingertips(&q), model.fingertips(&q));
+    }
+}
+
+fn model_error(text: &str) -> Error {
+    HandArm::from_json(text).expect_err("the model must be rejected")
+}
+
+fn preset_json_with(edit: impl FnOnce(&mut serde_json::Value)) -> String {
+    let mut v: serde_json::Value = serde_json::from_str(&rx90_mai().to_json()).unwrap();
+    edit(&mut v);
+    v.to_string()
+}
+
+graspik_test! {
+    fn bad_models_are_rejected_with_their_location() {
+        let e = model_error("{\"arm\": [");
+        assert!(matches!(e, Error::Json { .. }), "{e}");
+        assert!(e.at().starts_with("line 1"), "{e}");
+
+        let e = model_error(&preset_json_with(|v| v["fingers"][1]["joints"][3]["min"] = 120.0.into()));
+        assert_eq!(e.at(), "fingers[1].joints[3].min", "{e}");
+        assert!(e.to_string().contains("greater than max"), "{e}");
+
+        let e = model_error(&preset_json_with(|v| v["fingers"] = serde_json::json!([])));
+        assert_eq!(e.at(), "fingers", "{e}");
+
+        let e = model_error(&preset_json_with(|v| v["fingers"][2]["joints"] = serde_json::json!([])));
+        assert_eq!(e.at(), "fingers[2].joints", "{e}");
+
+        let e = model_error(&preset_json_with(|v| v["wrist"]["max"] = (-500.0).into()));
+        assert_eq!(e.at(), "wrist.min", "{e}");
+
+        let e = model_error(&preset_json_with(|v| v["arm"][0]["a"] = 1e300.into()));
+        assert_eq!(e.at(), "arm[0].a", "{e}");
+
+        // A typo is not silently ignored.
+        let e = model_error(&preset_json_with(|v| v["arm"][0]["alhpa"] = 1.0.into()));
+        assert!(e.to_string().contains("alhpa"), "{e}");
+
+        // Numbers JSON cannot hold.
+        let e = model_error(&rx90_mai().to_json().replacen("450.0", "1e999", 1));
+        assert!(matches!(e, Error::Json { .. }), "{e}");
+    }
+}
+
+graspik_test! {
+    fn joint_vectors_are_checked() {
+        let model = rx90_mai();
+        let mut q = model.mid_configuration();
+        assert!(model.check_joints(&q, 0.0).is_ok());
+        assert_eq!(model.check_joints(&q[..33], 0.0).unwrap_err().at(), "joints");
+        q[12] = f32::NAN;
+        assert_eq!(model.check_joints(&q, 0.0).unwrap_err().at(), "joints[12]");
+        q[12] = 10.0;
+        let e = model.check_joints(&q, 0.0).unwrap_err();
+        assert_eq!(e.at(), "joints[12]");
+        assert!(e.to_string().contains("finger 1 θ13"), "{e}");
+    }
+}

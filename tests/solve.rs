@@ -1,0 +1,271 @@
+//! FK → IK → FK round trips, unreachable grasps, warm starts, stepping, determinism, bad input.
+
+mod support;
+
+use glam::{Mat3, Vec3};
+use graspik::solver::sampling::SplitMix64;
+use graspik::solver::{metric, Solver, Status};
+use graspik::{rx90_mai, solve, Error, Grasp, HandArm, LimitMode, Params, Pose, Solution, Start};
+use support::random_configuration;
+
+/// Independent check of an answer: the joints are inside the limits, and forward kinematics of
+/// them, evaluated here, meets ε and agrees with the reported errors.
+fn assert_answer_is_true(model: &HandArm, grasp: &Grasp, sol: &Solution, params: &Params) {
+    assert_eq!(sol.joints.len(), model.dof());
+    for (i, &v) in sol.joints.iter().enumerate() {
+        let (lo, hi) = model.limits(i);
+        assert!(
+            v >= lo && v <= hi,
+            "{} = {v} outside [{lo}, {hi}]",
+            model.joint_name(i)
+        );
+    }
+    let tips = model.fingertips(&sol.joints);
+    let inv_l2 = 1.0 / (params.weight_l * params.weight_l);
+    let f: f32 = tips
+        .iter()
+        .zip(grasp.targets())
+        .map(|(t, g)| metric::objective(t, g, inv_l2))
+        .sum::<f32>()
+        / tips.len() as f32;
+    assert!(
+        (f - sol.objective).abs() <= 1e-6 + 1e-3 * f,
+        "reported F {} vs FK {f}",
+        sol.objective
+    );
+    assert_eq!(
+        sol.found,
+        f < params.epsilon,
+        "found must mean F < ε by FK (F = {f})"
+    );
+    for (k, (t, g)) in tips.iter().zip(grasp.targets()).enumerate() {
+        let d = (t.pos - g.pos).length();
+        assert!(
+            (d - sol.fingers[k].position_mm).abs() < 1e-3,
+            "finger {k} position error"
+        );
+        if sol.found {
+            // F < 1e-5 bounds each fingertip: Δ < L·√(Kε) and the angle likewise.
+            assert!(
+                d < params.weight_l * (4.0 * params.epsilon).sqrt() + 1e-3,
+                "finger {k} is {d} mm off"
+            );
+        }
+    }
+}
+
+struct Stats {
+    found: usize,
+    iterations: Vec<u32>,
+    retrials: Vec<u32>,
+}
+
+fn round_trips(mode: LimitMode, n: usize) -> Stats {
+    let model = rx90_mai();
+    let params = Params {
+        limits: mode,
+        ..Params::default()
+    };
+    let mut rng = SplitMix64::new(2005);
+    let mut stats = Stats {
+        found: 0,
+        iterations: vec![],
+        retrials: vec![],
+    };
+    for _ in 0..n {
+        let q = random_configuration(&model, &mut rng);
+        let grasp = Grasp::from_configuration(&model, &q);
+        let sol = solve(&model, &grasp, params, Start::Sequence).unwrap();
+        assert_answer_is_true(&model, &grasp, &sol, &params);
+        stats.found += usize::from(sol.found);
+        stats.iterations.push(sol.iterations);
+        stats.retrials.push(sol.retrials);
+    }
+    stats.iterations.sort_unstable();
+    let mean = |v: &[u32]| v.iter().map(|&x| f64::from(x)).sum::<f64>() / v.len() as f64;
+    println!(
+        "{mode:?}: {}/{n} found, iterations mean {:.0} median {}, retrials mean {:.1}",
+        stats.found,
+        mean(&stats.iterations),
+        stats.iterations[n / 2],
+        mean(&stats.retrials)
+    );
+    stats
+}
+
+graspik_test! {
+    fn hundred_random_grasps_round_trip_with_exact_limits() {
+        // Every grasp made by FK is reachable, but the method is a local search with restarts
+        // and a budget of I_max = 25,000 iterations: on this set it solves 99 of 100 (the
+        // paper reports 100% of its 1,000). Every answer, found or not, is checked above.
+        let stats = round_trips(LimitMode::Exact, 100);
+        assert!(stats.found >= 97, "only {} of 100 solved", stats.found);
+        assert!(stats.retrials.iter().any(|&r| r > 0), "restarts must happen on some grasps");
+    }
+}
+
+graspik_test! {
+    fn paper_clamp_round_trips_are_honest() {
+        // The paper's literal clamp solves far fewer; whatever it reports must be true.
+        let stats = round_trips(LimitMode::Paper, 100);
+        assert!(stats.found >= 30, "only {} of 100 solved", stats.found);
+    }
+}
+
+fn moved(grasp: &Grasp, k: usize, by: Vec3) -> Grasp {
+    let mut t = grasp.targets().to_vec();
+    t[k].pos += by;
+    Grasp::new(t).unwrap()
+}
+
+graspik_test! {
+    fn unreachable_grasps_are_not_found() {
+        let model = rx90_mai();
+        let mut rng = SplitMix64::new(77);
+        let params = Params::default();
+        let grasp = Grasp::from_configuration(&model, &random_configuration(&model, &mut rng));
+        // One fingertip half a metre from the others: no hand spans that.
+        let one_off = moved(&grasp, 2, Vec3::new(0.0, 500.0, 0.0));
+        // The whole grasp five metres away: out of the arm's reach.
+        let far = Grasp::new(grasp.targets().iter().map(|t| Pose::new(t.rot, t.pos + Vec3::new(5000.0, 0.0, 0.0))).collect()).unwrap();
+        for g in [one_off, far] {
+            let sol = solve(&model, &g, params, Start::Sequence).unwrap();
+            assert!(!sol.found);
+            assert_eq!(sol.iterations, params.max_iterations);
+            assert!(sol.retrials > 0);
+            assert_answer_is_true(&model, &g, &sol, &params);
+        }
+    }
+}
+
+graspik_test! {
+    fn warm_start_follows_a_nearby_grasp_in_one_trial() {
+        let model = rx90_mai();
+        let mut rng = SplitMix64::new(4);
+        let params = Params::default();
+        let mut q = random_configuration(&model, &mut rng);
+        let first = Grasp::from_configuration(&model, &q);
+        let sol = solve(&model, &first, params, Start::Sequence).unwrap();
+        assert!(sol.found);
+        // A path: move every joint a little, keep inside the limits.
+        for _ in 0..5 {
+            for (i, v) in q.iter_mut().enumerate() {
+                let (lo, hi) = model.limits(i);
+                *v = (*v + rng.range(-0.01, 0.01)).clamp(lo, hi);
+            }
+            let next = Grasp::from_configuration(&model, &q);
+            let cold = solve(&model, &next, params, Start::Sequence).unwrap();
+            let warm = solve(&model, &next, params, Start::From(sol.joints.clone())).unwrap();
+            assert!(warm.found);
+            assert_answer_is_true(&model, &next, &warm, &params);
+            assert!(warm.iterations < cold.iterations.max(2), "warm {} vs cold {}", warm.iterations, cold.iterations);
+        }
+    }
+}
+
+graspik_test! {
+    fn stepping_is_solve_and_every_step_tells_the_truth() {
+        let model = rx90_mai();
+        let mut rng = SplitMix64::new(12);
+        let grasp = Grasp::from_configuration(&model, &random_configuration(&model, &mut rng));
+        let params = Params::default();
+        let whole = solve(&model, &grasp, params, Start::Sequence).unwrap();
+        let mut s = Solver::new(&model, &grasp, params, Start::Sequence).unwrap();
+        let mut restarts = 0;
+        while s.status() == Status::Running {
+            let before_q = s.joints().to_vec();
+            let r = s.step().clone();
+            // The arm move: the reported curve evaluated at the new value is the new F.
+            let predicted = r.arm.curve.eval(r.arm.to);
+            assert!((predicted - r.arm.objective_after).abs() < 1e-3 * (1.0 + predicted.abs()), "{r:?}");
+            assert_eq!(before_q[r.arm.joint], r.arm.from);
+            assert!(r.arm.joint < model.arm_dof());
+            // Exact limits never increase the objective.
+            assert!(r.arm.objective_after <= r.arm.objective_before * (1.0 + 1e-4) + 1e-7);
+            for (k, m) in r.fingers.iter().enumerate() {
+                assert_eq!(model.finger_joint(m.joint).0, k);
+                assert!(m.objective_after <= m.objective_before * (1.0 + 1e-4) + 1e-7);
+            }
+            if r.restarted {
+                restarts += 1;
+                assert!(r.check.is_some_and(|c| c.retry));
+            }
+            if r.iteration % 10 == 0 {
+                assert!(r.check.is_some());
+            }
+        }
+        assert_eq!(s.solution(), whole, "stepping must give exactly what solve gives");
+        assert_eq!(restarts, whole.retrials);
+    }
+}
+
+graspik_test! {
+    fn same_input_same_output() {
+        let model = rx90_mai();
+        let mut rng = SplitMix64::new(99);
+        for mode in [LimitMode::Exact, LimitMode::Paper] {
+            let grasp = Grasp::from_configuration(&model, &random_configuration(&model, &mut rng));
+            let params = Params { limits: mode, max_iterations: 3000, ..Params::default() };
+            let a = solve(&model, &grasp, params, Start::Sequence).unwrap();
+            let b = solve(&model, &grasp, params, Start::Sequence).unwrap();
+            assert_eq!(a, b);
+            assert_eq!(a.joints.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.joints.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+        }
+    }
+}
+
+graspik_test! {
+    fn bad_grasps_starts_and_parameters_are_rejected_by_name() {
+        let model = rx90_mai();
+        let good = Grasp::from_configuration(&model, &model.mid_configuration());
+        let mut t = good.targets().to_vec();
+        t[1].pos.y = f32::NAN;
+        let e = Grasp::new(t).unwrap_err();
+        assert_eq!(e.at(), "fingertips[1].position", "{e}");
+
+        let mut t = good.targets().to_vec();
+        t[3].rot = Mat3::from_cols(Vec3::X, Vec3::X, Vec3::Z);
+        let e = Grasp::new(t).unwrap_err();
+        assert_eq!(e.at(), "fingertips[3].rotation", "{e}");
+        assert!(e.to_string().contains("not a rotation"), "{e}");
+
+        // A mirror is orthonormal but not a rotation.
+        let mut t = good.targets().to_vec();
+        t[0].rot = Mat3::from_cols(Vec3::X, Vec3::Y, -Vec3::Z);
+        assert_eq!(Grasp::new(t).unwrap_err().at(), "fingertips[0].rotation");
+
+        let three = Grasp::new(good.targets()[..3].to_vec()).unwrap();
+        let e = solve(&model, &three, Params::default(), Start::Sequence).unwrap_err();
+        assert!(matches!(e, Error::Grasp { .. }) && e.to_string().contains("4 fingers"), "{e}");
+
+        let e = solve(&model, &good, Params::default(), Start::From(vec![0.0; 30])).unwrap_err();
+        assert_eq!(e.at(), "start.joints", "{e}");
+        let mut q = model.mid_configuration();
+        q[0] = 3.0;
+        let e = solve(&model, &good, Params::default(), Start::From(q)).unwrap_err();
+        assert_eq!(e.at(), "start.joints[0]", "{e}");
+
+        for (p, at) in [
+            (Params { weight_l: 0.0, ..Params::default() }, "weight_l"),
+            (Params { epsilon: f32::NAN, ..Params::default() }, "epsilon"),
+            (Params { delta: -1.0, ..Params::default() }, "delta"),
+            (Params { max_iterations: 0, ..Params::default() }, "max_iterations"),
+        ] {
+            assert_eq!(solve(&model, &good, p, Start::Sequence).unwrap_err().at(), at);
+        }
+
+        // The JSON grasp format: errors name the grasp and the field; the others still parse.
+        let file = format!(
+            "{{\"grasps\": [{}, {}, {{\"fingertips\": 3}}, {}]}}",
+            serde_json::to_string(&good.to_spec()).unwrap(),
+            serde_json::to_string(&good.to_spec()).unwrap().replacen("[[", "[[7,", 1),
+            serde_json::to_string(&good.to_spec()).unwrap(),
+        );
+        let parsed = graspik::grasp::parse_grasp_file(&file).unwrap();
+        assert_eq!(parsed.len(), 4);
+        assert!(parsed[0].is_ok() && parsed[3].is_ok());
+        assert!(parsed[1].as_ref().unwrap_err().at().starts_with("grasps[1]"), "{:?}", parsed[1]);
+        assert_eq!(parsed[2].as_ref().unwrap_err().at(), "grasps[2]");
+        assert!(graspik::grasp::parse_grasp_file("{\"grasps\": [").is_err());
+    }
+}
