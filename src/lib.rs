@@ -12,6 +12,8 @@ pub mod viewer;
 
 #[cfg(feature = "wasm")]
 pub mod bindings;
+#[cfg(feature = "wasm")]
+mod bench_wasm;
 
 pub use error::{Error, Result};
 pub use grasp::Grasp;

@@ -63,7 +63,15 @@ fn assert_reaches(line: &Value, grasp: &Grasp, what: &str) {
 #[test]
 fn gen_then_solve_round_trips() {
     let file = scratch("round_trip.json");
-    let out = graspik(&["gen", "--n", "5", "--seed", "11", "--out", file.to_str().unwrap()]);
+    let out = graspik(&[
+        "gen",
+        "--n",
+        "5",
+        "--seed",
+        "11",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let text = std::fs::read_to_string(&file).unwrap();
     let grasps: Vec<Grasp> = parse_grasp_file(&text)
@@ -73,7 +81,12 @@ fn gen_then_solve_round_trips() {
         .collect();
     assert_eq!(grasps.len(), 5);
 
-    for extra in [&[][..], &["--warm-start"][..], &["--solver", "dls"][..], &["--limits", "paper"][..]] {
+    for extra in [
+        &[][..],
+        &["--warm-start"][..],
+        &["--solver", "dls"][..],
+        &["--limits", "paper"][..],
+    ] {
         let mut args = vec!["solve"];
         args.extend_from_slice(extra);
         args.push(file.to_str().unwrap());
@@ -97,7 +110,15 @@ fn gen_then_solve_round_trips() {
 #[test]
 fn malformed_grasps_are_reported_and_the_others_solved() {
     let file = scratch("good.json");
-    let out = graspik(&["gen", "--n", "4", "--seed", "3", "--out", file.to_str().unwrap()]);
+    let out = graspik(&[
+        "gen",
+        "--n",
+        "4",
+        "--seed",
+        "3",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let text = std::fs::read_to_string(&file).unwrap();
     let grasps: Vec<Grasp> = parse_grasp_file(&text)
@@ -109,7 +130,10 @@ fn malformed_grasps_are_reported_and_the_others_solved() {
     // JSON has no NaN: grasp 1 gets a number with no f32 value, then a "NaN" string; grasp 2 a
     // matrix that is not a rotation.
     for (bad_value, at1) in [
-        (serde_json::json!(1e39), "grasps[1].fingertips[2].position[1]"),
+        (
+            serde_json::json!(1e39),
+            "grasps[1].fingertips[2].position[1]",
+        ),
         (serde_json::json!("NaN"), "grasps[1]"),
     ] {
         let mut doc: Value = serde_json::from_str(&text).unwrap();
@@ -131,8 +155,14 @@ fn malformed_grasps_are_reported_and_the_others_solved() {
             "{}",
             got[2]
         );
-        assert!(got[2]["error"]["message"].as_str().unwrap().contains("not a rotation"));
-        assert!(err.contains("grasp 1:") && err.contains("grasp 2:"), "{err}");
+        assert!(got[2]["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("not a rotation"));
+        assert!(
+            err.contains("grasp 1:") && err.contains("grasp 2:"),
+            "{err}"
+        );
         assert_reaches(&got[0], &grasps[0], "grasp 0");
         assert_reaches(&got[3], &grasps[3], "grasp 3");
     }
@@ -164,8 +194,19 @@ fn bad_input_gives_clear_errors_never_a_panic() {
         (&["validate", "--max-iterations", "0"], "I_max"),
         (&["solve", "/nonexistent/grasps.json"], "cannot read"),
         (&["solve", not_json.to_str().unwrap()], "invalid JSON"),
-        (&["solve", "--model", bad_model.to_str().unwrap(), not_json.to_str().unwrap()], "model"),
-        (&["solve", "--limits", "both", not_json.to_str().unwrap()], "both"),
+        (
+            &[
+                "solve",
+                "--model",
+                bad_model.to_str().unwrap(),
+                not_json.to_str().unwrap(),
+            ],
+            "model",
+        ),
+        (
+            &["solve", "--limits", "both", not_json.to_str().unwrap()],
+            "both",
+        ),
         (&["solve"], "GRASPS.json"),
         (&["frobnicate"], "frobnicate"),
     ];
@@ -174,7 +215,10 @@ fn bad_input_gives_clear_errors_never_a_panic() {
         let err = stderr(&out);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
-        assert!(err.contains(needle), "{args:?}: expected {needle:?} in {err}");
+        assert!(
+            err.contains(needle),
+            "{args:?}: expected {needle:?} in {err}"
+        );
     }
 }
 
@@ -182,27 +226,60 @@ fn bad_input_gives_clear_errors_never_a_panic() {
 fn validate_runs_and_writes_records() {
     let json = scratch("validate.json");
     let out = graspik(&[
-        "validate", "--n", "3", "--seed", "2", "--solver", "both", "--limits", "both", "--quiet",
-        "--json", json.to_str().unwrap(),
+        "validate",
+        "--n",
+        "3",
+        "--seed",
+        "2",
+        "--solver",
+        "both",
+        "--limits",
+        "both",
+        "--quiet",
+        "--json",
+        json.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let text = String::from_utf8_lossy(&out.stdout);
-    for needle in ["paper/exact", "paper/clamp", "dls", "iterations, median", "Fig. 6", "Fig. 7"] {
+    for needle in [
+        "paper/exact",
+        "paper/clamp",
+        "dls",
+        "iterations, median",
+        "Fig. 6",
+        "Fig. 7",
+    ] {
         assert!(text.contains(needle), "{needle} missing:\n{text}");
     }
     let doc: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let exp = &doc["experiments"][0];
     assert_eq!(exp["name"], "random");
-    assert_eq!(exp["records"].as_array().unwrap().len(), 9, "3 grasps × 3 solvers");
+    assert_eq!(
+        exp["records"].as_array().unwrap().len(),
+        9,
+        "3 grasps × 3 solvers"
+    );
     assert_eq!(exp["summaries"].as_array().unwrap().len(), 3);
 
-    let out = graspik(&["validate", "--unreachable", "--unreachable-n", "1", "--quiet"]);
+    let out = graspik(&[
+        "validate",
+        "--unreachable",
+        "--unreachable-n",
+        "1",
+        "--quiet",
+    ]);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{text}{}", stderr(&out));
     assert!(text.contains("PASS"), "{text}");
 
     let out = graspik(&[
-        "validate", "--paths", "--path-count", "1", "--path-steps", "5", "--quiet",
+        "validate",
+        "--paths",
+        "--path-count",
+        "1",
+        "--path-steps",
+        "5",
+        "--quiet",
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(String::from_utf8_lossy(&out.stdout).contains("warm steps found"));

@@ -586,8 +586,20 @@ mod tests {
             qp[i] += h;
             qm[i] -= h;
             let (mut ep, mut em) = (vec![0.0; rows], vec![0.0; rows]);
-            errors(&model.forward(&qp), grasp.targets(), l, 1.0 / (l * l), &mut ep);
-            errors(&model.forward(&qm), grasp.targets(), l, 1.0 / (l * l), &mut em);
+            errors(
+                &model.forward(&qp),
+                grasp.targets(),
+                l,
+                1.0 / (l * l),
+                &mut ep,
+            );
+            errors(
+                &model.forward(&qm),
+                grasp.targets(),
+                l,
+                1.0 / (l * l),
+                &mut em,
+            );
             for r in 0..rows {
                 let fd = -(ep[r] - em[r]) / (2.0 * h);
                 let an = jac[r * n + i];

@@ -86,7 +86,12 @@ pub fn random_grasps(model: &HandArm, seed: u64, n: usize) -> Vec<(Vec<f32>, Gra
 /// one at most `span` radians away in every joint (inside the limits), eased by smoothstep so
 /// that it starts and ends at rest.
 #[must_use]
-pub fn smooth_path(model: &HandArm, rng: &mut SplitMix64, steps: usize, span: f32) -> Vec<Vec<f32>> {
+pub fn smooth_path(
+    model: &HandArm,
+    rng: &mut SplitMix64,
+    steps: usize,
+    span: f32,
+) -> Vec<Vec<f32>> {
     let a = random_configuration(model, rng);
     let b: Vec<f32> = a
         .iter()

@@ -120,7 +120,8 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, String> {
         .map_err(|e| e.to_string())?;
         writeln!(out, "{line}").map_err(|e| format!("cannot write stdout: {e}"))?;
     }
-    out.flush().map_err(|e| format!("cannot write stdout: {e}"))?;
+    out.flush()
+        .map_err(|e| format!("cannot write stdout: {e}"))?;
     Ok(if bad == 0 {
         ExitCode::SUCCESS
     } else {

@@ -124,7 +124,11 @@ pub fn limits_name(mode: LimitMode) -> &'static str {
 }
 
 /// Every (method, limit mode) pair asked for; DLS once whatever the limits.
-pub fn runners(opts: &SolveOptions, solver: SolverArg, limits: LimitsArg) -> Result<Vec<Runner>, String> {
+pub fn runners(
+    opts: &SolveOptions,
+    solver: SolverArg,
+    limits: LimitsArg,
+) -> Result<Vec<Runner>, String> {
     let base = Params {
         max_iterations: opts.max_iterations,
         ..Params::default()

@@ -132,15 +132,13 @@ pub fn histogram(title: &str, v: &[u32], max_bins: usize) -> String {
             format!("{lo}–{}", lo + width - 1)
         }
     };
-    let lw = (0..bins).map(|b| label(b).chars().count()).max().unwrap_or(0);
+    let lw = (0..bins)
+        .map(|b| label(b).chars().count())
+        .max()
+        .unwrap_or(0);
     for (b, &c) in counts.iter().enumerate() {
         let bar = (c * 50).div_ceil(peak.max(1));
-        let _ = writeln!(
-            out,
-            "  {:>lw$} | {:<50} {c}",
-            label(b),
-            "#".repeat(bar)
-        );
+        let _ = writeln!(out, "  {:>lw$} | {:<50} {c}", label(b), "#".repeat(bar));
     }
     out
 }

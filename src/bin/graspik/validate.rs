@@ -131,7 +131,12 @@ struct Document<'a> {
     experiments: Vec<Experiment>,
 }
 
-fn timed(runner: &Runner, model: &HandArm, grasp: &Grasp, start: Start) -> Result<(Solution, f64), String> {
+fn timed(
+    runner: &Runner,
+    model: &HandArm,
+    grasp: &Grasp,
+    start: Start,
+) -> Result<(Solution, f64), String> {
     let t = Instant::now();
     let sol = runner
         .method
@@ -152,7 +157,11 @@ fn record(runner: &Runner, case: usize, sol: &Solution, micros: f64) -> Record {
         retrials: sol.retrials,
         objective: sol.objective,
         micros,
-        max_position_mm: sol.fingers.iter().map(|e| e.position_mm).fold(0.0, f32::max),
+        max_position_mm: sol
+            .fingers
+            .iter()
+            .map(|e| e.position_mm)
+            .fold(0.0, f32::max),
         max_angle_deg: sol.fingers.iter().map(|e| e.angle_deg).fold(0.0, f32::max),
     }
 }
@@ -223,7 +232,11 @@ fn header(runners: &[Runner]) -> Vec<String> {
     runners.iter().map(Runner::label).collect()
 }
 
-fn random_grasps(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Result<Experiment, String> {
+fn random_grasps(
+    a: &ValidateArgs,
+    model: &HandArm,
+    runners: &[Runner],
+) -> Result<Experiment, String> {
     let n = a.n as usize;
     let cases = experiment::random_grasps(model, a.seed, n);
     let bar = progress((n * runners.len()) as u64, a.quiet, "random grasps");
@@ -264,15 +277,42 @@ fn random_grasps(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Resul
         v.push(paper.to_string());
         v
     };
-    t.row("found", cells(&|s| pct(s.found, s.solves), "1000/1000 (100%)"));
-    t.row("iterations, mean", cells(&|s| format!("{:.0}", s.iterations.mean), "3,997"));
-    t.row("iterations, median", cells(&|s| format!("{:.0}", s.iterations.median), "–"));
-    t.row("iterations, p95", cells(&|s| format!("{:.0}", s.iterations.p95), "–"));
-    t.row("retrials, mean", cells(&|s| format!("{:.1}", s.retrials.mean), "18"));
-    t.row("time per solve, mean (ms)", cells(&|s| format!("{:.2}", s.millis.mean), "–"));
-    t.row("time per solve, median (ms)", cells(&|s| format!("{:.2}", s.millis.median), "–"));
-    t.row("time per solve, p95 (ms)", cells(&|s| format!("{:.2}", s.millis.p95), "–"));
-    t.row("total time (s)", cells(&|s| format!("{:.1}", s.total_seconds), "–"));
+    t.row(
+        "found",
+        cells(&|s| pct(s.found, s.solves), "1000/1000 (100%)"),
+    );
+    t.row(
+        "iterations, mean",
+        cells(&|s| format!("{:.0}", s.iterations.mean), "3,997"),
+    );
+    t.row(
+        "iterations, median",
+        cells(&|s| format!("{:.0}", s.iterations.median), "–"),
+    );
+    t.row(
+        "iterations, p95",
+        cells(&|s| format!("{:.0}", s.iterations.p95), "–"),
+    );
+    t.row(
+        "retrials, mean",
+        cells(&|s| format!("{:.1}", s.retrials.mean), "18"),
+    );
+    t.row(
+        "time per solve, mean (ms)",
+        cells(&|s| format!("{:.2}", s.millis.mean), "–"),
+    );
+    t.row(
+        "time per solve, median (ms)",
+        cells(&|s| format!("{:.2}", s.millis.median), "–"),
+    );
+    t.row(
+        "time per solve, p95 (ms)",
+        cells(&|s| format!("{:.2}", s.millis.p95), "–"),
+    );
+    t.row(
+        "total time (s)",
+        cells(&|s| format!("{:.1}", s.total_seconds), "–"),
+    );
     println!("{}", t.render());
     for (runner, rec) in runners.iter().zip(&per) {
         let it: Vec<u32> = rec.iter().map(|r| r.iterations).collect();
@@ -280,7 +320,10 @@ fn random_grasps(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Resul
         println!(
             "{}",
             histogram(
-                &format!("iterations per solve, {} (cf. the paper's Fig. 6)", runner.label()),
+                &format!(
+                    "iterations per solve, {} (cf. the paper's Fig. 6)",
+                    runner.label()
+                ),
                 &it,
                 25
             )
@@ -288,7 +331,10 @@ fn random_grasps(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Resul
         println!(
             "{}",
             histogram(
-                &format!("retrials per solve, {} (cf. the paper's Fig. 7)", runner.label()),
+                &format!(
+                    "retrials per solve, {} (cf. the paper's Fig. 7)",
+                    runner.label()
+                ),
                 &rt,
                 25
             )
@@ -352,9 +398,18 @@ fn paths(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Result<Experi
         v.push(paper.to_string());
         v
     };
-    t.row("step 0 found (cold)", cells(&|i, _| pct(cold_found[i], count), "–"));
-    t.row("warm steps found", cells(&|_, s| pct(s.found, s.solves), "all"));
-    t.row("found in the first trial", cells(&|_, s| pct(s.first_trial, s.solves), "all"));
+    t.row(
+        "step 0 found (cold)",
+        cells(&|i, _| pct(cold_found[i], count), "–"),
+    );
+    t.row(
+        "warm steps found",
+        cells(&|_, s| pct(s.found, s.solves), "all"),
+    );
+    t.row(
+        "found in the first trial",
+        cells(&|_, s| pct(s.first_trial, s.solves), "all"),
+    );
     t.row(
         "needed a retry",
         cells(&|_, s| format!("{}", s.solves - s.first_trial), "0"),
@@ -363,13 +418,34 @@ fn paths(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Result<Experi
         "found with < 500 iterations",
         cells(&|_, s| pct(s.under_500_iterations, s.solves), "all"),
     );
-    t.row("iterations, mean", cells(&|_, s| format!("{:.1}", s.iterations.mean), "–"));
-    t.row("iterations, median", cells(&|_, s| format!("{:.0}", s.iterations.median), "–"));
-    t.row("iterations, p95", cells(&|_, s| format!("{:.0}", s.iterations.p95), "–"));
-    t.row("iterations, max", cells(&|_, s| format!("{:.0}", s.iterations.max), "< 500"));
-    t.row("time per step, mean (ms)", cells(&|_, s| format!("{:.3}", s.millis.mean), "88 (2005 PC)"));
-    t.row("time per step, median (ms)", cells(&|_, s| format!("{:.3}", s.millis.median), "–"));
-    t.row("time per step, p95 (ms)", cells(&|_, s| format!("{:.3}", s.millis.p95), "–"));
+    t.row(
+        "iterations, mean",
+        cells(&|_, s| format!("{:.1}", s.iterations.mean), "–"),
+    );
+    t.row(
+        "iterations, median",
+        cells(&|_, s| format!("{:.0}", s.iterations.median), "–"),
+    );
+    t.row(
+        "iterations, p95",
+        cells(&|_, s| format!("{:.0}", s.iterations.p95), "–"),
+    );
+    t.row(
+        "iterations, max",
+        cells(&|_, s| format!("{:.0}", s.iterations.max), "< 500"),
+    );
+    t.row(
+        "time per step, mean (ms)",
+        cells(&|_, s| format!("{:.3}", s.millis.mean), "88 (2005 PC)"),
+    );
+    t.row(
+        "time per step, median (ms)",
+        cells(&|_, s| format!("{:.3}", s.millis.median), "–"),
+    );
+    t.row(
+        "time per step, p95 (ms)",
+        cells(&|_, s| format!("{:.3}", s.millis.p95), "–"),
+    );
     println!("{}", t.render());
     Ok(Experiment {
         name: "paths",
@@ -382,7 +458,11 @@ fn paths(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Result<Experi
     })
 }
 
-fn unreachable(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Result<Experiment, String> {
+fn unreachable(
+    a: &ValidateArgs,
+    model: &HandArm,
+    runners: &[Runner],
+) -> Result<Experiment, String> {
     let cases = experiment::unreachable_grasps(model, a.seed, a.unreachable_n as usize);
     let bar = progress((cases.len() * runners.len()) as u64, a.quiet, "unreachable");
     let mut per: Vec<Vec<Record>> = vec![Vec::new(); runners.len()];
@@ -420,14 +500,32 @@ fn unreachable(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Result<
             })
             .collect::<Vec<_>>()
     };
-    t.row("found (must be 0)", cells(&|s| format!("{}/{}", s.found, s.solves)));
+    t.row(
+        "found (must be 0)",
+        cells(&|s| format!("{}/{}", s.found, s.solves)),
+    );
     t.row("  fingertip moved away", by_kind(Unreachable::FingerMoved));
     t.row("  grasp out of reach", by_kind(Unreachable::OutOfReach));
-    t.row("iterations, mean", cells(&|s| format!("{:.0}", s.iterations.mean)));
-    t.row("retrials, mean", cells(&|s| format!("{:.1}", s.retrials.mean)));
-    t.row("time to \"not found\", mean (ms)", cells(&|s| format!("{:.1}", s.millis.mean)));
-    t.row("time to \"not found\", max (ms)", cells(&|s| format!("{:.1}", s.millis.max)));
-    t.row("total time (s)", cells(&|s| format!("{:.2}", s.total_seconds)));
+    t.row(
+        "iterations, mean",
+        cells(&|s| format!("{:.0}", s.iterations.mean)),
+    );
+    t.row(
+        "retrials, mean",
+        cells(&|s| format!("{:.1}", s.retrials.mean)),
+    );
+    t.row(
+        "time to \"not found\", mean (ms)",
+        cells(&|s| format!("{:.1}", s.millis.mean)),
+    );
+    t.row(
+        "time to \"not found\", max (ms)",
+        cells(&|s| format!("{:.1}", s.millis.max)),
+    );
+    t.row(
+        "total time (s)",
+        cells(&|s| format!("{:.2}", s.total_seconds)),
+    );
     println!("{}", t.render());
     let all = summaries.iter().all(|s| s.found == 0);
     println!(

@@ -1,0 +1,128 @@
+//! Criterion benches (seeded), the paper's method against the damped-least-squares baseline on
+//! the same grasps: one iteration, one solve of a random grasp, one warm-started path step.
+//!
+//! `cargo bench --bench solver`. The solves are timed over a fixed batch of seeded grasps (one
+//! criterion iteration solves the whole batch; time per solve = reported time / batch).
+
+use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
+use graspik::solver::experiment::{self, Method};
+use graspik::solver::{DlsParams, DlsSolver};
+use graspik::{rx90_mai, Grasp, Params, Solver, Start};
+
+const SEED: u64 = 1;
+/// Grasps per solve sample.
+const BATCH: usize = 10;
+
+fn iteration(c: &mut Criterion) {
+    let model = rx90_mai();
+    let (_, grasp) = experiment::random_grasps(&model, SEED, 1).remove(0);
+    let mut g = c.benchmark_group("iteration");
+    // A solver some way into its first trial, cloned for every iteration timed.
+    let mut paper = Solver::new(&model, &grasp, Params::default(), Start::Sequence).unwrap();
+    for _ in 0..5 {
+        paper.step();
+    }
+    g.bench_function("paper", |b| {
+        b.iter_batched_ref(
+            || paper.clone(),
+            |s| {
+                s.step();
+            },
+            BatchSize::SmallInput,
+        );
+    });
+    let mut dls = DlsSolver::new(&model, &grasp, DlsParams::default(), Start::Sequence).unwrap();
+    for _ in 0..5 {
+        dls.step();
+    }
+    g.bench_function("dls", |b| {
+        b.iter_batched_ref(
+            || dls.clone(),
+            |s| {
+                s.step();
+            },
+            BatchSize::SmallInput,
+        );
+    });
+    g.finish();
+}
+
+fn solve(c: &mut Criterion) {
+    let model = rx90_mai();
+    let cases: Vec<Grasp> = experiment::random_grasps(&model, SEED, BATCH)
+        .into_iter()
+        .map(|(_, g)| g)
+        .collect();
+    let mut g = c.benchmark_group("solve");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(BATCH as u64));
+    for method in [Method::Paper, Method::Dls] {
+        g.bench_with_input(
+            BenchmarkId::new(method.name(), BATCH),
+            &cases,
+            |b, cases| {
+                b.iter(|| {
+                    for grasp in cases {
+                        let s = method
+                            .solve(
+                                &model,
+                                grasp,
+                                Params::default(),
+                                DlsParams::default(),
+                                Start::Sequence,
+                            )
+                            .unwrap();
+                        std::hint::black_box(s.found);
+                    }
+                });
+            },
+        );
+    }
+    g.finish();
+}
+
+fn path_step(c: &mut Criterion) {
+    let model = rx90_mai();
+    // One smooth path (30° span, 100 steps); for each method, the answers along it, then time
+    // solving BATCH consecutive steps each warm-started from the previous step's answer.
+    let path = experiment::smooth_paths(&model, SEED, 1, 100, 30f32.to_radians()).remove(0);
+    let grasps: Vec<Grasp> = path
+        .iter()
+        .map(|q| Grasp::from_configuration(&model, q))
+        .collect();
+    let mut g = c.benchmark_group("path_step");
+    g.throughput(Throughput::Elements(BATCH as u64));
+    for method in [Method::Paper, Method::Dls] {
+        let solve = |grasp: &Grasp, start: Start| {
+            method
+                .solve(
+                    &model,
+                    grasp,
+                    Params::default(),
+                    DlsParams::default(),
+                    start,
+                )
+                .unwrap()
+        };
+        let mut answers = Vec::with_capacity(grasps.len());
+        let mut start = Start::Sequence;
+        for grasp in &grasps {
+            let s = solve(grasp, start);
+            start = Start::From(s.joints.clone());
+            answers.push(s.joints);
+        }
+        let from = 40;
+        g.bench_function(BenchmarkId::new(method.name(), BATCH), |b| {
+            b.iter(|| {
+                for i in from..from + BATCH {
+                    let s = solve(&grasps[i + 1], Start::From(answers[i].clone()));
+                    std::hint::black_box(s.iterations);
+                }
+            });
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, iteration, solve, path_step);
+criterion_main!(benches);

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Builds the native CLI and a `wasm-bindgen --target nodejs` package of the library, then times
+# the same seeded solves on both in one run (benches/wasm/bench.mjs) and prints wasm/native.
+#   benches/wasm/run.sh [N] [SEED] [REPEAT]     (defaults: 20 1 1; the README used 100 1 3)
+# Needs: rustup target wasm32-unknown-unknown, wasm-bindgen 0.2.130, node ≥ 16.
+set -euo pipefail
+N=${1:-20}
+SEED=${2:-1}
+REPEAT=${3:-1}
+cd "$(dirname "$0")/../.."
+TARGET_DIR=${CARGO_TARGET_DIR:-target}
+cargo build --quiet --release --bin graspik
+cargo build --quiet --release --lib --target wasm32-unknown-unknown --features wasm
+wasm-bindgen --target nodejs --out-dir "$TARGET_DIR/bench-wasm" \
+  "$TARGET_DIR/wasm32-unknown-unknown/release/graspik.wasm"
+node benches/wasm/bench.mjs --native "$TARGET_DIR/release/graspik" --pkg "$TARGET_DIR/bench-wasm" \
+  --n "$N" --seed "$SEED" --repeat "$REPEAT" ${BENCH_JSON:+--json "$BENCH_JSON"}
