@@ -326,6 +326,16 @@ impl Default for Model {
     }
 }
 
+/// A line of `graspik solve`'s output, less the timing (f32 printed in their shortest form).
+#[derive(serde::Serialize)]
+struct SolveLine {
+    found: bool,
+    joints: Vec<f32>,
+    iterations: u32,
+    retrials: u32,
+    objective: f32,
+}
+
 /// One JSON line per grasp, the format of `graspik solve` without `micros`.
 pub(crate) fn solve_lines(
     model: &HandArm,
@@ -344,18 +354,19 @@ pub(crate) fn solve_lines(
             solver::solve(model, &g, params, start)
         }) {
             Ok(sol) => {
-                previous = Some(sol.joints.clone());
-                serde_json::json!({
-                    "found": sol.found,
-                    "joints": crate::to_degrees(&sol.joints),
-                    "iterations": sol.iterations,
-                    "retrials": sol.retrials,
-                    "objective": sol.objective,
-                })
+                let line = SolveLine {
+                    found: sol.found,
+                    joints: crate::to_degrees(&sol.joints),
+                    iterations: sol.iterations,
+                    retrials: sol.retrials,
+                    objective: sol.objective,
+                };
+                previous = Some(sol.joints);
+                serde_json::to_string(&line)
             }
-            Err(e) => serde_json::json!({ "error": e.to_string() }),
+            Err(e) => serde_json::to_string(&serde_json::json!({ "error": e.to_string() })),
         };
-        out.push_str(&line.to_string());
+        out.push_str(&line.unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}")));
         out.push('\n');
     }
     out

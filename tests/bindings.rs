@@ -23,7 +23,10 @@ fn solve_through_the_js_api_round_trips() {
     // FK of the answer, through the same API, reaches the targets.
     let back = model.fingertips(&r.joints_deg()).unwrap();
     for k in 0..4 {
-        let d: f32 = (0..3).map(|i| (back[12 * k + i] - targets[12 * k + i]).powi(2)).sum::<f32>().sqrt();
+        let d: f32 = (0..3)
+            .map(|i| (back[12 * k + i] - targets[12 * k + i]).powi(2))
+            .sum::<f32>()
+            .sqrt();
         assert!(d < 0.5, "finger {k} is {d} mm off");
         assert!((d - r.position_errors_mm()[k]).abs() < 1e-3);
     }
@@ -36,7 +39,10 @@ fn stepping_through_the_js_api_matches_solve() {
     let whole = model.solve(&targets, &SolveOptions::new(), None).unwrap();
     let mut s = model.stepper(&targets, &SolveOptions::new(), None).unwrap();
     while s.step(7) == "running" {}
-    assert_eq!(s.status(), if whole.found() { "found" } else { "not_found" });
+    assert_eq!(
+        s.status(),
+        if whole.found() { "found" } else { "not_found" }
+    );
     assert_eq!(s.iterations(), whole.iterations());
     assert_eq!(s.solution().joints_deg(), whole.joints_deg());
     let step: serde_json::Value = serde_json::from_str(&s.last_step_json()).unwrap();
@@ -47,7 +53,12 @@ fn stepping_through_the_js_api_matches_solve() {
 fn bad_input_is_an_error_not_a_panic() {
     let model = Model::new();
     let targets = model.fingertips(&model.mid_configuration_deg()).unwrap();
-    let e = message(model.solve(&targets[..40], &SolveOptions::new(), None).err().unwrap());
+    let e = message(
+        model
+            .solve(&targets[..40], &SolveOptions::new(), None)
+            .err()
+            .unwrap(),
+    );
     assert!(e.contains("targets") && e.contains("48"), "{e}");
     let mut nan = targets.clone();
     nan[13] = f32::NAN;
@@ -55,9 +66,19 @@ fn bad_input_is_an_error_not_a_panic() {
     assert!(e.contains("fingertips[1].position"), "{e}");
     let mut skew = targets.clone();
     skew[3] = 2.0;
-    let e = message(model.solve(&skew, &SolveOptions::new(), None).err().unwrap());
+    let e = message(
+        model
+            .solve(&skew, &SolveOptions::new(), None)
+            .err()
+            .unwrap(),
+    );
     assert!(e.contains("fingertips[0].rotation"), "{e}");
-    let e = message(model.solve(&targets, &SolveOptions::new(), Some(vec![0.0; 3])).err().unwrap());
+    let e = message(
+        model
+            .solve(&targets, &SolveOptions::new(), Some(vec![0.0; 3]))
+            .err()
+            .unwrap(),
+    );
     assert!(e.contains("warmStartDeg"), "{e}");
     let mut o = SolveOptions::new();
     o.set_weight_l(-1.0);
@@ -67,6 +88,11 @@ fn bad_input_is_an_error_not_a_panic() {
     assert!(e.contains("invalid JSON"), "{e}");
     let e = message(model.fingertips(&[1.0, 2.0]).err().unwrap());
     assert!(e.contains("jointsDeg"), "{e}");
-    let e = message(model.solve_grasp_file("[", &SolveOptions::new(), false).err().unwrap());
+    let e = message(
+        model
+            .solve_grasp_file("[", &SolveOptions::new(), false)
+            .err()
+            .unwrap(),
+    );
     assert!(e.contains("line 1"), "{e}");
 }
