@@ -128,6 +128,11 @@ graspik_test! {
             let hi = lo + width;
             let q = rng.range(lo, hi);
             let u = h.minimize(q, lo, hi, LimitMode::Exact);
+            // The change reported with the step (−√(a² + b²) − a at a free minimum) is the
+            // change of the function there.
+            let (u2, change) = h.best_step(q, lo, hi, LimitMode::Exact);
+            assert_eq!(u, u2);
+            assert!((change - h.change(u)).abs() < 1e-4, "case {case}: {change} vs {}", h.change(u));
             assert!(q + u >= lo - 1e-5 && q + u <= hi + 1e-5, "case {case}: {} outside [{lo}, {hi}]", q + u);
             let best = scan(&h, q, lo, hi);
             assert!(f(&h, u) <= best + 1e-4, "case {case}: exact {} > scan {best}", f(&h, u));

@@ -33,9 +33,7 @@ impl DhRow {
     /// Eq. (1) for joint value `theta` (radians): `Rz(θ + θ₀)·Tz(d)·Tx(a)·Rx(α)`.
     #[must_use]
     pub fn transform(&self, theta: f32) -> Pose {
-        let rz = Pose::rot_z(theta + self.theta_offset);
-        let fixed = self.fixed();
-        Pose::new(rz * fixed.rot, rz * fixed.pos)
+        Pose::rz_then(theta + self.theta_offset, &self.fixed())
     }
 }
 
@@ -87,6 +85,10 @@ pub struct HandArm {
     wrist_max: f32,
     fingers: Vec<Finger>,
     spec: HandArmSpec,
+    /// `Tz(d)·Tx(a)·Rx(α)` of every arm joint, computed once.
+    fixed_arm: Vec<Pose>,
+    /// The same for each finger: its θA row first, then its joints.
+    fixed_fingers: Vec<Vec<Pose>>,
 }
 
 /// The frames of one configuration: everything the solver and the renderer need.
@@ -253,7 +255,10 @@ impl HandArm {
         out.arm.clear();
         out.arm.push(Pose::IDENTITY);
         for (j, joint) in self.arm.iter().enumerate() {
-            let next = out.arm[j].mul(&joint.dh.transform(q[j]));
+            let next = out.arm[j].mul(&Pose::rz_then(
+                q[j] + joint.dh.theta_offset,
+                &self.fixed_arm[j],
+            ));
             out.arm.push(next);
         }
         out.fingers.resize_with(self.fingers.len(), Vec::new);
@@ -265,13 +270,17 @@ impl HandArm {
     /// Forward kinematics of finger `k`'s frames only, given the arm frames.
     pub fn finger_forward_into(&self, q: &[f32], k: usize, arm: &[Pose], out: &mut Vec<Pose>) {
         let finger = &self.fingers[k];
+        let fixed = &self.fixed_fingers[k];
         let a = self.arm_dof();
-        let wrist = arm[a - 1].mul(&finger.wrist.transform(q[a - 1] + finger.wrist_offset));
+        let theta_a = q[a - 1] + finger.wrist_offset + finger.wrist.theta_offset;
         out.clear();
-        out.push(wrist);
+        out.push(arm[a - 1].mul(&Pose::rz_then(theta_a, &fixed[0])));
         let start = self.finger_start(k);
         for (j, joint) in finger.joints.iter().enumerate() {
-            let next = out[j].mul(&joint.dh.transform(q[start + j]));
+            let next = out[j].mul(&Pose::rz_then(
+                q[start + j] + joint.dh.theta_offset,
+                &fixed[j + 1],
+            ));
             out.push(next);
         }
     }
@@ -493,7 +502,18 @@ impl HandArmSpec {
                 joints,
             });
         }
+        let fixed_arm = arm.iter().map(|j| j.dh.fixed()).collect();
+        let fixed_fingers = fingers
+            .iter()
+            .map(|f| {
+                std::iter::once(f.wrist.fixed())
+                    .chain(f.joints.iter().map(|j| j.dh.fixed()))
+                    .collect()
+            })
+            .collect();
         Ok(HandArm {
+            fixed_arm,
+            fixed_fingers,
             name: self.name.clone(),
             arm,
             wrist_name: if self.wrist.name.is_empty() {

@@ -84,6 +84,23 @@ impl Pose {
         Mat3::from_cols(Vec3::X, Vec3::new(0.0, c, s), Vec3::new(0.0, -s, c))
     }
 
+    /// `Rz(angle)·fixed`: a DH joint's transform from its constant part `Tz(d)·Tx(a)·Rx(α)`
+    /// (angle in radians). Rotating about z only mixes the first two rows.
+    #[inline]
+    #[must_use]
+    pub fn rz_then(angle: f32, fixed: &Pose) -> Pose {
+        let (s, c) = (libm::sinf(angle), libm::cosf(angle));
+        let rz = |v: Vec3| Vec3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
+        Pose {
+            rot: Mat3::from_cols(
+                rz(fixed.rot.x_axis),
+                rz(fixed.rot.y_axis),
+                rz(fixed.rot.z_axis),
+            ),
+            pos: rz(fixed.pos),
+        }
+    }
+
     /// The rotation as rows (`rows[i][j]` = R_ij), the layout of the JSON grasp format.
     #[must_use]
     pub fn rotation_rows(&self) -> [[f32; 3]; 3] {

@@ -7,9 +7,9 @@ mod objective;
 mod optimizer;
 pub mod sampling;
 
-pub use objective::{Curve, Harmonic, LimitMode};
+pub use dls::{solve_dls, DlsParams, DlsSolver};
+pub use objective::{Curve, Fingertip, Harmonic, LimitMode};
 pub use optimizer::{
     finger_errors, solve, start_configuration, DecrementCheck, FingerError, JointMove, Params,
     Solution, Solver, Start, Status, StepReport,
 };
-pub use dls::{solve_dls, DlsParams, DlsSolver};

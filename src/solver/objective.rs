@@ -21,7 +21,7 @@
 //! L²) never has to be subtracted from itself; the change `α(cos u − 1) + β sin u` is exact to a
 //! few ulps of α and β.
 
-use glam::Vec3;
+use glam::{Mat3, Vec3};
 
 use super::metric::PI2_OVER_4;
 use crate::kinematics::Pose;
@@ -50,6 +50,66 @@ pub struct Harmonic {
     pub a: f32,
     /// Coefficient of sin u.
     pub b: f32,
+}
+
+/// What every joint's coefficients need of one fingertip and its target, computed once per
+/// fingertip pose: the joints differ only by their axis.
+#[derive(Clone, Copy, Debug)]
+pub struct Fingertip {
+    p: Vec3,
+    p_star: Vec3,
+    /// `N = R·R*ᵀ`.
+    n: Mat3,
+    /// `tr N`.
+    trace: f32,
+    /// Axial vector of `N − Nᵀ`.
+    w: Vec3,
+    inv_l2: f32,
+}
+
+impl Fingertip {
+    /// Precomputes the terms of fingertip frame `tip` against `target`, `inv_l2` = 1/L².
+    #[inline]
+    #[must_use]
+    pub fn new(tip: &Pose, target: &Pose, inv_l2: f32) -> Fingertip {
+        let n = tip.rot * target.rot.transpose();
+        // N_ij is column j, row i.
+        let w = Vec3::new(
+            n.y_axis.z - n.z_axis.y,
+            n.z_axis.x - n.x_axis.z,
+            n.x_axis.y - n.y_axis.x,
+        );
+        Fingertip {
+            p: tip.pos,
+            p_star: target.pos,
+            n,
+            trace: n.x_axis.x + n.y_axis.y + n.z_axis.z,
+            w,
+            inv_l2,
+        }
+    }
+
+    /// The coefficients along the joint whose axis is the z axis of `axis_frame`.
+    #[inline]
+    #[must_use]
+    pub fn harmonic(&self, axis_frame: &Pose) -> Harmonic {
+        let z = axis_frame.z_axis();
+        let o = axis_frame.pos;
+        // Translation, Δ².
+        let s = self.p - o;
+        let h = self.p_star - o;
+        let zs = z.dot(s);
+        let zh = z.dot(h);
+        let a_t = -2.0 * (h.dot(s) - zs * zh);
+        let b_t = -2.0 * z.dot(s.cross(h));
+        // Rotation, 3 − tr(R*ᵀR).
+        let a_r = -(self.trace - z.dot(self.n * z));
+        let b_r = z.dot(self.w);
+        Harmonic {
+            a: PI2_OVER_4 * a_r + self.inv_l2 * a_t,
+            b: PI2_OVER_4 * b_r + self.inv_l2 * b_t,
+        }
+    }
 }
 
 /// The objective along one joint in its absolute value θ: `F(θ) = a cos θ + b sin θ + c`.
@@ -84,38 +144,16 @@ impl Harmonic {
     #[inline]
     #[must_use]
     pub fn of_joint(axis_frame: &Pose, tip: &Pose, target: &Pose, inv_l2: f32) -> Harmonic {
-        let z = axis_frame.z_axis();
-        let o = axis_frame.pos;
-        // Translation, Δ².
-        let s = tip.pos - o;
-        let h = target.pos - o;
-        let zs = z.dot(s);
-        let zh = z.dot(h);
-        let a_t = -2.0 * (h.dot(s) - zs * zh);
-        let b_t = -2.0 * z.dot(s.cross(h));
-        // Rotation, 3 − tr(R*ᵀR): N = R·R*ᵀ.
-        let n = tip.rot * target.rot.transpose();
-        let tr = n.x_axis.x + n.y_axis.y + n.z_axis.z;
-        let ztnz = z.dot(n * z);
-        // Axial vector of N − Nᵀ (N_ij is column j, row i).
-        let w = Vec3::new(
-            n.y_axis.z - n.z_axis.y,
-            n.z_axis.x - n.x_axis.z,
-            n.x_axis.y - n.y_axis.x,
-        );
-        let a_r = -(tr - ztnz);
-        let b_r = z.dot(w);
-        Harmonic {
-            a: PI2_OVER_4 * a_r + inv_l2 * a_t,
-            b: PI2_OVER_4 * b_r + inv_l2 * b_t,
-        }
+        Fingertip::new(tip, target, inv_l2).harmonic(axis_frame)
     }
 
     /// `F(q + u) − F(q) = a (cos u − 1) + b sin u`.
     #[inline]
     #[must_use]
     pub fn change(&self, u: f32) -> f32 {
-        self.a * (libm::cosf(u) - 1.0) + self.b * libm::sinf(u)
+        // cos u − 1 = −2 sin²(u/2), without the cancellation of the direct form at small u.
+        let h = libm::sinf(0.5 * u);
+        -2.0 * self.a * h * h + self.b * libm::sinf(u)
     }
 
     /// The curve in the absolute joint value θ, given the current value `q` and `F(q)`.
@@ -134,8 +172,14 @@ impl Harmonic {
     /// affect the objective.
     #[must_use]
     pub fn minimize(&self, q: f32, min: f32, max: f32, mode: LimitMode) -> f32 {
+        self.best_step(q, min, max, mode).0
+    }
+
+    /// [`Harmonic::minimize`] and the change of the objective it brings, `(u, F(q+u) − F(q))`.
+    #[must_use]
+    pub fn best_step(&self, q: f32, min: f32, max: f32, mode: LimitMode) -> (f32, f32) {
         if self.a == 0.0 && self.b == 0.0 {
-            return 0.0;
+            return (0.0, 0.0);
         }
         match mode {
             LimitMode::Exact => self.minimize_exact(min - q, max - q),
@@ -144,27 +188,39 @@ impl Harmonic {
                 // Eq. (18), two-argument form: the stationary point where F'' > 0.
                 let theta = libm::atan2f(-curve.b, -curve.a);
                 // Eqs. (19)–(20).
-                theta.clamp(min, max) - q
+                let u = theta.clamp(min, max) - q;
+                (u, self.change(u))
             }
         }
     }
 
-    /// Exact minimum of `a cos u + b sin u` over `[lo, hi]` (relative, lo ≤ 0 ≤ hi).
-    fn minimize_exact(&self, lo: f32, hi: f32) -> f32 {
+    /// Exact minimum of `a cos u + b sin u` over `[lo, hi]` (relative, lo ≤ 0 ≤ hi), and the
+    /// change it brings.
+    fn minimize_exact(&self, lo: f32, hi: f32) -> (f32, f32) {
         let free = libm::atan2f(-self.b, -self.a);
         // Copies free + 2πn inside [lo, hi]: all equally good; take the one nearest u = 0.
         let n_lo = libm::ceilf((lo - free) / TAU);
         let n_hi = libm::floorf((hi - free) / TAU);
         if n_lo <= n_hi {
             let n_near = libm::roundf(-free / TAU).clamp(n_lo, n_hi);
-            return (free + n_near * TAU).clamp(lo, hi);
+            // At the free minimum a cos u + b sin u = −r, r = √(a² + b²); at u = 0 it is a.
+            // The change −r − a cancels when a ≈ −r (near convergence), so for a < 0 it is
+            // written −b²/(r − a).
+            let r = libm::sqrtf(self.a * self.a + self.b * self.b);
+            let change = if self.a < 0.0 {
+                -(self.b * self.b) / (r - self.a)
+            } else {
+                -(r + self.a)
+            };
+            return ((free + n_near * TAU).clamp(lo, hi), change);
         }
         // No interior minimum: the objective is monotone between its extremes on [lo, hi], so
         // the constrained minimum is the better limit.
-        if self.change(lo) < self.change(hi) {
-            lo
+        let (c_lo, c_hi) = (self.change(lo), self.change(hi));
+        if c_lo < c_hi {
+            (lo, c_lo)
         } else {
-            hi
+            (hi, c_hi)
         }
     }
 }

@@ -11,7 +11,7 @@ use std::borrow::Borrow;
 use serde::Serialize;
 
 use super::metric;
-use super::objective::{Curve, Harmonic, LimitMode};
+use super::objective::{Curve, Fingertip, Harmonic, LimitMode};
 use super::sampling::halton;
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
@@ -221,6 +221,8 @@ pub struct Solver<M: Borrow<HandArm>> {
     best_q: Vec<f32>,
     best_f: f32,
     report: StepReport,
+    /// Scratch: the fingertip terms of the arm step.
+    tips: Vec<Fingertip>,
 }
 
 impl<M: Borrow<HandArm>> Solver<M> {
@@ -261,6 +263,7 @@ impl<M: Borrow<HandArm>> Solver<M> {
                 restarted: false,
                 status: Status::Running,
             },
+            tips: Vec::with_capacity(k),
             q,
             model,
         };
@@ -371,20 +374,22 @@ impl<M: Borrow<HandArm>> Solver<M> {
         let before = self.f;
 
         // OptimizeArm: eq. (15)/(17) summed over the fingers; the best arm joint moves.
+        self.tips.clear();
+        for k in 0..self.targets.len() {
+            self.tips.push(Fingertip::new(
+                self.frames.tip(k),
+                &self.targets[k],
+                self.inv_l2,
+            ));
+        }
         let mut best: Option<(usize, f32, f32, Harmonic)> = None;
         for j in 0..model.arm_dof() {
             let mut h = Harmonic::default();
-            for k in 0..self.targets.len() {
-                h += Harmonic::of_joint(
-                    &self.frames.arm[j],
-                    self.frames.tip(k),
-                    &self.targets[k],
-                    self.inv_l2,
-                );
+            for tip in &self.tips {
+                h += tip.harmonic(&self.frames.arm[j]);
             }
             let (lo, hi) = model.limits(j);
-            let u = h.minimize(self.q[j], lo, hi, mode);
-            let change = h.change(u);
+            let (u, change) = h.best_step(self.q[j], lo, hi, mode);
             if best.is_none_or(|b| change < b.2) {
                 best = Some((j, u, change, h));
             }
@@ -423,18 +428,12 @@ impl<M: Borrow<HandArm>> Solver<M> {
         for k in 0..self.targets.len() {
             let start = model.finger_start(k);
             let n = model.fingers()[k].joints.len();
-            let tip = *self.frames.tip(k);
+            let tip = Fingertip::new(self.frames.tip(k), &self.targets[k], self.inv_l2);
             let mut best: Option<(usize, f32, f32, Harmonic)> = None;
             for i in 0..n {
-                let h = Harmonic::of_joint(
-                    &self.frames.fingers[k][i],
-                    &tip,
-                    &self.targets[k],
-                    self.inv_l2,
-                );
+                let h = tip.harmonic(&self.frames.fingers[k][i]);
                 let (lo, hi) = model.limits(start + i);
-                let u = h.minimize(self.q[start + i], lo, hi, mode);
-                let change = h.change(u);
+                let (u, change) = h.best_step(self.q[start + i], lo, hi, mode);
                 if best.is_none_or(|b| change < b.2) {
                     best = Some((start + i, u, change, h));
                 }
