@@ -491,7 +491,7 @@ fn cholesky_solve(h: &mut [f64], g: &[f64], x: &mut [f64], n: usize) -> bool {
         for k in 0..j {
             d -= h[j * n + k] * h[j * n + k];
         }
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             return false;
         }
         let d = d.sqrt();

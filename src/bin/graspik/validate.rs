@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use graspik::solver::experiment::{self, Method, Unreachable};
+use graspik::solver::experiment::{self, Unreachable};
 use graspik::{Grasp, HandArm, Solution, Start};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
@@ -325,7 +325,7 @@ fn random_grasps(
                     runner.label()
                 ),
                 &it,
-                25
+                26
             )
         );
         println!(
@@ -594,6 +594,5 @@ pub fn bench(a: &BenchArgs) -> Result<ExitCode, String> {
             })
         );
     }
-    let _ = Method::Paper;
     Ok(ExitCode::SUCCESS)
 }
