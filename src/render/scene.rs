@@ -1,0 +1,286 @@
+//! The demo's scene: a box object in the workspace with one grasp point per finger on its faces.
+//!
+//! A grasp point is a face of the box and a position on it (mm from the face's centre along the
+//! face's two tangents), so dragging it across faces keeps it on the surface and its contact
+//! normal follows the face. The target frame of a grasp point follows `shared/paper/NOTES.md`:
+//! its z axis points *into* the object (opposite the face's outward normal), its x axis is the
+//! face's first tangent (any perpendicular would do: θ13 turns freely about z).
+//!
+//! Everything here is plain geometry (no GPU): the renderer draws it, the viewer edits it.
+
+use glam::{Mat3, Vec2, Vec3};
+
+use crate::{Grasp, Pose, Result};
+
+/// A box: centre (mm), rotation (columns = the box's local axes in the base frame), half sizes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoxObject {
+    /// Centre in the base frame (mm).
+    pub center: Vec3,
+    /// Orientation: columns are the box's local x, y, z axes in the base frame.
+    pub rot: Mat3,
+    /// Half extents along the local axes (mm), all positive.
+    pub half: Vec3,
+}
+
+/// One grasp point: face `face` (0 = +x, 1 = −x, 2 = +y, 3 = −y, 4 = +z, 5 = −z, local axes)
+/// and the offset `uv` (mm) from that face's centre along [`face_tangents`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GraspPoint {
+    /// Face index 0..6.
+    pub face: u8,
+    /// Offset from the face centre along its tangents u, v (mm).
+    pub uv: Vec2,
+}
+
+/// The local outward normal of face `face` (0..6).
+#[must_use]
+pub fn face_normal(face: u8) -> Vec3 {
+    let axis = usize::from(face / 2) % 3;
+    let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
+    let mut n = Vec3::ZERO;
+    n[axis] = sign;
+    n
+}
+
+/// The face's tangents `(u, v)` in local coordinates: the next two axes after its normal's, so
+/// that `u × v` is ± the normal.
+#[must_use]
+pub fn face_tangents(face: u8) -> (Vec3, Vec3) {
+    let axis = usize::from(face / 2) % 3;
+    let mut u = Vec3::ZERO;
+    let mut v = Vec3::ZERO;
+    u[(axis + 1) % 3] = 1.0;
+    v[(axis + 2) % 3] = 1.0;
+    (u, v)
+}
+
+/// A ray in the base frame: `origin + t·dir`, `dir` a unit vector.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    /// Start point (mm).
+    pub origin: Vec3,
+    /// Unit direction.
+    pub dir: Vec3,
+}
+
+impl Ray {
+    /// The point at distance `t` (mm).
+    #[must_use]
+    pub fn at(&self, t: f32) -> Vec3 {
+        self.origin + self.dir * t
+    }
+}
+
+/// Where a ray enters a box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoxHit {
+    /// Distance along the ray (mm).
+    pub t: f32,
+    /// The face entered, with the hit's offset on it.
+    pub point: GraspPoint,
+}
+
+impl BoxObject {
+    /// Half extents of face `face` along its tangents (u, v).
+    #[must_use]
+    pub fn face_half(&self, face: u8) -> Vec2 {
+        let (u, v) = face_tangents(face);
+        Vec2::new(u.dot(self.half), v.dot(self.half))
+    }
+
+    /// The point of a grasp point in the box's local frame (mm).
+    #[must_use]
+    pub fn local_point(&self, p: &GraspPoint) -> Vec3 {
+        let n = face_normal(p.face);
+        let (u, v) = face_tangents(p.face);
+        n * n.abs().dot(self.half) + u * p.uv.x + v * p.uv.y
+    }
+
+    /// The grasp point in the base frame (mm).
+    #[must_use]
+    pub fn world_point(&self, p: &GraspPoint) -> Vec3 {
+        self.center + self.rot * self.local_point(p)
+    }
+
+    /// The outward surface normal at the grasp point, base frame.
+    #[must_use]
+    pub fn world_normal(&self, p: &GraspPoint) -> Vec3 {
+        self.rot * face_normal(p.face)
+    }
+
+    /// The target fingertip frame of a grasp point: origin on the face, z into the object,
+    /// x along the face's first tangent.
+    #[must_use]
+    pub fn target_frame(&self, p: &GraspPoint) -> Pose {
+        let (u, _) = face_tangents(p.face);
+        let z = -self.world_normal(p);
+        let x = self.rot * u;
+        let y = z.cross(x);
+        Pose::new(Mat3::from_cols(x, y, z), self.world_point(p))
+    }
+
+    /// Keeps a grasp point `margin` mm inside its face's edges (never past the centre).
+    #[must_use]
+    pub fn clamp_point(&self, p: GraspPoint, margin: f32) -> GraspPoint {
+        let h = self.face_half(p.face);
+        let m = Vec2::splat(margin).min(h);
+        GraspPoint {
+            face: p.face,
+            uv: p.uv.clamp(-(h - m), h - m),
+        }
+    }
+
+    /// Where `ray` enters the box, if it does (slab test in the box's frame).
+    #[must_use]
+    pub fn intersect(&self, ray: &Ray) -> Option<BoxHit> {
+        let rt = self.rot.transpose();
+        let o = rt * (ray.origin - self.center);
+        let d = rt * ray.dir;
+        let mut t_in = f32::NEG_INFINITY;
+        let mut t_out = f32::INFINITY;
+        let mut face = 0u8;
+        for axis in 0..3 {
+            let h = self.half[axis];
+            if d[axis].abs() < 1e-9 {
+                if o[axis].abs() > h {
+                    return None;
+                }
+                continue;
+            }
+            let t1 = (-h - o[axis]) / d[axis];
+            let t2 = (h - o[axis]) / d[axis];
+            let (near, far, near_face) = if t1 < t2 {
+                (t1, t2, axis as u8 * 2 + 1) // enters through −axis
+            } else {
+                (t2, t1, axis as u8 * 2) // enters through +axis
+            };
+            if near > t_in {
+                t_in = near;
+                face = near_face;
+            }
+            t_out = t_out.min(far);
+        }
+        if t_in > t_out || t_out < 0.0 || !t_in.is_finite() {
+            return None;
+        }
+        let t = t_in.max(0.0);
+        let local = o + d * t;
+        let (u, v) = face_tangents(face);
+        Some(BoxHit {
+            t,
+            point: GraspPoint {
+                face,
+                uv: Vec2::new(u.dot(local), v.dot(local)),
+            },
+        })
+    }
+}
+
+/// The box and its grasp points: what the demo edits. [`GraspScene::grasp`] is what the solver
+/// is given.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraspScene {
+    /// The object.
+    pub object: BoxObject,
+    /// One grasp point per finger, in finger order.
+    pub points: Vec<GraspPoint>,
+}
+
+impl GraspScene {
+    /// The target frames, one per grasp point.
+    #[must_use]
+    pub fn targets(&self) -> Vec<Pose> {
+        self.points
+            .iter()
+            .map(|p| self.object.target_frame(p))
+            .collect()
+    }
+
+    /// The grasp the solver is given.
+    pub fn grasp(&self) -> Result<Grasp> {
+        Grasp::new(self.targets())
+    }
+
+    /// The opening scene of the RX90 + MA-I demo: a 230 × 116 × 70 mm box lying flat in front of
+    /// the robot, fingers 1–3 on its top face, finger 4 (the thumb) underneath. Checked reachable
+    /// by `tests/render.rs` (a solve from scratch finds it).
+    #[must_use]
+    pub fn rx90_mai_default() -> GraspScene {
+        DEFAULT_SCENE.clone_scene()
+    }
+}
+
+struct SceneConst {
+    center: [f32; 3],
+    yaw_deg: f32,
+    half: [f32; 3],
+    points: [(u8, [f32; 2]); 4],
+}
+
+impl SceneConst {
+    fn clone_scene(&self) -> GraspScene {
+        GraspScene {
+            object: BoxObject {
+                center: Vec3::from(self.center),
+                rot: Mat3::from_rotation_z(self.yaw_deg.to_radians()),
+                half: Vec3::from(self.half),
+            },
+            points: self
+                .points
+                .iter()
+                .map(|&(face, uv)| GraspPoint {
+                    face,
+                    uv: Vec2::from(uv),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Found by a search over hand postures (fingers 1–3 on the top face, the thumb underneath), then
+/// snapped upright; `tests/render.rs` checks that a solve from scratch reaches it.
+const DEFAULT_SCENE: SceneConst = SceneConst {
+    center: [660.0, 88.0, 285.0],
+    yaw_deg: -75.6,
+    half: [115.0, 58.0, 35.0],
+    points: [
+        (4, [-86.3, 29.0]),
+        (4, [-5.2, -29.0]),
+        (4, [86.3, 29.0]),
+        (5, [6.5, -2.9]),
+    ],
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ray_enters_the_face_it_points_at() {
+        let b = BoxObject {
+            center: Vec3::new(10.0, 20.0, 30.0),
+            rot: Mat3::from_rotation_z(0.3),
+            half: Vec3::new(5.0, 6.0, 7.0),
+        };
+        for face in 0..6u8 {
+            let p = GraspPoint {
+                face,
+                uv: Vec2::new(1.0, -2.0),
+            };
+            let w = b.world_point(&p);
+            let n = b.world_normal(&p);
+            let ray = Ray {
+                origin: w + n * 50.0,
+                dir: -n,
+            };
+            let hit = b.intersect(&ray).expect("hits");
+            assert_eq!(hit.point.face, face);
+            assert!((hit.point.uv - p.uv).length() < 1e-3);
+            assert!((hit.t - 50.0).abs() < 1e-3);
+            let f = b.target_frame(&p);
+            assert!((f.rot.determinant() - 1.0).abs() < 1e-5);
+            assert!((f.z_axis() + n).length() < 1e-6);
+        }
+    }
+}
