@@ -648,11 +648,15 @@ mod tests {
 
     #[test]
     fn rejects_bad_parameters() {
-        let mut p = DlsParams::default();
-        p.lambda_min = -1.0;
+        let p = DlsParams {
+            lambda_min: -1.0,
+            ..DlsParams::default()
+        };
         assert!(p.validate().is_err());
-        let mut p = DlsParams::default();
-        p.epsilon = f32::NAN;
+        let p = DlsParams {
+            epsilon: f32::NAN,
+            ..DlsParams::default()
+        };
         assert!(p.validate().is_err());
     }
 }
