@@ -1,5 +1,7 @@
 //! Forward kinematics against independent computations, the preset, and the JSON model format.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the matrix algebra
+
 mod support;
 
 use graspik::kinematics::{rx90_mai_spec, HandArm};

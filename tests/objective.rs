@@ -1,6 +1,8 @@
 //! The per-joint closed form `F(θ) = a cos θ + b sin θ + c` against direct evaluation of the
 //! metric, and the constrained minimum against a brute-force scan.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the matrix algebra
+
 mod support;
 
 use graspik::kinematics::{HandArm, Pose};

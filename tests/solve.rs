@@ -1,5 +1,7 @@
 //! FK → IK → FK round trips, unreachable grasps, warm starts, stepping, determinism, bad input.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the matrix algebra
+
 mod support;
 
 use glam::{Mat3, Vec3};
