@@ -54,9 +54,10 @@ pub struct DlsParams {
     pub lambda_max: f32,
 }
 
-/// The default iteration budget: one DLS iteration costs about 2.5 of the paper's, measured
-/// on the RX90 + MA-I (README, Benchmarks), so 10,000 ≈ the paper's 25,000 in time.
-pub const DLS_MAX_ITERATIONS: u32 = 10_000;
+/// The default iteration budget: one DLS iteration (a 34 × 34 solve and a forward kinematics)
+/// costs about 3.5 of the paper's single-joint iterations on the RX90 + MA-I (criterion,
+/// README Benchmarks), so 7,000 ≈ the paper's I_max = 25,000 in time.
+pub const DLS_MAX_ITERATIONS: u32 = 7_000;
 
 impl Default for DlsParams {
     fn default() -> Self {
