@@ -6,6 +6,7 @@
 //! touches the DOM: the browser side is [`crate::viewer`] (feature `viewer`).
 
 pub mod camera;
+pub mod demo;
 pub mod gpu;
 pub mod mesh;
 pub mod scene;

@@ -1,0 +1,226 @@
+// Headless Chromium test of the demo page, for WebGL2 and for WebGPU (SwiftShader).
+//
+// For each backend: load the page, check the backend the page reports, check that the canvas
+// shows the robot (pixels differ from the background where the page's camera projects the
+// arm's links), drag a grasp point with the mouse, and check through `window.graspik` that
+// the target moved, the solver re-converged (status found) and the fingertip reached the moved
+// target. Then measure the frame rate while a solve is replayed and the time of a solve from
+// scratch. Screenshots go to target/browser-test/.
+//
+//   node tests/browser/demo.test.mjs [--backend webgl|webgpu|both] [--port N] [--url URL]
+// Without --url it serves the repository root itself (python3 -m http.server).
+
+import { chromium } from 'playwright-core';
+import { spawn } from 'node:child_process';
+import { mkdirSync, writeFileSync, existsSync } from 'node:fs';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { decodePng } from './png.mjs';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const root = resolve(here, '../..');
+const args = process.argv.slice(2);
+const opt = (name, dflt) => { const i = args.indexOf(`--${name}`); return i >= 0 ? args[i + 1] : dflt; };
+const which = opt('backend', 'both');
+const port = Number(opt('port', String(8700 + Math.floor(Math.random() * 200))));
+const outDir = join(root, 'target', 'browser-test');
+mkdirSync(outDir, { recursive: true });
+
+const BASE = ['--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking',
+  '--disable-component-update', '--disable-sync', '--disable-gpu-sandbox'];
+const FLAGS = {
+  webgl: [...BASE, '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
+  webgpu: [...BASE, '--enable-unsafe-webgpu', '--use-angle=swiftshader', '--enable-features=Vulkan', '--use-vulkan=swiftshader'],
+};
+const EXPECT = { webgl: 'WebGL2', webgpu: 'WebGPU' };
+const chromiumPath = process.env.CHROMIUM || '/usr/bin/chromium';
+
+let failures = 0;
+const results = {};
+function check(cond, what) {
+  if (cond) console.log(`  ok   ${what}`);
+  else { console.log(`  FAIL ${what}`); failures++; }
+  return cond;
+}
+
+async function waitFor(page, fn, arg, timeout, what) {
+  try {
+    await page.waitForFunction(fn, arg, { timeout, polling: 50 });
+    return true;
+  } catch {
+    const s = await page.evaluate(() => (window.graspik && window.graspik.state ? window.graspik.state() : window.graspik));
+    console.log(`  (timed out after ${timeout} ms waiting for ${what}; state: ${JSON.stringify(s && { status: s.status, iterations: s.iterations, atEnd: s.atEnd, error: s.error }).slice(0, 300)})`);
+    return false;
+  }
+}
+
+function serve() {
+  return new Promise((res, rej) => {
+    const p = spawn('python3', ['-m', 'http.server', String(port), '--bind', '127.0.0.1'], { cwd: root, stdio: ['ignore', 'ignore', 'pipe'] });
+    p.on('error', rej);
+    const t0 = Date.now();
+    const poll = async () => {
+      try { const r = await fetch(`http://127.0.0.1:${port}/index.html`); if (r.ok) return res(p); } catch { /* not yet */ }
+      if (Date.now() - t0 > 10000) return rej(new Error('http.server did not start'));
+      setTimeout(poll, 100);
+    };
+    poll();
+  });
+}
+
+/** Pixels of the screenshot within `r` px of (x, y) (CSS px = screenshot px at scale 1). */
+function differsNear(img, x, y, r, bg, tol) {
+  for (let dy = -r; dy <= r; dy++) for (let dx = -r; dx <= r; dx++) {
+    const px = Math.round(x + dx), py = Math.round(y + dy);
+    if (px < 0 || py < 0 || px >= img.width || py >= img.height) continue;
+    const i = (py * img.width + px) * 4;
+    const d = Math.abs(img.data[i] - bg[0]) + Math.abs(img.data[i + 1] - bg[1]) + Math.abs(img.data[i + 2] - bg[2]);
+    if (d > tol) return true;
+  }
+  return false;
+}
+
+async function runBackend(browserName, url) {
+  console.log(`\n== ${browserName} ==`);
+  const browser = await chromium.launch({ executablePath: chromiumPath, headless: true, args: FLAGS[browserName] });
+  const page = await browser.newPage({ viewport: { width: 1400, height: 860 }, deviceScaleFactor: 1 });
+  const logs = [];
+  page.on('console', (m) => { logs.push(`${m.type()}: ${m.text()}`); });
+  page.on('pageerror', (e) => logs.push(`pageerror: ${e.message}`));
+  const r = { backend: browserName };
+  try {
+    const t0 = Date.now();
+    await page.goto(`${url}?backend=${browserName}`, { waitUntil: 'load' });
+    const started = await waitFor(page, () => window.graspik && (window.graspik.ready || window.graspik.error), null, 60000, 'the demo to start');
+    const err = await page.evaluate(() => window.graspik && window.graspik.error);
+    if (!check(started && !err, `page started (${err || 'no error'})`)) throw new Error(err || 'did not start');
+    r.startMs = Date.now() - t0;
+    const backend = await page.evaluate(() => window.graspik.backend);
+    check(backend === EXPECT[browserName], `backend shown is ${backend} (want ${EXPECT[browserName]})`);
+    const shown = await page.textContent('#backend');
+    check(shown === EXPECT[browserName], `page badge says "${shown}"`);
+
+    let s = await page.evaluate(() => window.graspik.state());
+    r.adapter = s.adapter; r.samples = s.samples; r.format = s.format;
+    check(s.status === 'found' && s.solution.found, `opening grasp already solved (status ${s.status}, ${s.solution && s.solution.iterations} iterations, ${s.computeMs.toFixed(1)} ms)`);
+    r.openingSolve = { iterations: s.solution.iterations, retrials: s.solution.retrials, ms: s.computeMs };
+    await page.waitForTimeout(600);
+
+    // ---- the canvas shows the robot ----
+    const box = await page.locator('#canvas').boundingBox();
+    const shot = await page.screenshot();
+    writeFileSync(join(outDir, `${browserName}-opening.png`), shot);
+    const img = decodePng(shot);
+    const at = (x, y) => { const i = (Math.round(y) * img.width + Math.round(x)) * 4; return [img.data[i], img.data[i + 1], img.data[i + 2]]; };
+    const bg = at(box.x + 6, box.y + 6);
+    check(bg[0] < 60 && bg[1] < 60 && bg[2] < 70, `canvas corner is the dark background ${JSON.stringify(bg)}`);
+    s = await page.evaluate(() => window.graspik.state());
+    let hits = 0;
+    for (const [x, y] of s.armScreen) {
+      if (differsNear(img, box.x + x, box.y + y, 2, bg, 40)) hits++;
+    }
+    check(s.armScreen.length >= 2 && hits === s.armScreen.length, `robot pixels at all ${s.armScreen.length} projected arm-link midpoints (${hits} differ from the background)`);
+    let fg = 0, total = 0;
+    for (let y = box.y; y < box.y + box.height; y += 4) for (let x = box.x; x < box.x + box.width; x += 4) {
+      total++;
+      const c = at(x, y);
+      if (Math.abs(c[0] - bg[0]) + Math.abs(c[1] - bg[1]) + Math.abs(c[2] - bg[2]) > 60) fg++;
+    }
+    check(fg / total > 0.01 && fg / total < 0.9, `drawn (non-background) pixels cover ${(100 * fg / total).toFixed(1)}% of the canvas`);
+
+    // ---- drag grasp point 2 (finger 2) across the top face ----
+    const k = 1;
+    const before = s.targets[k];
+    const from = await page.evaluate((kk) => window.graspik.pointScreen(kk, 0, 0), k);
+    const to = await page.evaluate((kk) => window.graspik.pointScreen(kk, 24, 14), k);
+    await page.mouse.move(box.x + from[0], box.y + from[1]);
+    await page.mouse.down();
+    const steps = 12;
+    const tDrag = Date.now();
+    for (let i = 1; i <= steps; i++) {
+      await page.mouse.move(box.x + from[0] + ((to[0] - from[0]) * i) / steps, box.y + from[1] + ((to[1] - from[1]) * i) / steps);
+      await page.waitForTimeout(30);
+    }
+    const mid = await page.evaluate(() => window.graspik.state());
+    check(mid.dragging, 'the page registered a drag of the grasp point');
+    await page.mouse.up();
+    const conv = await waitFor(page, () => { const s = window.graspik.state(); return !s.dragging && s.status !== 'running' && s.atEnd; }, null, 60000, 're-solve and replay to finish');
+    s = await page.evaluate(() => window.graspik.state());
+    r.dragToConvergedMs = Date.now() - tDrag;
+    const moved = Math.hypot(...s.targets[k].pos.map((v, i) => v - before.pos[i]));
+    check(moved > 10, `target ${k + 1} moved ${moved.toFixed(1)} mm on face ${s.targets[k].face} (uv ${s.targets[k].uv.map((v) => v.toFixed(1))})`);
+    const drag = await page.evaluate(() => window.graspik.history());
+    check(drag.iters.length > 1 || s.solution.iterations === 0, `the release replays the drag's last solve (${drag.iters.length} recorded frames)`);
+    check(conv && s.status === 'found' && s.solution.found, `re-converged after the drag: status ${s.status}, ${s.kind} start, ${s.solution && s.solution.iterations} iterations, ${s.solution && s.solution.retrials} retries`);
+    check(s.solution && s.solution.fingers[k].position_mm < 1.0 && s.solution.fingers[k].angle_deg < 1.0,
+      `fingertip ${k + 1} reached the moved target: ${s.solution && s.solution.fingers[k].position_mm.toFixed(3)} mm, ${s.solution && s.solution.fingers[k].angle_deg.toFixed(3)}°`);
+    const tip = s.tips[k].pos;
+    const gap = Math.hypot(...tip.map((v, i) => v - s.targets[k].pos[i]));
+    check(gap < 1.0, `the fingertip drawn is at the moved target (${gap.toFixed(3)} mm)`);
+    r.warmSolve = { iterations: s.solution.iterations, retrials: s.solution.retrials, computeMs: s.computeMs };
+    writeFileSync(join(outDir, `${browserName}-after-drag.png`), await page.screenshot());
+
+    // ---- frame rate while a solve from scratch is replayed; solve time ----
+    await page.click('#solve-scratch');
+    await page.waitForTimeout(300);
+    const fps = [];
+    for (let i = 0; i < 4; i++) { await page.waitForTimeout(1000); fps.push(await page.evaluate(() => [window.graspik.drawFps, window.graspik.rafFps])); }
+    s = await page.evaluate(() => window.graspik.state());
+    r.fpsWhileReplaying = fps.map((f) => f[0].toFixed(1));
+    r.rafFps = fps.map((f) => f[1].toFixed(1));
+    r.renderMs = s.renderMs;
+    check(s.status === 'found', `solve from scratch found (${s.solution && s.solution.iterations} iterations, ${s.computeMs.toFixed(1)} ms solver time, ${s.wallMs.toFixed(0)} ms wall with the per-frame budget)`);
+    r.scratchSolve = { iterations: s.solution && s.solution.iterations, retrials: s.solution && s.solution.retrials, computeMs: s.computeMs, wallMs: s.wallMs };
+    writeFileSync(join(outDir, `${browserName}-replay.png`), await page.screenshot());
+
+    // ---- an unreachable grasp says so and the page stays responsive ----
+    await page.click('#unreachable');
+    const tU = Date.now();
+    let maxGap = 0, last = Date.now();
+    const done = await (async () => {
+      while (Date.now() - tU < 60000) {
+        const t = Date.now();
+        const st = await page.evaluate(() => window.graspik.state().status);
+        maxGap = Math.max(maxGap, Date.now() - t);
+        if (st === 'not_found') return true;
+        await page.waitForTimeout(100);
+        last = t;
+      }
+      return false;
+    })();
+    void last;
+    s = await page.evaluate(() => window.graspik.state());
+    check(done && s.status === 'not_found' && !s.solution.found, `unreachable grasp reported not found after ${s.iterations} iterations (${((Date.now() - tU) / 1000).toFixed(1)} s)`);
+    check(maxGap < 1000, `page answered every poll during the long solve (slowest ${maxGap} ms)`);
+    await waitFor(page, () => /Not found/.test(document.getElementById('status').textContent), null, 10000, 'the status line');
+    const statusText = await page.textContent('#status');
+    check(/Not found/.test(statusText), `status line: "${statusText.slice(0, 70)}…"`);
+    r.unreachable = { iterations: s.iterations, computeMs: s.computeMs, wallMs: s.wallMs, slowestPollMs: maxGap };
+    writeFileSync(join(outDir, `${browserName}-unreachable.png`), await page.screenshot());
+
+    const panics = logs.filter((l) => /panicked|pageerror/.test(l));
+    check(panics.length === 0, `no panics or page errors (${panics.slice(0, 2).join(' | ')})`);
+  } catch (e) {
+    check(false, `${browserName}: ${e.message}`);
+  } finally {
+    writeFileSync(join(outDir, `${browserName}-console.log`), logs.join('\n'));
+    await browser.close();
+  }
+  results[browserName] = r;
+}
+
+const server = opt('url') ? null : await serve();
+const url = opt('url', `http://127.0.0.1:${port}/`);
+if (!existsSync(join(root, 'web/pkg/graspik.js'))) {
+  console.log('web/pkg is missing: run web/build.sh first');
+  process.exit(1);
+}
+try {
+  for (const b of which === 'both' ? ['webgl', 'webgpu'] : [which]) await runBackend(b, url);
+} finally {
+  if (server) server.kill();
+}
+writeFileSync(join(outDir, 'results.json'), JSON.stringify(results, null, 2));
+console.log('\n' + JSON.stringify(results));
+console.log(failures ? `\n${failures} check(s) failed` : '\nall browser checks passed');
+process.exit(failures ? 1 : 0);

@@ -1,0 +1,216 @@
+// Small hand-written 2D-canvas plots: F against iteration (log scale) and the one-dimensional
+// objective F(θ) = a cos θ + b sin θ + c of the joint being moved.
+
+const C = {
+  grid: '#1c2431',
+  axis: '#3a4658',
+  text: '#8b97a9',
+  line: '#60a5fa',
+  retry: '#f87171',
+  eps: '#34d399',
+  accent: '#ffb703',
+  out: 'rgba(248,113,113,0.07)',
+};
+
+/** Sizes the canvas backing store to its CSS box; returns the 2D context and CSS size. */
+function prepare(canvas) {
+  const dpr = Math.min(window.devicePixelRatio || 1, 3);
+  const w = canvas.clientWidth || 360;
+  const h = canvas.clientHeight || Number(canvas.getAttribute('height')) || 160;
+  if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) {
+    canvas.width = Math.round(w * dpr);
+    canvas.height = Math.round(h * dpr);
+  }
+  const g = canvas.getContext('2d');
+  g.setTransform(dpr, 0, 0, dpr, 0, 0);
+  g.clearRect(0, 0, w, h);
+  g.font = '11px ui-monospace, Menlo, Consolas, monospace';
+  return { g, w, h };
+}
+
+function fmtExp(e) {
+  const sup = { '-': '⁻', 0: '⁰', 1: '¹', 2: '²', 3: '³', 4: '⁴', 5: '⁵', 6: '⁶', 7: '⁷', 8: '⁸', 9: '⁹' };
+  return '10' + String(e).split('').map((c) => sup[c] ?? c).join('');
+}
+
+function niceStep(range, n) {
+  const raw = range / Math.max(n, 1);
+  const p = Math.pow(10, Math.floor(Math.log10(raw)));
+  for (const m of [1, 2, 5, 10]) if (m * p >= raw) return m * p;
+  return 10 * p;
+}
+
+/**
+ * F against iteration. `iters`, `f`: recorded frames; `restarts`: iterations with a retry;
+ * `cursor`: iteration shown; `epsilon`: the stop threshold.
+ */
+export function plotObjective(canvas, { iters, f, restarts, cursor, epsilon }) {
+  const { g, w, h } = prepare(canvas);
+  const L = 44, R = 10, T = 10, B = 22;
+  const pw = w - L - R, ph = h - T - B;
+  const n = f.length;
+  const maxIt = Math.max(10, n ? iters[n - 1] : 10);
+  let lo = Infinity, hi = -Infinity;
+  for (let i = 0; i < n; i++) {
+    const v = Math.max(f[i], 1e-12);
+    if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+  }
+  if (!Number.isFinite(lo)) { lo = 1e-6; hi = 1; }
+  lo = Math.min(lo, epsilon * 0.5);
+  let e0 = Math.floor(Math.log10(lo)), e1 = Math.ceil(Math.log10(hi));
+  if (e1 <= e0) e1 = e0 + 1;
+  const X = (it) => L + (it / maxIt) * pw;
+  const Y = (v) => T + (1 - (Math.log10(Math.max(v, 1e-12)) - e0) / (e1 - e0)) * ph;
+
+  // Grid and labels.
+  g.strokeStyle = C.grid; g.fillStyle = C.text; g.lineWidth = 1;
+  const every = Math.max(1, Math.ceil((e1 - e0) / 5));
+  for (let e = e0; e <= e1; e += every) {
+    const y = Math.round(Y(Math.pow(10, e))) + 0.5;
+    g.beginPath(); g.moveTo(L, y); g.lineTo(L + pw, y); g.stroke();
+    g.textAlign = 'right'; g.textBaseline = 'middle'; g.fillText(fmtExp(e), L - 5, y);
+  }
+  const step = niceStep(maxIt, 5);
+  g.textAlign = 'center'; g.textBaseline = 'top';
+  for (let it = 0; it <= maxIt + 1e-9; it += step) {
+    const x = Math.round(X(it)) + 0.5;
+    g.beginPath(); g.moveTo(x, T); g.lineTo(x, T + ph); g.stroke();
+    g.fillText(String(Math.round(it)), x, T + ph + 5);
+  }
+
+  // ε.
+  g.strokeStyle = C.eps; g.setLineDash([2, 3]);
+  g.beginPath(); g.moveTo(L, Y(epsilon)); g.lineTo(L + pw, Y(epsilon)); g.stroke();
+  g.setLineDash([]);
+  g.fillStyle = C.eps; g.textAlign = 'left'; g.textBaseline = 'bottom';
+  g.fillText('ε', L + 4, Y(epsilon) - 1);
+
+  // Retries.
+  g.strokeStyle = C.retry; g.setLineDash([4, 3]); g.globalAlpha = 0.7;
+  for (const it of restarts) {
+    const x = Math.round(X(it)) + 0.5;
+    g.beginPath(); g.moveTo(x, T); g.lineTo(x, T + ph); g.stroke();
+  }
+  g.setLineDash([]); g.globalAlpha = 1;
+
+  // The curve, one min–max segment per pixel column when dense.
+  g.strokeStyle = C.line; g.lineWidth = 1.5;
+  g.beginPath();
+  if (n > pw * 2) {
+    let col = -1, mn = 0, mx = 0;
+    const flush = () => { if (col >= 0) { g.moveTo(L + col + 0.5, Y(mx)); g.lineTo(L + col + 0.5, Y(mn) + 0.5); } };
+    for (let i = 0; i < n; i++) {
+      const c = Math.floor(((X(iters[i]) - L)));
+      if (c !== col) { flush(); col = c; mn = f[i]; mx = f[i]; } else { mn = Math.min(mn, f[i]); mx = Math.max(mx, f[i]); }
+    }
+    flush();
+  } else {
+    for (let i = 0; i < n; i++) {
+      const x = X(iters[i]), y = Y(f[i]);
+      if (i === 0) g.moveTo(x, y); else g.lineTo(x, y);
+    }
+  }
+  g.stroke();
+
+  // Cursor.
+  if (cursor !== undefined && n) {
+    const x = Math.round(X(cursor)) + 0.5;
+    g.strokeStyle = C.accent; g.lineWidth = 1;
+    g.beginPath(); g.moveTo(x, T); g.lineTo(x, T + ph); g.stroke();
+  }
+  g.strokeStyle = C.axis; g.strokeRect(L + 0.5, T + 0.5, pw, ph);
+}
+
+/**
+ * The objective along one joint over its range (degrees on the axis, radians inside).
+ * `m`: {name, a, b, c, loDeg, hiDeg, fromDeg, toDeg}; `color`: the curve's colour.
+ */
+export function plotCurve(canvas, m, color, label) {
+  const { g, w, h } = prepare(canvas);
+  const L = 48, R = 12, T = 20, B = 22;
+  const pw = w - L - R, ph = h - T - B;
+  if (!m) {
+    g.fillStyle = C.text; g.textAlign = 'center'; g.textBaseline = 'middle';
+    g.fillText('the start configuration: no joint moved yet', w / 2, h / 2);
+    return;
+  }
+  const F = (deg) => { const t = (deg * Math.PI) / 180; return m.a * Math.cos(t) + m.b * Math.sin(t) + m.c; };
+  const span = Math.max(m.hiDeg - m.loDeg, 1);
+  const x0 = m.loDeg - span * 0.08, x1 = m.hiDeg + span * 0.08;
+  const N = 360;
+  let lo = Infinity, hi = -Infinity, best = m.loDeg, bestF = Infinity;
+  for (let i = 0; i <= N; i++) {
+    const d = x0 + ((x1 - x0) * i) / N;
+    const v = F(d);
+    lo = Math.min(lo, v); hi = Math.max(hi, v);
+  }
+  for (let i = 0; i <= 4000; i++) {
+    const d = m.loDeg + (span * i) / 4000;
+    const v = F(d);
+    if (v < bestF) { bestF = v; best = d; }
+  }
+  if (hi - lo < 1e-12) { hi = lo + 1e-6; }
+  const pad = (hi - lo) * 0.08;
+  lo -= pad; hi += pad;
+  const X = (d) => L + ((d - x0) / (x1 - x0)) * pw;
+  const Y = (v) => T + (1 - (v - lo) / (hi - lo)) * ph;
+
+  // Outside the joint's range.
+  g.fillStyle = C.out;
+  g.fillRect(L, T, X(m.loDeg) - L, ph);
+  g.fillRect(X(m.hiDeg), T, L + pw - X(m.hiDeg), ph);
+
+  // Grid.
+  g.strokeStyle = C.grid; g.fillStyle = C.text; g.lineWidth = 1;
+  const sx = niceStep(x1 - x0, 5);
+  g.textAlign = 'center'; g.textBaseline = 'top';
+  for (let d = Math.ceil(x0 / sx) * sx; d <= x1; d += sx) {
+    const x = Math.round(X(d)) + 0.5;
+    g.beginPath(); g.moveTo(x, T); g.lineTo(x, T + ph); g.stroke();
+    g.fillText(`${Math.round(d)}°`, x, T + ph + 5);
+  }
+  const sy = niceStep(hi - lo, 4);
+  g.textAlign = 'right'; g.textBaseline = 'middle';
+  for (let v = Math.ceil(lo / sy) * sy; v <= hi; v += sy) {
+    const y = Math.round(Y(v)) + 0.5;
+    g.beginPath(); g.moveTo(L, y); g.lineTo(L + pw, y); g.stroke();
+    g.fillText(Math.abs(sy) < 0.01 ? v.toExponential(1) : v.toFixed(sy < 0.1 ? 2 : 1), L - 5, y);
+  }
+
+  // Limits.
+  g.strokeStyle = C.retry; g.lineWidth = 1.2;
+  for (const d of [m.loDeg, m.hiDeg]) {
+    const x = Math.round(X(d)) + 0.5;
+    g.beginPath(); g.moveTo(x, T); g.lineTo(x, T + ph); g.stroke();
+  }
+
+  // Curve: dashed outside the range, solid inside.
+  const seg = (a, b, dash, width, col) => {
+    g.strokeStyle = col; g.lineWidth = width; g.setLineDash(dash);
+    g.beginPath();
+    for (let i = 0; i <= 200; i++) {
+      const d = a + ((b - a) * i) / 200;
+      if (i === 0) g.moveTo(X(d), Y(F(d))); else g.lineTo(X(d), Y(F(d)));
+    }
+    g.stroke(); g.setLineDash([]);
+  };
+  seg(x0, m.loDeg, [3, 3], 1, C.text);
+  seg(m.hiDeg, x1, [3, 3], 1, C.text);
+  seg(m.loDeg, m.hiDeg, [], 2, color);
+
+  // Exact constrained minimum (triangle), the value before (ring) and the value chosen (dot).
+  const tri = (d) => {
+    const x = X(d), y = Y(F(d));
+    g.fillStyle = C.eps; g.beginPath(); g.moveTo(x, y + 3); g.lineTo(x - 5, y + 11); g.lineTo(x + 5, y + 11); g.closePath(); g.fill();
+  };
+  tri(best);
+  g.strokeStyle = '#e5e7eb'; g.lineWidth = 1.5;
+  g.beginPath(); g.arc(X(m.fromDeg), Y(F(m.fromDeg)), 4.5, 0, Math.PI * 2); g.stroke();
+  g.fillStyle = C.accent;
+  g.beginPath(); g.arc(X(m.toDeg), Y(F(m.toDeg)), 4.5, 0, Math.PI * 2); g.fill();
+
+  g.fillStyle = '#dfe5ee'; g.textAlign = 'left'; g.textBaseline = 'top';
+  g.fillText(`${label}: ${m.name}   ${m.fromDeg.toFixed(1)}° → ${m.toDeg.toFixed(1)}°`, L, 4);
+  g.strokeStyle = C.axis; g.lineWidth = 1; g.strokeRect(L + 0.5, T + 0.5, pw, ph);
+  return { bestDeg: best, chosenDeg: m.toDeg };
+}
