@@ -79,10 +79,10 @@ impl Grasp {
         }
     }
 
-    /// Parses one grasp `{"fingertips": [...]}`.
+    /// Parses one grasp `{"fingertips": [...]}`; errors name the field.
     pub fn from_json(text: &str) -> Result<Grasp> {
-        let spec: GraspSpec = serde_json::from_str(text).map_err(|e| Error::json(&e))?;
-        spec.build()
+        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| Error::json(&e))?;
+        GraspSpec::from_value(&v)?.build()
     }
 }
 
@@ -177,24 +177,111 @@ pub struct GraspFile {
 
 /// Parses a grasp file. The outer JSON must be valid; each grasp is then validated on its own so
 /// that one bad grasp does not hide the others: the result has one entry per grasp, errors
-/// naming `grasps[i]` and the field.
+/// naming `grasps[i]` and the field (`grasps[1].fingertips[2].position[1]`).
 pub fn parse_grasp_file(text: &str) -> Result<Vec<Result<Grasp>>> {
-    #[derive(Deserialize)]
-    struct Loose {
-        grasps: Vec<serde_json::Value>,
-    }
-    let loose: Loose = serde_json::from_str(text).map_err(|e| Error::json(&e))?;
-    Ok(loose
-        .grasps
-        .into_iter()
+    let doc: serde_json::Value = serde_json::from_str(text).map_err(|e| Error::json(&e))?;
+    let grasps = doc
+        .get("grasps")
+        .ok_or_else(|| Error::grasp("grasps", "missing: a grasp file is {\"grasps\": [...]}"))?
+        .as_array()
+        .ok_or_else(|| Error::grasp("grasps", "expected an array of grasps"))?;
+    Ok(grasps
+        .iter()
         .enumerate()
         .map(|(i, v)| {
-            let at = format!("grasps[{i}]");
-            let spec: GraspSpec = serde_json::from_value(v).map_err(|e| Error::Json {
-                at: at.clone(),
-                reason: e.to_string(),
-            })?;
-            spec.build().map_err(|e| e.within(&at))
+            GraspSpec::from_value(v)
+                .and_then(|s| s.build())
+                .map_err(|e| e.within(&format!("grasps[{i}]")))
         })
         .collect())
+}
+
+impl GraspSpec {
+    /// Reads a grasp from parsed JSON, naming the field of any value of the wrong type.
+    /// Unknown keys are ignored.
+    pub fn from_value(v: &serde_json::Value) -> Result<GraspSpec> {
+        let tips = v
+            .get("fingertips")
+            .ok_or_else(|| {
+                Error::grasp("fingertips", "missing: a grasp is {\"fingertips\": [...]}")
+            })?
+            .as_array()
+            .ok_or_else(|| {
+                Error::grasp(
+                    "fingertips",
+                    format!(
+                        "expected an array of fingertips, got {}",
+                        kind(v.get("fingertips"))
+                    ),
+                )
+            })?;
+        let fingertips = tips
+            .iter()
+            .enumerate()
+            .map(|(k, t)| {
+                let at = |field: &str| format!("fingertips[{k}].{field}");
+                let position = numbers::<3>(t.get("position"), &at("position"), "mm")?;
+                let rows = t
+                    .get("rotation")
+                    .and_then(|r| r.as_array())
+                    .filter(|r| r.len() == 3)
+                    .ok_or_else(|| {
+                        Error::grasp(
+                            at("rotation"),
+                            format!(
+                                "expected 3 rows of 3 numbers, got {}",
+                                kind(t.get("rotation"))
+                            ),
+                        )
+                    })?;
+                let mut rotation = [[0.0; 3]; 3];
+                for (i, row) in rows.iter().enumerate() {
+                    rotation[i] = numbers::<3>(Some(row), &at(&format!("rotation[{i}]")), "")?;
+                }
+                Ok(FingertipSpec { position, rotation })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(GraspSpec { fingertips })
+    }
+}
+
+/// A JSON array of exactly N numbers, errors naming `at[i]`.
+fn numbers<const N: usize>(
+    v: Option<&serde_json::Value>,
+    at: &str,
+    unit: &str,
+) -> Result<[f64; N]> {
+    let arr = v
+        .and_then(|v| v.as_array())
+        .filter(|a| a.len() == N)
+        .ok_or_else(|| {
+            Error::grasp(
+                at,
+                format!("expected an array of {N} numbers, got {}", kind(v)),
+            )
+        })?;
+    let mut out = [0.0; N];
+    for (i, x) in arr.iter().enumerate() {
+        out[i] = x.as_f64().ok_or_else(|| {
+            let unit = if unit.is_empty() {
+                String::new()
+            } else {
+                format!(" ({unit})")
+            };
+            Error::grasp(
+                format!("{at}[{i}]"),
+                format!("expected a number{unit}, got {x}"),
+            )
+        })?;
+    }
+    Ok(out)
+}
+
+fn kind(v: Option<&serde_json::Value>) -> String {
+    match v {
+        None => "nothing".into(),
+        Some(serde_json::Value::Array(a)) => format!("an array of {}", a.len()),
+        Some(serde_json::Value::Object(_)) => "an object".into(),
+        Some(other) => other.to_string(),
+    }
 }

@@ -134,7 +134,10 @@ fn malformed_grasps_are_reported_and_the_others_solved() {
             serde_json::json!(1e39),
             "grasps[1].fingertips[2].position[1]",
         ),
-        (serde_json::json!("NaN"), "grasps[1]"),
+        (
+            serde_json::json!("NaN"),
+            "grasps[1].fingertips[2].position[1]",
+        ),
     ] {
         let mut doc: Value = serde_json::from_str(&text).unwrap();
         doc["grasps"][1]["fingertips"][2]["position"][1] = bad_value.clone();

@@ -266,8 +266,8 @@ graspik_test! {
         let parsed = graspik::grasp::parse_grasp_file(&file).unwrap();
         assert_eq!(parsed.len(), 4);
         assert!(parsed[0].is_ok() && parsed[3].is_ok());
-        assert!(parsed[1].as_ref().unwrap_err().at().starts_with("grasps[1]"), "{:?}", parsed[1]);
-        assert_eq!(parsed[2].as_ref().unwrap_err().at(), "grasps[2]");
+        assert_eq!(parsed[1].as_ref().unwrap_err().at(), "grasps[1].fingertips[0].rotation[0]", "{:?}", parsed[1]);
+        assert_eq!(parsed[2].as_ref().unwrap_err().at(), "grasps[2].fingertips");
         assert!(graspik::grasp::parse_grasp_file("{\"grasps\": [").is_err());
     }
 }
