@@ -151,8 +151,6 @@ fn render_robot(
         &style,
         scene,
         &Highlight::default(),
-        None,
-        None,
     );
     let mut camera = OrbitCamera {
         viewport: Vec2::new(W as f32, H as f32),

@@ -8,6 +8,8 @@ import { plotObjective, plotCurve } from './plot.js';
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
 const backendWanted = (params.get('backend') || 'auto').toLowerCase();
+// Drawing-buffer scale: ?scale=0.5 draws at half the device resolution (for slow software GPUs).
+const scaleWanted = Number(params.get('scale'));
 
 const api = { ready: false, error: null, demo: null, rafFps: 0, drawFps: 0 };
 window.graspik = api;
@@ -57,7 +59,12 @@ async function main() {
     return;
   }
   api.demo = demo;
-  demo.resize(rect.width, rect.height, dpr);
+  const first = JSON.parse(demo.stateJson());
+  const scale = scaleWanted > 0 ? Math.min(scaleWanted, 2) : 1;
+  api.software = first.software;
+  const pixelRatio = () => Math.min(window.devicePixelRatio || 1, 2) * scale;
+  api.scale = scale;
+  demo.resize(rect.width, rect.height, pixelRatio());
   let model = JSON.parse(demo.modelJson());
   api.model = model;
   api.backend = demo.backend();
@@ -69,12 +76,12 @@ async function main() {
   api.state = () => JSON.parse(demo.stateJson());
   api.pointScreen = (k, du = 0, dv = 0) => demo.pointScreen(k, du, dv);
   api.history = () => ({ iters: demo.historyIterations(), f: demo.historyObjective(), restarts: demo.restarts() });
-  $('backend').title = `${state.adapter} · ${state.format} · ${state.samples}× MSAA`;
+  $('backend').title = `${state.adapter} · ${state.format} · ${state.samples}× MSAA · drawing at ${scale}× resolution`;
 
   // ---- resize ----
   const ro = new ResizeObserver(() => {
     const r = canvas.getBoundingClientRect();
-    demo.resize(r.width, r.height, Math.min(window.devicePixelRatio || 1, 2));
+    demo.resize(r.width, r.height, pixelRatio());
   });
   ro.observe(canvas);
 
@@ -244,12 +251,13 @@ async function main() {
     const st = $('status');
     pill.className = 'pill ' + s.status;
     st.className = 'status ' + s.status;
-    const secs = (ms) => (ms < 1000 ? `${ms.toFixed(0)} ms` : `${(ms / 1000).toFixed(2)} s`);
+    const secs = (ms) => (ms < 10 ? `${ms.toFixed(1)} ms` : ms < 1000 ? `${ms.toFixed(0)} ms` : `${(ms / 1000).toFixed(2)} s`);
+    const replay = !s.atEnd && s.status !== 'running' ? ` · replaying iteration ${s.shownIteration}` : '';
     if (s.status === 'found') {
       pill.textContent = 'converged';
       st.innerHTML = `Converged: F = ${fmt.f(s.solution.objective)} &lt; ε` +
         `<span class="detail">${s.kind === 'warm' ? 'warm start' : 'from scratch'} · ${s.solution.iterations} iterations, ` +
-        `${s.solution.retrials} retries · ${secs(s.computeMs)} of solver time</span>`;
+        `${s.solution.retrials} retries · ${secs(s.computeMs)} of solver time${replay}</span>`;
     } else if (s.status === 'running') {
       pill.textContent = 'still working';
       st.innerHTML = `Still working… iteration ${s.iterations} of at most ${s.params.max_iterations}` +
@@ -258,7 +266,7 @@ async function main() {
       pill.textContent = 'not found';
       st.innerHTML = `Not found: no configuration reaches this grasp within I<sub>max</sub> = ${s.params.max_iterations}` +
         `<span class="detail">showing the best configuration found (F = ${fmt.f(s.solution.objective)}, ` +
-        `${s.solution.retrials} retries) · the targets may be out of reach or beyond the joint limits</span>`;
+        `${s.solution.retrials} retries, ${secs(s.computeMs)}) · the targets may be out of reach or beyond the joint limits${replay}</span>`;
     }
     $('fps').textContent = api.drawFps >= 0.5 ? `${api.drawFps.toFixed(0)} fps` : 'idle';
 

@@ -521,10 +521,11 @@ impl Demo {
         let highlight = Highlight {
             joints: moved,
             errors: true,
-        };
-        let selected = match self.gesture {
-            Gesture::Point(k) => Some(k),
-            _ => None,
+            selected: match self.gesture {
+                Gesture::Point(k) => Some(k),
+                _ => None,
+            },
+            hovered: self.hovered,
         };
         build_frame(
             list,
@@ -533,8 +534,6 @@ impl Demo {
             &self.style,
             Some(&self.scene),
             &highlight,
-            selected,
-            self.hovered,
         );
         self.dirty = false;
     }

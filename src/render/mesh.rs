@@ -379,6 +379,10 @@ pub struct Highlight {
     pub joints: Vec<usize>,
     /// Draw a line from every fingertip to its target (when not converged).
     pub errors: bool,
+    /// The grasp point being dragged.
+    pub selected: Option<usize>,
+    /// The grasp point under the pointer.
+    pub hovered: Option<usize>,
 }
 
 /// The fingertip sphere of finger `k`: centre and radius. When the last joint is a pure offset
@@ -472,8 +476,7 @@ pub fn add_robot(
                 finger_link,
             );
         }
-        for i in 0..chain.len() - 1 {
-            let f = &chain[i];
+        for (i, f) in chain.iter().enumerate().take(chain.len() - 1) {
             let inside = (f.pos - center).length() < radius * 0.99;
             let hot_here = is_hot(start + i);
             let (r, l) = style.finger_joint;
@@ -598,8 +601,6 @@ pub fn build_frame(
     style: &RobotStyle,
     scene: Option<&GraspScene>,
     highlight: &Highlight,
-    selected: Option<usize>,
-    hovered: Option<usize>,
 ) {
     list.clear();
     let base = frames.arm[0].pos;
@@ -612,7 +613,7 @@ pub fn build_frame(
     );
     add_robot(list, model, frames, style, highlight);
     if let Some(s) = scene {
-        add_scene(list, s, selected, hovered);
+        add_scene(list, s, highlight.selected, highlight.hovered);
         if highlight.errors {
             add_errors(list, frames, &s.targets());
         }
@@ -631,7 +632,7 @@ mod tests {
         let style = RobotStyle::for_model(&model);
         let mut list = DrawList::default();
         add_robot(&mut list, &model, &frames, &style, &Highlight::default());
-        assert_eq!(list.instances[Shape::Sphere as usize].len() >= 4, true);
+        assert!(list.instances[Shape::Sphere as usize].len() >= 4);
         for inst in list.instances.iter().flatten() {
             assert!(inst.cols.iter().flatten().all(|v| v.is_finite()));
         }

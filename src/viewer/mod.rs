@@ -56,6 +56,7 @@ pub struct WebDemo {
     list: DrawList,
     backend: String,
     adapter: String,
+    software: bool,
     last_frame: Option<f64>,
     fps_window: (f64, u32),
     fps: f64,
@@ -101,6 +102,7 @@ struct SolutionView {
 struct State {
     backend: String,
     adapter: String,
+    software: bool,
     samples: u32,
     format: String,
     status: Status,
@@ -330,6 +332,7 @@ impl WebDemo {
             list: DrawList::default(),
             backend: name.to_string(),
             adapter: format!("{} ({:?})", info.name, info.backend),
+            software,
             last_frame: None,
             fps_window: (now(), 0),
             fps: 0.0,
@@ -499,6 +502,7 @@ impl WebDemo {
         let state = State {
             backend: self.backend.clone(),
             adapter: self.adapter.clone(),
+            software: self.software,
             samples: self.gpu.renderer.sample_count(),
             format: format!("{:?}", self.gpu.config.format),
             status: run.solver.status(),

@@ -22,6 +22,7 @@ const root = resolve(here, '../..');
 const args = process.argv.slice(2);
 const opt = (name, dflt) => { const i = args.indexOf(`--${name}`); return i >= 0 ? args[i + 1] : dflt; };
 const which = opt('backend', 'both');
+const scale = opt('scale', '');
 const port = Number(opt('port', String(8700 + Math.floor(Math.random() * 200))));
 const outDir = join(root, 'target', 'browser-test');
 mkdirSync(outDir, { recursive: true });
@@ -90,7 +91,7 @@ async function runBackend(browserName, url) {
   const r = { backend: browserName };
   try {
     const t0 = Date.now();
-    await page.goto(`${url}?backend=${browserName}`, { waitUntil: 'load' });
+    await page.goto(`${url}?backend=${browserName}${scale ? `&scale=${scale}` : ''}`, { waitUntil: 'load' });
     const started = await waitFor(page, () => window.graspik && (window.graspik.ready || window.graspik.error), null, 60000, 'the demo to start');
     const err = await page.evaluate(() => window.graspik && window.graspik.error);
     if (!check(started && !err, `page started (${err || 'no error'})`)) throw new Error(err || 'did not start');
@@ -102,6 +103,8 @@ async function runBackend(browserName, url) {
 
     let s = await page.evaluate(() => window.graspik.state());
     r.adapter = s.adapter; r.samples = s.samples; r.format = s.format;
+    r.drawingScale = await page.evaluate(() => window.graspik.scale);
+    r.canvasPixels = await page.evaluate(() => [document.getElementById('canvas').width, document.getElementById('canvas').height]);
     check(s.status === 'found' && s.solution.found, `opening grasp already solved (status ${s.status}, ${s.solution && s.solution.iterations} iterations, ${s.computeMs.toFixed(1)} ms)`);
     r.openingSolve = { iterations: s.solution.iterations, retrials: s.solution.retrials, ms: s.computeMs };
     await page.waitForTimeout(600);
@@ -197,6 +200,27 @@ async function runBackend(browserName, url) {
     check(/Not found/.test(statusText), `status line: "${statusText.slice(0, 70)}…"`);
     r.unreachable = { iterations: s.iterations, computeMs: s.computeMs, wallMs: s.wallMs, slowestPollMs: maxGap };
     writeFileSync(join(outDir, `${browserName}-unreachable.png`), await page.screenshot());
+
+    // ---- another model: three fingers, longer links ----
+    await page.evaluate(() => {
+      const spec = JSON.parse(window.graspik.demo.modelSpecJson());
+      spec.name = 'three-finger test hand';
+      spec.fingers = spec.fingers.slice(0, 3);
+      spec.arm[1].a = 600;
+      document.getElementById('model-json').value = JSON.stringify(spec);
+      document.getElementById('model-json').closest('details').open = true;
+    });
+    await page.click('#load-model');
+    await page.waitForTimeout(1500);
+    s = await page.evaluate(() => window.graspik.state());
+    const shot3 = await page.screenshot();
+    writeFileSync(join(outDir, `${browserName}-three-finger.png`), shot3);
+    const img3 = decodePng(shot3);
+    let hits3 = 0;
+    for (const [x, y] of s.armScreen) if (differsNear(img3, box.x + x, box.y + y, 2, bg, 40)) hits3++;
+    const rows = await page.locator('#joints tbody tr:not(.group)').count();
+    check(s.targets.length === 3 && s.tips.length === 3 && rows === 27, `a three-finger model loads (${s.targets.length} targets, ${rows} joint rows, status ${s.status})`);
+    check(s.armScreen.length >= 2 && hits3 === s.armScreen.length, `and renders: robot pixels at ${hits3} of ${s.armScreen.length} projected arm points`);
 
     const panics = logs.filter((l) => /panicked|pageerror/.test(l));
     check(panics.length === 0, `no panics or page errors (${panics.slice(0, 2).join(' | ')})`);
