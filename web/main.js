@@ -335,12 +335,15 @@ async function main() {
 
   // ---- frame loop ----
   let frames = 0, draws = 0, t0 = performance.now();
+  const ema = (old, v) => (old ? old * 0.9 + v * 0.1 : v);
   function loop(now) {
+    const t = performance.now();
     try {
       if (demo.frame(now)) draws++;
     } catch (e) {
       showError(e && e.message ? e.message : e);
     }
+    api.frameMs = ema(api.frameMs, performance.now() - t);
     frames++;
     if (now - t0 >= 1000) {
       api.rafFps = (frames * 1000) / (now - t0);
@@ -349,7 +352,9 @@ async function main() {
     }
     if (now - lastPanel > 80) {
       lastPanel = now;
+      const tp = performance.now();
       refreshPanel(now, false);
+      api.panelMs = ema(api.panelMs, performance.now() - tp);
     }
     requestAnimationFrame(loop);
   }

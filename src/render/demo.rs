@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use super::camera::{drag_on_view_plane, OrbitCamera};
 use super::mesh::{build_frame, fingertip_sphere, DrawList, Highlight, RobotStyle};
-use super::scene::{BoxObject, GraspPoint, GraspScene};
+use super::scene::{face_normal, face_tangents, BoxObject, GraspPoint, GraspScene};
 use crate::kinematics::{HandArm, TreeFrames};
 use crate::solver::{finger_errors, FingerError};
 use crate::{Error, Params, Result, Solution, Solver, Start, Status};
@@ -239,7 +239,7 @@ impl Demo {
         let model = Rc::new(crate::rx90_mai());
         let scene = GraspScene::rx90_mai_default();
         let t0 = clock();
-        let mut d = Demo::with(model, scene, t0);
+        let mut d = Demo::with(model, scene, t0, Start::Sequence);
         d.finish_now(t0);
         let t1 = clock();
         d.run.compute_ms = t1 - t0;
@@ -252,18 +252,15 @@ impl Demo {
     ///
     /// # Panics
     /// If the scene has the wrong number of points for the model (callers check).
-    fn with(model: Rc<HandArm>, scene: GraspScene, now: f64) -> Demo {
+    fn with(model: Rc<HandArm>, scene: GraspScene, now: f64, start: Start) -> Demo {
         let style = RobotStyle::for_model(&model);
         let params = Params::default();
-        let run = Demo::start_run(
-            &model,
-            &scene,
-            params,
-            Start::Sequence,
-            RunKind::Scratch,
-            now,
-        )
-        .expect("the demo scene builds a valid grasp");
+        let kind = match start {
+            Start::Sequence => RunKind::Scratch,
+            Start::From(_) => RunKind::Warm,
+        };
+        let run = Demo::start_run(&model, &scene, params, start, kind, now)
+            .expect("the demo scene builds a valid grasp");
         let (yaw, pitch, roll) = euler_zyx(scene.object.rot);
         let pose = ObjectPose {
             center: scene.object.center.to_array(),
@@ -307,7 +304,8 @@ impl Demo {
     pub fn load_model(&mut self, json: &str, now: f64) -> Result<()> {
         let model = Rc::new(HandArm::from_json(json)?);
         let scene = scene_for(&model);
-        let mut d = Demo::with(model, scene, now);
+        let start = Start::From(model.mid_configuration());
+        let mut d = Demo::with(model, scene, now, start);
         d.camera.viewport = self.camera.viewport;
         d.speed = self.speed;
         *self = d;
@@ -597,7 +595,22 @@ impl Demo {
             pitch,
             roll,
         };
-        self.solve(RunKind::Scratch, now)
+        if self.model.to_spec() == crate::rx90_mai().to_spec() {
+            self.solve(RunKind::Scratch, now)
+        } else {
+            self.run = Demo::start_run(
+                &self.model,
+                &self.scene,
+                self.params,
+                Start::From(self.model.mid_configuration()),
+                RunKind::Warm,
+                now,
+            )?;
+            self.cursor = 0.0;
+            self.playing = true;
+            self.dirty = true;
+            Ok(())
+        }
     }
 
     /// Keeps grasp points this far inside the faces' edges (mm): the fingertip radius.
@@ -794,32 +807,71 @@ fn wrap_deg(a: f32) -> f32 {
     (a + 180.0).rem_euclid(360.0) - 180.0
 }
 
-/// A scene for any model: a box below the fingertips of the mid configuration, one grasp point
-/// per finger, alternating between its top and bottom faces.
+/// A scene for any model, reachable by construction as far as positions go: the grasp points
+/// are the fingertips of the mid configuration, each on the face of an axis-aligned box whose
+/// outward normal is closest to that fingertip's (−z); the box's planes pass through them. Only
+/// the normals differ from the mid configuration's, which a warm start from it then fixes when
+/// the fingertips' spheres allow.
 #[must_use]
 pub fn scene_for(model: &HandArm) -> GraspScene {
     let q = model.mid_configuration();
     let tips = model.fingertips(&q);
+    let faces: Vec<u8> = tips
+        .iter()
+        .map(|t| {
+            let n = -t.z_axis();
+            (0..6u8)
+                .max_by(|&a, &b| face_normal(a).dot(n).total_cmp(&face_normal(b).dot(n)))
+                .unwrap_or(0)
+        })
+        .collect();
     let k = tips.len().max(1) as f32;
-    let c = tips.iter().map(|t| t.pos).sum::<Vec3>() / k;
+    let mean = tips.iter().map(|t| t.pos).sum::<Vec3>() / k;
     let spread = tips
         .iter()
-        .map(|t| (t.pos - c).length())
-        .fold(0.0f32, f32::max)
-        .clamp(30.0, 300.0);
-    let half = Vec3::new(spread, spread * 0.7, spread * 0.4);
+        .map(|t| (t.pos - mean).abs())
+        .fold(Vec3::ZERO, Vec3::max);
+    let mut center = mean;
+    let mut half = Vec3::ZERO;
+    for axis in 0..3 {
+        let on = |face: u8| {
+            let v: Vec<f32> = tips
+                .iter()
+                .zip(&faces)
+                .filter(|(_, &f)| f == face)
+                .map(|(t, _)| t.pos[axis])
+                .collect();
+            (!v.is_empty()).then(|| v.iter().sum::<f32>() / v.len() as f32)
+        };
+        let default_half = (spread[axis] + 25.0).max(30.0);
+        let (plus, minus) = (on(axis as u8 * 2), on(axis as u8 * 2 + 1));
+        let (c, h) = match (plus, minus) {
+            (Some(p), Some(m)) if p - m > 20.0 => (0.5 * (p + m), 0.5 * (p - m)),
+            (Some(p), _) => (p - default_half, default_half),
+            (None, Some(m)) => (m + default_half, default_half),
+            (None, None) => (mean[axis], default_half),
+        };
+        center[axis] = c;
+        half[axis] = h;
+    }
     let object = BoxObject {
-        center: c,
+        center,
         rot: Mat3::IDENTITY,
         half,
     };
-    let points = (0..tips.len())
-        .map(|i| {
-            let f = i as f32 / k;
-            GraspPoint {
-                face: if i % 2 == 0 { 4 } else { 5 },
-                uv: Vec2::new((f - 0.5) * half.x, 0.0),
-            }
+    let points = tips
+        .iter()
+        .zip(&faces)
+        .map(|(t, &face)| {
+            let (u, v) = face_tangents(face);
+            let l = t.pos - center;
+            object.clamp_point(
+                GraspPoint {
+                    face,
+                    uv: Vec2::new(u.dot(l), v.dot(l)),
+                },
+                0.0,
+            )
         })
         .collect();
     GraspScene { object, points }
@@ -864,6 +916,25 @@ mod tests {
         let sol = d.run().solution.clone().expect("finished");
         assert!(sol.found, "re-converged: F = {}", sol.objective);
         assert!(sol.fingers[k].position_mm < 1.0);
+    }
+
+    #[test]
+    fn a_loaded_model_gets_a_reachable_scene() {
+        let mut spec = crate::rx90_mai().to_spec().clone();
+        spec.fingers.truncate(3);
+        spec.arm[1].a = 600.0;
+        let json = serde_json::to_string(&spec).expect("json");
+        let mut d = Demo::preset(&clock);
+        d.load_model(&json, 0.0).expect("loads");
+        assert_eq!(d.scene.points.len(), 3);
+        d.budget_ms = f64::INFINITY;
+        d.tick(16.0, &clock);
+        let s = d.run().solution.clone().expect("finished");
+        assert!(
+            s.found,
+            "F = {} after {} iterations",
+            s.objective, s.iterations
+        );
     }
 
     #[test]

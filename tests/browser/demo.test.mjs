@@ -172,6 +172,8 @@ async function runBackend(browserName, url) {
     r.fpsWhileReplaying = fps.map((f) => f[0].toFixed(1));
     r.rafFps = fps.map((f) => f[1].toFixed(1));
     r.renderMs = s.renderMs;
+    r.jsFrameMs = await page.evaluate(() => window.graspik.frameMs);
+    r.panelMs = await page.evaluate(() => window.graspik.panelMs);
     check(s.status === 'found', `solve from scratch found (${s.solution && s.solution.iterations} iterations, ${s.computeMs.toFixed(1)} ms solver time, ${s.wallMs.toFixed(0)} ms wall with the per-frame budget)`);
     r.scratchSolve = { iterations: s.solution && s.solution.iterations, retrials: s.solution && s.solution.retrials, computeMs: s.computeMs, wallMs: s.wallMs };
     writeFileSync(join(outDir, `${browserName}-replay.png`), await page.screenshot());
@@ -211,7 +213,8 @@ async function runBackend(browserName, url) {
       document.getElementById('model-json').closest('details').open = true;
     });
     await page.click('#load-model');
-    await page.waitForTimeout(1500);
+    await waitFor(page, () => { const s = window.graspik.state(); return s.targets.length === 3 && s.status !== 'running' && s.atEnd; }, null, 30000, 'the three-finger solve');
+    await page.waitForTimeout(300);
     s = await page.evaluate(() => window.graspik.state());
     const shot3 = await page.screenshot();
     writeFileSync(join(outDir, `${browserName}-three-finger.png`), shot3);
@@ -219,7 +222,8 @@ async function runBackend(browserName, url) {
     let hits3 = 0;
     for (const [x, y] of s.armScreen) if (differsNear(img3, box.x + x, box.y + y, 2, bg, 40)) hits3++;
     const rows = await page.locator('#joints tbody tr:not(.group)').count();
-    check(s.targets.length === 3 && s.tips.length === 3 && rows === 27, `a three-finger model loads (${s.targets.length} targets, ${rows} joint rows, status ${s.status})`);
+    check(s.targets.length === 3 && s.tips.length === 3 && rows === 27, `a three-finger model loads (${s.targets.length} targets, ${rows} joint rows)`);
+    check(s.status === 'found', `its opening grasp (fingertips of the mid configuration on a box) is solved: ${s.status}, ${s.iterations} iterations`);
     check(s.armScreen.length >= 2 && hits3 === s.armScreen.length, `and renders: robot pixels at ${hits3} of ${s.armScreen.length} projected arm points`);
 
     const panics = logs.filter((l) => /panicked|pageerror/.test(l));
