@@ -131,6 +131,10 @@ async function main() {
     demo.zoom(Math.exp(dy * 0.0012));
   }, { passive: false });
 
+  $('view-grasp').addEventListener('click', () => demo.focus(true));
+  $('view-robot').addEventListener('click', () => demo.focus(false));
+  canvas.addEventListener('dblclick', () => demo.focus(true));
+
   // ---- transport ----
   $('to-start').innerHTML = ICON.start; $('step-back').innerHTML = ICON.back; $('play').innerHTML = ICON.play;
   $('step-fwd').innerHTML = ICON.fwd; $('to-end').innerHTML = ICON.end;

@@ -762,6 +762,39 @@ impl Demo {
         self.gesture != Gesture::None
     }
 
+    /// Frames the grasp (`true`: the object and the fingertips) or the whole robot (`false`).
+    pub fn focus(&mut self, grasp: bool) {
+        let frames = &self.frames;
+        let mut pts: Vec<Vec3> = if grasp {
+            frames.fingers.iter().flatten().map(|p| p.pos).collect()
+        } else {
+            frames
+                .arm
+                .iter()
+                .chain(frames.fingers.iter().flatten())
+                .map(|p| p.pos)
+                .collect()
+        };
+        let o = &self.scene.object;
+        pts.extend(
+            [-1.0f32, 1.0]
+                .iter()
+                .flat_map(|&x| [-1.0f32, 1.0].map(move |y| (x, y)))
+                .flat_map(|(x, y)| [-1.0f32, 1.0].map(move |z| Vec3::new(x, y, z)))
+                .map(|c| o.center + o.rot * (c * o.half)),
+        );
+        if !grasp {
+            pts.push(Vec3::new(0.0, 0.0, self.style.floor_z));
+        }
+        let lo = pts.iter().fold(Vec3::splat(f32::MAX), |a, b| a.min(*b));
+        let hi = pts.iter().fold(Vec3::splat(f32::MIN), |a, b| a.max(*b));
+        let aspect = (self.camera.viewport.x / self.camera.viewport.y.max(1.0)).clamp(0.3, 3.0);
+        let radius = 0.5 * (hi - lo).length() / aspect.min(1.0);
+        self.camera
+            .frame(0.5 * (lo + hi), radius * if grasp { 0.8 } else { 0.75 });
+        self.dirty = true;
+    }
+
     /// Mouse wheel / pinch zoom: `factor` > 1 zooms out.
     pub fn zoom(&mut self, factor: f32) {
         self.camera.zoom(factor);
@@ -935,6 +968,39 @@ mod tests {
             "F = {} after {} iterations",
             s.objective, s.iterations
         );
+    }
+
+    #[test]
+    fn dragging_the_box_moves_it_and_turning_turns_it() {
+        let mut d = Demo::preset(&clock);
+        d.camera.viewport = Vec2::new(1000.0, 700.0);
+        d.budget_ms = f64::INFINITY;
+        let o = d.scene.object;
+        // A spot on the box's front, away from the grasp points.
+        let spot = o.center + o.rot * Vec3::new(0.0, -o.half.y, -o.half.z * 0.5);
+        let px = d.camera.project(spot).expect("visible");
+        let n_before = d.scene.object.center;
+        d.pointer_down(px, 0, false);
+        d.pointer_move(px + Vec2::new(40.0, 0.0), 0.0);
+        d.pointer_up(0.0);
+        let moved = d.scene.object.center - n_before;
+        assert!(moved.length() > 5.0, "moved by {moved}");
+        let t = d.scene.targets();
+        assert_eq!(
+            d.run().solver.targets(),
+            t.as_slice(),
+            "re-solving for the new targets"
+        );
+        let yaw = d.object_pose().yaw;
+        let px = d
+            .camera
+            .project(d.scene.object.center + o.rot * Vec3::new(0.0, -o.half.y, -o.half.z * 0.5));
+        d.pointer_down(px.expect("visible"), 0, true);
+        d.pointer_move(px.expect("visible") + Vec2::new(25.0, 0.0), 0.0);
+        d.pointer_up(0.0);
+        assert!((d.object_pose().yaw - yaw).abs() > 5.0);
+        d.tick(16.0, &clock);
+        assert!(d.run().solution.is_some());
     }
 
     #[test]

@@ -414,6 +414,11 @@ impl WebDemo {
         self.demo.zoom(factor);
     }
 
+    /// Frames the grasp (`true`) or the whole robot (`false`).
+    pub fn focus(&mut self, grasp: bool) {
+        self.demo.focus(grasp);
+    }
+
     /// Pan by a drag of (`dx`, `dy`) pixels.
     pub fn pan(&mut self, dx: f32, dy: f32) {
         self.demo.pan(Vec2::new(dx, dy));
