@@ -91,7 +91,7 @@ async function main() {
   const local = (e) => { const r = canvas.getBoundingClientRect(); return [e.clientX - r.left, e.clientY - r.top]; };
   canvas.addEventListener('contextmenu', (e) => e.preventDefault());
   canvas.addEventListener('pointerdown', (e) => {
-    canvas.setPointerCapture(e.pointerId);
+    try { canvas.setPointerCapture(e.pointerId); } catch { /* synthetic or already released pointer */ }
     pointers.set(e.pointerId, local(e));
     if (pointers.size === 1) {
       const [x, y] = local(e);

@@ -131,9 +131,19 @@ struct State {
     object: ObjectPose,
     half: [f32; 3],
     dragging: bool,
+    camera: CameraView,
     fps: f64,
     render_ms: f64,
     viewport: [f32; 2],
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct CameraView {
+    target: [f32; 3],
+    distance: f32,
+    yaw_deg: f32,
+    pitch_deg: f32,
 }
 
 #[derive(Serialize)]
@@ -536,6 +546,12 @@ impl WebDemo {
             object: d.object_pose(),
             half: d.scene.object.half.to_array(),
             dragging: d.dragging(),
+            camera: CameraView {
+                target: cam.target.to_array(),
+                distance: cam.distance,
+                yaw_deg: cam.yaw.to_degrees(),
+                pitch_deg: cam.pitch.to_degrees(),
+            },
             fps: self.fps,
             render_ms: self.render_ms,
             viewport: cam.viewport.to_array(),

@@ -131,6 +131,39 @@ async function runBackend(browserName, url) {
     }
     check(fg / total > 0.01 && fg / total < 0.9, `drawn (non-background) pixels cover ${(100 * fg / total).toFixed(1)}% of the canvas`);
 
+    // ---- camera: mouse orbit, wheel zoom, right-drag pan, two-finger pinch ----
+    const cam0 = s.camera;
+    await page.mouse.move(box.x + 60, box.y + box.height - 80);
+    await page.mouse.down();
+    await page.mouse.move(box.x + 160, box.y + box.height - 60, { steps: 5 });
+    await page.mouse.up();
+    let cam = (await page.evaluate(() => window.graspik.state())).camera;
+    check(Math.abs(cam.yawDeg - cam0.yawDeg) > 10, `mouse drag on empty space orbits (yaw ${cam0.yawDeg.toFixed(1)}° → ${cam.yawDeg.toFixed(1)}°)`);
+    await page.mouse.move(box.x + box.width / 2, box.y + 40);
+    await page.mouse.wheel(0, -400);
+    await page.waitForTimeout(100);
+    const cam1 = (await page.evaluate(() => window.graspik.state())).camera;
+    check(cam1.distance < cam.distance * 0.9, `wheel zooms in (distance ${cam.distance.toFixed(0)} → ${cam1.distance.toFixed(0)} mm)`);
+    await page.mouse.move(box.x + 80, box.y + 80);
+    await page.mouse.down({ button: 'right' });
+    await page.mouse.move(box.x + 140, box.y + 110, { steps: 4 });
+    await page.mouse.up({ button: 'right' });
+    const cam2 = (await page.evaluate(() => window.graspik.state())).camera;
+    const panned = Math.hypot(...cam2.target.map((v, i) => v - cam1.target[i]));
+    check(panned > 20, `right-drag pans (target moved ${panned.toFixed(0)} mm)`);
+    await page.evaluate(({ bx, by }) => {
+      const c = document.getElementById('canvas');
+      const ev = (type, id, x, y) => c.dispatchEvent(new PointerEvent(type, { pointerId: id, pointerType: 'touch', clientX: bx + x, clientY: by + y, bubbles: true, isPrimary: id === 11 }));
+      ev('pointerdown', 11, 300, 300); ev('pointerdown', 12, 340, 300);
+      for (let i = 1; i <= 5; i++) { ev('pointermove', 11, 300 - 20 * i, 300); ev('pointermove', 12, 340 + 20 * i, 300); }
+      ev('pointerup', 11, 200, 300); ev('pointerup', 12, 440, 300);
+    }, { bx: box.x, by: box.y });
+    const cam3 = (await page.evaluate(() => window.graspik.state())).camera;
+    check(cam3.distance < cam2.distance * 0.6, `two-finger pinch zooms (distance ${cam2.distance.toFixed(0)} → ${cam3.distance.toFixed(0)} mm)`);
+    await page.click('#view-robot');
+    await page.waitForTimeout(400);
+    s = await page.evaluate(() => window.graspik.state());
+
     // ---- drag grasp point 2 (finger 2) across the top face ----
     const k = 1;
     const before = s.targets[k];
