@@ -791,7 +791,7 @@ impl Demo {
         let aspect = (self.camera.viewport.x / self.camera.viewport.y.max(1.0)).clamp(0.3, 3.0);
         let radius = 0.5 * (hi - lo).length() / aspect.min(1.0);
         self.camera
-            .frame(0.5 * (lo + hi), radius * if grasp { 0.8 } else { 0.75 });
+            .frame(0.5 * (lo + hi), radius * if grasp { 0.8 } else { 1.0 });
         self.dirty = true;
     }
 
