@@ -239,7 +239,8 @@ impl Demo {
         let model = Rc::new(crate::rx90_mai());
         let scene = GraspScene::rx90_mai_default();
         let t0 = clock();
-        let mut d = Demo::with(model, scene, t0, Start::Sequence);
+        let mut d = Demo::with(model, scene, t0, Start::Sequence)
+            .expect("the preset's opening scene is a valid grasp (tests/render.rs)");
         d.finish_now(t0);
         let t1 = clock();
         d.run.compute_ms = t1 - t0;
@@ -252,15 +253,14 @@ impl Demo {
     ///
     /// # Panics
     /// If the scene has the wrong number of points for the model (callers check).
-    fn with(model: Rc<HandArm>, scene: GraspScene, now: f64, start: Start) -> Demo {
+    fn with(model: Rc<HandArm>, scene: GraspScene, now: f64, start: Start) -> Result<Demo> {
         let style = RobotStyle::for_model(&model);
         let params = Params::default();
         let kind = match start {
             Start::Sequence => RunKind::Scratch,
             Start::From(_) => RunKind::Warm,
         };
-        let run = Demo::start_run(&model, &scene, params, start, kind, now)
-            .expect("the demo scene builds a valid grasp");
+        let run = Demo::start_run(&model, &scene, params, start, kind, now)?;
         let (yaw, pitch, roll) = euler_zyx(scene.object.rot);
         let pose = ObjectPose {
             center: scene.object.center.to_array(),
@@ -277,7 +277,7 @@ impl Demo {
         );
         camera.distance = (scene.object.center.length() * 2.2).max(-style.floor_z * 4.0);
         let shown = run.solver.joints().to_vec();
-        Demo {
+        Ok(Demo {
             frames: model.forward(&shown),
             model,
             style,
@@ -296,7 +296,7 @@ impl Demo {
             drag_dirty: false,
             dirty: true,
             shown,
-        }
+        })
     }
 
     /// Replaces the model (JSON, mm and degrees). The scene becomes a box near the fingertips of
@@ -305,7 +305,7 @@ impl Demo {
         let model = Rc::new(HandArm::from_json(json)?);
         let scene = scene_for(&model);
         let start = Start::From(model.mid_configuration());
-        let mut d = Demo::with(model, scene, now, start);
+        let mut d = Demo::with(model, scene, now, start)?;
         d.camera.viewport = self.camera.viewport;
         d.speed = self.speed;
         *self = d;
