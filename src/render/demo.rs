@@ -1004,6 +1004,46 @@ mod tests {
     }
 
     #[test]
+    fn a_grasp_point_dragged_over_an_edge_takes_the_new_face_and_its_normal() {
+        let mut d = Demo::preset(&clock);
+        d.camera.viewport = Vec2::new(1000.0, 700.0);
+        let o = d.scene.object;
+        let k = 0;
+        let from_face = d.scene.points[k].face;
+        // A visible side face: the ray through its centre enters the box through it.
+        let (face, px) = (0..6u8)
+            .filter(|&f| f != from_face)
+            .find_map(|f| {
+                let p = GraspPoint {
+                    face: f,
+                    uv: Vec2::ZERO,
+                };
+                let px = d.camera.project(o.world_point(&p))?;
+                let hit = o.intersect(&d.camera.ray(px))?;
+                (hit.point.face == f).then_some((f, px))
+            })
+            .expect("some other face is visible");
+        let start = d.point_screen(k, Vec2::ZERO).expect("visible");
+        d.pointer_down(start, 0, false);
+        d.pointer_move(start + (px - start) * 0.5, 0.0);
+        d.pointer_move(px, 0.0);
+        d.pointer_up(0.0);
+        let p = d.scene.points[k];
+        assert_eq!(p.face, face, "the point is on the face under the pointer");
+        let t = d.scene.object.target_frame(&p);
+        let n = d.scene.object.rot * face_normal(face);
+        assert!(
+            (t.z_axis() + n).length() < 1e-5,
+            "target z is into the new face"
+        );
+        assert_eq!(
+            d.run().solver.targets()[k],
+            t,
+            "the solver aims at the new target"
+        );
+    }
+
+    #[test]
     fn recording_decimates_past_the_cap() {
         let mut r = Recording::new(2, 1);
         for i in 0..(RECORD_CAP as u32 * 3) {
