@@ -11,9 +11,9 @@ pub mod solver;
 pub mod viewer;
 
 #[cfg(feature = "wasm")]
-pub mod bindings;
-#[cfg(feature = "wasm")]
 mod bench_wasm;
+#[cfg(feature = "wasm")]
+pub mod bindings;
 
 pub use error::{Error, Result};
 pub use grasp::Grasp;

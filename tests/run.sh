@@ -28,7 +28,12 @@ run_step() {
   fi
 }
 
-lint() { cargo fmt --all -- --check && cargo clippy --quiet --all-targets -- -D warnings; }
+lint() {
+  cargo fmt --all -- --check &&
+    cargo clippy --quiet --all-targets -- -D warnings &&
+    cargo clippy --quiet --all-targets --features render -- -D warnings &&
+    cargo clippy --quiet --lib --target wasm32-unknown-unknown --features viewer -- -D warnings
+}
 native() { cargo test --quiet; }
 wasm() { wasm-pack test --node -- --features wasm; }
 determinism() { bash tests/determinism.sh; }
