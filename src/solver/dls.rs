@@ -28,7 +28,7 @@ use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
 use super::metric;
-use super::optimizer::{finger_errors, start_configuration, Params, Solution, Start, Status};
+use super::optimizer::{start_configuration, Params, Solution, Start, Status};
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
 use crate::kinematics::{HandArm, Pose, TreeFrames};
@@ -388,22 +388,20 @@ impl<M: Borrow<HandArm>> DlsSolver<M> {
     /// test, as for [`crate::Solver`]).
     #[must_use]
     pub fn solution(&self) -> Solution {
-        let model: &HandArm = self.model.borrow();
         let joints = if self.status == Status::Found {
             self.q.clone()
         } else {
             self.best_q.clone()
         };
-        let fingers = finger_errors(model, &self.targets, &joints, self.params.weight_l);
-        let objective = fingers.iter().map(|e| e.objective).sum::<f32>() / fingers.len() as f32;
-        Solution {
-            found: objective < self.params.epsilon && model.check_joints(&joints, 0.0).is_ok(),
+        Solution::judge(
+            self.model.borrow(),
+            &self.targets,
             joints,
-            iterations: self.iteration,
-            retrials: self.trial,
-            objective,
-            fingers,
-        }
+            self.iteration,
+            self.trial,
+            self.params.weight_l,
+            self.params.epsilon,
+        )
     }
 }
 

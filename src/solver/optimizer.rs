@@ -176,6 +176,32 @@ pub struct Solution {
     pub fingers: Vec<FingerError>,
 }
 
+impl Solution {
+    /// The answer for `joints`, judged by a fresh forward kinematics: `found` only when they
+    /// are inside the limits and their mean objective F (with L = `weight_l`) is below `epsilon`.
+    #[must_use]
+    pub fn judge(
+        model: &HandArm,
+        targets: &[Pose],
+        joints: Vec<f32>,
+        iterations: u32,
+        retrials: u32,
+        weight_l: f32,
+        epsilon: f32,
+    ) -> Solution {
+        let fingers = finger_errors(model, targets, &joints, weight_l);
+        let objective = fingers.iter().map(|e| e.objective).sum::<f32>() / fingers.len() as f32;
+        Solution {
+            found: objective < epsilon && model.check_joints(&joints, 0.0).is_ok(),
+            joints,
+            iterations,
+            retrials,
+            objective,
+            fingers,
+        }
+    }
+}
+
 /// Fingertip errors of configuration `q` against `grasp`, by forward kinematics.
 #[must_use]
 pub fn finger_errors(
@@ -522,22 +548,20 @@ impl<M: Borrow<HandArm>> Solver<M> {
     /// `found` is decided by a fresh forward kinematics of the returned joints.
     #[must_use]
     pub fn solution(&self) -> Solution {
-        let model: &HandArm = self.model.borrow();
         let joints = if self.status == Status::Found {
             self.q.clone()
         } else {
             self.best_q.clone()
         };
-        let fingers = finger_errors(model, &self.targets, &joints, self.params.weight_l);
-        let objective = fingers.iter().map(|e| e.objective).sum::<f32>() / fingers.len() as f32;
-        Solution {
-            found: objective < self.params.epsilon && model.check_joints(&joints, 0.0).is_ok(),
+        Solution::judge(
+            self.model.borrow(),
+            &self.targets,
             joints,
-            iterations: self.iteration,
-            retrials: self.trial,
-            objective,
-            fingers,
-        }
+            self.iteration,
+            self.trial,
+            self.params.weight_l,
+            self.params.epsilon,
+        )
     }
 }
 
