@@ -287,3 +287,24 @@ fn validate_runs_and_writes_records() {
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(String::from_utf8_lossy(&out.stdout).contains("warm steps found"));
 }
+
+#[test]
+fn model_prints_a_template_that_loads_back() {
+    let out = graspik(&["model"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(
+        graspik::HandArm::from_json(&text).unwrap(),
+        graspik::rx90_mai()
+    );
+    // An edited copy is validated, and its error names the field.
+    let file = scratch("model.json");
+    std::fs::write(&file, text.replacen("\"max\": 100.0", "\"max\": 10.0", 1)).unwrap();
+    let out = graspik(&["model", "--model", file.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("fingers[0].joints[0].min"),
+        "{}",
+        stderr(&out)
+    );
+}

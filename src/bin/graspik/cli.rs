@@ -29,6 +29,16 @@ enum Command {
     Gen(batch::GenArgs),
     /// Time per solve of the seeded random grasps (the native side of benches/wasm).
     Bench(validate::BenchArgs),
+    /// Print a model as JSON (mm, degrees), validated: a template for your own hand-arm tree.
+    Model(ModelArgs),
+}
+
+/// `graspik model`.
+#[derive(Debug, clap::Args)]
+pub struct ModelArgs {
+    /// The model: `rx90-mai` or a model JSON file (checked, then printed back).
+    #[arg(long, default_value = "rx90-mai")]
+    pub model: String,
 }
 
 /// `--limits`.
@@ -181,6 +191,21 @@ pub fn main() -> ExitCode {
         Command::Solve(a) => batch::solve(&a),
         Command::Gen(a) => batch::gen(&a),
         Command::Bench(a) => validate::bench(&a),
+        Command::Model(a) => load_model(&a.model).map(|m| {
+            println!("{}", m.to_json());
+            eprintln!(
+                "{}: {} arm joints, {} fingers, {} joints in all",
+                if m.name().is_empty() {
+                    "model"
+                } else {
+                    m.name()
+                },
+                m.arm_dof(),
+                m.finger_count(),
+                m.dof()
+            );
+            ExitCode::SUCCESS
+        }),
     };
     match result {
         Ok(code) => code,

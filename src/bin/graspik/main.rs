@@ -7,6 +7,7 @@
 //! graspik gen [--n 10] [--seed S] [--out FILE]
 //! graspik solve [--model rx90-mai|MODEL.json] [--warm-start] [--limits exact|paper] GRASPS.json
 //! graspik bench [--n 20] [--seed S] [--solver paper|dls|both]
+//! graspik model [--model rx90-mai|MODEL.json]   # print (and check) a model as JSON
 //! ```
 //!
 //! Millimetres and degrees at every interface; the joint vector is the 34-value layout of
