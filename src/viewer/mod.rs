@@ -613,9 +613,16 @@ impl WebDemo {
         weight_l: f32,
         epsilon: f32,
         delta: f32,
-        max_iterations: u32,
+        max_iterations: f64,
         paper_clamp: bool,
     ) -> Result<(), JsError> {
+        // A JS number, checked here: wasm-bindgen would wrap a negative or huge one into u32.
+        if !(max_iterations.fract() == 0.0 && (1.0..=1.0e7).contains(&max_iterations)) {
+            return Err(JsError::new(&format!(
+                "setParams: I_max must be a whole number from 1 to 10,000,000, got {max_iterations}"
+            )));
+        }
+        let max_iterations = max_iterations as u32;
         let params = Params {
             weight_l,
             epsilon,
