@@ -72,15 +72,44 @@ pub fn random_configuration(model: &HandArm, rng: &mut SplitMix64) -> Vec<f32> {
 /// The paper's experiment: `n` configurations drawn with `seed` and the grasps they realise.
 #[must_use]
 pub fn random_grasps(model: &HandArm, seed: u64, n: usize) -> Vec<(Vec<f32>, Grasp)> {
+    random_grasps_with(model, seed, n, false)
+}
+
+/// [`random_grasps`], optionally with the fingertips' virtual joints (the last
+/// [`VIRTUAL_JOINTS`] joints of every finger: θ11–θ13 of the MA-I) put at mid-range after the
+/// draw, so that only the real joints are random. The other values drawn are the same.
+#[must_use]
+pub fn random_grasps_with(
+    model: &HandArm,
+    seed: u64,
+    n: usize,
+    virtual_mid: bool,
+) -> Vec<(Vec<f32>, Grasp)> {
     let mut rng = SplitMix64::new(seed);
     (0..n)
         .map(|_| {
-            let q = random_configuration(model, &mut rng);
+            let mut q = random_configuration(model, &mut rng);
+            if virtual_mid {
+                for k in 0..model.finger_count() {
+                    let end = model.finger_start(k) + model.fingers()[k].joints.len();
+                    let first = end
+                        .saturating_sub(VIRTUAL_JOINTS)
+                        .max(model.finger_start(k));
+                    for (i, v) in q.iter_mut().enumerate().take(end).skip(first) {
+                        let (lo, hi) = model.limits(i);
+                        *v = 0.5 * (lo + hi);
+                    }
+                }
+            }
             let g = Grasp::from_configuration(model, &q);
             (q, g)
         })
         .collect()
 }
+
+/// The fingertip's virtual joints at the end of each MA-I finger (Section II-B): two pick the
+/// contact point on the sphere, one turns about the contact normal.
+pub const VIRTUAL_JOINTS: usize = 3;
 
 /// A smooth joint-space path of `steps` configurations: from a random configuration to another
 /// one at most `span` radians away in every joint (inside the limits), eased by smoothstep so
@@ -201,6 +230,25 @@ fn grasp_of(targets: Vec<Pose>) -> Grasp {
 mod tests {
     use super::*;
     use crate::kinematics::rx90_mai;
+
+    #[test]
+    fn virtual_mid_changes_only_the_virtual_joints() {
+        let model = rx90_mai();
+        let all = random_grasps_with(&model, 3, 5, false);
+        let mid = random_grasps_with(&model, 3, 5, true);
+        for ((qa, _), (qm, gm)) in all.iter().zip(&mid) {
+            for i in 0..model.dof() {
+                let virtual_joint = i >= model.arm_dof() && (i - model.arm_dof()) % 7 >= 4;
+                let (lo, hi) = model.limits(i);
+                if virtual_joint {
+                    assert_eq!(qm[i], 0.5 * (lo + hi), "{}", model.joint_name(i));
+                } else {
+                    assert_eq!(qm[i], qa[i], "{}", model.joint_name(i));
+                }
+            }
+            assert_eq!(gm, &Grasp::from_configuration(&model, qm));
+        }
+    }
 
     #[test]
     fn random_grasps_are_seeded_and_inside_the_limits() {

@@ -31,6 +31,11 @@ pub struct ValidateArgs {
     /// Write every solve's record (and the summaries) to this JSON file.
     #[arg(long, value_name = "OUT")]
     json: Option<PathBuf>,
+    /// Draw only the real joints at random and put each fingertip's three virtual joints
+    /// (θ11–θ13) at mid-range: a reading of the paper's test set ("randomly setting the values
+    /// of all the joints") that may explain its 100%.
+    #[arg(long)]
+    virtual_mid: bool,
     /// Run the path experiment: smooth joint-space paths, each step warm-started from the
     /// previous answer.
     #[arg(long)]
@@ -238,7 +243,7 @@ fn random_grasps(
     runners: &[Runner],
 ) -> Result<Experiment, String> {
     let n = a.n as usize;
-    let cases = experiment::random_grasps(model, a.seed, n);
+    let cases = experiment::random_grasps_with(model, a.seed, n, a.virtual_mid);
     let bar = progress((n * runners.len()) as u64, a.quiet, "random grasps");
     let mut per: Vec<Vec<Record>> = vec![Vec::with_capacity(n); runners.len()];
     for (i, (_, grasp)) in cases.iter().enumerate() {
@@ -257,7 +262,12 @@ fn random_grasps(
         .collect();
     println!(
         "graspik validate: {n} random reachable grasps (forward kinematics of random joint values \
-         inside the limits), seed {}, model {}, solved from the default start",
+         inside the limits{}), seed {}, model {}, solved from the default start",
+        if a.virtual_mid {
+            "; virtual joints θ11–θ13 at mid-range"
+        } else {
+            ""
+        },
         a.seed,
         model.name()
     );
