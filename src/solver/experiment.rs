@@ -90,21 +90,25 @@ pub fn random_grasps_with(
         .map(|_| {
             let mut q = random_configuration(model, &mut rng);
             if virtual_mid {
-                for k in 0..model.finger_count() {
-                    let end = model.finger_start(k) + model.fingers()[k].joints.len();
-                    let first = end
-                        .saturating_sub(VIRTUAL_JOINTS)
-                        .max(model.finger_start(k));
-                    for (i, v) in q.iter_mut().enumerate().take(end).skip(first) {
-                        let (lo, hi) = model.limits(i);
-                        *v = 0.5 * (lo + hi);
-                    }
-                }
+                virtual_joints_to_mid(model, &mut q);
             }
             let g = Grasp::from_configuration(model, &q);
             (q, g)
         })
         .collect()
+}
+
+/// Puts the last [`VIRTUAL_JOINTS`] joints of every finger at mid-range.
+pub fn virtual_joints_to_mid(model: &HandArm, q: &mut [f32]) {
+    for k in 0..model.finger_count() {
+        let start = model.finger_start(k);
+        let end = start + model.fingers()[k].joints.len();
+        let first = end.saturating_sub(VIRTUAL_JOINTS).max(start);
+        for (i, v) in q.iter_mut().enumerate().take(end).skip(first) {
+            let (lo, hi) = model.limits(i);
+            *v = 0.5 * (lo + hi);
+        }
+    }
 }
 
 /// The fingertip's virtual joints at the end of each MA-I finger (Section II-B): two pick the

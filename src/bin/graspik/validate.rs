@@ -32,8 +32,8 @@ pub struct ValidateArgs {
     #[arg(long, value_name = "OUT")]
     json: Option<PathBuf>,
     /// Draw only the real joints at random and put each fingertip's three virtual joints
-    /// (θ11–θ13) at mid-range: a reading of the paper's test set ("randomly setting the values
-    /// of all the joints") that may explain its 100%.
+    /// (θ11–θ13) at mid-range (random grasps and paths): a reading of the paper's test set
+    /// ("randomly setting the values of all the joints") that may explain its 100%.
     #[arg(long)]
     virtual_mid: bool,
     /// Run the path experiment: smooth joint-space paths, each step warm-started from the
@@ -361,7 +361,12 @@ fn random_grasps(
 fn paths(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Result<Experiment, String> {
     let (count, steps) = (a.path_count as usize, a.path_steps as usize);
     let span = a.path_span_deg.to_radians();
-    let paths = experiment::smooth_paths(model, a.seed, count, steps, span);
+    let mut paths = experiment::smooth_paths(model, a.seed, count, steps, span);
+    if a.virtual_mid {
+        for q in paths.iter_mut().flatten() {
+            experiment::virtual_joints_to_mid(model, q);
+        }
+    }
     let bar = progress((count * steps * runners.len()) as u64, a.quiet, "paths");
     let mut per: Vec<Vec<Record>> = vec![Vec::new(); runners.len()];
     let mut cold_found = vec![0usize; runners.len()];
@@ -392,8 +397,14 @@ fn paths(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Result<Experi
         .collect();
     println!(
         "graspik validate --paths: {count} smooth joint-space paths × {steps} configurations \
-         (every joint moves at most {}° from start to end, smoothstep), seed {}",
-        a.path_span_deg, a.seed
+         (every joint moves at most {}° from start to end, smoothstep{}), seed {}",
+        a.path_span_deg,
+        if a.virtual_mid {
+            "; virtual joints θ11–θ13 at mid-range"
+        } else {
+            ""
+        },
+        a.seed
     );
     println!(
         "step 0 solved from the default start (not counted); steps 1–{} warm-started from the \
