@@ -29,6 +29,7 @@ use serde::{Deserialize, Serialize};
 
 use super::metric;
 use super::optimizer::{start_configuration, Params, Solution, Start, Status};
+use super::trials::Trials;
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
 use crate::kinematics::{HandArm, Pose, TreeFrames};
@@ -140,12 +141,7 @@ pub struct DlsSolver<M: Borrow<HandArm>> {
     spans: Vec<(usize, usize)>,
     dq: Vec<f64>,
     lambda: f32,
-    iteration: u32,
-    trial: u32,
-    f_ant: Option<f32>,
-    status: Status,
-    best_q: Vec<f32>,
-    best_f: f32,
+    trials: Trials,
 }
 
 impl<M: Borrow<HandArm>> DlsSolver<M> {
@@ -154,33 +150,30 @@ impl<M: Borrow<HandArm>> DlsSolver<M> {
         params.validate()?;
         let m: &HandArm = model.borrow();
         grasp.check_for(m)?;
-        let q = match start {
-            Start::Sequence => start_configuration(m, 1),
-            Start::From(q) => {
-                m.check_joints(&q, 1e-6).map_err(|e| e.within("start"))?;
-                q.iter()
-                    .enumerate()
-                    .map(|(i, &v)| {
-                        let (lo, hi) = m.limits(i);
-                        v.clamp(lo, hi)
-                    })
-                    .collect()
-            }
-        };
+        let q = start.configuration(m)?;
         let n = m.dof();
         let rows = ROWS * m.finger_count();
-        let mut s = DlsSolver {
-            targets: grasp.targets().to_vec(),
+        let targets = grasp.targets().to_vec();
+        let inv_l2 = 1.0 / (params.weight_l * params.weight_l);
+        // The start's FK, error, F and Jacobian (what `linearize` keeps up to date).
+        let mut frames = TreeFrames::default();
+        m.forward_into(&q, &mut frames);
+        let mut err = vec![0.0; rows];
+        let (e2, f) = errors(&frames, &targets, params.weight_l, inv_l2, &mut err);
+        let mut jac = vec![0.0; rows * n];
+        jacobian(m, &frames, params.weight_l, &mut jac);
+        Ok(DlsSolver {
+            targets,
             params,
-            inv_l2: 1.0 / (params.weight_l * params.weight_l),
+            inv_l2,
             q_try: q.clone(),
-            best_q: q.clone(),
+            trials: Trials::new(&q, f, params.epsilon, params.delta, params.max_iterations),
             q,
-            frames: TreeFrames::default(),
-            err: vec![0.0; rows],
-            jac: vec![0.0; rows * n],
-            e2: 0.0,
-            f: 0.0,
+            frames,
+            err,
+            jac,
+            e2,
+            f,
             frames_try: TreeFrames::default(),
             err_try: vec![0.0; rows],
             h: vec![0.0; n * n],
@@ -197,19 +190,8 @@ impl<M: Borrow<HandArm>> DlsSolver<M> {
                 .collect(),
             dq: vec![0.0; n],
             lambda: params.lambda_start,
-            iteration: 0,
-            trial: 0,
-            f_ant: None,
-            status: Status::Running,
-            best_f: f32::INFINITY,
             model,
-        };
-        s.linearize();
-        s.track_best();
-        if s.f < s.params.epsilon {
-            s.status = Status::Found;
-        }
-        Ok(s)
+        })
     }
 
     /// The current configuration (radians).
@@ -227,32 +209,25 @@ impl<M: Borrow<HandArm>> DlsSolver<M> {
     /// Iterations done.
     #[must_use]
     pub fn iterations(&self) -> u32 {
-        self.iteration
+        self.trials.iterations()
     }
 
     /// Restarts made.
     #[must_use]
     pub fn retrials(&self) -> u32 {
-        self.trial
+        self.trials.retrials()
     }
 
     /// Where the solve stands.
     #[must_use]
     pub fn status(&self) -> Status {
-        self.status
+        self.trials.status()
     }
 
     /// The current damping λ.
     #[must_use]
     pub fn lambda(&self) -> f32 {
         self.lambda
-    }
-
-    fn track_best(&mut self) {
-        if self.f < self.best_f {
-            self.best_f = self.f;
-            self.best_q.copy_from_slice(&self.q);
-        }
     }
 
     /// FK, error, F and Jacobian of the current configuration.
@@ -274,8 +249,8 @@ impl<M: Borrow<HandArm>> DlsSolver<M> {
     /// One damped step: solve, clamp, evaluate; keep it if it lowers the error.
     /// Does nothing once the status is no longer [`Status::Running`].
     pub fn step(&mut self) -> Status {
-        if self.status != Status::Running {
-            return self.status;
+        if self.trials.status() != Status::Running {
+            return self.trials.status();
         }
         let model: &HandArm = self.model.borrow();
         let n = model.dof();
@@ -348,36 +323,22 @@ impl<M: Borrow<HandArm>> DlsSolver<M> {
         if !accepted {
             self.lambda *= 4.0;
         }
-        self.iteration += 1;
-        self.track_best();
-
-        // The paper's relative-decrement test, every tenth iteration.
-        let mut retry = self.lambda > self.params.lambda_max;
-        if self.iteration % 10 == 0 {
-            if let Some(fa) = self.f_ant {
-                retry |= (fa - self.f) / self.f < self.params.delta;
-            }
-            self.f_ant = Some(self.f);
-        }
-
-        if self.f < self.params.epsilon {
-            self.status = Status::Found;
-        } else if self.iteration >= self.params.max_iterations {
-            self.status = Status::NotFound;
-        } else if retry {
-            self.trial += 1;
-            self.q = start_configuration(self.model.borrow(), u64::from(self.trial) + 1);
-            self.f_ant = None;
+        // The paper's relative-decrement test every tenth iteration; a λ grown past its
+        // maximum is a stuck trial too.
+        let stuck = self.lambda > self.params.lambda_max;
+        let (_, restart) = self.trials.end_iteration(&self.q, self.f, stuck);
+        if restart {
+            self.q = start_configuration(self.model.borrow(), self.trials.next_start());
             self.lambda = self.params.lambda_start;
             self.linearize();
-            self.track_best();
+            self.trials.track_best(&self.q, self.f);
         }
-        self.status
+        self.trials.status()
     }
 
     /// Steps until found or out of iterations, and reports.
     pub fn run(&mut self) -> Solution {
-        while self.status == Status::Running {
+        while self.trials.status() == Status::Running {
             self.step();
         }
         self.solution()
@@ -388,17 +349,12 @@ impl<M: Borrow<HandArm>> DlsSolver<M> {
     /// test, as for [`crate::Solver`]).
     #[must_use]
     pub fn solution(&self) -> Solution {
-        let joints = if self.status == Status::Found {
-            self.q.clone()
-        } else {
-            self.best_q.clone()
-        };
         Solution::judge(
             self.model.borrow(),
             &self.targets,
-            joints,
-            self.iteration,
-            self.trial,
+            self.trials.answer(&self.q),
+            self.trials.iterations(),
+            self.trials.retrials(),
             self.params.weight_l,
             self.params.epsilon,
         )

@@ -6,6 +6,7 @@ pub mod metric;
 mod objective;
 mod optimizer;
 pub mod sampling;
+mod trials;
 
 pub use dls::{solve_dls, DlsParams, DlsSolver};
 pub use objective::{Curve, Fingertip, Harmonic, LimitMode};

@@ -13,6 +13,7 @@ use serde::Serialize;
 use super::metric;
 use super::objective::{Curve, Fingertip, Harmonic, LimitMode};
 use super::sampling::halton;
+use super::trials::Trials;
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
 use crate::kinematics::{HandArm, Pose, TreeFrames};
@@ -82,6 +83,27 @@ pub enum Start {
     /// A given configuration (radians, inside the limits): a warm start, e.g. the previous
     /// configuration of a path. Restarts still use the sequence.
     From(Vec<f32>),
+}
+
+impl Start {
+    /// The first trial's configuration: the sequence's first point, or the given one, checked
+    /// (length, finite, inside the limits up to rounding; errors at `start.joints[i]`) and
+    /// clamped into the limits.
+    pub(crate) fn configuration(self, model: &HandArm) -> Result<Vec<f32>> {
+        match self {
+            Start::Sequence => Ok(start_configuration(model, 1)),
+            Start::From(mut q) => {
+                model
+                    .check_joints(&q, 1e-6)
+                    .map_err(|e| e.within("start"))?;
+                for (i, v) in q.iter_mut().enumerate() {
+                    let (lo, hi) = model.limits(i);
+                    *v = v.clamp(lo, hi);
+                }
+                Ok(q)
+            }
+        }
+    }
 }
 
 /// Where a solve stands.
@@ -240,12 +262,7 @@ pub struct Solver<M: Borrow<HandArm>> {
     frames: TreeFrames,
     f_k: Vec<f32>,
     f: f32,
-    iteration: u32,
-    trial: u32,
-    f_ant: Option<f32>,
-    status: Status,
-    best_q: Vec<f32>,
-    best_f: f32,
+    trials: Trials,
     report: StepReport,
     /// Scratch: the fingertip terms of the arm step.
     tips: Vec<Fingertip>,
@@ -257,50 +274,37 @@ impl<M: Borrow<HandArm>> Solver<M> {
         params.validate()?;
         let m: &HandArm = model.borrow();
         grasp.check_for(m)?;
-        let q = match start {
-            Start::Sequence => start_configuration(m, 1),
-            Start::From(q) => {
-                m.check_joints(&q, 1e-6).map_err(|e| e.within("start"))?;
-                clamp_to_limits(m, q)
-            }
-        };
+        let q = start.configuration(m)?;
         let k = m.finger_count();
-        let mut s = Solver {
-            targets: grasp.targets().to_vec(),
+        let targets = grasp.targets().to_vec();
+        let inv_l2 = 1.0 / (params.weight_l * params.weight_l);
+        let mut frames = TreeFrames::default();
+        let mut f_k = vec![0.0; k];
+        let f = refresh(m, &q, &targets, inv_l2, &mut frames, &mut f_k);
+        let trials = Trials::new(&q, f, params.epsilon, params.delta, params.max_iterations);
+        Ok(Solver {
+            targets,
             params,
-            inv_l2: 1.0 / (params.weight_l * params.weight_l),
-            frames: TreeFrames::default(),
-            f_k: vec![0.0; k],
-            f: 0.0,
-            iteration: 0,
-            trial: 0,
-            f_ant: None,
-            status: Status::Running,
-            best_q: q.clone(),
-            best_f: f32::INFINITY,
+            inv_l2,
+            frames,
+            f_k,
+            f,
             report: StepReport {
                 iteration: 0,
                 trial: 0,
                 objective_before: 0.0,
-                objective_after: 0.0,
+                objective_after: f,
                 arm: JointMove::default(),
                 fingers: Vec::with_capacity(k),
                 check: None,
                 restarted: false,
-                status: Status::Running,
+                status: trials.status(),
             },
+            trials,
             tips: Vec::with_capacity(k),
             q,
             model,
-        };
-        s.refresh();
-        s.track_best();
-        if s.f < s.params.epsilon {
-            s.status = Status::Found;
-        }
-        s.report.objective_after = s.f;
-        s.report.status = s.status;
-        Ok(s)
+        })
     }
 
     /// The model being solved.
@@ -348,19 +352,19 @@ impl<M: Borrow<HandArm>> Solver<M> {
     /// Iterations done.
     #[must_use]
     pub fn iterations(&self) -> u32 {
-        self.iteration
+        self.trials.iterations()
     }
 
     /// Restarts made.
     #[must_use]
     pub fn retrials(&self) -> u32 {
-        self.trial
+        self.trials.retrials()
     }
 
     /// Where the solve stands.
     #[must_use]
     pub fn status(&self) -> Status {
-        self.status
+        self.trials.status()
     }
 
     /// What the last [`Solver::step`] did.
@@ -369,29 +373,10 @@ impl<M: Borrow<HandArm>> Solver<M> {
         &self.report
     }
 
-    /// FK of the whole tree and every F_k for the current `q`.
-    fn refresh(&mut self) {
-        self.f = refresh(
-            self.model.borrow(),
-            &self.q,
-            &self.targets,
-            self.inv_l2,
-            &mut self.frames,
-            &mut self.f_k,
-        );
-    }
-
-    fn track_best(&mut self) {
-        if self.f < self.best_f {
-            self.best_f = self.f;
-            self.best_q.copy_from_slice(&self.q);
-        }
-    }
-
     /// Runs one iteration (OptimizeArm, then OptimizeFinger for every finger, then the tests).
     /// Does nothing once the status is no longer [`Status::Running`].
     pub fn step(&mut self) -> &StepReport {
-        if self.status != Status::Running {
+        if self.trials.status() != Status::Running {
             return &self.report;
         }
         let model: &HandArm = self.model.borrow();
@@ -488,40 +473,17 @@ impl<M: Borrow<HandArm>> Solver<M> {
             });
         }
         self.f = mean(&self.f_k);
-        self.iteration += 1;
-        if self.f < self.best_f {
-            self.best_f = self.f;
-            self.best_q.copy_from_slice(&self.q);
-        }
-
-        self.report.iteration = self.iteration;
-        self.report.trial = self.trial;
+        self.report.trial = self.trials.retrials();
+        // Every tenth iteration the relative decrement test; then found, out of iterations,
+        // or a retry from the next start.
+        let (check, restart) = self.trials.end_iteration(&self.q, self.f, false);
+        self.report.iteration = self.trials.iterations();
         self.report.objective_before = before;
         self.report.objective_after = self.f;
-        self.report.restarted = false;
-
-        // Every tenth iteration: the relative decrement test.
-        let mut retry = false;
-        self.report.check = None;
-        if self.iteration % 10 == 0 {
-            let relative = self.f_ant.map(|fa| (fa - self.f) / self.f);
-            retry = relative.is_some_and(|r| r < self.params.delta);
-            self.report.check = Some(DecrementCheck {
-                previous: self.f_ant,
-                relative,
-                retry,
-            });
-            self.f_ant = Some(self.f);
-        }
-
-        if self.f < self.params.epsilon {
-            self.status = Status::Found;
-        } else if self.iteration >= self.params.max_iterations {
-            self.status = Status::NotFound;
-        } else if retry {
-            self.trial += 1;
-            self.q = start_configuration(model, u64::from(self.trial) + 1);
-            self.f_ant = None;
+        self.report.check = check;
+        self.report.restarted = restart;
+        if restart {
+            self.q = start_configuration(model, self.trials.next_start());
             self.f = refresh(
                 model,
                 &self.q,
@@ -530,15 +492,14 @@ impl<M: Borrow<HandArm>> Solver<M> {
                 &mut self.frames,
                 &mut self.f_k,
             );
-            self.report.restarted = true;
         }
-        self.report.status = self.status;
+        self.report.status = self.trials.status();
         &self.report
     }
 
     /// Steps until found or out of iterations, and reports.
     pub fn run(&mut self) -> Solution {
-        while self.status == Status::Running {
+        while self.trials.status() == Status::Running {
             self.step();
         }
         self.solution()
@@ -548,17 +509,12 @@ impl<M: Borrow<HandArm>> Solver<M> {
     /// `found` is decided by a fresh forward kinematics of the returned joints.
     #[must_use]
     pub fn solution(&self) -> Solution {
-        let joints = if self.status == Status::Found {
-            self.q.clone()
-        } else {
-            self.best_q.clone()
-        };
         Solution::judge(
             self.model.borrow(),
             &self.targets,
-            joints,
-            self.iteration,
-            self.trial,
+            self.trials.answer(&self.q),
+            self.trials.iterations(),
+            self.trials.retrials(),
             self.params.weight_l,
             self.params.epsilon,
         )
@@ -583,14 +539,6 @@ fn refresh(
 
 fn mean(v: &[f32]) -> f32 {
     v.iter().sum::<f32>() / v.len() as f32
-}
-
-fn clamp_to_limits(model: &HandArm, mut q: Vec<f32>) -> Vec<f32> {
-    for (i, v) in q.iter_mut().enumerate() {
-        let (lo, hi) = model.limits(i);
-        *v = v.clamp(lo, hi);
-    }
-    q
 }
 
 /// StartConfiguration (Section IV-A): arm joints from point `index` of the Halton sequence

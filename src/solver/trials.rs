@@ -1,0 +1,117 @@
+//! The outer loop of Section IV, shared by the paper's method and the DLS baseline: iterations
+//! counted over all trials, the relative-decrement test every tenth iteration, the retry, and
+//! the best configuration seen (the answer when nothing is found).
+
+use super::optimizer::{DecrementCheck, Status};
+
+/// Bookkeeping of one solve's trials.
+#[derive(Clone, Debug)]
+pub(crate) struct Trials {
+    iteration: u32,
+    trial: u32,
+    f_ant: Option<f32>,
+    status: Status,
+    best_q: Vec<f32>,
+    best_f: f32,
+    epsilon: f32,
+    delta: f32,
+    max_iterations: u32,
+}
+
+impl Trials {
+    /// Starts at configuration `q` with mean objective `f`; found at once when `f < ε`.
+    pub(crate) fn new(q: &[f32], f: f32, epsilon: f32, delta: f32, max_iterations: u32) -> Self {
+        let mut t = Trials {
+            iteration: 0,
+            trial: 0,
+            f_ant: None,
+            status: Status::Running,
+            best_q: q.to_vec(),
+            best_f: f32::INFINITY,
+            epsilon,
+            delta,
+            max_iterations,
+        };
+        t.track_best(q, f);
+        if f < epsilon {
+            t.status = Status::Found;
+        }
+        t
+    }
+
+    /// Keeps `q` if its objective `f` is the lowest seen.
+    pub(crate) fn track_best(&mut self, q: &[f32], f: f32) {
+        if f < self.best_f {
+            self.best_f = f;
+            self.best_q.copy_from_slice(q);
+        }
+    }
+
+    /// Ends an iteration that left configuration `q` at mean objective `f`: counts it, keeps the
+    /// best, runs the decrement test on every tenth iteration (`stuck` forces a retry), then
+    /// decides: found (F < ε), not found (I_max reached), or a retry. Returns the test, when
+    /// run, and whether the caller must restart from the start sequence's point
+    /// [`Trials::next_start`].
+    pub(crate) fn end_iteration(
+        &mut self,
+        q: &[f32],
+        f: f32,
+        stuck: bool,
+    ) -> (Option<DecrementCheck>, bool) {
+        self.iteration += 1;
+        self.track_best(q, f);
+        let mut retry = stuck;
+        let mut check = None;
+        if self.iteration % 10 == 0 {
+            let relative = self.f_ant.map(|fa| (fa - f) / f);
+            let below = relative.is_some_and(|r| r < self.delta);
+            retry |= below;
+            check = Some(DecrementCheck {
+                previous: self.f_ant,
+                relative,
+                retry: below,
+            });
+            self.f_ant = Some(f);
+        }
+        let restart = if f < self.epsilon {
+            self.status = Status::Found;
+            false
+        } else if self.iteration >= self.max_iterations {
+            self.status = Status::NotFound;
+            false
+        } else if retry {
+            self.trial += 1;
+            self.f_ant = None;
+            true
+        } else {
+            false
+        };
+        (check, restart)
+    }
+
+    /// Index in the start sequence of the current trial's start (1 for the first).
+    pub(crate) fn next_start(&self) -> u64 {
+        u64::from(self.trial) + 1
+    }
+
+    /// The answer: `q` when found, otherwise the best configuration seen.
+    pub(crate) fn answer(&self, q: &[f32]) -> Vec<f32> {
+        if self.status == Status::Found {
+            q.to_vec()
+        } else {
+            self.best_q.clone()
+        }
+    }
+
+    pub(crate) fn iterations(&self) -> u32 {
+        self.iteration
+    }
+
+    pub(crate) fn retrials(&self) -> u32 {
+        self.trial
+    }
+
+    pub(crate) fn status(&self) -> Status {
+        self.status
+    }
+}
