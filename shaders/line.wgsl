@@ -1,13 +1,6 @@
 // Unlit lines (the floor grid, fingertip-to-target errors).
 
-struct Globals {
-    view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    light: vec4<f32>,
-    params: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> g: Globals;
+// `Globals` and `g` come from globals.wgsl, prepended by the renderer.
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,

@@ -1,15 +1,7 @@
 // Lit, instanced primitives (cylinders, spheres, cubes, cones) of the graspik renderer.
 // Instance colour alpha above 1 adds (alpha - 1) of self-illumination (highlighted joints).
 
-struct Globals {
-    view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    light: vec4<f32>,
-    // x: 1 when the target is not sRGB (encode here), y: floor fade radius (mm), zw: floor centre
-    params: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> g: Globals;
+// `Globals` and `g` come from globals.wgsl, prepended by the renderer.
 
 struct VertexIn {
     @location(0) pos: vec3<f32>,

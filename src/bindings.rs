@@ -278,11 +278,7 @@ impl Model {
         options: &SolveOptions,
         warm_start_deg: Option<Vec<f32>>,
     ) -> Result<SolveResult, JsError> {
-        let grasp = grasp_from_flat(&self.inner, targets).map_err(js)?;
-        let start = match warm_start_deg {
-            Some(d) => Start::From(joints_from_deg(&self.inner, &d, "warmStartDeg").map_err(js)?),
-            None => Start::Sequence,
-        };
+        let (grasp, start) = self.request(targets, warm_start_deg).map_err(js)?;
         let sol = solver::solve(&self.inner, &grasp, options.params, start).map_err(js)?;
         Ok(SolveResult { sol })
     }
@@ -309,14 +305,26 @@ impl Model {
         options: &SolveOptions,
         warm_start_deg: Option<Vec<f32>>,
     ) -> Result<Stepper, JsError> {
-        let grasp = grasp_from_flat(&self.inner, targets).map_err(js)?;
-        let start = match warm_start_deg {
-            Some(d) => Start::From(joints_from_deg(&self.inner, &d, "warmStartDeg").map_err(js)?),
-            None => Start::Sequence,
-        };
+        let (grasp, start) = self.request(targets, warm_start_deg).map_err(js)?;
         let solver =
             Solver::new(Rc::clone(&self.inner), &grasp, options.params, start).map_err(js)?;
         Ok(Stepper { solver })
+    }
+}
+
+impl Model {
+    /// The grasp and start of a `solve` or `stepper` call, checked.
+    fn request(
+        &self,
+        targets: &[f32],
+        warm_start_deg: Option<Vec<f32>>,
+    ) -> Result<(Grasp, Start), Error> {
+        let grasp = grasp_from_flat(&self.inner, targets)?;
+        let start = match warm_start_deg {
+            Some(d) => Start::From(joints_from_deg(&self.inner, &d, "warmStartDeg")?),
+            None => Start::Sequence,
+        };
+        Ok((grasp, start))
     }
 }
 

@@ -60,25 +60,32 @@ fn assert_reaches(line: &Value, grasp: &Grasp, what: &str) {
     }
 }
 
-#[test]
-fn gen_then_solve_round_trips() {
-    let file = scratch("round_trip.json");
+/// `graspik gen --n N --seed S` into a scratch file: the file, its text and its grasps.
+fn generated(name: &str, n: u32, seed: u64) -> (PathBuf, String, Vec<Grasp>) {
+    let file = scratch(name);
+    let (n, seed) = (n.to_string(), seed.to_string());
     let out = graspik(&[
         "gen",
         "--n",
-        "5",
+        &n,
         "--seed",
-        "11",
+        &seed,
         "--out",
         file.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let text = std::fs::read_to_string(&file).unwrap();
-    let grasps: Vec<Grasp> = parse_grasp_file(&text)
+    let grasps = parse_grasp_file(&text)
         .unwrap()
         .into_iter()
         .map(Result::unwrap)
         .collect();
+    (file, text, grasps)
+}
+
+#[test]
+fn gen_then_solve_round_trips() {
+    let (file, _, grasps) = generated("round_trip.json", 5, 11);
     assert_eq!(grasps.len(), 5);
 
     for extra in [
@@ -109,23 +116,7 @@ fn gen_then_solve_round_trips() {
 
 #[test]
 fn malformed_grasps_are_reported_and_the_others_solved() {
-    let file = scratch("good.json");
-    let out = graspik(&[
-        "gen",
-        "--n",
-        "4",
-        "--seed",
-        "3",
-        "--out",
-        file.to_str().unwrap(),
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let text = std::fs::read_to_string(&file).unwrap();
-    let grasps: Vec<Grasp> = parse_grasp_file(&text)
-        .unwrap()
-        .into_iter()
-        .map(Result::unwrap)
-        .collect();
+    let (_, text, grasps) = generated("good.json", 4, 3);
 
     // JSON has no NaN: grasp 1 gets a number with no f32 value, then a "NaN" string; grasp 2 a
     // matrix that is not a rotation.

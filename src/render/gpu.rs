@@ -17,6 +17,16 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
 /// The background colour (linear RGB).
 pub const BACKGROUND: [f32; 3] = [0.012, 0.014, 0.02];
 
+/// The shaders, each with the shared uniform block (`shaders/globals.wgsl`) in front.
+const MESH_WGSL: &str = concat!(
+    include_str!("../../shaders/globals.wgsl"),
+    include_str!("../../shaders/mesh.wgsl")
+);
+const LINE_WGSL: &str = concat!(
+    include_str!("../../shaders/globals.wgsl"),
+    include_str!("../../shaders/line.wgsl")
+);
+
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 struct Globals {
@@ -101,10 +111,14 @@ impl Renderer {
         width: u32,
         height: u32,
     ) -> Renderer {
-        let mesh_shader =
-            device.create_shader_module(wgpu::include_wgsl!("../../shaders/mesh.wgsl"));
-        let line_shader =
-            device.create_shader_module(wgpu::include_wgsl!("../../shaders/line.wgsl"));
+        let mesh_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("mesh.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(MESH_WGSL.into()),
+        });
+        let line_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("line.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(LINE_WGSL.into()),
+        });
         let globals = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("globals"),
             size: std::mem::size_of::<Globals>() as u64,
