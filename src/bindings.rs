@@ -17,7 +17,7 @@ use std::rc::Rc;
 use glam::{Mat3, Vec3};
 use wasm_bindgen::prelude::*;
 
-use crate::grasp::parse_grasp_file;
+use crate::grasp::{parse_grasp_file, AnswerLine};
 use crate::kinematics::{HandArm, Pose};
 use crate::solver::{self, LimitMode, Params, Solution, Solver, Start, Status};
 use crate::{Error, Grasp};
@@ -286,7 +286,7 @@ impl Model {
     /// Solves every grasp of a grasp file (`{"grasps": [{"fingertips": [...]}, ...]}`) and
     /// returns one JSON line per grasp, as `graspik solve` prints them (without the timing):
     /// `{"found", "joints" (degrees), "iterations", "retrials", "objective"}`, or
-    /// `{"error": "..."}` for a grasp that cannot be read.
+    /// `{"found": false, "error": {"at", "message"}}` for a grasp that cannot be read or solved.
     #[wasm_bindgen(js_name = solveGraspFile)]
     pub fn solve_grasp_file(
         &self,
@@ -334,17 +334,7 @@ impl Default for Model {
     }
 }
 
-/// A line of `graspik solve`'s output, less the timing (f32 printed in their shortest form).
-#[derive(serde::Serialize)]
-struct SolveLine {
-    found: bool,
-    joints: Vec<f32>,
-    iterations: u32,
-    retrials: u32,
-    objective: f32,
-}
-
-/// One JSON line per grasp, the format of `graspik solve` without `micros`.
+/// One JSON line per grasp ([`AnswerLine`], the format of `graspik solve` without `micros`).
 pub(crate) fn solve_lines(
     model: &HandArm,
     grasps: Vec<Result<Grasp, Error>>,
@@ -353,28 +343,23 @@ pub(crate) fn solve_lines(
 ) -> String {
     let mut out = String::new();
     let mut previous: Option<Vec<f32>> = None;
-    for g in grasps {
-        let line = match g.and_then(|g| {
-            let start = match (&previous, warm_start) {
-                (Some(q), true) => Start::From(q.clone()),
-                _ => Start::Sequence,
-            };
-            solver::solve(model, &g, params, start)
-        }) {
-            Ok(sol) => {
-                let line = SolveLine {
-                    found: sol.found,
-                    joints: crate::to_degrees(&sol.joints),
-                    iterations: sol.iterations,
-                    retrials: sol.retrials,
-                    objective: sol.objective,
-                };
-                previous = Some(sol.joints);
-                serde_json::to_string(&line)
-            }
-            Err(e) => serde_json::to_string(&serde_json::json!({ "error": e.to_string() })),
+    for (i, g) in grasps.into_iter().enumerate() {
+        let start = match (&previous, warm_start) {
+            (Some(q), true) => Start::From(q.clone()),
+            _ => Start::Sequence,
         };
-        out.push_str(&line.unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}")));
+        let solved = g.and_then(|g| {
+            solver::solve(model, &g, params, start).map_err(|e| e.within(&format!("grasps[{i}]")))
+        });
+        let line = match solved {
+            Ok(sol) => {
+                let line = AnswerLine::solved(&sol, None);
+                previous = Some(sol.joints);
+                line
+            }
+            Err(e) => AnswerLine::failed(&e),
+        };
+        out.push_str(&line.to_json());
         out.push('\n');
     }
     out

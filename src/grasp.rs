@@ -285,3 +285,78 @@ fn kind(v: Option<&serde_json::Value>) -> String {
         Some(other) => other.to_string(),
     }
 }
+
+/// One line of the answer to a grasp file, the format of `graspik solve` and of the JS
+/// `Model.solveGraspFile`: `{"found", "joints" (degrees), "iterations", "retrials",
+/// "objective", "micros"}` (`micros` only where timed), or `{"found": false, "error": {"at",
+/// "message"}}` for a grasp that could not be read or solved. Numbers are printed as the f32
+/// they are, in their shortest form.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum AnswerLine {
+    /// A solve's answer.
+    Solved {
+        /// Whether FK of `joints` meets ε.
+        found: bool,
+        /// The joints (degrees), the model's joint-vector layout.
+        joints: Vec<f32>,
+        /// Iterations over all trials.
+        iterations: u32,
+        /// Restarts.
+        retrials: u32,
+        /// Mean objective F of `joints`.
+        objective: f32,
+        /// Time of the solve (µs), where measured.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        micros: Option<u64>,
+    },
+    /// A grasp that could not be read or solved.
+    Failed {
+        /// Always false.
+        found: bool,
+        /// What was wrong and where.
+        error: AnswerError,
+    },
+}
+
+/// The error of an [`AnswerLine::Failed`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AnswerError {
+    /// Path into the file, e.g. `grasps[1].fingertips[2].position[1]`.
+    pub at: String,
+    /// The whole message.
+    pub message: String,
+}
+
+impl AnswerLine {
+    /// The line for a solve's answer, `micros` when timed.
+    #[must_use]
+    pub fn solved(sol: &crate::Solution, micros: Option<u64>) -> AnswerLine {
+        AnswerLine::Solved {
+            found: sol.found,
+            joints: crate::to_degrees(&sol.joints),
+            iterations: sol.iterations,
+            retrials: sol.retrials,
+            objective: sol.objective,
+            micros,
+        }
+    }
+
+    /// The line for a grasp that could not be read or solved.
+    #[must_use]
+    pub fn failed(e: &Error) -> AnswerLine {
+        AnswerLine::Failed {
+            found: false,
+            error: AnswerError {
+                at: e.at().to_string(),
+                message: e.to_string(),
+            },
+        }
+    }
+
+    /// The line as compact JSON.
+    #[must_use]
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("plain data serialises")
+    }
+}

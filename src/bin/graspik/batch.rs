@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use graspik::grasp::{parse_grasp_file, GraspFile};
+use graspik::grasp::{parse_grasp_file, AnswerLine, GraspFile};
 use graspik::solver::experiment;
 use graspik::{to_degrees, Start};
 use serde::Serialize;
@@ -32,31 +32,6 @@ pub struct SolveArgs {
     solver: SolverArg,
     #[command(flatten)]
     opts: SolveOptions,
-}
-
-/// One output line of `graspik solve`.
-#[derive(Serialize)]
-struct Line {
-    found: bool,
-    /// 34 values, degrees, the layout of NOTES.md.
-    joints: Vec<f32>,
-    iterations: u32,
-    retrials: u32,
-    objective: f32,
-    micros: u64,
-}
-
-/// The line written for a grasp that could not be read or solved.
-#[derive(Serialize)]
-struct ErrorLine {
-    found: bool,
-    error: ErrorBody,
-}
-
-#[derive(Serialize)]
-struct ErrorBody {
-    at: String,
-    message: String,
 }
 
 /// `graspik solve`: exit 0 when every grasp was read (found or not), 1 when some grasp had an
@@ -94,30 +69,17 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, String> {
         let micros = t.elapsed().as_micros() as u64;
         let line = match solved {
             Ok(sol) => {
-                let line = serde_json::to_string(&Line {
-                    found: sol.found,
-                    joints: to_degrees(&sol.joints),
-                    iterations: sol.iterations,
-                    retrials: sol.retrials,
-                    objective: sol.objective,
-                    micros,
-                });
+                let line = AnswerLine::solved(&sol, Some(micros));
                 previous = Some(sol.joints);
                 line
             }
             Err(e) => {
                 bad += 1;
                 eprintln!("grasp {i}: {e}");
-                serde_json::to_string(&ErrorLine {
-                    found: false,
-                    error: ErrorBody {
-                        at: e.at().to_string(),
-                        message: e.to_string(),
-                    },
-                })
+                AnswerLine::failed(&e)
             }
         }
-        .map_err(|e| e.to_string())?;
+        .to_json();
         writeln!(out, "{line}").map_err(|e| format!("cannot write stdout: {e}"))?;
     }
     out.flush()
