@@ -268,7 +268,7 @@ async function main() {
         `<span class="detail">F = ${fmt.f(s.objective)} · ${s.retrials} retries so far</span>`;
     } else {
       pill.textContent = 'not found';
-      st.innerHTML = `Not found: no configuration reaches this grasp within I<sub>max</sub> = ${s.params.max_iterations}` +
+      st.innerHTML = `Not found: no configuration within ε after I<sub>max</sub> = ${s.params.max_iterations} iterations. ` +
         `<span class="detail">showing the best configuration found (F = ${fmt.f(s.solution.objective)}, ` +
         `${s.solution.retrials} retries, ${secs(s.computeMs)}) · the targets may be out of reach or beyond the joint limits${replay}</span>`;
     }
