@@ -1,24 +1,25 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod demo;
 pub mod error;
+pub mod experiment;
 pub mod grasp;
+pub mod io;
 pub mod kinematics;
 #[cfg(feature = "render")]
 pub mod render;
 pub mod solver;
-#[cfg(all(feature = "viewer", target_arch = "wasm32"))]
-pub mod viewer;
-
 #[cfg(feature = "wasm")]
-mod bench_wasm;
-#[cfg(feature = "wasm")]
-pub mod bindings;
+pub mod wasm;
 
 pub use error::{Error, Result};
 pub use grasp::Grasp;
 pub use kinematics::{rx90_mai, HandArm, Pose};
-pub use solver::{solve, LimitMode, Params, Solution, Solver, Start, Status};
+pub use solver::{
+    solve, IkSolver, LimitMode, Method, PaperSolver, Params, Solution, SolverConfig, Start,
+    Status, Tolerances,
+};
 
 /// Degrees to radians for a whole joint vector (the interfaces use degrees).
 #[must_use]

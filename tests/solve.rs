@@ -5,14 +5,19 @@
 mod support;
 
 use glam::{Mat3, Vec3};
+use graspik::io::{parse_grasp_file, GraspSpec};
 use graspik::solver::sampling::SplitMix64;
-use graspik::solver::{metric, Solver, Status};
-use graspik::{rx90_mai, solve, Error, Grasp, HandArm, LimitMode, Params, Pose, Solution, Start};
+use graspik::solver::{metric, PaperSolver, Status};
+use graspik::{
+    rx90_mai, solve, Error, Grasp, HandArm, IkSolver, LimitMode, Params, Pose, Solution, Start,
+    Tolerances,
+};
 use support::random_configuration;
 
 /// Independent check of an answer: the joints are inside the limits, and forward kinematics of
 /// them, evaluated here, meets ε and agrees with the reported errors.
 fn assert_answer_is_true(model: &HandArm, grasp: &Grasp, sol: &Solution, params: &Params) {
+    let params = &params.tolerances;
     assert_eq!(sol.joints.len(), model.dof());
     for (i, &v) in sol.joints.iter().enumerate() {
         let (lo, hi) = model.limits(i);
@@ -64,10 +69,7 @@ struct Stats {
 
 fn round_trips(mode: LimitMode, n: usize) -> Stats {
     let model = rx90_mai();
-    let params = Params {
-        limits: mode,
-        ..Params::default()
-    };
+    let params = Params::with_limits(mode);
     let mut rng = SplitMix64::new(2005);
     let mut stats = Stats {
         found: 0,
@@ -133,7 +135,7 @@ graspik_test! {
         for g in [one_off, far] {
             let sol = solve(&model, &g, params, Start::Sequence).unwrap();
             assert!(!sol.found);
-            assert_eq!(sol.iterations, params.max_iterations);
+            assert_eq!(sol.iterations, params.tolerances.max_iterations);
             assert!(sol.retrials > 0);
             assert_answer_is_true(&model, &g, &sol, &params);
         }
@@ -159,6 +161,7 @@ graspik_test! {
             let cold = solve(&model, &next, params, Start::Sequence).unwrap();
             let warm = solve(&model, &next, params, Start::From(sol.joints.clone())).unwrap();
             assert!(warm.found);
+            assert_eq!(warm.retrials, 0, "a warm start this close must converge in its first trial");
             assert_answer_is_true(&model, &next, &warm, &params);
             assert!(warm.iterations < cold.iterations.max(2), "warm {} vs cold {}", warm.iterations, cold.iterations);
         }
@@ -172,11 +175,12 @@ graspik_test! {
         let grasp = Grasp::from_configuration(&model, &random_configuration(&model, &mut rng));
         let params = Params::default();
         let whole = solve(&model, &grasp, params, Start::Sequence).unwrap();
-        let mut s = Solver::new(&model, &grasp, params, Start::Sequence).unwrap();
-        let mut restarts = 0;
+        let mut s = PaperSolver::new(&model, &grasp, params, Start::Sequence).unwrap();
+        let mut retrials = 0;
         while s.status() == Status::Running {
             let before_q = s.joints().to_vec();
-            let r = s.step().clone();
+            s.step();
+            let r = s.last_step().clone();
             // The arm move: the reported curve evaluated at the new value is the new F.
             let predicted = r.arm.curve.eval(r.arm.to);
             assert!((predicted - r.arm.objective_after).abs() < 1e-3 * (1.0 + predicted.abs()), "{r:?}");
@@ -188,30 +192,57 @@ graspik_test! {
                 assert_eq!(model.finger_joint(m.joint).0, k);
                 assert!(m.objective_after <= m.objective_before * (1.0 + 1e-4) + 1e-7);
             }
-            if r.restarted {
-                restarts += 1;
-                assert!(r.check.is_some_and(|c| c.retry));
+            if r.retrial {
+                retrials += 1;
+                assert!(r.check.is_some_and(|c| c.retrial));
             }
             if r.iteration % 10 == 0 {
                 assert!(r.check.is_some());
             }
         }
         assert_eq!(s.solution(), whole, "stepping must give exactly what solve gives");
-        assert_eq!(restarts, whole.retrials);
+        assert_eq!(retrials, whole.retrials);
     }
+}
+
+fn bits(s: &Solution) -> (Vec<u32>, u32, u32, u32) {
+    (s.joints.iter().map(|v| v.to_bits()).collect(), s.iterations, s.retrials, s.objective.to_bits())
 }
 
 graspik_test! {
     fn same_input_same_output() {
+        // The answer may depend on nothing but the input: not on what was solved before, not on
+        // the thread, not on a model built anew, not on a solver cloned half-way (hidden global
+        // state, time-seeded choices or hash-ordered iteration would each break one of these).
+        // Native against wasm is tests/determinism.sh.
         let model = rx90_mai();
         let mut rng = SplitMix64::new(99);
         for mode in [LimitMode::Exact, LimitMode::Paper] {
             let grasp = Grasp::from_configuration(&model, &random_configuration(&model, &mut rng));
-            let params = Params { limits: mode, max_iterations: 3000, ..Params::default() };
+            let other = Grasp::from_configuration(&model, &random_configuration(&model, &mut rng));
+            let params = Params {
+                limits: mode,
+                tolerances: Tolerances { max_iterations: 3000, ..Tolerances::default() },
+            };
             let a = solve(&model, &grasp, params, Start::Sequence).unwrap();
-            let b = solve(&model, &grasp, params, Start::Sequence).unwrap();
-            assert_eq!(a, b);
-            assert_eq!(a.joints.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.joints.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+            let _ = solve(&model, &other, params, Start::Sequence).unwrap();
+            let b = solve(&rx90_mai(), &grasp, params, Start::Sequence).unwrap();
+            assert_eq!(bits(&a), bits(&b), "after another solve, on a new model");
+            let mut s = PaperSolver::new(&model, &grasp, params, Start::Sequence).unwrap();
+            for _ in 0..a.iterations / 2 {
+                s.step();
+            }
+            let mut copy = s.clone();
+            assert_eq!(bits(&s.run()), bits(&a), "stepped");
+            assert_eq!(bits(&copy.run()), bits(&a), "cloned half-way");
+            #[cfg(not(target_arch = "wasm32"))]
+            {
+                let (m, g) = (model.clone(), grasp.clone());
+                let c = std::thread::spawn(move || solve(&m, &g, params, Start::Sequence).unwrap())
+                    .join()
+                    .unwrap();
+                assert_eq!(bits(&c), bits(&a), "on another thread");
+            }
         }
     }
 }
@@ -247,27 +278,33 @@ graspik_test! {
         let e = solve(&model, &good, Params::default(), Start::From(q)).unwrap_err();
         assert_eq!(e.at(), "start.joints[0]", "{e}");
 
-        for (p, at) in [
-            (Params { weight_l: 0.0, ..Params::default() }, "weight_l"),
-            (Params { epsilon: f32::NAN, ..Params::default() }, "epsilon"),
-            (Params { delta: -1.0, ..Params::default() }, "delta"),
-            (Params { max_iterations: 0, ..Params::default() }, "max_iterations"),
+        let d = Tolerances::default();
+        for (t, at) in [
+            (Tolerances { weight_l: 0.0, ..d }, "weight_l"),
+            (Tolerances { weight_l: 2e6, ..d }, "weight_l"),
+            (Tolerances { epsilon: f32::NAN, ..d }, "epsilon"),
+            (Tolerances { epsilon: 1e38, ..d }, "epsilon"),
+            (Tolerances { delta: -1.0, ..d }, "delta"),
+            (Tolerances { max_iterations: 0, ..d }, "max_iterations"),
+            (Tolerances { max_iterations: u32::MAX, ..d }, "max_iterations"),
         ] {
+            let p = Params { tolerances: t, ..Params::default() };
             assert_eq!(solve(&model, &good, p, Start::Sequence).unwrap_err().at(), at);
         }
 
         // The JSON grasp format: errors name the grasp and the field; the others still parse.
+        let spec = serde_json::to_string(&GraspSpec::from(&good)).unwrap();
         let file = format!(
             "{{\"grasps\": [{}, {}, {{\"fingertips\": 3}}, {}]}}",
-            serde_json::to_string(&good.to_spec()).unwrap(),
-            serde_json::to_string(&good.to_spec()).unwrap().replacen("[[", "[[7,", 1),
-            serde_json::to_string(&good.to_spec()).unwrap(),
+            spec,
+            spec.replacen("[[", "[[7,", 1),
+            spec,
         );
-        let parsed = graspik::grasp::parse_grasp_file(&file).unwrap();
+        let parsed = parse_grasp_file(&file).unwrap();
         assert_eq!(parsed.len(), 4);
         assert!(parsed[0].is_ok() && parsed[3].is_ok());
         assert_eq!(parsed[1].as_ref().unwrap_err().at(), "grasps[1].fingertips[0].rotation[0]", "{:?}", parsed[1]);
         assert_eq!(parsed[2].as_ref().unwrap_err().at(), "grasps[2].fingertips");
-        assert!(graspik::grasp::parse_grasp_file("{\"grasps\": [").is_err());
+        assert!(parse_grasp_file("{\"grasps\": [").is_err());
     }
 }

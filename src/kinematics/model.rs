@@ -30,10 +30,36 @@ impl DhRow {
         Pose::new(Pose::rot_x(self.alpha), Vec3::new(self.a, 0.0, self.d))
     }
 
-    /// Eq. (1) for joint value `theta` (radians): `Rz(θ + θ₀)·Tz(d)·Tx(a)·Rx(α)`.
+    /// Eq. (1) for joint value `theta` (radians): `Rz(θ + θ₀)·Tz(d)·Tx(a)·Rx(α)`; the same
+    /// arithmetic as the forward kinematics ([`DhLink::transform`]).
     #[must_use]
     pub fn transform(&self, theta: f32) -> Pose {
-        Pose::rz_then(theta + self.theta_offset, &self.fixed())
+        DhLink::new(self).transform(theta)
+    }
+}
+
+/// A DH row prepared for the forward kinematics: its offset θ₀ and its constant part
+/// `Tz(d)·Tx(a)·Rx(α)`, computed once per model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct DhLink {
+    theta_offset: f32,
+    fixed: Pose,
+}
+
+impl DhLink {
+    fn new(row: &DhRow) -> DhLink {
+        DhLink {
+            theta_offset: row.theta_offset,
+            fixed: row.fixed(),
+        }
+    }
+
+    /// Eq. (1), standard DH: `T = Rz(θ + θ₀)·Tz(d)·Tx(a)·Rx(α)`, the transform from a joint's
+    /// frame to the next for joint value `theta` (radians). Every frame of the forward
+    /// kinematics is a product of these.
+    #[inline]
+    fn transform(&self, theta: f32) -> Pose {
+        Pose::rz_then(theta + self.theta_offset, &self.fixed)
     }
 }
 
@@ -85,10 +111,17 @@ pub struct HandArm {
     wrist_max: f32,
     fingers: Vec<Finger>,
     spec: HandArmSpec,
-    /// `Tz(d)·Tx(a)·Rx(α)` of every arm joint, computed once.
-    fixed_arm: Vec<Pose>,
+    /// Eq. (1) of every arm joint, prepared once.
+    links_arm: Vec<DhLink>,
     /// The same for each finger: its θA row first, then its joints.
-    fixed_fingers: Vec<Vec<Pose>>,
+    links_fingers: Vec<Vec<DhLink>>,
+    /// Index tables, so that no lookup inside an iteration scans the fingers: the limits of
+    /// every joint-vector entry, each finger's first entry, and `(finger, joint)` of each
+    /// finger entry.
+    lo: Vec<f32>,
+    hi: Vec<f32>,
+    starts: Vec<usize>,
+    owner: Vec<(usize, usize)>,
 }
 
 /// The frames of one configuration: everything the solver and the renderer need.
@@ -146,45 +179,26 @@ impl HandArm {
     /// Length of the joint vector: A + Σ Fk (34 for the RX90 + MA-I).
     #[must_use]
     pub fn dof(&self) -> usize {
-        self.arm_dof() + self.fingers.iter().map(|f| f.joints.len()).sum::<usize>()
+        self.lo.len()
     }
 
     /// Index in the joint vector of finger `k`'s first joint.
     #[must_use]
     pub fn finger_start(&self, k: usize) -> usize {
-        self.arm_dof()
-            + self.fingers[..k]
-                .iter()
-                .map(|f| f.joints.len())
-                .sum::<usize>()
+        self.starts[k]
     }
 
     /// Range `(min, max)` of joint-vector entry `i` (radians), θA in finger 1's convention.
     #[must_use]
+    #[inline]
     pub fn limits(&self, i: usize) -> (f32, f32) {
-        let a = self.arm_dof();
-        if i + 1 < a {
-            return (self.arm[i].min, self.arm[i].max);
-        }
-        if i + 1 == a {
-            return (self.wrist_min, self.wrist_max);
-        }
-        let (k, j) = self.finger_joint(i);
-        let jt = &self.fingers[k].joints[j];
-        (jt.min, jt.max)
+        (self.lo[i], self.hi[i])
     }
 
     /// `(finger, joint within finger)` of joint-vector entry `i ≥ A`.
     #[must_use]
     pub fn finger_joint(&self, i: usize) -> (usize, usize) {
-        let mut rest = i - self.arm_dof();
-        for (k, f) in self.fingers.iter().enumerate() {
-            if rest < f.joints.len() {
-                return (k, rest);
-            }
-            rest -= f.joints.len();
-        }
-        panic!("joint index {i} out of range (dof {})", self.dof());
+        self.owner[i - self.arm_dof()]
     }
 
     /// Name of joint-vector entry `i`.
@@ -254,11 +268,8 @@ impl HandArm {
         debug_assert_eq!(q.len(), self.dof());
         out.arm.clear();
         out.arm.push(Pose::IDENTITY);
-        for (j, joint) in self.arm.iter().enumerate() {
-            let next = out.arm[j].mul(&Pose::rz_then(
-                q[j] + joint.dh.theta_offset,
-                &self.fixed_arm[j],
-            ));
+        for j in 0..self.arm.len() {
+            let next = out.arm[j].mul(&self.links_arm[j].transform(q[j]));
             out.arm.push(next);
         }
         out.fingers.resize_with(self.fingers.len(), Vec::new);
@@ -270,17 +281,14 @@ impl HandArm {
     /// Forward kinematics of finger `k`'s frames only, given the arm frames.
     pub fn finger_forward_into(&self, q: &[f32], k: usize, arm: &[Pose], out: &mut Vec<Pose>) {
         let finger = &self.fingers[k];
-        let fixed = &self.fixed_fingers[k];
+        let links = &self.links_fingers[k];
         let a = self.arm_dof();
-        let theta_a = q[a - 1] + finger.wrist_offset + finger.wrist.theta_offset;
         out.clear();
-        out.push(arm[a - 1].mul(&Pose::rz_then(theta_a, &fixed[0])));
-        let start = self.finger_start(k);
-        for (j, joint) in finger.joints.iter().enumerate() {
-            let next = out[j].mul(&Pose::rz_then(
-                q[start + j] + joint.dh.theta_offset,
-                &fixed[j + 1],
-            ));
+        // Eq. (16): finger k sees the last arm joint as θA + δk.
+        out.push(arm[a - 1].mul(&links[0].transform(q[a - 1] + finger.wrist_offset)));
+        let start = self.starts[k];
+        for j in 0..finger.joints.len() {
+            let next = out[j].mul(&links[j + 1].transform(q[start + j]));
             out.push(next);
         }
     }
@@ -502,18 +510,34 @@ impl HandArmSpec {
                 joints,
             });
         }
-        let fixed_arm = arm.iter().map(|j| j.dh.fixed()).collect();
-        let fixed_fingers = fingers
+        let links_arm = arm.iter().map(|j| DhLink::new(&j.dh)).collect();
+        let links_fingers = fingers
             .iter()
             .map(|f| {
-                std::iter::once(f.wrist.fixed())
-                    .chain(f.joints.iter().map(|j| j.dh.fixed()))
+                std::iter::once(DhLink::new(&f.wrist))
+                    .chain(f.joints.iter().map(|j| DhLink::new(&j.dh)))
                     .collect()
             })
             .collect();
+        let (mut lo, mut hi): (Vec<f32>, Vec<f32>) = arm.iter().map(|j| (j.min, j.max)).unzip();
+        lo.push(wrist_min);
+        hi.push(wrist_max);
+        let (mut starts, mut owner) = (Vec::with_capacity(fingers.len()), Vec::new());
+        for (k, f) in fingers.iter().enumerate() {
+            starts.push(lo.len());
+            for (j, jt) in f.joints.iter().enumerate() {
+                lo.push(jt.min);
+                hi.push(jt.max);
+                owner.push((k, j));
+            }
+        }
         Ok(HandArm {
-            fixed_arm,
-            fixed_fingers,
+            links_arm,
+            links_fingers,
+            lo,
+            hi,
+            starts,
+            owner,
             name: self.name.clone(),
             arm,
             wrist_name: if self.wrist.name.is_empty() {

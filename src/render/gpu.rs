@@ -8,8 +8,9 @@ use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
 use wgpu::util::DeviceExt;
 
-use super::camera::OrbitCamera;
-use super::mesh::{DrawList, Instance, LineVertex, Mesh, Shape, Vertex, SHAPES};
+use super::mesh::{GpuInstance, GpuLineVertex, Mesh, Vertex};
+use crate::demo::camera::OrbitCamera;
+use crate::demo::draw::{DrawList, Shape, SHAPES};
 
 /// The depth buffer's format (available on WebGPU, WebGL2 and Vulkan).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
@@ -90,7 +91,8 @@ pub struct Renderer {
     depth: wgpu::TextureView,
     msaa: Option<wgpu::TextureView>,
     size: (u32, u32),
-    scratch: Vec<Instance>,
+    scratch: Vec<GpuInstance>,
+    scratch_lines: Vec<GpuLineVertex>,
     /// Whether the target format applies the sRGB curve itself.
     srgb_target: bool,
     /// Floor height (mm) used by the fade.
@@ -175,7 +177,7 @@ impl Renderer {
                 attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
             }),
             Some(wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<Instance>() as u64,
+                array_stride: std::mem::size_of::<GpuInstance>() as u64,
                 step_mode: wgpu::VertexStepMode::Instance,
                 attributes: &wgpu::vertex_attr_array![
                     2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
@@ -208,7 +210,7 @@ impl Renderer {
             cache: None,
         });
         let line_buffers = [Some(wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<LineVertex>() as u64,
+            array_stride: std::mem::size_of::<GpuLineVertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4],
         })];
@@ -273,6 +275,7 @@ impl Renderer {
             msaa,
             size: (width.max(1), height.max(1)),
             scratch: Vec::new(),
+            scratch_lines: Vec::new(),
             srgb_target: format.is_srgb(),
             floor_z: 0.0,
             floor_fade: (3000.0, [0.0, 0.0]),
@@ -350,7 +353,7 @@ impl Renderer {
         let mut ranges = [(0u32, 0u32); SHAPES];
         for (s, v) in list.instances.iter().enumerate() {
             let start = self.scratch.len() as u32;
-            self.scratch.extend_from_slice(v);
+            self.scratch.extend(v.iter().map(GpuInstance::from));
             ranges[s] = (start, self.scratch.len() as u32);
         }
         self.instances.write(
@@ -358,8 +361,14 @@ impl Renderer {
             &self.queue,
             bytemuck::cast_slice(&self.scratch),
         );
-        self.lines
-            .write(&self.device, &self.queue, bytemuck::cast_slice(&list.lines));
+        self.scratch_lines.clear();
+        self.scratch_lines
+            .extend(list.lines.iter().map(GpuLineVertex::from));
+        self.lines.write(
+            &self.device,
+            &self.queue,
+            bytemuck::cast_slice(&self.scratch_lines),
+        );
 
         let mut encoder = self
             .device

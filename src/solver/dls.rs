@@ -27,9 +27,10 @@ use std::borrow::Borrow;
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
+use super::common::{start_configuration, Solution, Start, Status, Tolerances};
 use super::metric;
-use super::optimizer::{start_configuration, Params, Solution, Start, Status};
-use super::trials::Trials;
+use super::retrials::Retrials;
+use super::IkSolver;
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
 use crate::kinematics::{HandArm, Pose, TreeFrames};
@@ -39,19 +40,14 @@ use crate::kinematics::{HandArm, Pose, TreeFrames};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct DlsParams {
-    /// L (mm), as in the paper's metric. 80.
-    pub weight_l: f32,
-    /// ε: success when the mean fingertip objective F is below it. 1e-5.
-    pub epsilon: f32,
-    /// δ: restart when the relative decrement of F over ten iterations is below it. 0.01.
-    pub delta: f32,
-    /// Iterations in all, over every trial.
-    pub max_iterations: u32,
+    /// L, ε, δ as in the paper; I_max [`DLS_MAX_ITERATIONS`] by default.
+    #[serde(flatten)]
+    pub tolerances: Tolerances,
     /// λ at the start of each trial.
     pub lambda_start: f32,
     /// λ never goes below this.
     pub lambda_min: f32,
-    /// A trial whose λ grows past this is stuck: restart.
+    /// A trial whose λ grows past this is stuck: a retrial.
     pub lambda_max: f32,
 }
 
@@ -62,19 +58,19 @@ pub const DLS_MAX_ITERATIONS: u32 = 7_000;
 
 impl Default for DlsParams {
     fn default() -> Self {
-        DlsParams::from_paper(&Params::default())
+        DlsParams::with_tolerances(Tolerances {
+            max_iterations: DLS_MAX_ITERATIONS,
+            ..Tolerances::default()
+        })
     }
 }
 
 impl DlsParams {
-    /// The same L, ε and δ as `p`, with [`DLS_MAX_ITERATIONS`] and the default damping.
+    /// These tolerances (I_max included) with the default damping.
     #[must_use]
-    pub fn from_paper(p: &Params) -> Self {
+    pub fn with_tolerances(tolerances: Tolerances) -> Self {
         DlsParams {
-            weight_l: p.weight_l,
-            epsilon: p.epsilon,
-            delta: p.delta,
-            max_iterations: DLS_MAX_ITERATIONS,
+            tolerances,
             lambda_start: 1e-2,
             lambda_min: 1e-7,
             lambda_max: 1e4,
@@ -83,14 +79,7 @@ impl DlsParams {
 
     /// Checks every parameter's domain.
     pub fn validate(&self) -> Result<()> {
-        Params {
-            weight_l: self.weight_l,
-            epsilon: self.epsilon,
-            delta: self.delta,
-            max_iterations: self.max_iterations,
-            ..Params::default()
-        }
-        .validate()?;
+        self.tolerances.validate()?;
         let ok = |v: f32| v.is_finite() && v > 0.0;
         if !(ok(self.lambda_start) && ok(self.lambda_min) && ok(self.lambda_max)) {
             return Err(Error::params(
@@ -141,7 +130,7 @@ pub struct DlsSolver<M: Borrow<HandArm>> {
     spans: Vec<(usize, usize)>,
     dq: Vec<f64>,
     lambda: f32,
-    trials: Trials,
+    retrials: Retrials,
 }
 
 impl<M: Borrow<HandArm>> DlsSolver<M> {
@@ -154,20 +143,21 @@ impl<M: Borrow<HandArm>> DlsSolver<M> {
         let n = m.dof();
         let rows = ROWS * m.finger_count();
         let targets = grasp.targets().to_vec();
-        let inv_l2 = 1.0 / (params.weight_l * params.weight_l);
+        let inv_l2 = params.tolerances.inv_l2();
+        let weight_l = params.tolerances.weight_l;
         // The start's FK, error, F and Jacobian (what `linearize` keeps up to date).
         let mut frames = TreeFrames::default();
         m.forward_into(&q, &mut frames);
         let mut err = vec![0.0; rows];
-        let (e2, f) = errors(&frames, &targets, params.weight_l, inv_l2, &mut err);
+        let (e2, f) = errors(&frames, &targets, weight_l, inv_l2, &mut err);
         let mut jac = vec![0.0; rows * n];
-        jacobian(m, &frames, params.weight_l, &mut jac);
+        jacobian(m, &frames, weight_l, &mut jac);
         Ok(DlsSolver {
             targets,
             params,
             inv_l2,
             q_try: q.clone(),
-            trials: Trials::new(&q, f, params.epsilon, params.delta, params.max_iterations),
+            retrials: Retrials::new(&q, f, &params.tolerances),
             q,
             frames,
             err,
@@ -194,36 +184,6 @@ impl<M: Borrow<HandArm>> DlsSolver<M> {
         })
     }
 
-    /// The current configuration (radians).
-    #[must_use]
-    pub fn joints(&self) -> &[f32] {
-        &self.q
-    }
-
-    /// Mean objective F of the current configuration.
-    #[must_use]
-    pub fn objective(&self) -> f32 {
-        self.f
-    }
-
-    /// Iterations done.
-    #[must_use]
-    pub fn iterations(&self) -> u32 {
-        self.trials.iterations()
-    }
-
-    /// Restarts made.
-    #[must_use]
-    pub fn retrials(&self) -> u32 {
-        self.trials.retrials()
-    }
-
-    /// Where the solve stands.
-    #[must_use]
-    pub fn status(&self) -> Status {
-        self.trials.status()
-    }
-
     /// The current damping λ.
     #[must_use]
     pub fn lambda(&self) -> f32 {
@@ -237,20 +197,23 @@ impl<M: Borrow<HandArm>> DlsSolver<M> {
         let (e2, f) = errors(
             &self.frames,
             &self.targets,
-            self.params.weight_l,
+            self.params.tolerances.weight_l,
             self.inv_l2,
             &mut self.err,
         );
         self.e2 = e2;
         self.f = f;
-        jacobian(model, &self.frames, self.params.weight_l, &mut self.jac);
+        jacobian(model, &self.frames, self.params.tolerances.weight_l, &mut self.jac);
     }
 
+}
+
+impl<M: Borrow<HandArm>> IkSolver for DlsSolver<M> {
     /// One damped step: solve, clamp, evaluate; keep it if it lowers the error.
     /// Does nothing once the status is no longer [`Status::Running`].
-    pub fn step(&mut self) -> Status {
-        if self.trials.status() != Status::Running {
-            return self.trials.status();
+    fn step(&mut self) -> Status {
+        if self.retrials.status() != Status::Running {
+            return self.retrials.status();
         }
         let model: &HandArm = self.model.borrow();
         let n = model.dof();
@@ -305,7 +268,7 @@ impl<M: Borrow<HandArm>> DlsSolver<M> {
             let (e2, f_try) = errors(
                 &self.frames_try,
                 &self.targets,
-                self.params.weight_l,
+                self.params.tolerances.weight_l,
                 self.inv_l2,
                 &mut self.err_try,
             );
@@ -316,7 +279,7 @@ impl<M: Borrow<HandArm>> DlsSolver<M> {
                 std::mem::swap(&mut self.err, &mut self.err_try);
                 self.e2 = e2;
                 self.f = f_try;
-                jacobian(model, &self.frames, self.params.weight_l, &mut self.jac);
+                jacobian(model, &self.frames, self.params.tolerances.weight_l, &mut self.jac);
                 self.lambda = (self.lambda / 3.0).max(self.params.lambda_min);
             }
         }
@@ -324,39 +287,49 @@ impl<M: Borrow<HandArm>> DlsSolver<M> {
             self.lambda *= 4.0;
         }
         // The paper's relative-decrement test every tenth iteration; a λ grown past its
-        // maximum is a stuck trial too.
+        // maximum is a stuck trial too: either starts a retrial.
         let stuck = self.lambda > self.params.lambda_max;
-        let (_, restart) = self.trials.end_iteration(&self.q, self.f, stuck);
-        if restart {
-            self.q = start_configuration(self.model.borrow(), self.trials.next_start());
+        let (_, new_trial) = self.retrials.end_iteration(&self.q, self.f, stuck);
+        if new_trial {
+            self.q = start_configuration(self.model.borrow(), self.retrials.next_start());
             self.lambda = self.params.lambda_start;
             self.linearize();
-            self.trials.track_best(&self.q, self.f);
+            self.retrials.track_best(&self.q, self.f);
         }
-        self.trials.status()
+        self.retrials.status()
     }
 
-    /// Steps until found or out of iterations, and reports.
-    pub fn run(&mut self) -> Solution {
-        while self.trials.status() == Status::Running {
-            self.step();
-        }
-        self.solution()
+    fn status(&self) -> Status {
+        self.retrials.status()
+    }
+
+    fn iterations(&self) -> u32 {
+        self.retrials.iterations()
+    }
+
+    fn retrials(&self) -> u32 {
+        self.retrials.retrials()
+    }
+
+    fn joints(&self) -> &[f32] {
+        &self.q
+    }
+
+    fn objective(&self) -> f32 {
+        self.f
     }
 
     /// The answer so far: the current configuration when found, otherwise the best one seen.
     /// `found` is decided by a fresh forward kinematics of the returned joints (the paper's
-    /// test, as for [`crate::Solver`]).
-    #[must_use]
-    pub fn solution(&self) -> Solution {
+    /// test, as for [`super::PaperSolver`]).
+    fn solution(&self) -> Solution {
         Solution::judge(
             self.model.borrow(),
             &self.targets,
-            self.trials.answer(&self.q),
-            self.trials.iterations(),
-            self.trials.retrials(),
-            self.params.weight_l,
-            self.params.epsilon,
+            self.retrials.answer(&self.q),
+            self.retrials.iterations(),
+            self.retrials.retrials(),
+            &self.params.tolerances,
         )
     }
 }
@@ -608,10 +581,8 @@ mod tests {
             ..DlsParams::default()
         };
         assert!(p.validate().is_err());
-        let p = DlsParams {
-            epsilon: f32::NAN,
-            ..DlsParams::default()
-        };
+        let mut p = DlsParams::default();
+        p.tolerances.epsilon = f32::NAN;
         assert!(p.validate().is_err());
     }
 }

@@ -1,16 +1,182 @@
-//! Solver layer: the metric, the per-joint closed form, the optimiser of Section IV, sampling.
+//! Solver layer: the metric, the per-joint closed form, the optimiser of Section IV, the
+//! damped-least-squares baseline, and what they share.
+//!
+//! Every solver is an [`IkSolver`]: a state machine advanced one iteration at a time, with the
+//! outer loop of Section IV (trials, the decrement test, retrials from the start sequence, the
+//! best configuration seen) and one success test, a fresh forward kinematics of the answer
+//! ([`Solution::judge`]). [`SolverConfig`] picks a method and carries its parameters.
 
+mod common;
 pub mod dls;
-pub mod experiment;
 pub mod metric;
 mod objective;
-mod optimizer;
+pub mod paper;
+mod retrials;
 pub mod sampling;
-mod trials;
 
+use std::borrow::Borrow;
+
+pub use common::{
+    finger_errors, start_configuration, FingerError, Solution, Start, Status, Tolerances,
+    MAX_DELTA, MAX_EPSILON, MAX_ITERATIONS, MAX_WEIGHT_L_MM,
+};
 pub use dls::{solve_dls, DlsParams, DlsSolver};
 pub use objective::{Curve, Fingertip, Harmonic, LimitMode};
-pub use optimizer::{
-    finger_errors, solve, start_configuration, DecrementCheck, FingerError, JointMove, Params,
-    Solution, Solver, Start, Status, StepReport,
-};
+pub use paper::{move_joint, solve, JointMove, PaperSolver, Params, StepReport};
+pub use retrials::DecrementCheck;
+
+use crate::error::{Error, Result};
+use crate::grasp::Grasp;
+use crate::kinematics::HandArm;
+
+/// An iterative inverse-kinematics solve of one grasp, one iteration at a time.
+///
+/// What the paper's method ([`PaperSolver`]) and the baseline ([`DlsSolver`]) have in common:
+/// iterations counted over all trials, retrials, a current configuration and objective, and an
+/// answer judged by forward kinematics.
+pub trait IkSolver {
+    /// Runs one iteration; does nothing once the status is no longer [`Status::Running`].
+    /// Returns the status after it.
+    fn step(&mut self) -> Status;
+    /// Where the solve stands.
+    fn status(&self) -> Status;
+    /// Iterations done, over all trials.
+    fn iterations(&self) -> u32;
+    /// Retrials made (trials after the first).
+    fn retrials(&self) -> u32;
+    /// The current configuration (radians).
+    fn joints(&self) -> &[f32];
+    /// Mean objective F of the current configuration.
+    fn objective(&self) -> f32;
+    /// The answer so far: the current configuration when found, otherwise the best one seen,
+    /// judged by a fresh forward kinematics.
+    fn solution(&self) -> Solution;
+    /// Steps until found or out of iterations, and answers.
+    fn run(&mut self) -> Solution {
+        while self.status() == Status::Running {
+            self.step();
+        }
+        self.solution()
+    }
+}
+
+/// Which solver: the paper's single-joint method or the damped-least-squares baseline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Rosell et al., Section IV ([`PaperSolver`]).
+    Paper,
+    /// Damped least squares / Levenberg–Marquardt ([`DlsSolver`]).
+    Dls,
+}
+
+impl Method {
+    /// Every method, in the order of the tables.
+    pub const ALL: [Method; 2] = [Method::Paper, Method::Dls];
+
+    /// The name used on the command line, in records and in JavaScript: `paper` or `dls`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Paper => "paper",
+            Method::Dls => "dls",
+        }
+    }
+
+    /// Parses `paper` or `dls`; the error says which names there are.
+    pub fn parse(text: &str) -> Result<Method> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name() == text)
+            .ok_or_else(|| {
+                Error::params(
+                    "method",
+                    format!("unknown solver `{text}` (known: paper, dls)"),
+                )
+            })
+    }
+
+    /// This method with its default parameters: the paper's Section V (exact limits) for the
+    /// paper's method, [`DlsParams::default`] (I_max = [`dls::DLS_MAX_ITERATIONS`]) for DLS.
+    #[must_use]
+    pub fn default_config(self) -> SolverConfig {
+        match self {
+            Method::Paper => SolverConfig::Paper(Params::default()),
+            Method::Dls => SolverConfig::Dls(DlsParams::default()),
+        }
+    }
+
+    /// This method with these tolerances (L, ε, δ and I_max) and, for the paper's method, this
+    /// limit mode.
+    #[must_use]
+    pub fn config(self, tolerances: Tolerances, limits: LimitMode) -> SolverConfig {
+        match self {
+            Method::Paper => SolverConfig::Paper(Params { tolerances, limits }),
+            Method::Dls => SolverConfig::Dls(DlsParams::with_tolerances(tolerances)),
+        }
+    }
+}
+
+/// A method and its parameters: what a solve needs besides the model, the grasp and the start.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SolverConfig {
+    /// The paper's method.
+    Paper(Params),
+    /// The damped-least-squares baseline.
+    Dls(DlsParams),
+}
+
+impl Default for SolverConfig {
+    fn default() -> Self {
+        SolverConfig::Paper(Params::default())
+    }
+}
+
+impl SolverConfig {
+    /// Which method.
+    #[must_use]
+    pub fn method(&self) -> Method {
+        match self {
+            SolverConfig::Paper(_) => Method::Paper,
+            SolverConfig::Dls(_) => Method::Dls,
+        }
+    }
+
+    /// L, ε, δ and I_max.
+    #[must_use]
+    pub fn tolerances(&self) -> &Tolerances {
+        match self {
+            SolverConfig::Paper(p) => &p.tolerances,
+            SolverConfig::Dls(d) => &d.tolerances,
+        }
+    }
+
+    /// Checks every parameter's domain.
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            SolverConfig::Paper(p) => p.validate(),
+            SolverConfig::Dls(d) => d.validate(),
+        }
+    }
+
+    /// A solver of `grasp` from `start`, to step or run.
+    pub fn solver<'m, M: Borrow<HandArm> + 'm>(
+        &self,
+        model: M,
+        grasp: &Grasp,
+        start: Start,
+    ) -> Result<Box<dyn IkSolver + 'm>> {
+        Ok(match self {
+            SolverConfig::Paper(p) => Box::new(PaperSolver::new(model, grasp, *p, start)?),
+            SolverConfig::Dls(d) => Box::new(DlsSolver::new(model, grasp, *d, start)?),
+        })
+    }
+
+    /// Solves `grasp` from `start` to the end.
+    pub fn solve(&self, model: &HandArm, grasp: &Grasp, start: Start) -> Result<Solution> {
+        match self {
+            SolverConfig::Paper(p) => solve(model, grasp, *p, start),
+            SolverConfig::Dls(d) => solve_dls(model, grasp, *d, start),
+        }
+    }
+}

@@ -2,7 +2,7 @@
 //! Node.js (`wasm-pack test --node`): mark tests with [`graspik_test!`].
 #![allow(dead_code)]
 
-pub use graspik::solver::experiment::random_configuration;
+pub use graspik::experiment::random_configuration;
 
 /// Declares a test that runs natively and as a `wasm_bindgen_test` under Node.js.
 #[macro_export]

@@ -7,9 +7,9 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use graspik::grasp::{parse_grasp_file, AnswerLine, GraspFile};
-use graspik::solver::experiment;
-use graspik::{to_degrees, Start};
+use graspik::experiment;
+use graspik::io::{parse_grasp_file, AnswerLine, GraspSpec, SolveEach};
+use graspik::to_degrees;
 use serde::Serialize;
 
 use crate::cli::{load_model, runners, LimitsArg, SolveOptions, SolverArg};
@@ -53,26 +53,13 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, String> {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let mut bad = 0usize;
-    let mut previous: Option<Vec<f32>> = None;
-    for (i, g) in grasps.into_iter().enumerate() {
-        let start = match (&previous, a.warm_start) {
-            (Some(q), true) => Start::From(q.clone()),
-            _ => Start::Sequence,
-        };
+    let mut answers = SolveEach::new(&model, grasps, runner.config, a.warm_start);
+    for i in 0.. {
         let t = Instant::now();
-        let solved = g.and_then(|g| {
-            runner
-                .method
-                .solve(&model, &g, runner.params, runner.dls, start)
-                .map_err(|e| e.within(&format!("grasps[{i}]")))
-        });
+        let Some(solved) = answers.next() else { break };
         let micros = t.elapsed().as_micros() as u64;
         let line = match solved {
-            Ok(sol) => {
-                let line = AnswerLine::solved(&sol, Some(micros));
-                previous = Some(sol.joints);
-                line
-            }
+            Ok(sol) => AnswerLine::solved(&sol, Some(micros)),
             Err(e) => {
                 bad += 1;
                 eprintln!("grasp {i}: {e}");
@@ -113,7 +100,7 @@ pub struct GenArgs {
 #[derive(Serialize)]
 struct GenGrasp {
     #[serde(flatten)]
-    grasp: graspik::grasp::GraspSpec,
+    grasp: GraspSpec,
     /// The configuration whose forward kinematics is this grasp (degrees).
     joints_deg: Vec<f32>,
 }
@@ -124,7 +111,7 @@ pub fn gen(a: &GenArgs) -> Result<ExitCode, String> {
     let grasps: Vec<GenGrasp> = experiment::random_grasps(&model, a.seed, a.n as usize)
         .into_iter()
         .map(|(q, g)| GenGrasp {
-            grasp: g.to_spec(),
+            grasp: GraspSpec::from(&g),
             joints_deg: to_degrees(&q),
         })
         .collect();
@@ -133,8 +120,6 @@ pub fn gen(a: &GenArgs) -> Result<ExitCode, String> {
         grasps: Vec<GenGrasp>,
     }
     let text = serde_json::to_string_pretty(&File { grasps }).map_err(|e| e.to_string())?;
-    // The file must read back as a grasp file.
-    debug_assert!(serde_json::from_str::<GraspFile>(&text).is_ok());
     match &a.out {
         Some(p) => std::fs::write(p, text + "\n")
             .map_err(|e| format!("cannot write {}: {e}", p.display()))?,

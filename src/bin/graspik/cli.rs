@@ -4,9 +4,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use graspik::solver::experiment::Method;
 use graspik::solver::DlsParams;
-use graspik::{HandArm, LimitMode, Params};
+use graspik::{HandArm, LimitMode, Method, Params, SolverConfig, Tolerances};
 
 use crate::{batch, validate};
 
@@ -92,36 +91,40 @@ pub struct SolveOptions {
     #[arg(long, default_value = "rx90-mai")]
     pub model: String,
     /// I_max of the paper's method (iterations over all trials).
-    #[arg(long, default_value_t = Params::default().max_iterations)]
+    #[arg(long, default_value_t = Params::default().tolerances.max_iterations)]
     pub max_iterations: u32,
     /// Iteration budget of the DLS baseline (about the same time as the paper's I_max).
-    #[arg(long, default_value_t = DlsParams::default().max_iterations)]
+    #[arg(long, default_value_t = DlsParams::default().tolerances.max_iterations)]
     pub dls_max_iterations: u32,
 }
 
-/// One solver configuration: a method and, for the paper's method, its limit mode.
+/// One solver configuration of a run: a method and its parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Runner {
-    /// Which solver.
-    pub method: Method,
-    /// The paper's parameters (limit mode included).
-    pub params: Params,
-    /// The baseline's parameters.
-    pub dls: DlsParams,
+    /// The method and its parameters.
+    pub config: SolverConfig,
 }
 
 impl Runner {
-    /// `paper/exact`, `paper/paper-clamp`, `dls`.
+    /// `paper/exact`, `paper/clamp`, `dls`.
     pub fn label(&self) -> String {
-        match self.method {
-            Method::Paper => format!("paper/{}", limits_name(self.params.limits)),
-            Method::Dls => "dls".to_string(),
+        match self.limits() {
+            Some(l) => format!("{}/{l}", self.method().name()),
+            None => self.method().name().to_string(),
         }
+    }
+
+    /// Which method.
+    pub fn method(&self) -> Method {
+        self.config.method()
     }
 
     /// The limit mode, for the paper's method only.
     pub fn limits(&self) -> Option<&'static str> {
-        (self.method == Method::Paper).then(|| limits_name(self.params.limits))
+        match &self.config {
+            SolverConfig::Paper(p) => Some(limits_name(p.limits)),
+            SolverConfig::Dls(_) => None,
+        }
     }
 }
 
@@ -139,14 +142,16 @@ pub fn runners(
     solver: SolverArg,
     limits: LimitsArg,
 ) -> Result<Vec<Runner>, String> {
-    let base = Params {
+    let paper = Tolerances {
         max_iterations: opts.max_iterations,
-        ..Params::default()
+        ..Tolerances::default()
     };
-    base.validate().map_err(|e| e.to_string())?;
-    let dls = DlsParams {
+    paper
+        .validate()
+        .map_err(|e| format!("{e} (--max-iterations)"))?;
+    let dls = Tolerances {
         max_iterations: opts.dls_max_iterations,
-        ..DlsParams::from_paper(&base)
+        ..Tolerances::default()
     };
     dls.validate()
         .map_err(|e| format!("{e} (--dls-max-iterations)"))?;
@@ -154,18 +159,14 @@ pub fn runners(
     for method in solver.methods() {
         match method {
             Method::Paper => {
-                for limits in limits.modes() {
+                for mode in limits.modes() {
                     out.push(Runner {
-                        method,
-                        params: Params { limits, ..base },
-                        dls,
+                        config: method.config(paper, mode),
                     });
                 }
             }
             Method::Dls => out.push(Runner {
-                method,
-                params: base,
-                dls,
+                config: method.config(dls, LimitMode::Exact),
             }),
         }
     }

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use graspik::solver::experiment::{self, Unreachable};
+use graspik::experiment::{self, Unreachable};
 use graspik::{Grasp, HandArm, Solution, Start};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
@@ -144,15 +144,15 @@ fn timed(
 ) -> Result<(Solution, f64), String> {
     let t = Instant::now();
     let sol = runner
-        .method
-        .solve(model, grasp, runner.params, runner.dls, start)
+        .config
+        .solve(model, grasp, start)
         .map_err(|e| e.to_string())?;
     Ok((sol, t.elapsed().as_secs_f64() * 1e6))
 }
 
 fn record(runner: &Runner, case: usize, sol: &Solution, micros: f64) -> Record {
     Record {
-        solver: runner.method.name(),
+        solver: runner.method().name(),
         limits: runner.limits(),
         case,
         step: None,
@@ -271,13 +271,14 @@ fn random_grasps(
         a.seed,
         model.name()
     );
+    let tol = graspik::Tolerances::default();
     println!(
         "paper: I_max {}, ε {:e}, δ {}, L {} mm; dls: {} iterations, same ε and success test\n",
-        runners[0].params.max_iterations,
-        runners[0].params.epsilon,
-        runners[0].params.delta,
-        runners[0].params.weight_l,
-        runners[0].dls.max_iterations
+        a.opts.max_iterations,
+        tol.epsilon,
+        tol.delta,
+        tol.weight_l,
+        a.opts.dls_max_iterations
     );
     let mut head = header(runners);
     head.push("paper, Sect. V".into());
@@ -595,8 +596,8 @@ pub fn bench(a: &BenchArgs) -> Result<ExitCode, String> {
         let (mut found, mut iterations) = (0u32, 0u64);
         for (_, g) in &cases {
             let sol = runner
-                .method
-                .solve(&model, g, runner.params, runner.dls, Start::Sequence)
+                .config
+                .solve(&model, g, Start::Sequence)
                 .map_err(|e| e.to_string())?;
             found += u32::from(sol.found);
             iterations += u64::from(sol.iterations);
@@ -605,7 +606,7 @@ pub fn bench(a: &BenchArgs) -> Result<ExitCode, String> {
         println!(
             "{}",
             serde_json::json!({
-                "solver": runner.method.name(),
+                "solver": runner.method().name(),
                 "limits": runner.limits(),
                 "n": a.n,
                 "seed": a.seed,

@@ -1,23 +1,25 @@
 //! The browser demo (feature `viewer`, wasm32 only): a canvas surface (WebGPU where the
 //! browser has it, WebGL2 otherwise), and the `Demo` type the page drives: it forwards DOM
-//! events to [`crate::render::demo::Demo`], steps the solver a time budget per animation frame
-//! and draws with [`crate::render::Renderer`].
+//! events to the GPU-free [`crate::demo::Demo`], steps the solver a time budget per animation
+//! frame and draws with [`crate::render::Renderer`]. Its state reaches the page as typed
+//! objects ([`DemoState`], [`ModelInfo`]), degrees and millimetres.
 //!
 //! Nothing here panics on input from the page: every fallible call returns a `JsError` that
 //! says what failed and where; a panic hook logs anything unexpected to the console.
 
 use glam::{Vec2, Vec3};
 use serde::Serialize;
+use tsify::{Ts, Tsify};
 use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
 
-use crate::render::demo::{Demo, ObjectPose, RunKind};
+use super::bindings::{status_name, FingerErrorView, OptionsView, SolveOptions};
+use crate::demo::draw::{finger_color, DrawList, FINGER_COLORS, HIGHLIGHT_COLOR};
+use crate::demo::scene::GraspPoint;
+use crate::demo::{Demo, ObjectPose, RunKind};
 use crate::render::gpu::pick_sample_count;
-use crate::render::mesh::{finger_color, FINGER_COLORS, HIGHLIGHT_COLOR};
-use crate::render::scene::GraspPoint;
-use crate::render::{DrawList, Renderer};
-use crate::solver::{FingerError, LimitMode};
-use crate::{Params, Status};
+use crate::render::Renderer;
+use crate::{IkSolver, Method};
 
 fn now() -> f64 {
     web_sys::window()
@@ -63,99 +65,191 @@ pub struct WebDemo {
     render_ms: f64,
 }
 
-#[derive(Serialize)]
+/// A joint moved by the iteration shown, with its objective curve
+/// `F(θ) = a cos θ + b sin θ + c` over its range (degrees).
+#[derive(Clone, Debug, Serialize, Tsify)]
 #[serde(rename_all = "camelCase")]
-struct MoveView {
-    joint: u16,
-    name: String,
-    from_deg: f32,
-    to_deg: f32,
-    a: f32,
-    b: f32,
-    c: f32,
-    lo_deg: f32,
-    hi_deg: f32,
+pub struct MoveView {
+    /// Joint-vector index.
+    pub joint: u16,
+    /// The joint's name.
+    pub name: String,
+    /// Value before and after the move (degrees).
+    pub from_deg: f32,
+    /// See `fromDeg`.
+    pub to_deg: f32,
+    /// Coefficients of the curve in the joint's absolute angle.
+    pub a: f32,
+    /// See `a`.
+    pub b: f32,
+    /// See `a`.
+    pub c: f32,
+    /// The joint's range (degrees).
+    pub lo_deg: f32,
+    /// See `loDeg`.
+    pub hi_deg: f32,
 }
 
-#[derive(Serialize)]
+/// A grasp point or a fingertip: where it is and where it shows on the canvas.
+#[derive(Clone, Debug, Serialize, Tsify)]
 #[serde(rename_all = "camelCase")]
-struct TargetView {
-    pos: [f32; 3],
-    normal: [f32; 3],
-    face: u8,
-    uv: [f32; 2],
-    screen: Option<[f32; 2]>,
+#[tsify(missing_as_null)]
+pub struct TargetView {
+    /// Position (mm, base frame).
+    pub pos: [f32; 3],
+    /// Outward normal of the surface (unit).
+    pub normal: [f32; 3],
+    /// Face of the box (0–5: ±x, ±y, ±z), 0 for fingertips.
+    pub face: u8,
+    /// Position on the face (mm), zero for fingertips.
+    pub uv: [f32; 2],
+    /// Position on the canvas (CSS px), `null` when behind the camera.
+    pub screen: Option<[f32; 2]>,
 }
 
-#[derive(Serialize)]
+/// The answer of the finished run.
+#[derive(Clone, Debug, Serialize, Tsify)]
 #[serde(rename_all = "camelCase")]
-struct SolutionView {
-    found: bool,
-    objective: f32,
-    iterations: u32,
-    retrials: u32,
-    fingers: Vec<FingerError>,
+pub struct SolutionView {
+    /// Whether forward kinematics of the answer meets ε.
+    pub found: bool,
+    /// Mean objective F of the answer.
+    pub objective: f32,
+    /// Iterations over all trials.
+    pub iterations: u32,
+    /// Retrials.
+    pub retrials: u32,
+    /// Per-finger errors of the answer.
+    pub fingers: Vec<FingerErrorView>,
 }
 
-#[derive(Serialize)]
+/// Everything the panel shows, and what the tests read (`window.graspik.state()`).
+#[derive(Clone, Debug, Serialize, Tsify)]
 #[serde(rename_all = "camelCase")]
-struct State {
-    backend: String,
-    adapter: String,
-    software: bool,
-    samples: u32,
-    format: String,
-    status: Status,
-    kind: RunKind,
-    iterations: u32,
-    retrials: u32,
-    objective: f32,
-    compute_ms: f64,
-    wall_ms: f64,
-    solution: Option<SolutionView>,
-    frame: usize,
-    frames: usize,
-    stride: u32,
-    shown_iteration: u32,
-    shown_objective: f32,
-    at_end: bool,
-    playing: bool,
-    speed: Option<f64>,
-    joints_deg: Vec<f32>,
-    moves: Vec<MoveView>,
-    errors: Vec<FingerError>,
-    targets: Vec<TargetView>,
-    tips: Vec<TargetView>,
-    arm_screen: Vec<[f32; 2]>,
-    params: Params,
-    object: ObjectPose,
-    half: [f32; 3],
-    dragging: bool,
-    camera: CameraView,
-    fps: f64,
-    render_ms: f64,
-    viewport: [f32; 2],
+#[tsify(missing_as_null)]
+pub struct DemoState {
+    /// `WebGPU` or `WebGL2`.
+    pub backend: String,
+    /// The adapter's name and backend.
+    pub adapter: String,
+    /// Whether the adapter is a software rasteriser.
+    pub software: bool,
+    /// MSAA samples.
+    pub samples: u32,
+    /// The canvas's texture format.
+    pub format: String,
+    /// Where the current run stands.
+    #[tsify(type = "SolveStatus")]
+    pub status: &'static str,
+    /// How the run started.
+    #[tsify(type = "\"scratch\" | \"warm\"")]
+    pub kind: &'static str,
+    /// Iterations of the run so far.
+    pub iterations: u32,
+    /// Retrials of the run so far.
+    pub retrials: u32,
+    /// Mean objective F of the solver's current configuration.
+    pub objective: f32,
+    /// Solver time of the run (ms).
+    pub compute_ms: f64,
+    /// Page time of the run (ms).
+    pub wall_ms: f64,
+    /// The answer, once the run has finished.
+    pub solution: Option<SolutionView>,
+    /// Recorded frame shown.
+    pub frame: usize,
+    /// Recorded frames.
+    pub frames: usize,
+    /// Iterations per recorded frame (1 until the recording is decimated).
+    pub stride: u32,
+    /// Iteration of the frame shown.
+    pub shown_iteration: u32,
+    /// F of the frame shown.
+    pub shown_objective: f32,
+    /// Whether the answer of a finished run is shown.
+    pub at_end: bool,
+    /// Whether playback advances.
+    pub playing: bool,
+    /// Iterations shown per second, `null` = live.
+    pub speed: Option<f64>,
+    /// The joints shown (degrees).
+    pub joints_deg: Vec<f32>,
+    /// The joints moved by the iteration shown: the arm's first, then each finger's.
+    pub moves: Vec<MoveView>,
+    /// Per-finger errors of the configuration shown.
+    pub errors: Vec<FingerErrorView>,
+    /// The grasp points.
+    pub targets: Vec<TargetView>,
+    /// The fingertips of the configuration shown.
+    pub tips: Vec<TargetView>,
+    /// Canvas positions (CSS px) of the arm's frames and long links' midpoints.
+    pub arm_screen: Vec<[f32; 2]>,
+    /// The options of the next solve.
+    pub options: OptionsView,
+    /// The box's pose (centre mm, Z–Y–X angles degrees).
+    pub object: ObjectPoseView,
+    /// The box's half sizes (mm).
+    pub half: [f32; 3],
+    /// Whether a drag is in progress.
+    pub dragging: bool,
+    /// The orbit camera.
+    pub camera: CameraView,
+    /// Frames drawn per second.
+    pub fps: f64,
+    /// Time to draw a frame (ms, smoothed).
+    pub render_ms: f64,
+    /// The canvas's size (CSS px).
+    pub viewport: [f32; 2],
 }
 
-#[derive(Serialize)]
+/// The box's pose as the panel edits it.
+#[derive(Clone, Copy, Debug, Serialize, Tsify)]
 #[serde(rename_all = "camelCase")]
-struct CameraView {
-    target: [f32; 3],
-    distance: f32,
-    yaw_deg: f32,
-    pitch_deg: f32,
+pub struct ObjectPoseView {
+    /// Centre (mm).
+    pub center: [f32; 3],
+    /// Yaw about z (degrees).
+    pub yaw: f32,
+    /// Pitch about y (degrees).
+    pub pitch: f32,
+    /// Roll about x (degrees).
+    pub roll: f32,
 }
 
-#[derive(Serialize)]
-struct ModelView {
-    name: String,
-    dof: usize,
-    arm_dof: usize,
-    finger_starts: Vec<usize>,
-    joint_names: Vec<String>,
-    limits_deg: Vec<[f32; 2]>,
-    finger_colors: Vec<String>,
-    highlight_color: String,
+/// The orbit camera.
+#[derive(Clone, Copy, Debug, Serialize, Tsify)]
+#[serde(rename_all = "camelCase")]
+pub struct CameraView {
+    /// The point it orbits (mm).
+    pub target: [f32; 3],
+    /// Distance from it (mm).
+    pub distance: f32,
+    /// Yaw (degrees).
+    pub yaw_deg: f32,
+    /// Pitch (degrees).
+    pub pitch_deg: f32,
+}
+
+/// The model's joints, limits and colours, for the panel.
+#[derive(Clone, Debug, Serialize, Tsify)]
+#[serde(rename_all = "camelCase")]
+pub struct ModelInfo {
+    /// Display name.
+    pub name: String,
+    /// Number of joints.
+    pub dof: usize,
+    /// Number of arm joints.
+    pub arm_dof: usize,
+    /// Index of each finger's first joint.
+    pub finger_starts: Vec<usize>,
+    /// Joint names in joint-vector order.
+    pub joint_names: Vec<String>,
+    /// `[min, max]` of every joint (degrees).
+    pub limits_deg: Vec<[f32; 2]>,
+    /// The fingers' colours (CSS hex).
+    pub finger_colors: Vec<String>,
+    /// Colour of the joints moved by the iteration shown.
+    pub highlight_color: String,
 }
 
 fn hex(c: u32) -> String {
@@ -434,9 +528,8 @@ impl WebDemo {
         self.demo.pan(Vec2::new(dx, dy));
     }
 
-    /// Everything the panel shows, as JSON (see `web/main.js`).
-    #[wasm_bindgen(js_name = stateJson)]
-    pub fn state_json(&self) -> Result<String, JsError> {
+    /// Everything the panel shows.
+    pub fn state(&self) -> Result<Ts<DemoState>, JsError> {
         let d = &self.demo;
         let run = d.run();
         let model = d.model();
@@ -511,17 +604,21 @@ impl WebDemo {
             objective: s.objective,
             iterations: s.iterations,
             retrials: s.retrials,
-            fingers: s.fingers.clone(),
+            fingers: s.fingers.iter().map(FingerErrorView::from).collect(),
         });
         let t = now();
-        let state = State {
+        let pose = d.object_pose();
+        let state = DemoState {
             backend: self.backend.clone(),
             adapter: self.adapter.clone(),
             software: self.software,
             samples: self.gpu.renderer.sample_count(),
             format: format!("{:?}", self.gpu.config.format),
-            status: run.solver.status(),
-            kind: run.kind,
+            status: status_name(run.solver.status()),
+            kind: match run.kind {
+                RunKind::Scratch => "scratch",
+                RunKind::Warm => "warm",
+            },
             iterations: run.solver.iterations(),
             retrials: run.solver.retrials(),
             objective: run.solver.objective(),
@@ -538,12 +635,17 @@ impl WebDemo {
             speed: d.speed.is_finite().then_some(d.speed),
             joints_deg: crate::to_degrees(&d.shown_joints()),
             moves,
-            errors: d.shown_errors(),
+            errors: d.shown_errors().iter().map(FingerErrorView::from).collect(),
             targets,
             tips,
             arm_screen,
-            params: d.params(),
-            object: d.object_pose(),
+            options: SolveOptions::from_params(&d.params()).view(),
+            object: ObjectPoseView {
+                center: pose.center,
+                yaw: pose.yaw,
+                pitch: pose.pitch,
+                roll: pose.roll,
+            },
             half: d.scene.object.half.to_array(),
             dragging: d.dragging(),
             camera: CameraView {
@@ -556,14 +658,14 @@ impl WebDemo {
             render_ms: self.render_ms,
             viewport: cam.viewport.to_array(),
         };
-        serde_json::to_string(&state).map_err(|e| js_err("stateJson", e))
+        Ok(state.into_ts()?)
     }
 
-    /// The model's joints, limits and colours, as JSON.
-    #[wasm_bindgen(js_name = modelJson)]
-    pub fn model_json(&self) -> Result<String, JsError> {
+    /// The model's joints, limits and colours.
+    #[wasm_bindgen(js_name = modelInfo)]
+    pub fn model_info(&self) -> Result<Ts<ModelInfo>, JsError> {
         let m = self.demo.model();
-        let view = ModelView {
+        let view = ModelInfo {
             name: m.name().to_string(),
             dof: m.dof(),
             arm_dof: m.arm_dof(),
@@ -580,12 +682,12 @@ impl WebDemo {
                 .collect(),
             highlight_color: hex(HIGHLIGHT_COLOR),
         };
-        serde_json::to_string(&view).map_err(|e| js_err("modelJson", e))
+        Ok(view.into_ts()?)
     }
 
-    /// The model as JSON (mm, degrees), for editing.
-    #[wasm_bindgen(js_name = modelSpecJson)]
-    pub fn model_spec_json(&self) -> String {
+    /// The model file (JSON text, mm and degrees), for editing.
+    #[wasm_bindgen(js_name = modelJson)]
+    pub fn model_json(&self) -> String {
         self.demo.model().to_json()
     }
 
@@ -601,42 +703,29 @@ impl WebDemo {
         self.demo.run().recording.iterations.clone()
     }
 
-    /// Iterations that ended with a retry.
-    pub fn restarts(&self) -> Vec<u32> {
-        self.demo.run().recording.restarts.clone()
+    /// Iterations that ended with a retrial.
+    pub fn retrials(&self) -> Vec<u32> {
+        self.demo.run().recording.retrials.clone()
     }
 
-    /// Sets L (mm), ε, δ, I_max and the limit mode; re-solves from scratch.
-    #[wasm_bindgen(js_name = setParams)]
-    pub fn set_params(
-        &mut self,
-        weight_l: f32,
-        epsilon: f32,
-        delta: f32,
-        max_iterations: f64,
-        paper_clamp: bool,
-    ) -> Result<(), JsError> {
-        // A JS number, checked here: wasm-bindgen would wrap a negative or huge one into u32.
-        if !(max_iterations.fract() == 0.0 && (1.0..=1.0e7).contains(&max_iterations)) {
-            return Err(JsError::new(&format!(
-                "setParams: I_max must be a whole number from 1 to 10,000,000, got {max_iterations}"
-            )));
+    /// The options of the next solve (a copy: change it and pass it to `setOptions`).
+    pub fn options(&self) -> SolveOptions {
+        SolveOptions::from_params(&self.demo.params())
+    }
+
+    /// Sets the options (checked when they were set) and re-solves from scratch. The teaching
+    /// view animates the paper's method: `method` must be `"paper"`.
+    #[wasm_bindgen(js_name = setOptions)]
+    pub fn set_options(&mut self, options: &SolveOptions) -> Result<(), JsError> {
+        if options.config().method() != Method::Paper {
+            return Err(js_err(
+                "setOptions",
+                "the demo animates the paper's method: options.method must be \"paper\"",
+            ));
         }
-        let max_iterations = max_iterations as u32;
-        let params = Params {
-            weight_l,
-            epsilon,
-            delta,
-            max_iterations,
-            limits: if paper_clamp {
-                LimitMode::Paper
-            } else {
-                LimitMode::Exact
-            },
-        };
         self.demo
-            .set_params(params, now())
-            .map_err(|e| js_err("setParams", e))
+            .set_params(options.paper_params(), now())
+            .map_err(|e| js_err("setOptions", e))
     }
 
     /// Sets the object's pose (centre mm, yaw/pitch/roll degrees); re-solves warm.

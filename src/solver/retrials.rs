@@ -1,12 +1,29 @@
-//! The outer loop of Section IV, shared by the paper's method and the DLS baseline: iterations
-//! counted over all trials, the relative-decrement test every tenth iteration, the retry, and
-//! the best configuration seen (the answer when nothing is found).
+//! The outer loop of Section IV, shared by every solver: iterations counted over all trials,
+//! the relative-decrement test every tenth iteration, the retrial (a new trial from the next
+//! point of the start sequence), and the best configuration seen (the answer when nothing is
+//! found).
+//!
+//! One word throughout: a *trial* is a run from one start; a *retrial* is every trial after
+//! the first, as in the paper's "retrials" of Section V.
 
-use super::optimizer::{DecrementCheck, Status};
+use serde::Serialize;
+
+use super::common::{Status, Tolerances};
+
+/// The relative-decrement test of an iteration that is a multiple of ten.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct DecrementCheck {
+    /// F ten iterations ago (`None` at the first check of a trial).
+    pub previous: Option<f32>,
+    /// `(F_ant − F)/F`, when there is an F_ant.
+    pub relative: Option<f32>,
+    /// Whether it was below δ, which asks for a retrial.
+    pub retrial: bool,
+}
 
 /// Bookkeeping of one solve's trials.
 #[derive(Clone, Debug)]
-pub(crate) struct Trials {
+pub(crate) struct Retrials {
     iteration: u32,
     trial: u32,
     f_ant: Option<f32>,
@@ -18,10 +35,16 @@ pub(crate) struct Trials {
     max_iterations: u32,
 }
 
-impl Trials {
+impl Retrials {
     /// Starts at configuration `q` with mean objective `f`; found at once when `f < ε`.
-    pub(crate) fn new(q: &[f32], f: f32, epsilon: f32, delta: f32, max_iterations: u32) -> Self {
-        let mut t = Trials {
+    pub(crate) fn new(q: &[f32], f: f32, tolerances: &Tolerances) -> Self {
+        let Tolerances {
+            epsilon,
+            delta,
+            max_iterations,
+            ..
+        } = *tolerances;
+        let mut t = Retrials {
             iteration: 0,
             trial: 0,
             f_ant: None,
@@ -48,10 +71,10 @@ impl Trials {
     }
 
     /// Ends an iteration that left configuration `q` at mean objective `f`: counts it, keeps the
-    /// best, runs the decrement test on every tenth iteration (`stuck` forces a retry), then
-    /// decides: found (F < ε), not found (I_max reached), or a retry. Returns the test, when
-    /// run, and whether the caller must restart from the start sequence's point
-    /// [`Trials::next_start`].
+    /// best, runs the decrement test on every tenth iteration (`stuck` forces a retrial), then
+    /// decides: found (F < ε), not found (I_max reached), or a retrial. Returns the test, when
+    /// run, and whether the caller must start the next trial from the start sequence's point
+    /// [`Retrials::next_start`].
     pub(crate) fn end_iteration(
         &mut self,
         q: &[f32],
@@ -60,33 +83,33 @@ impl Trials {
     ) -> (Option<DecrementCheck>, bool) {
         self.iteration += 1;
         self.track_best(q, f);
-        let mut retry = stuck;
+        let mut retrial = stuck;
         let mut check = None;
         if self.iteration % 10 == 0 {
             let relative = self.f_ant.map(|fa| (fa - f) / f);
             let below = relative.is_some_and(|r| r < self.delta);
-            retry |= below;
+            retrial |= below;
             check = Some(DecrementCheck {
                 previous: self.f_ant,
                 relative,
-                retry: below,
+                retrial: below,
             });
             self.f_ant = Some(f);
         }
-        let restart = if f < self.epsilon {
+        let new_trial = if f < self.epsilon {
             self.status = Status::Found;
             false
         } else if self.iteration >= self.max_iterations {
             self.status = Status::NotFound;
             false
-        } else if retry {
+        } else if retrial {
             self.trial += 1;
             self.f_ant = None;
             true
         } else {
             false
         };
-        (check, restart)
+        (check, new_trial)
     }
 
     /// Index in the start sequence of the current trial's start (1 for the first).

@@ -10,7 +10,7 @@
 
 use glam::{Mat3, Vec2, Vec3};
 
-use crate::{Grasp, Pose, Result};
+use crate::{Grasp, HandArm, Pose, Result};
 
 /// A box: centre (mm), rotation (columns = the box's local axes in the base frame), half sizes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -251,6 +251,76 @@ const DEFAULT_SCENE: SceneConst = SceneConst {
         (5, [6.5, -2.9]),
     ],
 };
+
+/// A scene for any model, reachable by construction as far as positions go: the grasp points
+/// are the fingertips of the mid configuration, each on the face of an axis-aligned box whose
+/// outward normal is closest to that fingertip's (−z); the box's planes pass through them. Only
+/// the normals differ from the mid configuration's, which a warm start from it then fixes when
+/// the fingertips' spheres allow.
+#[must_use]
+pub fn scene_for(model: &HandArm) -> GraspScene {
+    let q = model.mid_configuration();
+    let tips = model.fingertips(&q);
+    let faces: Vec<u8> = tips
+        .iter()
+        .map(|t| {
+            let n = -t.z_axis();
+            (0..6u8)
+                .max_by(|&a, &b| face_normal(a).dot(n).total_cmp(&face_normal(b).dot(n)))
+                .unwrap_or(0)
+        })
+        .collect();
+    let k = tips.len().max(1) as f32;
+    let mean = tips.iter().map(|t| t.pos).sum::<Vec3>() / k;
+    let spread = tips
+        .iter()
+        .map(|t| (t.pos - mean).abs())
+        .fold(Vec3::ZERO, Vec3::max);
+    let mut center = mean;
+    let mut half = Vec3::ZERO;
+    for axis in 0..3 {
+        let on = |face: u8| {
+            let v: Vec<f32> = tips
+                .iter()
+                .zip(&faces)
+                .filter(|(_, &f)| f == face)
+                .map(|(t, _)| t.pos[axis])
+                .collect();
+            (!v.is_empty()).then(|| v.iter().sum::<f32>() / v.len() as f32)
+        };
+        let default_half = (spread[axis] + 25.0).max(30.0);
+        let (plus, minus) = (on(axis as u8 * 2), on(axis as u8 * 2 + 1));
+        let (c, h) = match (plus, minus) {
+            (Some(p), Some(m)) if p - m > 20.0 => (0.5 * (p + m), 0.5 * (p - m)),
+            (Some(p), _) => (p - default_half, default_half),
+            (None, Some(m)) => (m + default_half, default_half),
+            (None, None) => (mean[axis], default_half),
+        };
+        center[axis] = c;
+        half[axis] = h;
+    }
+    let object = BoxObject {
+        center,
+        rot: Mat3::IDENTITY,
+        half,
+    };
+    let points = tips
+        .iter()
+        .zip(&faces)
+        .map(|(t, &face)| {
+            let (u, v) = face_tangents(face);
+            let l = t.pos - center;
+            object.clamp_point(
+                GraspPoint {
+                    face,
+                    uv: Vec2::new(u.dot(l), v.dot(l)),
+                },
+                0.0,
+            )
+        })
+        .collect();
+    GraspScene { object, points }
+}
 
 #[cfg(test)]
 mod tests {

@@ -1,62 +1,13 @@
-//! The test sets of Section V, seeded so that every target (the command line, the criterion
-//! benches, the wasm timing) builds the very same grasps: random reachable grasps (forward
+//! The test sets of Section V, above the solver layer and seeded so that every target (the
+//! command line, the criterion benches, the wasm timing) builds the very same grasps: random reachable grasps (forward
 //! kinematics of random joint values inside the limits), smooth joint-space paths, and grasps
 //! that no configuration reaches.
 
 use glam::Vec3;
 
-use super::dls::{solve_dls, DlsParams};
-use super::optimizer::{solve, Params, Solution, Start};
-use super::sampling::SplitMix64;
-use crate::error::Result;
 use crate::grasp::Grasp;
 use crate::kinematics::{HandArm, Pose};
-
-/// Which solver: the paper's single-joint method or the damped-least-squares baseline.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Method {
-    /// Rosell et al., Section IV ([`crate::Solver`]).
-    Paper,
-    /// Damped least squares / Levenberg–Marquardt ([`super::DlsSolver`]).
-    Dls,
-}
-
-impl Method {
-    /// The name used on the command line and in records: `paper` or `dls`.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Paper => "paper",
-            Method::Dls => "dls",
-        }
-    }
-
-    /// Parses `paper` or `dls`.
-    #[must_use]
-    pub fn parse(text: &str) -> Option<Method> {
-        match text {
-            "paper" => Some(Method::Paper),
-            "dls" => Some(Method::Dls),
-            _ => None,
-        }
-    }
-
-    /// Solves `grasp` with this method: `params` for the paper's method, `dls` for the baseline.
-    pub fn solve(
-        self,
-        model: &HandArm,
-        grasp: &Grasp,
-        params: Params,
-        dls: DlsParams,
-        start: Start,
-    ) -> Result<Solution> {
-        match self {
-            Method::Paper => solve(model, grasp, params, start),
-            Method::Dls => solve_dls(model, grasp, dls, start),
-        }
-    }
-}
+use crate::solver::sampling::SplitMix64;
 
 /// Uniform random joint values inside the limits (radians).
 #[must_use]

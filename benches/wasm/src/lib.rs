@@ -1,11 +1,10 @@
-//! Timing of the solvers inside wasm (feature `wasm`), for `benches/wasm/bench.mjs`: the same
-//! seeded grasps and parameters as `graspik bench` natively, so the two times compare directly.
+//! Timing of graspik's solvers inside wasm, for `benches/wasm/bench.mjs`: the same seeded grasps
+//! and parameters as `graspik bench` natively, so the two times compare directly. A crate of its
+//! own so that `benchSolves` never ships in the graspik package.
 
+use graspik::experiment::random_grasps;
+use graspik::{rx90_mai, Method, Start};
 use wasm_bindgen::prelude::*;
-
-use crate::solver::experiment::{random_grasps, Method};
-use crate::solver::DlsParams;
-use crate::{rx90_mai, Params, Start};
 
 #[wasm_bindgen]
 extern "C" {
@@ -19,19 +18,18 @@ extern "C" {
 /// `{"solver", "n", "seed", "found", "iterations", "ms_per_solve"}`.
 #[wasm_bindgen(js_name = benchSolves)]
 pub fn bench_solves(n: u32, seed: u64, solver: &str) -> Result<String, JsError> {
-    let method = Method::parse(solver)
-        .ok_or_else(|| JsError::new(&format!("solver must be `paper` or `dls`, got `{solver}`")))?;
+    let method = Method::parse(solver).map_err(|e| JsError::new(&e.to_string()))?;
     if n == 0 {
         return Err(JsError::new("n must be at least 1"));
     }
     let model = rx90_mai();
     let cases = random_grasps(&model, seed, n as usize);
-    let (params, dls) = (Params::default(), DlsParams::default());
+    let config = method.default_config();
     let t0 = performance_now();
     let (mut found, mut iterations) = (0u32, 0u64);
     for (_, g) in &cases {
-        let s = method
-            .solve(&model, g, params, dls, Start::Sequence)
+        let s = config
+            .solve(&model, g, Start::Sequence)
             .map_err(|e| JsError::new(&e.to_string()))?;
         found += u32::from(s.found);
         iterations += u64::from(s.iterations);

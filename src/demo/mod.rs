@@ -1,134 +1,32 @@
-//! The demo's state machine, free of the DOM and the GPU: the scene, the solver run in
-//! progress (stepped a time budget per frame), the recording of its iterations for the scrubber,
-//! playback, and what pointer gestures do (orbit, pan, zoom, drag a grasp point, move or turn
-//! the object). [`crate::viewer`] wraps it for the page; `cargo test --features render` tests it.
+//! The demo layer, free of the DOM and the GPU: the state machine of the page (the scene, the
+//! solver run in progress stepped a time budget per frame, the [`recording`] of its iterations
+//! for the scrubber, playback, what pointer gestures do), the box [`scene`], the orbit
+//! [`camera`] and the [`draw`] list of a frame. [`crate::wasm::viewer`] wraps it for the page and
+//! [`crate::render`] draws its lists; plain `cargo test` tests it.
 
 use std::rc::Rc;
 
 use glam::{Mat3, Vec2, Vec3};
 use serde::Serialize;
 
-use super::camera::{drag_on_view_plane, OrbitCamera};
-use super::mesh::{build_frame, fingertip_sphere, DrawList, Highlight, RobotStyle};
-use super::scene::{face_normal, face_tangents, BoxObject, GraspPoint, GraspScene};
+pub mod camera;
+pub mod draw;
+mod gestures;
+pub mod recording;
+pub mod scene;
+
+use camera::OrbitCamera;
+use draw::{build_frame, fingertip_sphere, DrawList, Highlight, RobotStyle};
+use gestures::Gesture;
+use recording::{MoveRecord, Recording};
+use scene::{scene_for, GraspPoint, GraspScene};
+
+pub use gestures::PICK_RADIUS_PX;
+pub use recording::RECORD_CAP;
+
 use crate::kinematics::{HandArm, TreeFrames};
-use crate::solver::{finger_errors, FingerError};
-use crate::{Error, Params, Result, Solution, Solver, Start, Status};
-
-/// Most iterations kept for the scrubber; beyond it every other one is dropped and the stride
-/// doubles (about 6 MB for the preset at the cap).
-pub const RECORD_CAP: usize = 25_000;
-
-/// Pixels within which a click picks a grasp point.
-pub const PICK_RADIUS_PX: f32 = 18.0;
-
-/// One joint move of a recorded iteration: what the teaching panel draws.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-pub struct MoveRecord {
-    /// Joint-vector index.
-    pub joint: u16,
-    /// Value before and after (radians).
-    pub from: f32,
-    /// Value after (radians).
-    pub to: f32,
-    /// F(θ) = a cos θ + b sin θ + c over the joint (absolute θ).
-    pub a: f32,
-    /// Coefficient of sin θ.
-    pub b: f32,
-    /// Constant term.
-    pub c: f32,
-}
-
-/// The iterations of one solve, for replay.
-#[derive(Clone, Debug, Default)]
-pub struct Recording {
-    dof: usize,
-    /// Iterations between kept frames (1, 2, 4, …).
-    pub stride: u32,
-    /// Iteration number of each kept frame (0 = the start).
-    pub iterations: Vec<u32>,
-    /// Joints of each kept frame, `dof` values each (radians).
-    pub joints: Vec<f32>,
-    /// Mean objective F of each kept frame.
-    pub objective: Vec<f32>,
-    /// The moves of each kept frame: the arm's, then each finger's (`1 + K` each).
-    pub moves: Vec<MoveRecord>,
-    /// Iterations that ended with a retry.
-    pub restarts: Vec<u32>,
-    moves_per_frame: usize,
-}
-
-impl Recording {
-    fn new(dof: usize, fingers: usize) -> Recording {
-        Recording {
-            dof,
-            stride: 1,
-            moves_per_frame: fingers + 1,
-            ..Recording::default()
-        }
-    }
-
-    /// Number of kept frames.
-    #[must_use]
-    pub fn len(&self) -> usize {
-        self.iterations.len()
-    }
-
-    /// Whether nothing is recorded.
-    #[must_use]
-    pub fn is_empty(&self) -> bool {
-        self.iterations.is_empty()
-    }
-
-    /// Joints of frame `i`.
-    #[must_use]
-    pub fn frame(&self, i: usize) -> &[f32] {
-        &self.joints[i * self.dof..(i + 1) * self.dof]
-    }
-
-    /// Moves of frame `i` (empty for the start frame).
-    #[must_use]
-    pub fn frame_moves(&self, i: usize) -> &[MoveRecord] {
-        &self.moves[i * self.moves_per_frame..(i + 1) * self.moves_per_frame]
-    }
-
-    fn push(&mut self, iteration: u32, q: &[f32], f: f32, moves: &[MoveRecord]) {
-        if iteration % self.stride != 0 {
-            return;
-        }
-        if self.len() >= RECORD_CAP {
-            self.decimate();
-            if iteration % self.stride != 0 {
-                return;
-            }
-        }
-        self.iterations.push(iteration);
-        self.joints.extend_from_slice(q);
-        self.objective.push(f);
-        let mut m = moves.to_vec();
-        m.resize(self.moves_per_frame, MoveRecord::default());
-        self.moves.extend_from_slice(&m);
-    }
-
-    /// Keeps the start frame and every frame whose iteration is a multiple of the doubled stride.
-    fn decimate(&mut self) {
-        self.stride *= 2;
-        let keep: Vec<usize> = (0..self.len())
-            .filter(|&i| i == 0 || self.iterations[i] % self.stride == 0)
-            .collect();
-        let (d, m) = (self.dof, self.moves_per_frame);
-        self.joints = keep
-            .iter()
-            .flat_map(|&i| self.joints[i * d..(i + 1) * d].to_vec())
-            .collect();
-        self.moves = keep
-            .iter()
-            .flat_map(|&i| self.moves[i * m..(i + 1) * m].to_vec())
-            .collect();
-        self.objective = keep.iter().map(|&i| self.objective[i]).collect();
-        self.iterations = keep.iter().map(|&i| self.iterations[i]).collect();
-    }
-}
+use crate::solver::{finger_errors, FingerError, IkSolver, PaperSolver};
+use crate::{Error, Params, Result, Solution, Start, Status};
 
 /// Why a solve was started.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -143,7 +41,7 @@ pub enum RunKind {
 /// One solve and its recording.
 pub struct Run {
     /// The solver.
-    pub solver: Solver<Rc<HandArm>>,
+    pub solver: PaperSolver<Rc<HandArm>>,
     /// Every iteration so far (strided past [`RECORD_CAP`]).
     pub recording: Recording,
     /// How it started.
@@ -156,20 +54,6 @@ pub struct Run {
     pub finished_at: Option<f64>,
     /// The answer, once finished.
     pub solution: Option<Solution>,
-}
-
-/// What a pointer drag is doing.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Gesture {
-    None,
-    Orbit,
-    Pan,
-    /// Dragging grasp point k.
-    Point(usize),
-    /// Moving the object: the grabbed point's offset from the centre.
-    Move(Vec3),
-    /// Turning the object.
-    Turn,
 }
 
 /// Object pose as the panel edits it: centre (mm) and Z–Y–X Euler angles (degrees).
@@ -321,7 +205,7 @@ impl Demo {
         now: f64,
     ) -> Result<Run> {
         let grasp = scene.grasp()?;
-        let solver = Solver::new(Rc::clone(model), &grasp, params, start)?;
+        let solver = PaperSolver::new(Rc::clone(model), &grasp, params, start)?;
         let mut recording = Recording::new(model.dof(), model.finger_count());
         recording.push(0, solver.joints(), solver.objective(), &[]);
         let done = solver.status() != Status::Running;
@@ -393,7 +277,8 @@ impl Demo {
     }
 
     fn step_once(&mut self) {
-        let r = self.run.solver.step();
+        self.run.solver.step();
+        let r = self.run.solver.last_step();
         let mut moves = Vec::with_capacity(1 + r.fingers.len());
         for m in std::iter::once(&r.arm).chain(r.fingers.iter()) {
             moves.push(MoveRecord {
@@ -405,9 +290,9 @@ impl Demo {
                 c: m.curve.c,
             });
         }
-        let (iteration, restarted, f) = (r.iteration, r.restarted, r.objective_after);
-        if restarted {
-            self.run.recording.restarts.push(iteration);
+        let (iteration, retrial, f) = (r.iteration, r.retrial, r.objective_after);
+        if retrial {
+            self.run.recording.retrials.push(iteration);
         }
         let q = self.run.solver.joints().to_vec();
         self.run.recording.push(iteration, &q, f, &moves);
@@ -619,196 +504,6 @@ impl Demo {
         r.min(self.scene.object.half.min_element())
     }
 
-    /// Screen position of grasp point `k` moved by `duv` mm on its face (for tests and hints).
-    #[must_use]
-    pub fn point_screen(&self, k: usize, duv: Vec2) -> Option<Vec2> {
-        let p = *self.scene.points.get(k)?;
-        let q = GraspPoint {
-            face: p.face,
-            uv: p.uv + duv,
-        };
-        self.camera.project(self.scene.object.world_point(&q))
-    }
-
-    fn pick_point(&self, px: Vec2) -> Option<usize> {
-        let ray = self.camera.ray(px);
-        let box_t = self
-            .scene
-            .object
-            .intersect(&ray)
-            .map_or(f32::INFINITY, |h| h.t);
-        let mut best: Option<(usize, f32)> = None;
-        for (k, p) in self.scene.points.iter().enumerate() {
-            let w = self.scene.object.world_point(p);
-            let Some(s) = self.camera.project(w) else {
-                continue;
-            };
-            let d = (s - px).length();
-            // A point behind the box (seen through it) can't be picked.
-            let t = (w - ray.origin).dot(ray.dir);
-            if d < PICK_RADIUS_PX && t <= box_t + 2.0 && best.is_none_or(|b| d < b.1) {
-                best = Some((k, d));
-            }
-        }
-        best.map(|b| b.0)
-    }
-
-    /// A pointer press at `px` (CSS pixels). `button` 0 = main, 1 = middle, 2 = secondary;
-    /// `shift` turns an object drag into a rotation and an empty-space drag into a pan.
-    pub fn pointer_down(&mut self, px: Vec2, button: i32, shift: bool) {
-        self.last_px = px;
-        self.drag_dirty = false;
-        self.gesture = if button == 1 || button == 2 {
-            Gesture::Pan
-        } else if let Some(k) = self.pick_point(px) {
-            Gesture::Point(k)
-        } else if let Some(hit) = self.scene.object.intersect(&self.camera.ray(px)) {
-            if shift {
-                Gesture::Turn
-            } else {
-                let ray = self.camera.ray(px);
-                Gesture::Move(ray.at(hit.t) - self.scene.object.center)
-            }
-        } else if shift {
-            Gesture::Pan
-        } else {
-            Gesture::Orbit
-        };
-        self.dirty = true;
-    }
-
-    /// A pointer move; returns the CSS cursor the canvas should show.
-    pub fn pointer_move(&mut self, px: Vec2, now: f64) -> &'static str {
-        if !px.is_finite() {
-            return "default";
-        }
-        let delta = px - self.last_px;
-        self.last_px = px;
-        match self.gesture {
-            Gesture::None => {
-                let h = self.pick_point(px);
-                if h != self.hovered {
-                    self.hovered = h;
-                    self.dirty = true;
-                }
-                return if h.is_some() {
-                    "grab"
-                } else if self.scene.object.intersect(&self.camera.ray(px)).is_some() {
-                    "move"
-                } else {
-                    "default"
-                };
-            }
-            Gesture::Orbit => self.camera.orbit(delta),
-            Gesture::Pan => self.camera.pan(delta),
-            Gesture::Point(k) => {
-                if let Some(hit) = self.scene.object.intersect(&self.camera.ray(px)) {
-                    let p = self.scene.object.clamp_point(hit.point, self.margin());
-                    if p != self.scene.points[k] {
-                        self.scene.points[k] = p;
-                        self.drag_dirty = true;
-                        let _ = self.solve(RunKind::Warm, now);
-                    }
-                }
-                return "grabbing";
-            }
-            Gesture::Move(offset) => {
-                let anchor = self.scene.object.center + offset;
-                if let Some(p) = drag_on_view_plane(&self.camera, anchor, px) {
-                    let c = p - offset;
-                    self.pose.center = c.to_array();
-                    self.scene.object.center = c;
-                    self.drag_dirty = true;
-                    let _ = self.solve(RunKind::Warm, now);
-                }
-                return "grabbing";
-            }
-            Gesture::Turn => {
-                self.pose.yaw = wrap_deg(self.pose.yaw + delta.x * 0.4);
-                self.pose.pitch = (self.pose.pitch + delta.y * 0.4).clamp(-89.0, 89.0);
-                self.scene.object.rot = self.pose.rotation();
-                self.drag_dirty = true;
-                let _ = self.solve(RunKind::Warm, now);
-                return "grabbing";
-            }
-        }
-        self.dirty = true;
-        "grabbing"
-    }
-
-    /// The pointer is released: the final solve of a drag is replayed at the chosen speed.
-    pub fn pointer_up(&mut self, now: f64) {
-        let was_edit = matches!(
-            self.gesture,
-            Gesture::Point(_) | Gesture::Move(_) | Gesture::Turn
-        );
-        self.gesture = Gesture::None;
-        if was_edit && self.drag_dirty {
-            if self.run.solver.targets() == self.scene.targets().as_slice() {
-                // The last solve of the drag was for where the point ended: replay it.
-                self.cursor = 0.0;
-                self.playing = true;
-            } else {
-                let _ = self.solve(RunKind::Warm, now);
-            }
-        }
-        self.drag_dirty = false;
-        self.dirty = true;
-    }
-
-    /// Whether a drag is in progress.
-    #[must_use]
-    pub fn dragging(&self) -> bool {
-        self.gesture != Gesture::None
-    }
-
-    /// Frames the grasp (`true`: the object and the fingertips) or the whole robot (`false`).
-    pub fn focus(&mut self, grasp: bool) {
-        let frames = &self.frames;
-        let mut pts: Vec<Vec3> = if grasp {
-            frames.fingers.iter().flatten().map(|p| p.pos).collect()
-        } else {
-            frames
-                .arm
-                .iter()
-                .chain(frames.fingers.iter().flatten())
-                .map(|p| p.pos)
-                .collect()
-        };
-        let o = &self.scene.object;
-        pts.extend(
-            [-1.0f32, 1.0]
-                .iter()
-                .flat_map(|&x| [-1.0f32, 1.0].map(move |y| (x, y)))
-                .flat_map(|(x, y)| [-1.0f32, 1.0].map(move |z| Vec3::new(x, y, z)))
-                .map(|c| o.center + o.rot * (c * o.half)),
-        );
-        if !grasp {
-            pts.push(Vec3::new(0.0, 0.0, self.style.floor_z));
-        }
-        let lo = pts.iter().fold(Vec3::splat(f32::MAX), |a, b| a.min(*b));
-        let hi = pts.iter().fold(Vec3::splat(f32::MIN), |a, b| a.max(*b));
-        let aspect = (self.camera.viewport.x / self.camera.viewport.y.max(1.0)).clamp(0.3, 3.0);
-        let radius = 0.5 * (hi - lo).length() / aspect.min(1.0);
-        self.camera
-            .frame(0.5 * (lo + hi), radius * if grasp { 0.8 } else { 1.0 });
-        self.dirty = true;
-    }
-
-    /// Mouse wheel / pinch zoom: `factor` > 1 zooms out.
-    pub fn zoom(&mut self, factor: f32) {
-        self.camera.zoom(factor);
-        self.dirty = true;
-    }
-
-    /// A two-finger pan by `delta` pixels.
-    pub fn pan(&mut self, delta: Vec2) {
-        if delta.is_finite() {
-            self.camera.pan(delta);
-            self.dirty = true;
-        }
-    }
-
     /// Errors of the configuration shown against the targets.
     #[must_use]
     pub fn shown_errors(&self) -> Vec<FingerError> {
@@ -816,7 +511,7 @@ impl Demo {
             &self.model,
             &self.scene.targets(),
             &self.shown_joints(),
-            self.params.weight_l,
+            self.params.tolerances.weight_l,
         )
     }
 
@@ -836,82 +531,9 @@ pub fn euler_zyx(r: Mat3) -> (f32, f32, f32) {
     (yaw.to_degrees(), pitch.to_degrees(), roll.to_degrees())
 }
 
-fn wrap_deg(a: f32) -> f32 {
-    (a + 180.0).rem_euclid(360.0) - 180.0
-}
-
-/// A scene for any model, reachable by construction as far as positions go: the grasp points
-/// are the fingertips of the mid configuration, each on the face of an axis-aligned box whose
-/// outward normal is closest to that fingertip's (−z); the box's planes pass through them. Only
-/// the normals differ from the mid configuration's, which a warm start from it then fixes when
-/// the fingertips' spheres allow.
-#[must_use]
-pub fn scene_for(model: &HandArm) -> GraspScene {
-    let q = model.mid_configuration();
-    let tips = model.fingertips(&q);
-    let faces: Vec<u8> = tips
-        .iter()
-        .map(|t| {
-            let n = -t.z_axis();
-            (0..6u8)
-                .max_by(|&a, &b| face_normal(a).dot(n).total_cmp(&face_normal(b).dot(n)))
-                .unwrap_or(0)
-        })
-        .collect();
-    let k = tips.len().max(1) as f32;
-    let mean = tips.iter().map(|t| t.pos).sum::<Vec3>() / k;
-    let spread = tips
-        .iter()
-        .map(|t| (t.pos - mean).abs())
-        .fold(Vec3::ZERO, Vec3::max);
-    let mut center = mean;
-    let mut half = Vec3::ZERO;
-    for axis in 0..3 {
-        let on = |face: u8| {
-            let v: Vec<f32> = tips
-                .iter()
-                .zip(&faces)
-                .filter(|(_, &f)| f == face)
-                .map(|(t, _)| t.pos[axis])
-                .collect();
-            (!v.is_empty()).then(|| v.iter().sum::<f32>() / v.len() as f32)
-        };
-        let default_half = (spread[axis] + 25.0).max(30.0);
-        let (plus, minus) = (on(axis as u8 * 2), on(axis as u8 * 2 + 1));
-        let (c, h) = match (plus, minus) {
-            (Some(p), Some(m)) if p - m > 20.0 => (0.5 * (p + m), 0.5 * (p - m)),
-            (Some(p), _) => (p - default_half, default_half),
-            (None, Some(m)) => (m + default_half, default_half),
-            (None, None) => (mean[axis], default_half),
-        };
-        center[axis] = c;
-        half[axis] = h;
-    }
-    let object = BoxObject {
-        center,
-        rot: Mat3::IDENTITY,
-        half,
-    };
-    let points = tips
-        .iter()
-        .zip(&faces)
-        .map(|(t, &face)| {
-            let (u, v) = face_tangents(face);
-            let l = t.pos - center;
-            object.clamp_point(
-                GraspPoint {
-                    face,
-                    uv: Vec2::new(u.dot(l), v.dot(l)),
-                },
-                0.0,
-            )
-        })
-        .collect();
-    GraspScene { object, points }
-}
-
 #[cfg(test)]
 mod tests {
+    use super::scene::face_normal;
     use super::*;
 
     fn clock() -> f64 {

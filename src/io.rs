@@ -1,0 +1,333 @@
+//! Files and lines: grasps as JSON (mm, rotation rows), grasp files, the answer lines of
+//! `graspik solve` and `Model.solveGraspFile`, and the one driver that solves a grasp file for
+//! both.
+//!
+//! There is one parser, [`GraspSpec::from_value`], which names the field of every value of the
+//! wrong type (`grasps[1].fingertips[2].position[1]`).
+
+use glam::{Mat3, Vec3};
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::grasp::Grasp;
+use crate::kinematics::Pose;
+use crate::solver::{Solution, SolverConfig, Start};
+
+/// JSON form of one fingertip target. Unknown keys are ignored.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FingertipSpec {
+    /// Contact point (mm).
+    pub position: [f64; 3],
+    /// Rotation rows `[[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]]`; column 2 is the
+    /// fingertip's outward normal (into the object).
+    pub rotation: [[f64; 3]; 3],
+}
+
+/// JSON form of a grasp. Unknown keys are ignored.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GraspSpec {
+    /// One target per finger, in finger order.
+    pub fingertips: Vec<FingertipSpec>,
+}
+
+impl From<&Grasp> for GraspSpec {
+    /// The JSON form (mm, rotation rows).
+    fn from(g: &Grasp) -> GraspSpec {
+        GraspSpec {
+            fingertips: g
+                .targets()
+                .iter()
+                .map(|t| FingertipSpec {
+                    position: t.pos.to_array().map(f64::from),
+                    rotation: t.rotation_rows().map(|r| r.map(f64::from)),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Parses one grasp `{"fingertips": [...]}`; errors name the field.
+pub fn parse_grasp(text: &str) -> Result<Grasp> {
+    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| Error::json(&e))?;
+    GraspSpec::from_value(&v)?.build()
+}
+
+impl GraspSpec {
+    /// Validates and converts (finite values, rotations within [`ROTATION_TOLERANCE`]).
+    pub fn build(&self) -> Result<Grasp> {
+        let mut targets = Vec::with_capacity(self.fingertips.len());
+        for (k, f) in self.fingertips.iter().enumerate() {
+            let at = |field: &str| format!("fingertips[{k}].{field}");
+            let mut pos = [0.0f32; 3];
+            for (i, &v) in f.position.iter().enumerate() {
+                pos[i] = to_f32(v).ok_or_else(|| {
+                    Error::grasp(
+                        at(&format!("position[{i}]")),
+                        format!("{v} is not a finite number of mm"),
+                    )
+                })?;
+            }
+            let mut rows = [[0.0f32; 3]; 3];
+            for (i, row) in f.rotation.iter().enumerate() {
+                for (j, &v) in row.iter().enumerate() {
+                    rows[i][j] = to_f32(v).ok_or_else(|| {
+                        Error::grasp(
+                            at(&format!("rotation[{i}][{j}]")),
+                            format!("{v} is not a finite number"),
+                        )
+                    })?;
+                }
+            }
+            let r = Mat3::from_cols(
+                Vec3::from(rows[0]),
+                Vec3::from(rows[1]),
+                Vec3::from(rows[2]),
+            )
+            .transpose();
+            targets.push(Pose::new(r, Vec3::from(pos)));
+        }
+        Grasp::new(targets)
+    }
+}
+
+fn to_f32(v: f64) -> Option<f32> {
+    let f = v as f32;
+    (v.is_finite() && f.is_finite()).then_some(f)
+}
+
+/// Parses a grasp file. The outer JSON must be valid; each grasp is then validated on its own so
+/// that one bad grasp does not hide the others: the result has one entry per grasp, errors
+/// naming `grasps[i]` and the field (`grasps[1].fingertips[2].position[1]`).
+pub fn parse_grasp_file(text: &str) -> Result<Vec<Result<Grasp>>> {
+    let doc: serde_json::Value = serde_json::from_str(text).map_err(|e| Error::json(&e))?;
+    let grasps = doc
+        .get("grasps")
+        .ok_or_else(|| Error::grasp("grasps", "missing: a grasp file is {\"grasps\": [...]}"))?
+        .as_array()
+        .ok_or_else(|| Error::grasp("grasps", "expected an array of grasps"))?;
+    Ok(grasps
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            GraspSpec::from_value(v)
+                .and_then(|s| s.build())
+                .map_err(|e| e.within(&format!("grasps[{i}]")))
+        })
+        .collect())
+}
+
+impl GraspSpec {
+    /// Reads a grasp from parsed JSON, naming the field of any value of the wrong type.
+    /// Unknown keys are ignored.
+    pub fn from_value(v: &serde_json::Value) -> Result<GraspSpec> {
+        let tips = v
+            .get("fingertips")
+            .ok_or_else(|| {
+                Error::grasp("fingertips", "missing: a grasp is {\"fingertips\": [...]}")
+            })?
+            .as_array()
+            .ok_or_else(|| {
+                Error::grasp(
+                    "fingertips",
+                    format!(
+                        "expected an array of fingertips, got {}",
+                        kind(v.get("fingertips"))
+                    ),
+                )
+            })?;
+        let fingertips = tips
+            .iter()
+            .enumerate()
+            .map(|(k, t)| {
+                let at = |field: &str| format!("fingertips[{k}].{field}");
+                let position = numbers::<3>(t.get("position"), &at("position"), "mm")?;
+                let rows = t
+                    .get("rotation")
+                    .and_then(|r| r.as_array())
+                    .filter(|r| r.len() == 3)
+                    .ok_or_else(|| {
+                        Error::grasp(
+                            at("rotation"),
+                            format!(
+                                "expected 3 rows of 3 numbers, got {}",
+                                kind(t.get("rotation"))
+                            ),
+                        )
+                    })?;
+                let mut rotation = [[0.0; 3]; 3];
+                for (i, row) in rows.iter().enumerate() {
+                    rotation[i] = numbers::<3>(Some(row), &at(&format!("rotation[{i}]")), "")?;
+                }
+                Ok(FingertipSpec { position, rotation })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(GraspSpec { fingertips })
+    }
+}
+
+/// A JSON array of exactly N numbers, errors naming `at[i]`.
+fn numbers<const N: usize>(
+    v: Option<&serde_json::Value>,
+    at: &str,
+    unit: &str,
+) -> Result<[f64; N]> {
+    let arr = v
+        .and_then(|v| v.as_array())
+        .filter(|a| a.len() == N)
+        .ok_or_else(|| {
+            Error::grasp(
+                at,
+                format!("expected an array of {N} numbers, got {}", kind(v)),
+            )
+        })?;
+    let mut out = [0.0; N];
+    for (i, x) in arr.iter().enumerate() {
+        out[i] = x.as_f64().ok_or_else(|| {
+            let unit = if unit.is_empty() {
+                String::new()
+            } else {
+                format!(" ({unit})")
+            };
+            Error::grasp(
+                format!("{at}[{i}]"),
+                format!("expected a number{unit}, got {x}"),
+            )
+        })?;
+    }
+    Ok(out)
+}
+
+fn kind(v: Option<&serde_json::Value>) -> String {
+    match v {
+        None => "nothing".into(),
+        Some(serde_json::Value::Array(a)) => format!("an array of {}", a.len()),
+        Some(serde_json::Value::Object(_)) => "an object".into(),
+        Some(other) => other.to_string(),
+    }
+}
+
+/// One line of the answer to a grasp file, the format of `graspik solve` and of the JS
+/// `Model.solveGraspFile`: `{"found", "joints" (degrees), "iterations", "retrials",
+/// "objective", "micros"}` (`micros` only where timed), or `{"found": false, "error": {"at",
+/// "message"}}` for a grasp that could not be read or solved. Numbers are printed as the f32
+/// they are, in their shortest form.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum AnswerLine {
+    /// A solve's answer.
+    Solved {
+        /// Whether FK of `joints` meets ε.
+        found: bool,
+        /// The joints (degrees), the model's joint-vector layout.
+        joints: Vec<f32>,
+        /// Iterations over all trials.
+        iterations: u32,
+        /// Restarts.
+        retrials: u32,
+        /// Mean objective F of `joints`.
+        objective: f32,
+        /// Time of the solve (µs), where measured.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        micros: Option<u64>,
+    },
+    /// A grasp that could not be read or solved.
+    Failed {
+        /// Always false.
+        found: bool,
+        /// What was wrong and where.
+        error: AnswerError,
+    },
+}
+
+/// The error of an [`AnswerLine::Failed`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AnswerError {
+    /// Path into the file, e.g. `grasps[1].fingertips[2].position[1]`.
+    pub at: String,
+    /// The whole message.
+    pub message: String,
+}
+
+impl AnswerLine {
+    /// The line for a solve's answer, `micros` when timed.
+    #[must_use]
+    pub fn solved(sol: &Solution, micros: Option<u64>) -> AnswerLine {
+        AnswerLine::Solved {
+            found: sol.found,
+            joints: crate::to_degrees(&sol.joints),
+            iterations: sol.iterations,
+            retrials: sol.retrials,
+            objective: sol.objective,
+            micros,
+        }
+    }
+
+    /// The line for a grasp that could not be read or solved.
+    #[must_use]
+    pub fn failed(e: &Error) -> AnswerLine {
+        AnswerLine::Failed {
+            found: false,
+            error: AnswerError {
+                at: e.at().to_string(),
+                message: e.to_string(),
+            },
+        }
+    }
+
+    /// The line as compact JSON.
+    #[must_use]
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("plain data serialises")
+    }
+}
+
+/// Solves grasps in order, each from the default start or, with `warm_start`, from the previous
+/// grasp's answer (found or not; a grasp that could not be read keeps the one before). An error
+/// names its grasp (`grasps[i]...`). The driver of `graspik solve` and `Model.solveGraspFile`.
+pub struct SolveEach<'a> {
+    model: &'a crate::HandArm,
+    config: SolverConfig,
+    warm_start: bool,
+    grasps: std::iter::Enumerate<std::vec::IntoIter<Result<Grasp>>>,
+    previous: Option<Vec<f32>>,
+}
+
+impl<'a> SolveEach<'a> {
+    /// The grasps of a parsed grasp file ([`parse_grasp_file`]), to be solved with `config`.
+    #[must_use]
+    pub fn new(
+        model: &'a crate::HandArm,
+        grasps: Vec<Result<Grasp>>,
+        config: SolverConfig,
+        warm_start: bool,
+    ) -> SolveEach<'a> {
+        SolveEach {
+            model,
+            config,
+            warm_start,
+            grasps: grasps.into_iter().enumerate(),
+            previous: None,
+        }
+    }
+}
+
+impl Iterator for SolveEach<'_> {
+    type Item = Result<Solution>;
+
+    fn next(&mut self) -> Option<Result<Solution>> {
+        let (i, grasp) = self.grasps.next()?;
+        let start = match (&self.previous, self.warm_start) {
+            (Some(q), true) => Start::From(q.clone()),
+            _ => Start::Sequence,
+        };
+        let solved = grasp.and_then(|g| {
+            self.config
+                .solve(self.model, &g, start)
+                .map_err(|e| e.within(&format!("grasps[{i}]")))
+        });
+        if let Ok(sol) = &solved {
+            self.previous = Some(sol.joints.clone());
+        }
+        Some(solved)
+    }
+}

@@ -1,0 +1,240 @@
+//! The vocabulary every solver shares (Section IV): where a solve starts, the tolerances of its
+//! success and retrial tests, where it stands, and the answer with its per-finger errors, judged
+//! by a fresh forward kinematics.
+
+use serde::{Deserialize, Serialize};
+
+use super::metric;
+use super::sampling::halton;
+use crate::error::{Error, Result};
+use crate::kinematics::{HandArm, Pose};
+
+/// The largest L accepted (mm): beyond any robot; larger values only hide position errors.
+pub const MAX_WEIGHT_L_MM: f32 = 1.0e6;
+/// The largest ε accepted. F = 1 is already an error of L mm or about 37° per fingertip: a
+/// larger ε would let "found" mean nothing.
+pub const MAX_EPSILON: f32 = 1.0;
+/// The largest δ accepted (a relative decrement).
+pub const MAX_DELTA: f32 = 1.0e3;
+/// The largest iteration budget accepted: about five minutes of the paper's method.
+pub const MAX_ITERATIONS: u32 = 100_000_000;
+
+/// The tolerances of Section IV that every solver shares: the metric's L, the success test ε,
+/// the retrial test δ and the iteration budget I_max. `Default` is the paper's Section V.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Tolerances {
+    /// L (mm): weighs translation against rotation in eq. (2). Paper: 80.
+    pub weight_l: f32,
+    /// ε: found when the mean fingertip objective F is below it. Paper: 1e-5.
+    pub epsilon: f32,
+    /// δ: a retrial when the relative decrement of F over ten iterations is below it. Paper: 0.01.
+    pub delta: f32,
+    /// I_max: iterations in all, over every trial. Paper: 25,000.
+    pub max_iterations: u32,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            weight_l: 80.0,
+            epsilon: 1e-5,
+            delta: 0.01,
+            max_iterations: 25_000,
+        }
+    }
+}
+
+impl Tolerances {
+    /// Checks every value's domain: L in (0, 10⁶] mm, ε in (0, 1], δ in [0, 10³], I_max in
+    /// [1, 10⁸]. The error names the field.
+    pub fn validate(&self) -> Result<()> {
+        let within = |v: f32, lo_open: bool, lo: f32, hi: f32| {
+            v.is_finite() && (if lo_open { v > lo } else { v >= lo }) && v <= hi
+        };
+        if !within(self.weight_l, true, 0.0, MAX_WEIGHT_L_MM) {
+            return Err(Error::params(
+                "weight_l",
+                format!(
+                    "L must be a number of mm in (0, {MAX_WEIGHT_L_MM:.0e}], got {}",
+                    self.weight_l
+                ),
+            ));
+        }
+        if !within(self.epsilon, true, 0.0, MAX_EPSILON) {
+            return Err(Error::params(
+                "epsilon",
+                format!("ε must be in (0, {MAX_EPSILON}], got {}", self.epsilon),
+            ));
+        }
+        if !within(self.delta, false, 0.0, MAX_DELTA) {
+            return Err(Error::params(
+                "delta",
+                format!("δ must be in [0, {MAX_DELTA}], got {}", self.delta),
+            ));
+        }
+        if !(1..=MAX_ITERATIONS).contains(&self.max_iterations) {
+            return Err(Error::params(
+                "max_iterations",
+                format!(
+                    "I_max must be a whole number from 1 to {MAX_ITERATIONS}, got {}",
+                    self.max_iterations
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// 1/L² (mm⁻²), the weight of the position term of the objective.
+    #[must_use]
+    pub fn inv_l2(&self) -> f32 {
+        1.0 / (self.weight_l * self.weight_l)
+    }
+}
+
+/// Where the first trial starts.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum Start {
+    /// The first point of the start sequence (arm from Halton, fingers at mid-range).
+    #[default]
+    Sequence,
+    /// A given configuration (radians, inside the limits): a warm start, e.g. the previous
+    /// configuration of a path. Retrials still use the sequence.
+    From(Vec<f32>),
+}
+
+impl Start {
+    /// The first trial's configuration: the sequence's first point, or the given one, checked
+    /// (length, finite, inside the limits up to rounding; errors at `start.joints[i]`) and
+    /// clamped into the limits.
+    pub fn configuration(self, model: &HandArm) -> Result<Vec<f32>> {
+        match self {
+            Start::Sequence => Ok(start_configuration(model, 1)),
+            Start::From(mut q) => {
+                model
+                    .check_joints(&q, 1e-6)
+                    .map_err(|e| e.within("start"))?;
+                for (i, v) in q.iter_mut().enumerate() {
+                    let (lo, hi) = model.limits(i);
+                    *v = v.clamp(lo, hi);
+                }
+                Ok(q)
+            }
+        }
+    }
+}
+
+/// StartConfiguration (Section IV-A): arm joints from point `index` of the Halton sequence
+/// scaled to their ranges, fingers at mid-range. Index 1 is the default start; trial t ≥ 1
+/// (the t-th retrial) starts from point t + 1.
+#[must_use]
+pub fn start_configuration(model: &HandArm, index: u64) -> Vec<f32> {
+    let mut q = model.mid_configuration();
+    for (j, x) in halton(index, model.arm_dof()).enumerate() {
+        let (lo, hi) = model.limits(j);
+        q[j] = (lo + (hi - lo) * x as f32).clamp(lo, hi);
+    }
+    q
+}
+
+/// Where a solve stands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Neither converged nor out of iterations.
+    Running,
+    /// F < ε, checked by forward kinematics of the configuration.
+    Found,
+    /// I_max iterations without reaching ε.
+    NotFound,
+}
+
+impl Status {
+    /// `running`, `found` or `not_found`: the word used in records and in JavaScript.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Running => "running",
+            Status::Found => "found",
+            Status::NotFound => "not_found",
+        }
+    }
+}
+
+/// Fingertip error of a configuration against a grasp, by forward kinematics.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FingerError {
+    /// Distance between the fingertip and its target (mm).
+    pub position_mm: f32,
+    /// Exact rotation angle between them, eq. (8) (degrees).
+    pub angle_deg: f32,
+    /// The finger's objective F_k, eq. (13).
+    pub objective: f32,
+}
+
+/// The answer of a solve.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Solution {
+    /// Whether the forward kinematics of `joints` meets ε.
+    pub found: bool,
+    /// The configuration (radians), always inside the limits: the converged one, or when not
+    /// found the best one seen.
+    pub joints: Vec<f32>,
+    /// Iterations used, over all trials.
+    pub iterations: u32,
+    /// Retrials made (new starts after the first).
+    pub retrials: u32,
+    /// Mean objective F of `joints`.
+    pub objective: f32,
+    /// Per-finger errors of `joints`.
+    pub fingers: Vec<FingerError>,
+}
+
+impl Solution {
+    /// The answer for `joints`, judged by a fresh forward kinematics: `found` only when they
+    /// are inside the limits and their mean objective F (with the tolerances' L) is below ε.
+    #[must_use]
+    pub fn judge(
+        model: &HandArm,
+        targets: &[Pose],
+        joints: Vec<f32>,
+        iterations: u32,
+        retrials: u32,
+        tolerances: &Tolerances,
+    ) -> Solution {
+        let fingers = finger_errors(model, targets, &joints, tolerances.weight_l);
+        let objective = fingers.iter().map(|e| e.objective).sum::<f32>() / fingers.len() as f32;
+        Solution {
+            found: objective < tolerances.epsilon && model.check_joints(&joints, 0.0).is_ok(),
+            joints,
+            iterations,
+            retrials,
+            objective,
+            fingers,
+        }
+    }
+}
+
+/// Fingertip errors of configuration `q` against the targets, by forward kinematics.
+#[must_use]
+pub fn finger_errors(
+    model: &HandArm,
+    targets: &[Pose],
+    q: &[f32],
+    weight_l: f32,
+) -> Vec<FingerError> {
+    let inv_l2 = 1.0 / (weight_l * weight_l);
+    let frames = model.forward(q);
+    targets
+        .iter()
+        .enumerate()
+        .map(|(k, t)| {
+            let tip = frames.tip(k);
+            FingerError {
+                position_mm: metric::position_error(tip, t),
+                angle_deg: metric::angle(tip, t).to_degrees(),
+                objective: metric::objective(tip, t, inv_l2),
+            }
+        })
+        .collect()
+}
