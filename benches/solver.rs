@@ -5,9 +5,9 @@
 //! criterion iteration solves the whole batch; time per solve = reported time / batch).
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
-use graspik::solver::experiment::{self, Method};
+use graspik::experiment;
 use graspik::solver::{DlsParams, DlsSolver};
-use graspik::{rx90_mai, Grasp, Params, Solver, Start};
+use graspik::{rx90_mai, Grasp, IkSolver, Method, PaperSolver, Params, Start};
 
 const SEED: u64 = 1;
 /// Grasps per solve sample.
@@ -18,7 +18,7 @@ fn iteration(c: &mut Criterion) {
     let (_, grasp) = experiment::random_grasps(&model, SEED, 1).remove(0);
     let mut g = c.benchmark_group("iteration");
     // A solver some way into its first trial, cloned for every iteration timed.
-    let mut paper = Solver::new(&model, &grasp, Params::default(), Start::Sequence).unwrap();
+    let mut paper = PaperSolver::new(&model, &grasp, Params::default(), Start::Sequence).unwrap();
     for _ in 0..5 {
         paper.step();
     }
@@ -64,13 +64,8 @@ fn solve(c: &mut Criterion) {
                 b.iter(|| {
                     for grasp in cases {
                         let s = method
-                            .solve(
-                                &model,
-                                grasp,
-                                Params::default(),
-                                DlsParams::default(),
-                                Start::Sequence,
-                            )
+                            .default_config()
+                            .solve(&model, grasp, Start::Sequence)
                             .unwrap();
                         std::hint::black_box(s.found);
                     }
@@ -93,17 +88,8 @@ fn path_step(c: &mut Criterion) {
     let mut g = c.benchmark_group("path_step");
     g.throughput(Throughput::Elements(BATCH as u64));
     for method in [Method::Paper, Method::Dls] {
-        let solve = |grasp: &Grasp, start: Start| {
-            method
-                .solve(
-                    &model,
-                    grasp,
-                    Params::default(),
-                    DlsParams::default(),
-                    start,
-                )
-                .unwrap()
-        };
+        let config = method.default_config();
+        let solve = |grasp: &Grasp, start: Start| config.solve(&model, grasp, start).unwrap();
         let mut answers = Vec::with_capacity(grasps.len());
         let mut start = Start::Sequence;
         for grasp in &grasps {

@@ -84,4 +84,3 @@ fn check_target(t: &Pose) -> Result<Pose> {
     }
     Ok(Pose::new(orthonormalize(t.rot), t.pos))
 }
-

@@ -17,8 +17,8 @@ pub use error::{Error, Result};
 pub use grasp::Grasp;
 pub use kinematics::{rx90_mai, HandArm, Pose};
 pub use solver::{
-    solve, IkSolver, LimitMode, Method, PaperSolver, Params, Solution, SolverConfig, Start,
-    Status, Tolerances,
+    solve, IkSolver, LimitMode, Method, PaperSolver, Params, Solution, SolverConfig, Start, Status,
+    Tolerances,
 };
 
 /// Degrees to radians for a whole joint vector (the interfaces use degrees).

@@ -6,8 +6,9 @@
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
-use graspik::grasp::{parse_grasp_file, Grasp};
+use graspik::io::parse_grasp_file;
 use graspik::solver::metric;
+use graspik::Grasp;
 use serde_json::Value;
 
 fn graspik(args: &[&str]) -> Output {
@@ -60,6 +61,25 @@ fn assert_reaches(line: &Value, grasp: &Grasp, what: &str) {
     }
 }
 
+/// Mean objective F (L = 80 mm) of `line`'s joints against `grasp`, by forward kinematics.
+fn objective_by_fk(line: &Value, grasp: &Grasp) -> f32 {
+    let model = graspik::rx90_mai();
+    let deg: Vec<f32> = line["joints"]
+        .as_array()
+        .expect("joints")
+        .iter()
+        .map(|v| v.as_f64().unwrap() as f32)
+        .collect();
+    let q = graspik::to_radians(&deg);
+    model.check_joints(&q, 1e-4).unwrap();
+    let tips = model.fingertips(&q);
+    tips.iter()
+        .zip(grasp.targets())
+        .map(|(t, g)| metric::objective(t, g, 1.0 / (80.0 * 80.0)))
+        .sum::<f32>()
+        / tips.len() as f32
+}
+
 /// `graspik gen --n N --seed S` into a scratch file: the file, its text and its grasps.
 fn generated(name: &str, n: u32, seed: u64) -> (PathBuf, String, Vec<Grasp>) {
     let file = scratch(name);
@@ -102,15 +122,23 @@ fn gen_then_solve_round_trips() {
         assert!(out.status.success(), "{what}: {}", stderr(&out));
         let got = lines(&out);
         assert_eq!(got.len(), 5, "{what}: one line per grasp");
+        let mut found = 0;
         for (i, (line, g)) in got.iter().zip(&grasps).enumerate() {
             if extra == ["--limits", "paper"] && line["found"] == false {
                 // The paper's clamp does not always converge (Section V discussion): it must
-                // still say so honestly.
-                assert!(line["objective"].as_f64().unwrap() >= 1e-5);
+                // still say so honestly, judged here by forward kinematics of its answer.
+                let f = objective_by_fk(line, g);
+                assert!(
+                    f >= 1e-5,
+                    "{what} grasp {i}: 'not found' but FK gives F = {f}"
+                );
                 continue;
             }
             assert_reaches(line, g, &format!("{what} grasp {i}"));
+            found += 1;
         }
+        // Every mode solves most of these grasps (the clamp 4 of 5 with seed 11, the others all).
+        assert!(found >= 3, "{what}: only {found} of 5 found");
     }
 }
 
@@ -266,17 +294,50 @@ fn validate_runs_and_writes_records() {
     assert!(out.status.success(), "{text}{}", stderr(&out));
     assert!(text.contains("PASS"), "{text}");
 
+    // The paths: every record is a warm step that the library, run here on the same seeded
+    // path, solves in exactly the same way (the previous step's answer as the start).
+    let json = scratch("paths.json");
     let out = graspik(&[
         "validate",
         "--paths",
         "--path-count",
         "1",
         "--path-steps",
-        "5",
+        "6",
+        "--seed",
+        "3",
+        "--solver",
+        "paper",
         "--quiet",
+        "--json",
+        json.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("warm steps found"));
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let exp = &doc["experiments"][0];
+    assert_eq!(exp["name"], "paths");
+    let records = exp["records"].as_array().unwrap();
+    assert_eq!(records.len(), 5, "5 warm steps of a 6-step path");
+    let model = graspik::rx90_mai();
+    let path = graspik::experiment::smooth_paths(&model, 3, 1, 6, 30f32.to_radians()).remove(0);
+    let params = graspik::Params::default();
+    let mut start = graspik::Start::Sequence;
+    let mut found = 0;
+    for (s, q) in path.iter().enumerate() {
+        let grasp = Grasp::from_configuration(&model, q);
+        let sol = graspik::solve(&model, &grasp, params, start).unwrap();
+        start = graspik::Start::From(sol.joints.clone());
+        if s == 0 {
+            continue;
+        }
+        let r = &records[s - 1];
+        assert_eq!(r["step"], s, "{r}");
+        assert_eq!(r["found"], sol.found, "step {s}: {r}");
+        assert_eq!(r["iterations"], sol.iterations, "step {s}: {r}");
+        assert_eq!(r["retrials"], sol.retrials, "step {s}: {r}");
+        found += usize::from(sol.found);
+    }
+    assert_eq!(exp["summaries"][0]["found"], found);
 }
 
 #[test]

@@ -11,10 +11,12 @@ use std::pin::pin;
 use std::task::{Context, Poll, Waker};
 
 use glam::{Mat4, Vec2, Vec3};
+use graspik::demo::camera::OrbitCamera;
+use graspik::demo::draw::{build_frame, fingertip_sphere, DrawList, Highlight, RobotStyle};
+use graspik::demo::scene::GraspScene;
 use graspik::kinematics::HandArmSpec;
-use graspik::render::mesh::{build_frame, fingertip_sphere};
-use graspik::render::{gpu, DrawList, GraspScene, Highlight, OrbitCamera, Renderer, RobotStyle};
-use graspik::{rx90_mai, HandArm, Params, Solver, Start};
+use graspik::render::{gpu, Renderer};
+use graspik::{rx90_mai, HandArm, IkSolver, PaperSolver, Params, Start};
 
 const W: u32 = 640;
 const H: u32 = 480;
@@ -89,6 +91,47 @@ fn fk_points(spec: &HandArmSpec, q_deg: &[f32]) -> (Vec<Vec3>, Vec<Vec<Vec3>>) {
         fingers.push(pts);
     }
     (arm, fingers)
+}
+
+/// Where the camera puts world point `p` on the image, computed here as a plain pinhole in
+/// `f64` from the camera's pose and field of view (not with the library's matrices).
+fn pinhole(camera: &OrbitCamera, p: Vec3) -> Option<Vec2> {
+    let v = |a: Vec3| [f64::from(a.x), f64::from(a.y), f64::from(a.z)];
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let unit = |a: [f64; 3]| {
+        let n = dot(a, a).sqrt();
+        [a[0] / n, a[1] / n, a[2] / n]
+    };
+    let (yaw, pitch) = (f64::from(camera.yaw), f64::from(camera.pitch));
+    let target = v(camera.target);
+    let d = f64::from(camera.distance);
+    let eye = [
+        target[0] + d * pitch.cos() * yaw.cos(),
+        target[1] + d * pitch.cos() * yaw.sin(),
+        target[2] + d * pitch.sin(),
+    ];
+    let forward = unit(sub(target, eye));
+    let right = unit(cross(forward, [0.0, 0.0, 1.0]));
+    let up = cross(right, forward);
+    let rel = sub(v(p), eye);
+    let depth = dot(rel, forward);
+    if depth <= 0.0 {
+        return None;
+    }
+    let (w, h) = (f64::from(camera.viewport.x), f64::from(camera.viewport.y));
+    let focal = 0.5 * h / (0.5 * f64::from(camera.fov_y)).tan();
+    Some(Vec2::new(
+        (0.5 * w + focal * dot(rel, right) / depth) as f32,
+        (0.5 * h - focal * dot(rel, up) / depth) as f32,
+    ))
 }
 
 fn pixel(img: &[u8], p: Vec2) -> [u8; 3] {
@@ -192,7 +235,7 @@ fn check_silhouette(
                 continue;
             }
             let mid = 0.5 * (w[0] + w[1]);
-            let px = camera.project(mid).expect("in front of the camera");
+            let px = pinhole(camera, mid).expect("in front of the camera");
             if px.x < 0.0 || px.y < 0.0 || px.x >= W as f32 || px.y >= H as f32 {
                 continue;
             }
@@ -253,7 +296,7 @@ fn preset_renders_where_forward_kinematics_says() {
     let frames = model.forward(&q);
     let style = RobotStyle::for_model(&model);
     let (c, _) = fingertip_sphere(&model, &frames, 0, &style);
-    let px = camera.project(c).expect("in front");
+    let px = pinhole(&camera, c).expect("in front");
     let rgb = pixel(&img, px);
     assert!(
         rgb[0] > rgb[1] && rgb[0] > rgb[2],
@@ -288,7 +331,7 @@ fn default_scene_is_reachable_and_renders() {
     let model = rx90_mai();
     let scene = GraspScene::rx90_mai_default();
     let grasp = scene.grasp().expect("valid targets");
-    let solution = Solver::new(&model, &grasp, Params::default(), Start::Sequence)
+    let solution = PaperSolver::new(&model, &grasp, Params::default(), Start::Sequence)
         .expect("solver")
         .run();
     assert!(
@@ -300,6 +343,27 @@ fn default_scene_is_reachable_and_renders() {
         assert!(e.position_mm < 1.0, "finger {k}: {} mm", e.position_mm);
     }
     let (device, queue, _) = gpu();
-    let (img, _) = render_robot(&device, &queue, &model, &solution.joints, Some(&scene));
+    let (img, camera) = render_robot(&device, &queue, &model, &solution.joints, Some(&scene));
     write_ppm("default-scene.ppm", &img);
+    // The box is drawn where it is: its centre's pixel is the box's colour (tan: red above
+    // blue, whatever the lighting), and every grasp point shows its finger's marker or the
+    // fingertip touching it, not the background.
+    let bg = background_srgb();
+    let centre = pinhole(&camera, scene.object.center).expect("box in front of the camera");
+    let [r, _, b] = pixel(&img, centre);
+    assert!(
+        r > b + 15 && r > 60,
+        "box centre at {centre} is {:?}, not the box's tan",
+        pixel(&img, centre)
+    );
+    for (k, t) in scene.targets().iter().enumerate() {
+        let px = pinhole(&camera, t.pos).expect("grasp point in front of the camera");
+        assert!(
+            near_foreground(&img, px, 2, bg),
+            "grasp point {k} at {px}: background"
+        );
+    }
+    // And the robot holding it is drawn where independent FK puts it.
+    let q_deg = graspik::to_degrees(&solution.joints);
+    check_silhouette(&img, &camera, model.to_spec(), &q_deg, "default scene");
 }

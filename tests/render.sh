@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Native render test (feature `render`) on a software adapter: lavapipe (Vulkan), or llvmpipe
 # GL with WGPU_BACKEND=gl. Installs mesa-vulkan-drivers + libvulkan1 when missing. Also runs
-# the renderer's and the demo state machine's unit tests. Images: target/render-test/*.ppm.
+# nothing else: the GPU-free demo layer's tests run in plain `cargo test`.
+# Images: target/render-test/*.ppm.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -9,5 +10,5 @@ if ! dpkg -s mesa-vulkan-drivers >/dev/null 2>&1 || ! dpkg -s libvulkan1 >/dev/n
   sudo=""; [ "$(id -u)" -ne 0 ] && sudo="sudo"
   $sudo apt-get update && $sudo apt-get install -y mesa-vulkan-drivers libvulkan1
 fi
-cargo test --features render --lib render::
+
 cargo test --features render --test render

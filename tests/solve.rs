@@ -206,7 +206,12 @@ graspik_test! {
 }
 
 fn bits(s: &Solution) -> (Vec<u32>, u32, u32, u32) {
-    (s.joints.iter().map(|v| v.to_bits()).collect(), s.iterations, s.retrials, s.objective.to_bits())
+    (
+        s.joints.iter().map(|v| v.to_bits()).collect(),
+        s.iterations,
+        s.retrials,
+        s.objective.to_bits(),
+    )
 }
 
 graspik_test! {

@@ -129,7 +129,8 @@ impl OrbitCamera {
     }
 }
 
-/// Right-handed view matrix looking from `eye` at `center`.
+/// Right-handed view matrix looking from `eye` at `center`. (glam 0.34.3, as the registry serves
+/// it here, has no `Mat4::look_at_rh`: `cargo tree` shows the version; swap when it does.)
 #[must_use]
 pub fn look_at_rh(eye: Vec3, center: Vec3, up: Vec3) -> Mat4 {
     let f = (center - eye).normalize();

@@ -268,8 +268,8 @@ impl HandArm {
         debug_assert_eq!(q.len(), self.dof());
         out.arm.clear();
         out.arm.push(Pose::IDENTITY);
-        for j in 0..self.arm.len() {
-            let next = out.arm[j].mul(&self.links_arm[j].transform(q[j]));
+        for (j, link) in self.links_arm.iter().enumerate() {
+            let next = out.arm[j].mul(&link.transform(q[j]));
             out.arm.push(next);
         }
         out.fingers.resize_with(self.fingers.len(), Vec::new);
@@ -287,8 +287,8 @@ impl HandArm {
         // Eq. (16): finger k sees the last arm joint as θA + δk.
         out.push(arm[a - 1].mul(&links[0].transform(q[a - 1] + finger.wrist_offset)));
         let start = self.starts[k];
-        for j in 0..finger.joints.len() {
-            let next = out[j].mul(&links[j + 1].transform(q[start + j]));
+        for (j, link) in links[1..].iter().enumerate() {
+            let next = out[j].mul(&link.transform(q[start + j]));
             out.push(next);
         }
     }

@@ -203,9 +203,13 @@ impl<M: Borrow<HandArm>> DlsSolver<M> {
         );
         self.e2 = e2;
         self.f = f;
-        jacobian(model, &self.frames, self.params.tolerances.weight_l, &mut self.jac);
+        jacobian(
+            model,
+            &self.frames,
+            self.params.tolerances.weight_l,
+            &mut self.jac,
+        );
     }
-
 }
 
 impl<M: Borrow<HandArm>> IkSolver for DlsSolver<M> {
@@ -279,7 +283,12 @@ impl<M: Borrow<HandArm>> IkSolver for DlsSolver<M> {
                 std::mem::swap(&mut self.err, &mut self.err_try);
                 self.e2 = e2;
                 self.f = f_try;
-                jacobian(model, &self.frames, self.params.tolerances.weight_l, &mut self.jac);
+                jacobian(
+                    model,
+                    &self.frames,
+                    self.params.tolerances.weight_l,
+                    &mut self.jac,
+                );
                 self.lambda = (self.lambda / 3.0).max(self.params.lambda_min);
             }
         }

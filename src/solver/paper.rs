@@ -263,7 +263,11 @@ impl<M: Borrow<HandArm>> PaperSolver<M> {
         let start = model.finger_start(k);
         let tip = Fingertip::new(self.frames.tip(k), &self.targets[k], self.inv_l2);
         let mut best: Option<(usize, f32, f32, Harmonic)> = None;
-        for (i, axis) in self.frames.fingers[k].iter().enumerate().take(self.frames.fingers[k].len() - 1) {
+        for (i, axis) in self.frames.fingers[k]
+            .iter()
+            .enumerate()
+            .take(self.frames.fingers[k].len() - 1)
+        {
             let h = tip.harmonic(axis);
             let (lo, hi) = model.limits(start + i);
             let (to, change) = move_joint(&h, self.q[start + i], lo, hi, mode);

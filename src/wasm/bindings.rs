@@ -23,8 +23,8 @@ use wasm_bindgen::prelude::*;
 use crate::io::{parse_grasp_file, SolveEach};
 use crate::kinematics::{HandArm, Pose};
 use crate::solver::{
-    self, Curve, FingerError, IkSolver, JointMove, LimitMode, PaperSolver, Solution,
-    SolverConfig, Start, Status, StepReport, Tolerances,
+    self, Curve, FingerError, IkSolver, JointMove, LimitMode, PaperSolver, Solution, SolverConfig,
+    Start, Status, StepReport, Tolerances,
 };
 use crate::{Error, Grasp};
 
@@ -153,7 +153,14 @@ pub struct SolveOptions {
 }
 
 /// A JS number that must be a finite f32 inside `[lo, hi]` (`lo` excluded when `open`).
-fn option_number(name: &str, v: f64, lo: f64, open: bool, hi: f64, unit: &str) -> Result<f32, JsError> {
+fn option_number(
+    name: &str,
+    v: f64,
+    lo: f64,
+    open: bool,
+    hi: f64,
+    unit: &str,
+) -> Result<f32, JsError> {
     let ok = v.is_finite() && (if open { v > lo } else { v >= lo }) && v <= hi;
     if !ok {
         let left = if open { "(" } else { "[" };

@@ -274,11 +274,7 @@ fn random_grasps(
     let tol = graspik::Tolerances::default();
     println!(
         "paper: I_max {}, ε {:e}, δ {}, L {} mm; dls: {} iterations, same ε and success test\n",
-        a.opts.max_iterations,
-        tol.epsilon,
-        tol.delta,
-        tol.weight_l,
-        a.opts.dls_max_iterations
+        a.opts.max_iterations, tol.epsilon, tol.delta, tol.weight_l, a.opts.dls_max_iterations
     );
     let mut head = header(runners);
     head.push("paper, Sect. V".into());
