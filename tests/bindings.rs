@@ -2,7 +2,7 @@
 //! bad input comes back as an error naming what and where, never a panic.
 #![cfg(all(target_arch = "wasm32", feature = "wasm"))]
 
-use graspik::bindings::{Model, SolveOptions};
+use graspik::wasm::bindings::{Model, SolveOptions, SolveStatus, SolverMethod};
 use wasm_bindgen::JsValue;
 use wasm_bindgen_test::wasm_bindgen_test;
 
@@ -38,15 +38,85 @@ fn stepping_through_the_js_api_matches_solve() {
     let targets = model.fingertips(&model.mid_configuration_deg()).unwrap();
     let whole = model.solve(&targets, &SolveOptions::new(), None).unwrap();
     let mut s = model.stepper(&targets, &SolveOptions::new(), None).unwrap();
-    while s.step(7) == "running" {}
+    assert!(s.last_step().unwrap().is_none(), "no step before the first");
+    while s.step(7) == SolveStatus::Running {}
     assert_eq!(
         s.status(),
-        if whole.found() { "found" } else { "not_found" }
+        if whole.found() {
+            SolveStatus::Found
+        } else {
+            SolveStatus::NotFound
+        }
     );
     assert_eq!(s.iterations(), whole.iterations());
     assert_eq!(s.solution().joints_deg(), whole.joints_deg());
-    let step: serde_json::Value = serde_json::from_str(&s.last_step_json()).unwrap();
-    assert_eq!(step["iteration"], whole.iterations());
+    // The step report is a plain object, in degrees.
+    let step: JsValue = s.last_step().unwrap().unwrap().into();
+    let get = |o: &JsValue, k: &str| js_sys::Reflect::get(o, &JsValue::from_str(k)).unwrap();
+    assert_eq!(
+        get(&step, "iteration").as_f64(),
+        Some(f64::from(whole.iterations()))
+    );
+    let arm = get(&step, "arm");
+    let joint = get(&arm, "joint").as_f64().unwrap() as usize;
+    let to_deg = get(&arm, "toDeg").as_f64().unwrap() as f32;
+    assert!(joint < 6, "an arm joint: {joint}");
+    assert_eq!(
+        to_deg,
+        s.joints_deg()[joint],
+        "toDeg is the joint's value now, in degrees"
+    );
+    assert_eq!(get(&step, "status").as_string().as_deref(), Some("found"));
+}
+
+#[wasm_bindgen_test]
+fn every_method_steps_through_the_same_api() {
+    let model = Model::new();
+    let targets = model.fingertips(&model.mid_configuration_deg()).unwrap();
+    let mut o = SolveOptions::new();
+    o.set_method(SolverMethod::Dls).unwrap();
+    assert_eq!(o.max_iterations(), 7000, "DLS's own default budget");
+    let whole = model.solve(&targets, &o, None).unwrap();
+    let mut s = model.stepper(&targets, &o, None).unwrap();
+    while s.step(3) == SolveStatus::Running {}
+    assert_eq!(s.iterations(), whole.iterations());
+    assert_eq!(s.solution().joints_deg(), whole.joints_deg());
+    assert!(
+        s.last_step().unwrap().is_none(),
+        "step reports are the paper's method's"
+    );
+}
+
+#[wasm_bindgen_test]
+fn options_reject_what_is_out_of_their_domain_by_name() {
+    let mut o = SolveOptions::new();
+    for (v, ok) in [
+        (-1.0, false),
+        (0.0, false),
+        (1.5, false),
+        (f64::NAN, false),
+        (4294967296.0, false),
+        (2e8, false),
+        (1.0, true),
+        (100.0, true),
+    ] {
+        let r = o.set_max_iterations(v);
+        assert_eq!(r.is_ok(), ok, "maxIterations = {v}");
+        if let Err(e) = r {
+            assert!(message(e).contains("maxIterations"), "{v}");
+        }
+    }
+    assert_eq!(
+        o.max_iterations(),
+        100,
+        "a rejected value leaves the option as it was"
+    );
+    assert!(message(o.set_weight_l(-1.0).unwrap_err()).contains("weightL"));
+    assert!(message(o.set_weight_l(2e6).unwrap_err()).contains("weightL"));
+    assert!(message(o.set_epsilon(1e38).unwrap_err()).contains("epsilon"));
+    assert!(message(o.set_delta(f64::INFINITY).unwrap_err()).contains("delta"));
+    assert!(o.set_epsilon(1e-4).is_ok());
+    assert!((o.epsilon() - 1e-4).abs() < 1e-10);
 }
 
 #[wasm_bindgen_test]
@@ -80,10 +150,7 @@ fn bad_input_is_an_error_not_a_panic() {
             .unwrap(),
     );
     assert!(e.contains("warmStartDeg"), "{e}");
-    let mut o = SolveOptions::new();
-    o.set_weight_l(-1.0);
-    let e = message(model.solve(&targets, &o, None).err().unwrap());
-    assert!(e.contains("weight_l"), "{e}");
+    assert!(SolveOptions::new().set_weight_l(-1.0).is_err());
     let e = message(Model::from_json("{\"arm\": 1}").err().unwrap());
     assert!(e.contains("invalid JSON"), "{e}");
     let e = message(model.fingertips(&[1.0, 2.0]).err().unwrap());
