@@ -1,24 +1,25 @@
 #!/usr/bin/env bash
 # Same input, same output, native and wasm: solves one seeded grasp file with the native CLI
-# (`graspik solve`) and with the wasm package under Node.js (`Model.solveGraspFile`), cold and
-# warm-started, exact limits and the paper's clamp, and requires every joint value, iteration
-# count and objective to be identical. Then times the same solves on both (benches/wasm).
+# (`graspik solve`) and with the npm package (pkg/, what `wasm-pack build` ships) under Node.js
+# (`Model.solveGraspFile`), for every method, cold and warm-started, and for the paper's method
+# both limit modes, and requires every joint value, iteration count and objective to be
+# identical. Then times the same solves on both (benches/wasm).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 N=${1:-12}
 TARGET_DIR=${CARGO_TARGET_DIR:-target}
-PKG="$TARGET_DIR/bench-wasm"
-cargo build --quiet --release --bin graspik
-cargo build --quiet --release --lib --target wasm32-unknown-unknown --features wasm
-wasm-bindgen --target nodejs --out-dir "$PKG" "$TARGET_DIR/wasm32-unknown-unknown/release/graspik.wasm"
+cargo build --quiet --release --features cli --bin graspik
+bash web/pkg.sh lib
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cli="$TARGET_DIR/release/graspik"
 "$cli" gen --n "$N" --seed 42 -o "$work/grasps.json"
-for limits in exact paper; do
+for run in "paper exact" "paper paper" "dls exact"; do
+  set -- $run
   for warm in "" --warm-start; do
-    "$cli" solve --limits "$limits" $warm "$work/grasps.json" >"$work/native-$limits$warm.jsonl"
-    node tests/determinism.mjs "$PKG" "$work/grasps.json" "$limits" "${warm:-cold}" "$work/native-$limits$warm.jsonl"
+    out="$work/native-$1-$2$warm.jsonl"
+    "$cli" solve --solver "$1" --limits "$2" $warm "$work/grasps.json" >"$out"
+    node tests/determinism.mjs pkg "$work/grasps.json" "$1" "$2" "${warm:-cold}" "$out"
   done
 done
 bash benches/wasm/run.sh 20 1 1

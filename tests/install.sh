@@ -2,7 +2,7 @@
 # Installs what graspik's build and tests need, skipping whatever is already there.
 # Idempotent and quick on a prepared machine; on a fresh one about 10 minutes (2 cores).
 #   tests/install.sh            everything (wasm toolchain, chromium, lavapipe, node packages)
-#   tests/install.sh --wasm     only what building and serving the demo needs
+#   tests/install.sh --wasm     only what building the wasm packages and serving the demo needs
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -20,12 +20,11 @@ if [ "$(wasm-bindgen --version 2>/dev/null)" != "wasm-bindgen $WASM_BINDGEN_VERS
   say "cargo install wasm-bindgen-cli $WASM_BINDGEN_VERSION (about 3 minutes)"
   cargo install wasm-bindgen-cli --version "$WASM_BINDGEN_VERSION" --force
 fi
-[ "${1:-}" = "--wasm" ] && exit 0
-
 if ! command -v wasm-pack >/dev/null; then
   say "cargo install wasm-pack (about 4 minutes)"
   cargo install wasm-pack
 fi
+[ "${1:-}" = "--wasm" ] && exit 0
 
 apt_missing=()
 command -v chromium >/dev/null || apt_missing+=(chromium)

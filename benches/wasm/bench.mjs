@@ -27,7 +27,7 @@ function args(argv) {
 
 const opt = args(process.argv.slice(2));
 const require = createRequire(import.meta.url);
-const wasm = require(path.resolve(opt.pkg, 'graspik.js'));
+const wasm = require(path.resolve(opt.pkg, 'graspik_wasm_bench.js'));
 
 function native() {
   const text = execFileSync(opt.native, ['bench', '--n', String(opt.n), '--seed', String(opt.seed), '--solver', 'both'], { encoding: 'utf8' });

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Builds the native CLI and a `wasm-bindgen --target nodejs` package of the library, then times
-# the same seeded solves on both in one run (benches/wasm/bench.mjs) and prints wasm/native.
+# Builds the native CLI and a `wasm-bindgen --target nodejs` package of the timing crate
+# (benches/wasm: `benchSolves`, kept out of the shipped package), then times the same seeded
+# solves on both in one run (benches/wasm/bench.mjs) and prints wasm/native.
 #   benches/wasm/run.sh [N] [SEED] [REPEAT]     (defaults: 20 1 1; the README used 100 1 3)
 # Needs: rustup target wasm32-unknown-unknown, wasm-bindgen 0.2.130, node ≥ 16.
 set -euo pipefail
@@ -9,9 +10,9 @@ SEED=${2:-1}
 REPEAT=${3:-1}
 cd "$(dirname "$0")/../.."
 TARGET_DIR=${CARGO_TARGET_DIR:-target}
-cargo build --quiet --release --bin graspik
-cargo build --quiet --release --lib --target wasm32-unknown-unknown --features wasm
+cargo build --quiet --release --features cli --bin graspik
+cargo build --quiet --release --target wasm32-unknown-unknown -p graspik-wasm-bench
 wasm-bindgen --target nodejs --out-dir "$TARGET_DIR/bench-wasm" \
-  "$TARGET_DIR/wasm32-unknown-unknown/release/graspik.wasm"
+  "$TARGET_DIR/wasm32-unknown-unknown/release/graspik_wasm_bench.wasm"
 node benches/wasm/bench.mjs --native "$TARGET_DIR/release/graspik" --pkg "$TARGET_DIR/bench-wasm" \
   --n "$N" --seed "$SEED" --repeat "$REPEAT" ${BENCH_JSON:+--json "$BENCH_JSON"}
