@@ -228,6 +228,8 @@ pub struct CameraView {
     pub yaw_deg: f32,
     /// Pitch (degrees).
     pub pitch_deg: f32,
+    /// Vertical field of view (degrees).
+    pub fov_y_deg: f32,
 }
 
 /// The model's joints, limits and colours, for the panel.
@@ -653,6 +655,7 @@ impl WebDemo {
                 distance: cam.distance,
                 yaw_deg: cam.yaw.to_degrees(),
                 pitch_deg: cam.pitch.to_degrees(),
+                fov_y_deg: cam.fov_y.to_degrees(),
             },
             fps: self.fps,
             render_ms: self.render_ms,

@@ -1,8 +1,8 @@
 // Headless Chromium test of the demo page, for WebGL2 and for WebGPU (SwiftShader).
 //
 // For each backend: load the page, check the backend the page reports, check that the canvas
-// shows the robot (pixels differ from the background where the page's camera projects the
-// arm's links), drag a grasp point with the mouse, and check through `window.graspik` that
+// shows the robot (pixels differ from the background where the arm is, by forward kinematics
+// and a pinhole projection computed here, independently of the page: geometry.mjs), drag a grasp point with the mouse, and check through `window.graspik` that
 // the target moved, the solver re-converged (status found) and the fingertip reached the moved
 // target. Then measure the frame rate while a solve is replayed and the time of a solve from
 // scratch. Screenshots go to target/browser-test/.
@@ -16,6 +16,7 @@ import { mkdirSync, writeFileSync, existsSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { decodePng } from './png.mjs';
+import { armPoints, project } from './geometry.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 const root = resolve(here, '../..');
@@ -118,11 +119,20 @@ async function runBackend(browserName, url) {
     const bg = at(box.x + 6, box.y + 6);
     check(bg[0] < 60 && bg[1] < 60 && bg[2] < 70, `canvas corner is the dark background ${JSON.stringify(bg)}`);
     s = await page.evaluate(() => window.graspik.state());
-    let hits = 0;
-    for (const [x, y] of s.armScreen) {
-      if (differsNear(img, box.x + x, box.y + y, 2, bg, 40)) hits++;
-    }
-    check(s.armScreen.length >= 2 && hits === s.armScreen.length, `robot pixels at all ${s.armScreen.length} projected arm-link midpoints (${hits} differ from the background)`);
+    const spec = JSON.parse(await page.evaluate(() => window.graspik.demo.modelJson()));
+    const robotAt = (st, sp, image) => {
+      const pts = armPoints(sp, st.jointsDeg).map((p) => project(st.camera, st.viewport, p))
+        .filter((p) => p && p[0] >= 0 && p[1] >= 0 && p[0] < st.viewport[0] && p[1] < st.viewport[1]);
+      const hit = pts.filter(([x, y]) => differsNear(image, box.x + x, box.y + y, 2, bg, 40)).length;
+      // The page's own projection of its frames agrees with the independent one.
+      const pageFrames = st.armScreen.slice(0, sp.arm.length);
+      const ours = armPoints(sp, st.jointsDeg, Infinity).map((p) => project(st.camera, st.viewport, p));
+      const off = Math.max(...pageFrames.map((q, i) => (ours[i] ? Math.hypot(q[0] - ours[i][0], q[1] - ours[i][1]) : Infinity)));
+      return { pts: pts.length, hit, off };
+    };
+    const arm = robotAt(s, spec, img);
+    check(arm.pts >= 4 && arm.hit === arm.pts, `robot pixels at all ${arm.pts} arm points placed by independent FK and projection (${arm.hit} differ from the background)`);
+    check(arm.off < 1.5, `the page projects the arm's frames where the independent projection does (within ${arm.off.toFixed(2)} px)`);
     let fg = 0, total = 0;
     for (let y = box.y; y < box.y + box.height; y += 4) for (let x = box.x; x < box.x + box.width; x += 4) {
       total++;
@@ -188,13 +198,25 @@ async function runBackend(browserName, url) {
     const drag = await page.evaluate(() => window.graspik.history());
     check(drag.iters.length > 1 || s.solution.iterations === 0, `the release replays the drag's last solve (${drag.iters.length} recorded frames)`);
     check(conv && s.status === 'found' && s.solution.found, `re-converged after the drag: status ${s.status}, ${s.kind} start, ${s.solution && s.solution.iterations} iterations, ${s.solution && s.solution.retrials} retries`);
-    check(s.solution && s.solution.fingers[k].position_mm < 1.0 && s.solution.fingers[k].angle_deg < 1.0,
-      `fingertip ${k + 1} reached the moved target: ${s.solution && s.solution.fingers[k].position_mm.toFixed(3)} mm, ${s.solution && s.solution.fingers[k].angle_deg.toFixed(3)}°`);
+    check(s.solution && s.solution.fingers[k].positionMm < 1.0 && s.solution.fingers[k].angleDeg < 1.0,
+      `fingertip ${k + 1} reached the moved target: ${s.solution && s.solution.fingers[k].positionMm.toFixed(3)} mm, ${s.solution && s.solution.fingers[k].angleDeg.toFixed(3)}°`);
     const tip = s.tips[k].pos;
     const gap = Math.hypot(...tip.map((v, i) => v - s.targets[k].pos[i]));
     check(gap < 1.0, `the fingertip drawn is at the moved target (${gap.toFixed(3)} mm)`);
     r.warmSolve = { iterations: s.solution.iterations, retrials: s.solution.retrials, computeMs: s.computeMs };
     writeFileSync(join(outDir, `${browserName}-after-drag.png`), await page.screenshot());
+
+    // ---- the options form: a bad value is an error naming the option, nothing else changes ----
+    const optsBefore = (await page.evaluate(() => window.graspik.state())).options;
+    // 2·10⁸ passes the form's own checks (min 1, step 1) and is over graspik's limit of 10⁸.
+    await page.fill('#params input[name=maxIterations]', '200000000');
+    await page.click('#params button[type=submit]');
+    await page.waitForTimeout(150);
+    const optErr = await page.textContent('#error');
+    const optsAfter = (await page.evaluate(() => window.graspik.state())).options;
+    check(/maxIterations/.test(optErr) && optsAfter.maxIterations === optsBefore.maxIterations,
+      `I_max = 2e8 is refused by name ("${optErr.slice(0, 60)}…"), I_max stays ${optsAfter.maxIterations}`);
+    await page.fill('#params input[name=maxIterations]', String(optsBefore.maxIterations));
 
     // ---- frame rate while a solve from scratch is replayed; solve time ----
     await page.click('#solve-scratch');
@@ -220,7 +242,7 @@ async function runBackend(browserName, url) {
         const t = Date.now();
         const st = await page.evaluate(() => window.graspik.state().status);
         maxGap = Math.max(maxGap, Date.now() - t);
-        if (st === 'not_found') return true;
+        if (st === 'notFound') return true;
         await page.waitForTimeout(100);
         last = t;
       }
@@ -228,7 +250,7 @@ async function runBackend(browserName, url) {
     })();
     void last;
     s = await page.evaluate(() => window.graspik.state());
-    check(done && s.status === 'not_found' && !s.solution.found, `unreachable grasp reported not found after ${s.iterations} iterations (${((Date.now() - tU) / 1000).toFixed(1)} s)`);
+    check(done && s.status === 'notFound' && !s.solution.found, `unreachable grasp reported not found after ${s.iterations} iterations (${((Date.now() - tU) / 1000).toFixed(1)} s)`);
     check(maxGap < 1000, `page answered every poll during the long solve (slowest ${maxGap} ms)`);
     await waitFor(page, () => /Not found/.test(document.getElementById('status').textContent), null, 10000, 'the status line');
     const statusText = await page.textContent('#status');
@@ -238,7 +260,7 @@ async function runBackend(browserName, url) {
 
     // ---- another model: three fingers, longer links ----
     await page.evaluate(() => {
-      const spec = JSON.parse(window.graspik.demo.modelSpecJson());
+      const spec = JSON.parse(window.graspik.demo.modelJson());
       spec.name = 'three-finger test hand';
       spec.fingers = spec.fingers.slice(0, 3);
       spec.arm[1].a = 600;
@@ -252,12 +274,11 @@ async function runBackend(browserName, url) {
     const shot3 = await page.screenshot();
     writeFileSync(join(outDir, `${browserName}-three-finger.png`), shot3);
     const img3 = decodePng(shot3);
-    let hits3 = 0;
-    for (const [x, y] of s.armScreen) if (differsNear(img3, box.x + x, box.y + y, 2, bg, 40)) hits3++;
+    const arm3 = robotAt(s, JSON.parse(await page.evaluate(() => window.graspik.demo.modelJson())), img3);
     const rows = await page.locator('#joints tbody tr:not(.group)').count();
     check(s.targets.length === 3 && s.tips.length === 3 && rows === 27, `a three-finger model loads (${s.targets.length} targets, ${rows} joint rows)`);
     check(s.status === 'found', `its opening grasp (fingertips of the mid configuration on a box) is solved: ${s.status}, ${s.iterations} iterations`);
-    check(s.armScreen.length >= 2 && hits3 === s.armScreen.length, `and renders: robot pixels at ${hits3} of ${s.armScreen.length} projected arm points`);
+    check(arm3.pts >= 4 && arm3.hit === arm3.pts, `and renders: robot pixels at ${arm3.hit} of ${arm3.pts} independently placed arm points`);
 
     const panics = logs.filter((l) => /panicked|pageerror/.test(l));
     check(panics.length === 0, `no panics or page errors (${panics.slice(0, 2).join(' | ')})`);

@@ -41,10 +41,10 @@ function niceStep(range, n) {
 }
 
 /**
- * F against iteration. `iters`, `f`: recorded frames; `restarts`: iterations with a retry;
+ * F against iteration. `iters`, `f`: recorded frames; `retrials`: iterations that ended with a retrial;
  * `cursor`: iteration shown; `epsilon`: the stop threshold.
  */
-export function plotObjective(canvas, { iters, f, restarts, cursor, epsilon }) {
+export function plotObjective(canvas, { iters, f, retrials, cursor, epsilon }) {
   const { g, w, h } = prepare(canvas);
   const L = 44, R = 10, T = 10, B = 22;
   const pw = w - L - R, ph = h - T - B;
@@ -87,7 +87,7 @@ export function plotObjective(canvas, { iters, f, restarts, cursor, epsilon }) {
 
   // Retries.
   g.strokeStyle = C.retry; g.setLineDash([4, 3]); g.globalAlpha = 0.7;
-  for (const it of restarts) {
+  for (const it of retrials) {
     const x = Math.round(X(it)) + 0.5;
     g.beginPath(); g.moveTo(x, T); g.lineTo(x, T + ph); g.stroke();
   }

@@ -1,0 +1,203 @@
+// The side panel: status, per-finger errors, the F plot and the moved joint's curve, the joint
+// table, the solver options, the object's pose and the model loader. Everything it shows comes
+// from the Demo's typed state (degrees and millimetres).
+
+import { plotObjective, plotCurve } from './plots.js';
+
+const fmt = {
+  mm: (v) => (v < 0.01 ? v.toExponential(1) : v.toFixed(v < 10 ? 2 : 1)) + ' mm',
+  deg: (v) => (v < 0.01 ? v.toExponential(1) : v.toFixed(2)) + '°',
+  f: (v) => (Number.isFinite(v) ? v.toExponential(2) : '–'),
+};
+const secs = (ms) => (ms < 10 ? `${ms.toFixed(1)} ms` : ms < 1000 ? `${ms.toFixed(0)} ms` : `${(ms / 1000).toFixed(2)} s`);
+
+/**
+ * Builds the panel for `demo`. `showTransient(error)` shows a message that fades; `onModel(info)`
+ * is told when a new model is loaded. Returns `{ refresh(state, force), model() }`.
+ */
+export function createPanel($, demo, { showTransient, onModel }) {
+  let model = demo.modelInfo();
+  $('model-json').value = demo.modelJson();
+  const guard = (f) => {
+    try { f(); $('error').hidden = true; } catch (e) { showTransient(e); }
+  };
+
+  // ---- options ----
+  const form = $('params');
+  const fillOptions = (o) => {
+    form.weightL.value = o.weightL; form.epsilon.value = o.epsilon; form.delta.value = o.delta;
+    form.maxIterations.value = o.maxIterations; form.limits.value = o.paperClamp ? 'paper' : 'exact';
+  };
+  form.addEventListener('submit', (e) => {
+    e.preventDefault();
+    guard(() => {
+      // Every setter checks its value and names the option it rejects.
+      const o = demo.options();
+      o.weightL = Number(form.weightL.value);
+      o.epsilon = Number(form.epsilon.value);
+      o.delta = Number(form.delta.value);
+      o.maxIterations = Number(form.maxIterations.value);
+      o.paperClamp = form.limits.value === 'paper';
+      demo.setOptions(o);
+    });
+  });
+  $('solve-scratch').addEventListener('click', () => guard(() => demo.solveFromScratch()));
+  $('solve-warm').addEventListener('click', () => guard(() => demo.solveWarm()));
+  $('reset').addEventListener('click', () => guard(() => demo.resetScene()));
+
+  // ---- object ----
+  const obj = $('object');
+  const fillObject = (o) => {
+    if (obj.contains(document.activeElement)) return;
+    obj.x.value = o.center[0].toFixed(0); obj.y.value = o.center[1].toFixed(0); obj.z.value = o.center[2].toFixed(0);
+    obj.yaw.value = o.yaw.toFixed(1); obj.pitch.value = o.pitch.toFixed(1); obj.roll.value = o.roll.toFixed(1);
+  };
+  obj.addEventListener('change', () => guard(() => demo.setObjectPose(Number(obj.x.value), Number(obj.y.value),
+    Number(obj.z.value), Number(obj.yaw.value), Number(obj.pitch.value), Number(obj.roll.value))));
+  $('unreachable').addEventListener('click', () => {
+    const o = demo.state().object;
+    guard(() => demo.setObjectPose(o.center[0] + 900, o.center[1], o.center[2] + 500, o.yaw, o.pitch, o.roll));
+  });
+
+  // ---- model ----
+  $('load-model').addEventListener('click', () => guard(() => {
+    demo.loadModel($('model-json').value);
+    model = demo.modelInfo();
+    buildJointTable();
+    buildTabs();
+    onModel(model);
+  }));
+
+  // ---- joint table ----
+  let jointRows = [];
+  function buildJointTable() {
+    const tb = $('joints').querySelector('tbody');
+    tb.innerHTML = '';
+    jointRows = [];
+    const starts = model.fingerStarts;
+    for (let i = 0; i < model.dof; i++) {
+      const k = starts.findIndex((s, kk) => i >= s && (kk + 1 >= starts.length || i < starts[kk + 1]));
+      if (i === 0 || starts.includes(i)) {
+        const g = document.createElement('tr');
+        g.className = 'group';
+        g.innerHTML = i === 0 ? '<td colspan="4">arm</td>'
+          : `<td colspan="4"><span class="dot" style="background:${model.fingerColors[k]}"></span> finger ${k + 1}</td>`;
+        tb.appendChild(g);
+      }
+      const tr = document.createElement('tr');
+      const [lo, hi] = model.limitsDeg[i];
+      tr.innerHTML = `<td class="name"></td><td class="val"></td><td><div class="bar"><i></i></div></td><td class="lim">[${lo.toFixed(0)}, ${hi.toFixed(0)}]</td>`;
+      tr.querySelector('.name').textContent = model.jointNames[i].replace(/^finger \d+ /, '');
+      tb.appendChild(tr);
+      jointRows.push({ tr, val: tr.querySelector('.val'), knob: tr.querySelector('i'), lo, hi });
+    }
+  }
+  buildJointTable();
+
+  // ---- curve tabs ----
+  let curveTab = 0;
+  let lastPlotKey = '';
+  let lastCurveKey = '';
+  function buildTabs() {
+    const t = $('curve-tabs');
+    t.innerHTML = '';
+    const names = ['arm', ...model.fingerStarts.map((_, k) => `finger ${k + 1}`)];
+    names.forEach((n, i) => {
+      const b = document.createElement('button');
+      b.textContent = n;
+      b.className = i === curveTab ? 'on' : '';
+      b.addEventListener('click', () => { curveTab = i; buildTabs(); lastCurveKey = ''; });
+      t.appendChild(b);
+    });
+  }
+  buildTabs();
+
+  function refreshStatus(s) {
+    const pill = $('status-pill');
+    const st = $('status');
+    pill.className = 'pill ' + s.status;
+    st.className = 'status ' + s.status;
+    const replay = !s.atEnd && s.status !== 'running' ? ` · replaying iteration ${s.shownIteration}` : '';
+    if (s.status === 'found') {
+      pill.textContent = 'converged';
+      st.innerHTML = `Converged: F = ${fmt.f(s.solution.objective)} &lt; ε` +
+        `<span class="detail">${s.kind === 'warm' ? 'warm start' : 'from scratch'} · ${s.solution.iterations} iterations, ` +
+        `${s.solution.retrials} retrials · ${secs(s.computeMs)} of solver time${replay}</span>`;
+    } else if (s.status === 'running') {
+      pill.textContent = 'still working';
+      st.innerHTML = `Still working… iteration ${s.iterations} of at most ${s.options.maxIterations}` +
+        `<span class="detail">F = ${fmt.f(s.objective)} · ${s.retrials} retrials so far</span>`;
+    } else {
+      pill.textContent = 'not found';
+      st.innerHTML = `Not found: no configuration within ε after I<sub>max</sub> = ${s.options.maxIterations} iterations. ` +
+        `<span class="detail">showing the best configuration found (F = ${fmt.f(s.solution.objective)}, ` +
+        `${s.solution.retrials} retrials, ${secs(s.computeMs)}) · the targets may be out of reach or beyond the joint limits${replay}</span>`;
+    }
+  }
+
+  function refreshErrors(s) {
+    const tb = $('errors').querySelector('tbody');
+    if (tb.children.length !== s.errors.length) {
+      tb.innerHTML = s.errors.map(() => '<tr><td></td><td></td><td></td><td></td><td></td></tr>').join('');
+    }
+    s.errors.forEach((e, k) => {
+      const c = tb.children[k].children;
+      c[0].innerHTML = `<span class="dot" style="background:${model.fingerColors[k]}"></span>`;
+      c[1].textContent = `finger ${k + 1}`;
+      c[2].textContent = fmt.mm(e.positionMm);
+      c[3].textContent = fmt.deg(e.angleDeg);
+      c[4].textContent = fmt.f(e.objective);
+    });
+  }
+
+  function refreshPlots(s, force) {
+    const plotKey = `${s.frames}/${s.frame}/${s.iterations}/${s.status}`;
+    if (force || plotKey !== lastPlotKey) {
+      lastPlotKey = plotKey;
+      plotObjective($('plot-f'), {
+        iters: demo.historyIterations(), f: demo.historyObjective(), retrials: demo.retrials(),
+        cursor: s.shownIteration, epsilon: s.options.epsilon,
+      });
+    }
+    const curveKey = `${s.frame}/${s.iterations}/${curveTab}/${s.frames}`;
+    if (force || curveKey !== lastCurveKey) {
+      lastCurveKey = curveKey;
+      const m = s.moves[curveTab];
+      const color = curveTab === 0 ? model.highlightColor : model.fingerColors[curveTab - 1];
+      const r = plotCurve($('plot-curve'), m, color, curveTab === 0 ? 'arm (mean F)' : `finger ${curveTab} (F${curveTab})`);
+      if (m && r) {
+        const off = Math.abs(r.bestDeg - r.chosenDeg) > 0.5;
+        $('curve-caption').innerHTML = `▲ exact minimum in range at ${r.bestDeg.toFixed(1)}° · ● chosen ${r.chosenDeg.toFixed(1)}°` +
+          (off ? ' — the paper\'s clamp missed the constrained minimum' : '') +
+          '. <i>F</i>(θ) = <i>a</i> cos θ + <i>b</i> sin θ + <i>c</i> with ' +
+          `a = ${m.a.toExponential(2)}, b = ${m.b.toExponential(2)}, c = ${m.c.toExponential(2)}; shaded: outside the joint's range.`;
+      }
+    }
+  }
+
+  function refreshJoints(s) {
+    const hot = new Set(s.moves.map((m) => m.joint));
+    s.jointsDeg.forEach((v, i) => {
+      const r = jointRows[i];
+      if (!r) return;
+      r.val.textContent = `${v.toFixed(1)}°`;
+      const f = (v - r.lo) / Math.max(r.hi - r.lo, 1e-9);
+      r.knob.style.left = `calc(${(Math.min(Math.max(f, 0), 1) * 100).toFixed(1)}% - 1.5px)`;
+      r.tr.className = (hot.has(i) ? 'hot ' : '') + (f < 0.002 || f > 0.998 ? 'edge' : '');
+    });
+    $('joints-note').textContent = `iteration ${s.shownIteration}; orange: moved by it`;
+  }
+
+  fillOptions(demo.state().options);
+  return {
+    model: () => model,
+    refresh(s, force) {
+      refreshStatus(s);
+      refreshErrors(s);
+      refreshPlots(s, force);
+      refreshJoints(s);
+      fillObject(s.object);
+      if (!form.contains(document.activeElement)) fillOptions(s.options);
+    },
+  };
+}
