@@ -1,7 +1,7 @@
 //! Criterion benches (seeded), the paper's method against the damped-least-squares baseline on
 //! the same grasps: one iteration, one solve of a random grasp, one warm-started path step.
 //!
-//! `cargo bench --bench solver`. The solves are timed over a fixed batch of seeded grasps (one
+//! `cargo bench -p graspik-benches`. The solves are timed over a fixed batch of seeded grasps (one
 //! criterion iteration solves the whole batch; time per solve = reported time / batch).
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};

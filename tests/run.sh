@@ -1,16 +1,17 @@
 #!/usr/bin/env bash
-# Runs every test of graspik: native, wasm under Node.js, cross-target determinism, the native
-# render test (lavapipe) and the browser tests (headless Chromium, WebGL2 and WebGPU).
+# Runs every test of graspik: lint (and the layers' dependency check), native, wasm under
+# Node.js, cross-target determinism, the npm package (its example and a TypeScript check), the
+# native render test (lavapipe) and the browser tests (headless Chromium, WebGL2 and WebGPU).
 # Installs whatever is missing first (tests/install.sh). Prints one line per step and ends
 # with "N passed, M failed".
 #   tests/run.sh              everything
-#   tests/run.sh native wasm  only the named steps (native wasm determinism render browser lint)
+#   tests/run.sh native wasm  only the named steps (lint native wasm determinism package render browser)
 set -uo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
 export CARGO_TERM_COLOR=never
 
-all=(lint native wasm determinism render browser)
+all=(lint native wasm determinism package render browser)
 steps=("${@:-${all[@]}}")
 [ $# -eq 0 ] && steps=("${all[@]}")
 
@@ -28,21 +29,37 @@ run_step() {
   fi
 }
 
+# The library alone depends on no CLI, wasm or GPU crate (what a dependent compiles).
+core_deps() {
+  local extra
+  extra=$(cargo tree -e normal -p graspik --prefix none | grep -E '^(clap|indicatif|wgpu|wasm-bindgen|web-sys|js-sys|tsify|criterion) ' || true)
+  [ -z "$extra" ] || { echo "the library's own dependencies include: $extra"; return 1; }
+  echo "core dependencies: $(cargo tree -e normal -p graspik --depth 1 --prefix none | tail -n +2 | cut -d' ' -f1 | sort -u | tr '\n' ' ')"
+}
 lint() {
   cargo fmt --all -- --check &&
+    core_deps &&
     cargo clippy --quiet --all-targets -- -D warnings &&
-    cargo clippy --quiet --all-targets --features render -- -D warnings &&
-    cargo clippy --quiet --lib --target wasm32-unknown-unknown --features viewer -- -D warnings
+    cargo clippy --quiet --all-targets --features cli,render -- -D warnings &&
+    cargo clippy --quiet -p graspik-benches --all-targets -- -D warnings &&
+    cargo clippy --quiet --lib --target wasm32-unknown-unknown --features viewer -- -D warnings &&
+    cargo clippy --quiet -p graspik-wasm-bench --target wasm32-unknown-unknown -- -D warnings
 }
-native() { cargo test --quiet; }
+# Plain `cargo test` (the core, the GPU-free demo layer, the layers check), then the CLI's.
+native() { cargo test --quiet && cargo test --quiet --features cli --test cli; }
 wasm() { wasm-pack test --node -- --features wasm; }
 determinism() { bash tests/determinism.sh; }
+# The npm package as a web developer gets it: wasm-pack's pkg/, the Node example, tsc.
+package() {
+  bash web/pkg.sh lib &&
+    (cd examples && npm ci --no-audit --no-fund --silent && node solve.mjs && npx tsc --noEmit -p .)
+}
 render() { bash tests/render.sh; }
 browser() { bash tests/browser/run.sh; }
 
 for s in "${steps[@]}"; do
   case "$s" in
-    lint|native|wasm|determinism|render|browser) run_step "$s" "$s" ;;
+    lint|native|wasm|determinism|package|render|browser) run_step "$s" "$s" ;;
     *) echo "unknown step '$s' (known: ${all[*]})"; failed=$((failed + 1)) ;;
   esac
 done

@@ -27,10 +27,9 @@ use std::borrow::Borrow;
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
-use super::common::{start_configuration, Solution, Start, Status, Tolerances};
+use super::common::{start_configuration, IkSolver, Solution, Start, Status, Tolerances};
 use super::metric;
 use super::retrials::Retrials;
-use super::IkSolver;
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
 use crate::kinematics::{HandArm, Pose, TreeFrames};

@@ -17,7 +17,7 @@ pub mod sampling;
 use std::borrow::Borrow;
 
 pub use common::{
-    finger_errors, start_configuration, FingerError, Solution, Start, Status, Tolerances,
+    finger_errors, start_configuration, FingerError, IkSolver, Solution, Start, Status, Tolerances,
     MAX_DELTA, MAX_EPSILON, MAX_ITERATIONS, MAX_WEIGHT_L_MM,
 };
 pub use dls::{solve_dls, DlsParams, DlsSolver};
@@ -28,37 +28,6 @@ pub use retrials::DecrementCheck;
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
 use crate::kinematics::HandArm;
-
-/// An iterative inverse-kinematics solve of one grasp, one iteration at a time.
-///
-/// What the paper's method ([`PaperSolver`]) and the baseline ([`DlsSolver`]) have in common:
-/// iterations counted over all trials, retrials, a current configuration and objective, and an
-/// answer judged by forward kinematics.
-pub trait IkSolver {
-    /// Runs one iteration; does nothing once the status is no longer [`Status::Running`].
-    /// Returns the status after it.
-    fn step(&mut self) -> Status;
-    /// Where the solve stands.
-    fn status(&self) -> Status;
-    /// Iterations done, over all trials.
-    fn iterations(&self) -> u32;
-    /// Retrials made (trials after the first).
-    fn retrials(&self) -> u32;
-    /// The current configuration (radians).
-    fn joints(&self) -> &[f32];
-    /// Mean objective F of the current configuration.
-    fn objective(&self) -> f32;
-    /// The answer so far: the current configuration when found, otherwise the best one seen,
-    /// judged by a fresh forward kinematics.
-    fn solution(&self) -> Solution;
-    /// Steps until found or out of iterations, and answers.
-    fn run(&mut self) -> Solution {
-        while self.status() == Status::Running {
-            self.step();
-        }
-        self.solution()
-    }
-}
 
 /// Which solver: the paper's single-joint method or the damped-least-squares baseline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

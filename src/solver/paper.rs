@@ -12,11 +12,10 @@ use std::borrow::Borrow;
 
 use serde::{Deserialize, Serialize};
 
-use super::common::{start_configuration, Solution, Start, Status, Tolerances};
+use super::common::{start_configuration, IkSolver, Solution, Start, Status, Tolerances};
 use super::metric;
 use super::objective::{Curve, Fingertip, Harmonic, LimitMode};
 use super::retrials::{DecrementCheck, Retrials};
-use super::IkSolver;
 use crate::error::Result;
 use crate::grasp::Grasp;
 use crate::kinematics::{HandArm, Pose, TreeFrames};

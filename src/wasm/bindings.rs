@@ -640,9 +640,9 @@ impl Model {
     ) -> Result<Stepper, JsError> {
         let (grasp, start) = self.request(targets, warm_start_deg).map_err(js)?;
         let solver = match options.config() {
-            SolverConfig::Paper(p) => Steps::Paper(
+            SolverConfig::Paper(p) => Steps::Paper(Box::new(
                 PaperSolver::new(Rc::clone(&self.inner), &grasp, p, start).map_err(js)?,
-            ),
+            )),
             other => Steps::Other(
                 other
                     .solver(Rc::clone(&self.inner), &grasp, start)
@@ -679,20 +679,20 @@ impl Default for Model {
 }
 
 enum Steps {
-    Paper(PaperSolver<Rc<HandArm>>),
+    Paper(Box<PaperSolver<Rc<HandArm>>>),
     Other(Box<dyn IkSolver>),
 }
 
 impl Steps {
     fn solver(&self) -> &dyn IkSolver {
         match self {
-            Steps::Paper(s) => s,
+            Steps::Paper(s) => s.as_ref(),
             Steps::Other(s) => s.as_ref(),
         }
     }
     fn solver_mut(&mut self) -> &mut dyn IkSolver {
         match self {
-            Steps::Paper(s) => s,
+            Steps::Paper(s) => s.as_mut(),
             Steps::Other(s) => s.as_mut(),
         }
     }

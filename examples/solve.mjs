@@ -1,0 +1,61 @@
+// The graspik npm package from Node.js, with nothing but its public API:
+//   web/pkg.sh && (cd examples && npm install && node solve.mjs)
+// Makes a grasp the robot can reach (the fingertips of a configuration), solves it with the
+// paper's method and with DLS, checks the answer by forward kinematics, animates a few
+// iterations, solves a grasp file, and shows what a bad option does.
+import { readFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { initSync, Model, SolveOptions } from 'graspik';
+
+// In a browser `await init()` fetches the .wasm; in Node.js hand it the bytes.
+const require = createRequire(import.meta.url);
+initSync({ module: readFileSync(require.resolve('graspik/graspik_bg.wasm')) });
+
+const model = new Model(); // Stäubli RX90 + MA-I
+console.log(`${model.name}: ${model.armDof} arm joints, ${model.fingerCount} fingers, ${model.dof} joints`);
+
+// A reachable grasp: forward kinematics of a configuration (degrees) → 4 fingertip frames.
+const q = model.midConfigurationDeg();
+q[0] += 25; q[2] -= 20;
+const targets = model.fingertips(q); // Float32Array, 12 floats a finger
+
+for (const method of ['paper', 'dls']) {
+  const options = new SolveOptions();
+  options.method = method;
+  const t0 = performance.now();
+  const r = model.solve(targets, options);
+  const ms = performance.now() - t0;
+  // Never trust, verify: forward kinematics of the answer against the targets.
+  const back = model.fingertips(r.jointsDeg());
+  const worst = Math.max(...[0, 1, 2, 3].map((k) => Math.hypot(...[0, 1, 2].map((i) => back[12 * k + i] - targets[12 * k + i]))));
+  console.log(`${method}: found ${r.found} in ${r.iterations} iterations, ${r.retrials} retrials, ${ms.toFixed(1)} ms; worst fingertip ${worst.toFixed(3)} mm`);
+  if (!r.found || worst > 1) process.exit(1);
+}
+
+// The same solve, a few iterations at a time, as the demo animates it.
+const stepper = model.stepper(targets, new SolveOptions());
+stepper.step(1);
+const step = stepper.lastStep();
+console.log(`iteration ${step.iteration}: arm joint ${step.arm.name} ${step.arm.fromDeg.toFixed(1)}° → ${step.arm.toDeg.toFixed(1)}°, F ${step.objectiveBefore.toExponential(2)} → ${step.objectiveAfter.toExponential(2)}`);
+while (stepper.step(500) === 'running');
+console.log(`stepped to ${stepper.status} after ${stepper.iterations} iterations`);
+
+// A grasp file (the format of `graspik solve`), one answer per grasp; a bad grasp is named.
+const file = JSON.stringify({
+  grasps: [
+    { fingertips: [0, 1, 2, 3].map((k) => ({ position: [...targets.slice(12 * k, 12 * k + 3)], rotation: [0, 1, 2].map((r) => [...targets.slice(12 * k + 3 + 3 * r, 12 * k + 6 + 3 * r)]) })) },
+    { fingertips: [] },
+  ],
+});
+for (const a of model.solveGraspFile(file, new SolveOptions(), false)) {
+  console.log(a.error ? `grasp error at ${a.error.at}: ${a.error.message}` : `grasp found ${a.found}, ${a.iterations} iterations`);
+}
+
+// Options are checked when set: the error names the option.
+const options = new SolveOptions();
+try {
+  options.maxIterations = -1;
+} catch (e) {
+  console.log(`refused: ${e.message}`);
+}
+console.log(`maxIterations is still ${options.maxIterations}`);

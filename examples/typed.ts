@@ -1,0 +1,28 @@
+// The graspik npm package from TypeScript: this file is type-checked against the package's
+// generated .d.ts by tests/run.sh (`tsc --noEmit`), so the types a web developer sees stay true.
+import init, { Model, SolveOptions, type GraspAnswer, type SolveStatus, type StepView } from 'graspik';
+
+export async function demo(): Promise<number> {
+  await init(); // fetches graspik_bg.wasm next to graspik.js
+  const model: Model = new Model();
+  const targets: Float32Array = model.fingertips(model.midConfigurationDeg());
+  const options = new SolveOptions();
+  options.method = 'dls';
+  options.maxIterations = 5000;
+  options.paperClamp = false;
+  const result = model.solve(targets, options);
+  const joints: Float32Array = result.jointsDeg();
+  const worstMm: number = Math.max(...result.positionErrorsMm());
+
+  const stepper = model.stepper(targets, new SolveOptions(), joints);
+  let status: SolveStatus = stepper.step(10);
+  while (status === 'running') status = stepper.step(100);
+  const last: StepView | undefined = stepper.lastStep();
+  const moved: string = last ? `${last.arm.name}: ${last.arm.fromDeg}° → ${last.arm.toDeg}°` : 'nothing';
+  const check: boolean | undefined = last?.check?.retrial;
+
+  const answers: GraspAnswer[] = model.solveGraspFile('{"grasps": []}', options, true);
+  const errors: string[] = answers.flatMap((a) => (a.error ? [a.error.at] : []));
+  console.log(result.found, worstMm, moved, check, errors.length);
+  return result.iterations;
+}
