@@ -35,20 +35,25 @@ fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
-/// Checks that `line`'s joints reach `grasp`'s targets by forward kinematics.
-fn assert_reaches(line: &Value, grasp: &Grasp, what: &str) {
-    let model = graspik::rx90_mai();
-    assert_eq!(line["found"], true, "{what}: {line}");
+/// The joints of an answer line (degrees in the line), in radians, checked against the limits.
+fn line_joints(model: &graspik::HandArm, line: &Value) -> Vec<f32> {
     let deg: Vec<f32> = line["joints"]
         .as_array()
         .expect("joints")
         .iter()
         .map(|v| v.as_f64().unwrap() as f32)
         .collect();
-    assert_eq!(deg.len(), 34, "{what}");
+    assert_eq!(deg.len(), model.dof(), "{line}");
     let q = graspik::to_radians(&deg);
     model.check_joints(&q, 1e-4).unwrap();
-    let tips = model.fingertips(&q);
+    q
+}
+
+/// Checks that `line`'s joints reach `grasp`'s targets by forward kinematics.
+fn assert_reaches(line: &Value, grasp: &Grasp, what: &str) {
+    let model = graspik::rx90_mai();
+    assert_eq!(line["found"], true, "{what}: {line}");
+    let tips = model.fingertips(&line_joints(&model, line));
     for (k, (tip, target)) in tips.iter().zip(grasp.targets()).enumerate() {
         let dp = metric::position_error(tip, target);
         let da = metric::angle(tip, target).to_degrees();
@@ -64,15 +69,7 @@ fn assert_reaches(line: &Value, grasp: &Grasp, what: &str) {
 /// Mean objective F (L = 80 mm) of `line`'s joints against `grasp`, by forward kinematics.
 fn objective_by_fk(line: &Value, grasp: &Grasp) -> f32 {
     let model = graspik::rx90_mai();
-    let deg: Vec<f32> = line["joints"]
-        .as_array()
-        .expect("joints")
-        .iter()
-        .map(|v| v.as_f64().unwrap() as f32)
-        .collect();
-    let q = graspik::to_radians(&deg);
-    model.check_joints(&q, 1e-4).unwrap();
-    let tips = model.fingertips(&q);
+    let tips = model.fingertips(&line_joints(&model, line));
     tips.iter()
         .zip(grasp.targets())
         .map(|(t, g)| metric::objective(t, g, 1.0 / (80.0 * 80.0)))

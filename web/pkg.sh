@@ -12,7 +12,14 @@ case "${1:-lib}" in
   viewer) features=viewer out=web/pkg ;;
   *) echo "usage: web/pkg.sh [lib|viewer]" >&2; exit 2 ;;
 esac
-wasm-pack --quiet build --target web --release --out-dir "$out" --out-name graspik . --features "$features" 2>&1 \
-  | grep -v 'failed to get wasm-pack version' || true
-test -f "$out/graspik_bg.wasm" || { echo "wasm-pack produced no $out/graspik_bg.wasm" >&2; exit 1; }
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+# wasm-pack's one outside call, a version check, fails here and says so: not worth showing.
+if ! wasm-pack --quiet build --target web --release --out-dir "$out" --out-name graspik . \
+  --features "$features" >"$log" 2>&1; then
+  grep -v 'failed to get wasm-pack version' "$log" >&2
+  echo "wasm-pack build of $out failed" >&2
+  exit 1
+fi
+grep -v 'failed to get wasm-pack version' "$log" >&2 || true
 echo "built $out ($(du -h "$out/graspik_bg.wasm" | cut -f1) wasm)" >&2

@@ -331,12 +331,10 @@ impl<M: Borrow<HandArm>> IkSolver for DlsSolver<M> {
     /// `found` is decided by a fresh forward kinematics of the returned joints (the paper's
     /// test, as for [`super::PaperSolver`]).
     fn solution(&self) -> Solution {
-        Solution::judge(
+        self.retrials.solution(
             self.model.borrow(),
             &self.targets,
-            self.retrials.answer(&self.q),
-            self.retrials.iterations(),
-            self.retrials.retrials(),
+            &self.q,
             &self.params.tolerances,
         )
     }

@@ -195,6 +195,18 @@ impl<M: Borrow<HandArm>> PaperSolver<M> {
         &self.report
     }
 
+    /// FK of the whole tree at the current configuration, every F_k and the mean F.
+    fn refresh(&mut self) {
+        self.f = refresh(
+            self.model.borrow(),
+            &self.q,
+            &self.targets,
+            self.inv_l2,
+            &mut self.frames,
+            &mut self.f_k,
+        );
+    }
+
     /// OptimizeArm: the coefficients of every arm joint's curve summed over the fingers, eq.
     /// (15) (for the last arm joint, whose rotation all fingers share, the sum *is* eq. (17));
     /// the joint whose [`move_joint`] lowers the mean objective most moves, and the tree's
@@ -230,14 +242,7 @@ impl<M: Borrow<HandArm>> PaperSolver<M> {
         let curve = h.absolute(from, sum_before);
         self.q[j] = to;
         if to != from {
-            self.f = refresh(
-                model,
-                &self.q,
-                &self.targets,
-                self.inv_l2,
-                &mut self.frames,
-                &mut self.f_k,
-            );
+            self.refresh();
         }
         JointMove {
             joint: j,
@@ -317,16 +322,8 @@ impl<M: Borrow<HandArm>> IkSolver for PaperSolver<M> {
         self.report.check = check;
         self.report.retrial = new_trial;
         if new_trial {
-            let model: &HandArm = self.model.borrow();
-            self.q = start_configuration(model, self.retrials.next_start());
-            self.f = refresh(
-                model,
-                &self.q,
-                &self.targets,
-                self.inv_l2,
-                &mut self.frames,
-                &mut self.f_k,
-            );
+            self.q = start_configuration(self.model.borrow(), self.retrials.next_start());
+            self.refresh();
         }
         self.report.status = self.retrials.status();
         self.report.status
@@ -355,12 +352,10 @@ impl<M: Borrow<HandArm>> IkSolver for PaperSolver<M> {
     /// The answer so far: the current configuration when found, otherwise the best one seen.
     /// `found` is decided by a fresh forward kinematics of the returned joints.
     fn solution(&self) -> Solution {
-        Solution::judge(
+        self.retrials.solution(
             self.model.borrow(),
             &self.targets,
-            self.retrials.answer(&self.q),
-            self.retrials.iterations(),
-            self.retrials.retrials(),
+            &self.q,
             &self.params.tolerances,
         )
     }

@@ -8,7 +8,8 @@
 
 use serde::Serialize;
 
-use super::common::{Status, Tolerances};
+use super::common::{Solution, Status, Tolerances};
+use crate::kinematics::{HandArm, Pose};
 
 /// The relative-decrement test of an iteration that is a multiple of ten.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -124,6 +125,25 @@ impl Retrials {
         } else {
             self.best_q.clone()
         }
+    }
+
+    /// The solve's answer with the solver at `q`: [`Retrials::answer`], judged by a fresh
+    /// forward kinematics against `targets` ([`Solution::judge`]).
+    pub(crate) fn solution(
+        &self,
+        model: &HandArm,
+        targets: &[Pose],
+        q: &[f32],
+        tolerances: &Tolerances,
+    ) -> Solution {
+        Solution::judge(
+            model,
+            targets,
+            self.answer(q),
+            self.iteration,
+            self.trial,
+            tolerances,
+        )
     }
 
     pub(crate) fn iterations(&self) -> u32 {
