@@ -2,7 +2,7 @@
 //! bad input comes back as an error naming what and where, never a panic.
 #![cfg(all(target_arch = "wasm32", feature = "wasm"))]
 
-use graspik::wasm::bindings::{Model, SolveOptions, SolveStatus, SolverMethod};
+use graspik::wasm::{Model, SolveOptions, SolveStatus, SolverMethod};
 use wasm_bindgen::JsValue;
 use wasm_bindgen_test::wasm_bindgen_test;
 

@@ -14,6 +14,16 @@ const backendWanted = (query.get('backend') || 'auto').toLowerCase();
 // Drawing-buffer scale: ?scale=0.5 draws at half the device resolution (for slow software GPUs).
 const scaleWanted = Number(query.get('scale'));
 
+/**
+ * The test and console hooks, typed by the package's graspik.d.ts.
+ * @typedef {import('./pkg/graspik.js').DemoState} DemoState
+ * @typedef {import('./pkg/graspik.js').ModelInfo} ModelInfo
+ * @type {{ ready: boolean, error: string | null, demo: import('./pkg/graspik.js').Demo | null,
+ *   state?: () => DemoState, lastState?: DemoState, model?: ModelInfo, backend?: string,
+ *   software?: boolean, scale?: number, rafFps: number, drawFps: number, frameMs?: number,
+ *   panelMs?: number, pointScreen?: (k: number, du?: number, dv?: number) => Float32Array | undefined,
+ *   history?: () => { iters: Uint32Array, f: Float32Array, retrials: Uint32Array } }}
+ */
 const api = { ready: false, error: null, demo: null, rafFps: 0, drawFps: 0 };
 window.graspik = api;
 

@@ -1,7 +1,13 @@
-//! The wasm layer (feature `wasm`): the JavaScript API ([`bindings`]: `Model`, `SolveOptions`,
-//! `SolveResult`, `Stepper`, typed reports) and, with feature `viewer` on wasm32, the browser
-//! demo ([`viewer`]: `Demo`, the canvas and its events). `wasm-pack build` makes the npm package.
+//! The wasm layer (feature `wasm`): the JavaScript API ([`bindings`]: `Model`, `SolveResult`,
+//! `Stepper`; [`options`]: `SolveOptions` and the string enums; [`reports`]: the typed plain
+//! objects) and, with feature `viewer` on wasm32, the browser demo ([`viewer`]: `Demo`, the
+//! canvas and its events). `wasm-pack build` makes the npm package (`web/pkg.sh`).
 
 pub mod bindings;
+pub mod options;
+pub mod reports;
 #[cfg(all(feature = "viewer", target_arch = "wasm32"))]
 pub mod viewer;
+
+pub use bindings::{Model, SolveResult, Stepper};
+pub use options::{SolveOptions, SolveStatus, SolverMethod};

@@ -1,0 +1,125 @@
+//! The run and its playback: stepping the solver a time budget per animation frame, recording
+//! every iteration, and the cursor that replays them (play, pause, seek, step).
+
+use super::gestures::Gesture;
+use super::recording::MoveRecord;
+use super::{now_or, Demo};
+use crate::solver::{IkSolver, Status};
+
+impl Demo {
+    /// Steps the solver until done (used for the opening solve).
+    pub(super) fn finish_now(&mut self, now: f64) {
+        while self.run.solver.status() == Status::Running {
+            self.step_once();
+        }
+        self.finish(now);
+    }
+
+    fn step_once(&mut self) {
+        self.run.solver.step();
+        let r = self.run.solver.last_step();
+        let mut moves = Vec::with_capacity(1 + r.fingers.len());
+        for m in std::iter::once(&r.arm).chain(r.fingers.iter()) {
+            moves.push(MoveRecord {
+                joint: m.joint as u16,
+                from: m.from,
+                to: m.to,
+                a: m.curve.a,
+                b: m.curve.b,
+                c: m.curve.c,
+            });
+        }
+        let (iteration, retrial, f) = (r.iteration, r.retrial, r.objective_after);
+        if retrial {
+            self.run.recording.retrials.push(iteration);
+        }
+        let q = self.run.solver.joints().to_vec();
+        self.run.recording.push(iteration, &q, f, &moves);
+    }
+
+    pub(super) fn finish(&mut self, now: f64) {
+        if self.run.finished_at.is_none() && self.run.solver.status() != Status::Running {
+            self.run.finished_at = Some(now);
+            self.run.solution = Some(self.run.solver.solution());
+            self.dirty = true;
+        }
+    }
+
+    /// One animation frame: steps the solver for up to [`Demo::budget_ms`] (timed by `clock`,
+    /// ms), advances playback by `dt_ms`. Returns whether the picture changed.
+    pub fn tick(&mut self, dt_ms: f64, clock: &dyn Fn() -> f64) -> bool {
+        let t0 = clock();
+        // When frames are slow (a software GPU), give the solver a share of the frame anyway.
+        let budget = self.budget_ms.max((0.4 * now_or(dt_ms)).min(40.0));
+        if self.run.solver.status() == Status::Running {
+            let mut n = 0u32;
+            while self.run.solver.status() == Status::Running {
+                self.step_once();
+                n += 1;
+                if n % 16 == 0 && clock() - t0 >= budget {
+                    break;
+                }
+            }
+            let t1 = clock();
+            self.run.compute_ms += t1 - t0;
+            self.finish(t1);
+            self.dirty = true;
+        }
+        let last = (self.run.recording.len() - 1) as f64;
+        let live = self.speed.is_infinite()
+            || matches!(
+                self.gesture,
+                Gesture::Point(_) | Gesture::Move(_) | Gesture::Turn
+            );
+        let before = self.cursor;
+        if live {
+            self.cursor = last;
+        } else if self.playing && self.cursor < last {
+            let dt = now_or(dt_ms).clamp(0.0, 250.0);
+            let frames = self.speed * dt / 1000.0 / f64::from(self.run.recording.stride);
+            self.cursor = (self.cursor + frames).min(last);
+        }
+        if self.cursor != before {
+            self.dirty = true;
+        }
+        self.dirty
+    }
+
+    /// The frame index shown.
+    #[must_use]
+    pub fn shown_frame(&self) -> usize {
+        (self.cursor.floor().max(0.0) as usize).min(self.run.recording.len() - 1)
+    }
+
+    /// Whether playback is at the newest frame of a finished run (the answer is shown).
+    #[must_use]
+    pub fn at_end(&self) -> bool {
+        self.run.solution.is_some() && self.shown_frame() + 1 == self.run.recording.len()
+    }
+
+    /// Moves playback to `frame` (clamped) and pauses.
+    pub fn seek(&mut self, frame: f64) {
+        if frame.is_finite() {
+            let last = (self.run.recording.len() - 1) as f64;
+            self.cursor = frame.clamp(0.0, last).floor();
+            self.playing = false;
+            self.dirty = true;
+        }
+    }
+
+    /// One recorded iteration forward (or back with `delta` < 0), paused.
+    pub fn step_frames(&mut self, delta: i32) {
+        let f = self.shown_frame() as f64 + f64::from(delta);
+        self.seek(f);
+    }
+
+    /// The joints shown: the frame under the cursor, or the solution (best found when not
+    /// found) at the end of a finished run.
+    #[must_use]
+    pub fn shown_joints(&self) -> Vec<f32> {
+        match (&self.run.solution, self.at_end()) {
+            (Some(s), true) => s.joints.clone(),
+            _ => self.run.recording.frame(self.shown_frame()).to_vec(),
+        }
+    }
+}

@@ -1,0 +1,298 @@
+//! The solver's options as JavaScript sees them: one checked type, [`SolveOptions`], for
+//! `Model` and the demo, and the string enums of the API.
+
+use serde::Serialize;
+use tsify::Tsify;
+use wasm_bindgen::prelude::*;
+
+use crate::solver::{self, LimitMode, SolverConfig, Status, Tolerances};
+
+pub use names::{SolveStatus, SolverMethod};
+
+/// The string enums of the API. wasm-bindgen adds an undocumented `__Invalid` variant (a string
+/// that is none of the names) and conversions to each.
+mod names {
+    #![allow(missing_docs)]
+    use wasm_bindgen::prelude::*;
+
+    /// Where a solve stands (`"running"`, `"found"`, `"notFound"`).
+    #[wasm_bindgen]
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum SolveStatus {
+        /// Neither converged nor out of iterations.
+        Running = "running",
+        /// Forward kinematics of the joints meets ε.
+        Found = "found",
+        /// I_max iterations without reaching ε.
+        NotFound = "notFound",
+    }
+
+    /// Which solver (`"paper"`, `"dls"`).
+    #[wasm_bindgen]
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum SolverMethod {
+        /// The paper's single-joint method (Section IV).
+        Paper = "paper",
+        /// The damped-least-squares baseline.
+        Dls = "dls",
+    }
+}
+
+/// The JS name of a status (the values of [`SolveStatus`]), for plain objects.
+#[must_use]
+pub fn status_name(s: Status) -> &'static str {
+    match s {
+        Status::Running => "running",
+        Status::Found => "found",
+        Status::NotFound => "notFound",
+    }
+}
+
+impl From<Status> for SolveStatus {
+    fn from(s: Status) -> Self {
+        match s {
+            Status::Running => SolveStatus::Running,
+            Status::Found => SolveStatus::Found,
+            Status::NotFound => SolveStatus::NotFound,
+        }
+    }
+}
+
+impl From<SolverMethod> for solver::Method {
+    fn from(m: SolverMethod) -> Self {
+        match m {
+            SolverMethod::Paper => solver::Method::Paper,
+            SolverMethod::Dls => solver::Method::Dls,
+            SolverMethod::__Invalid => solver::Method::Paper,
+        }
+    }
+}
+
+/// The solver's options, checked on every write: the method, L (mm), ε, δ, I_max and the limit
+/// mode. The defaults are the paper's (L = 80 mm, ε = 1e-5, δ = 0.01, I_max = 25,000 for the
+/// paper's method, 7,000 for DLS) with exact joint limits. One type for `Model` and `Demo`.
+#[wasm_bindgen]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveOptions {
+    method: solver::Method,
+    tolerances: Tolerances,
+    /// I_max as set; `None` = the method's default.
+    max_iterations: Option<u32>,
+    limits: LimitMode,
+}
+
+/// A JS number that must be a finite f32 inside `[lo, hi]` (`lo` excluded when `open`).
+fn option_number(
+    name: &str,
+    v: f64,
+    lo: f64,
+    open: bool,
+    hi: f64,
+    unit: &str,
+) -> Result<f32, JsError> {
+    let ok = v.is_finite() && (if open { v > lo } else { v >= lo }) && v <= hi;
+    if !ok {
+        let left = if open { "(" } else { "[" };
+        return Err(JsError::new(&format!(
+            "invalid option {name}: must be a number{unit} in {left}{lo}, {hi}], got {v}"
+        )));
+    }
+    Ok(v as f32)
+}
+
+#[wasm_bindgen]
+impl SolveOptions {
+    /// The paper's parameters, exact limits, the paper's method.
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> SolveOptions {
+        SolveOptions {
+            method: solver::Method::Paper,
+            tolerances: Tolerances::default(),
+            max_iterations: None,
+            limits: LimitMode::Exact,
+        }
+    }
+    /// Which solver.
+    #[wasm_bindgen(getter)]
+    pub fn method(&self) -> SolverMethod {
+        match self.method {
+            solver::Method::Paper => SolverMethod::Paper,
+            solver::Method::Dls => SolverMethod::Dls,
+        }
+    }
+    /// Which solver.
+    #[wasm_bindgen(setter)]
+    pub fn set_method(&mut self, m: SolverMethod) -> Result<(), JsError> {
+        if m == SolverMethod::__Invalid {
+            return Err(JsError::new(
+                "invalid option method: must be \"paper\" or \"dls\"",
+            ));
+        }
+        self.method = m.into();
+        Ok(())
+    }
+    /// L (mm), in (0, 1e6].
+    #[wasm_bindgen(getter, js_name = weightL)]
+    pub fn weight_l(&self) -> f32 {
+        self.tolerances.weight_l
+    }
+    /// L (mm), in (0, 1e6].
+    #[wasm_bindgen(setter, js_name = weightL)]
+    pub fn set_weight_l(&mut self, v: f64) -> Result<(), JsError> {
+        self.tolerances.weight_l = option_number(
+            "weightL",
+            v,
+            0.0,
+            true,
+            f64::from(solver::MAX_WEIGHT_L_MM),
+            " of mm",
+        )?;
+        Ok(())
+    }
+    /// ε, in (0, 1].
+    #[wasm_bindgen(getter)]
+    pub fn epsilon(&self) -> f32 {
+        self.tolerances.epsilon
+    }
+    /// ε, in (0, 1].
+    #[wasm_bindgen(setter)]
+    pub fn set_epsilon(&mut self, v: f64) -> Result<(), JsError> {
+        self.tolerances.epsilon =
+            option_number("epsilon", v, 0.0, true, f64::from(solver::MAX_EPSILON), "")?;
+        Ok(())
+    }
+    /// δ, in [0, 1000].
+    #[wasm_bindgen(getter)]
+    pub fn delta(&self) -> f32 {
+        self.tolerances.delta
+    }
+    /// δ, in [0, 1000].
+    #[wasm_bindgen(setter)]
+    pub fn set_delta(&mut self, v: f64) -> Result<(), JsError> {
+        self.tolerances.delta =
+            option_number("delta", v, 0.0, false, f64::from(solver::MAX_DELTA), "")?;
+        Ok(())
+    }
+    /// I_max: a whole number from 1 to 100,000,000 (default: the method's).
+    #[wasm_bindgen(getter, js_name = maxIterations)]
+    pub fn max_iterations(&self) -> u32 {
+        self.config().tolerances().max_iterations
+    }
+    /// I_max: a whole number from 1 to 100,000,000. Checked as the JS number it is: no
+    /// wrap-around of negative or huge values.
+    #[wasm_bindgen(setter, js_name = maxIterations)]
+    pub fn set_max_iterations(&mut self, v: f64) -> Result<(), JsError> {
+        let max = f64::from(solver::MAX_ITERATIONS);
+        if !(v.fract() == 0.0 && (1.0..=max).contains(&v)) {
+            return Err(JsError::new(&format!(
+                "invalid option maxIterations: must be a whole number from 1 to {max}, got {v}"
+            )));
+        }
+        self.max_iterations = Some(v as u32);
+        Ok(())
+    }
+    /// `true` for the paper's literal clamp (eqs. 19–20), `false` for the exact minimum.
+    #[wasm_bindgen(getter, js_name = paperClamp)]
+    pub fn paper_clamp(&self) -> bool {
+        self.limits == LimitMode::Paper
+    }
+    /// See the getter.
+    #[wasm_bindgen(setter, js_name = paperClamp)]
+    pub fn set_paper_clamp(&mut self, v: bool) {
+        self.limits = if v {
+            LimitMode::Paper
+        } else {
+            LimitMode::Exact
+        };
+    }
+    /// A copy, to change without touching this one.
+    #[wasm_bindgen(js_name = clone)]
+    pub fn duplicate(&self) -> SolveOptions {
+        *self
+    }
+}
+
+impl SolveOptions {
+    /// The method and its parameters.
+    #[must_use]
+    pub fn config(&self) -> SolverConfig {
+        let mut config = self.method.default_config();
+        let default_max = config.tolerances().max_iterations;
+        let tolerances = Tolerances {
+            max_iterations: self.max_iterations.unwrap_or(default_max),
+            ..self.tolerances
+        };
+        match &mut config {
+            SolverConfig::Paper(p) => {
+                p.tolerances = tolerances;
+                p.limits = self.limits;
+            }
+            SolverConfig::Dls(d) => d.tolerances = tolerances,
+        }
+        config
+    }
+
+    /// The paper's parameters of these options (the teaching view animates the paper).
+    #[must_use]
+    pub fn paper_params(&self) -> solver::Params {
+        match solver::Method::Paper.default_config() {
+            SolverConfig::Paper(p) => solver::Params {
+                tolerances: Tolerances {
+                    max_iterations: self.max_iterations.unwrap_or(p.tolerances.max_iterations),
+                    ..self.tolerances
+                },
+                limits: self.limits,
+            },
+            SolverConfig::Dls(_) => unreachable!("the paper's method has the paper's parameters"),
+        }
+    }
+
+    /// Options of the paper's method with `params`.
+    #[must_use]
+    pub fn from_params(params: &solver::Params) -> SolveOptions {
+        SolveOptions {
+            method: solver::Method::Paper,
+            tolerances: params.tolerances,
+            max_iterations: Some(params.tolerances.max_iterations),
+            limits: params.limits,
+        }
+    }
+
+    /// The options as a plain object for state reports.
+    #[must_use]
+    pub fn view(&self) -> OptionsView {
+        OptionsView {
+            method: self.method.name(),
+            weight_l: self.weight_l(),
+            epsilon: self.epsilon(),
+            delta: self.delta(),
+            max_iterations: self.max_iterations(),
+            paper_clamp: self.paper_clamp(),
+        }
+    }
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// [`SolveOptions`] as a plain object (in state reports).
+#[derive(Clone, Debug, Serialize, Tsify)]
+#[serde(rename_all = "camelCase")]
+pub struct OptionsView {
+    /// Which solver.
+    #[tsify(type = "SolverMethod")]
+    pub method: &'static str,
+    /// L (mm).
+    pub weight_l: f32,
+    /// ε.
+    pub epsilon: f32,
+    /// δ.
+    pub delta: f32,
+    /// I_max.
+    pub max_iterations: u32,
+    /// The paper's clamp (eqs. 19–20) instead of the exact minimum.
+    pub paper_clamp: bool,
+}
