@@ -8,6 +8,7 @@
 
 mod common;
 pub mod dls;
+mod lsq;
 pub mod metric;
 mod objective;
 pub mod paper;
