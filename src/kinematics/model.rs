@@ -266,15 +266,21 @@ impl HandArm {
     /// `q` must have [`HandArm::dof`] entries (radians, θA in finger 1's convention).
     pub fn forward_into(&self, q: &[f32], out: &mut TreeFrames) {
         debug_assert_eq!(q.len(), self.dof());
-        out.arm.clear();
-        out.arm.push(Pose::IDENTITY);
-        for (j, link) in self.links_arm.iter().enumerate() {
-            let next = out.arm[j].mul(&link.transform(q[j]));
-            out.arm.push(next);
-        }
+        self.arm_forward_into(q, &mut out.arm);
         out.fingers.resize_with(self.fingers.len(), Vec::new);
         for k in 0..self.fingers.len() {
             self.finger_forward_into(q, k, &out.arm, &mut out.fingers[k]);
+        }
+    }
+
+    /// Forward kinematics of the arm's frames F0 … F(A−1) only (`q`'s first A − 1 entries are
+    /// read), into `out`.
+    pub fn arm_forward_into(&self, q: &[f32], out: &mut Vec<Pose>) {
+        out.clear();
+        out.push(Pose::IDENTITY);
+        for (j, link) in self.links_arm.iter().enumerate() {
+            let next = out[j].mul(&link.transform(q[j]));
+            out.push(next);
         }
     }
 

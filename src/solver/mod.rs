@@ -8,9 +8,11 @@
 
 mod common;
 pub mod dls;
+pub mod fast;
 mod lsq;
 pub mod metric;
 mod objective;
+mod palm;
 pub mod paper;
 mod retrials;
 pub mod sampling;
@@ -22,7 +24,9 @@ pub use common::{
     MAX_DELTA, MAX_EPSILON, MAX_ITERATIONS, MAX_WEIGHT_L_MM,
 };
 pub use dls::{solve_dls, DlsParams, DlsSolver};
+pub use fast::{solve_fast, FastParams, FastSolver};
 pub use objective::{Curve, Fingertip, Harmonic, LimitMode};
+pub use palm::grasp_starts;
 pub use paper::{move_joint, solve, JointMove, PaperSolver, Params, StepReport};
 pub use retrials::DecrementCheck;
 
@@ -30,10 +34,14 @@ use crate::error::{Error, Result};
 use crate::grasp::Grasp;
 use crate::kinematics::HandArm;
 
-/// Which solver: the paper's single-joint method or the damped-least-squares baseline.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+/// Which solver: the fast solver (the default), the paper's single-joint method or the
+/// damped-least-squares baseline.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
+    /// Bounded LM raced over starts fitted to the grasp ([`FastSolver`]).
+    #[default]
+    Fast,
     /// Rosell et al., Section IV ([`PaperSolver`]).
     Paper,
     /// Damped least squares / Levenberg–Marquardt ([`DlsSolver`]).
@@ -42,14 +50,16 @@ pub enum Method {
 
 impl Method {
     /// Every method, in the order of the tables.
-    pub const ALL: [Method; 2] = [Method::Paper, Method::Dls];
+    pub const ALL: [Method; 3] = [Method::Paper, Method::Dls, Method::Fast];
 
-    /// The name used on the command line, in records and in JavaScript: `paper` or `dls`.
+    /// The name used on the command line, in records and in JavaScript: `paper`, `dls` or
+    /// `fast`.
     #[must_use]
     pub fn name(self) -> &'static str {
         match self {
             Method::Paper => "paper",
             Method::Dls => "dls",
+            Method::Fast => "fast",
         }
     }
 
@@ -61,18 +71,20 @@ impl Method {
             .ok_or_else(|| {
                 Error::params(
                     "method",
-                    format!("unknown solver `{text}` (known: paper, dls)"),
+                    format!("unknown solver `{text}` (known: fast, paper, dls)"),
                 )
             })
     }
 
     /// This method with its default parameters: the paper's Section V (exact limits) for the
-    /// paper's method, [`DlsParams::default`] (I_max = [`dls::DLS_MAX_ITERATIONS`]) for DLS.
+    /// paper's method, [`DlsParams::default`] (I_max = [`dls::DLS_MAX_ITERATIONS`]) for DLS,
+    /// [`FastParams::default`] (I_max = [`fast::FAST_MAX_ITERATIONS`]) for the fast solver.
     #[must_use]
     pub fn default_config(self) -> SolverConfig {
         match self {
             Method::Paper => SolverConfig::Paper(Params::default()),
             Method::Dls => SolverConfig::Dls(DlsParams::default()),
+            Method::Fast => SolverConfig::Fast(FastParams::default()),
         }
     }
 
@@ -83,6 +95,7 @@ impl Method {
         match self {
             Method::Paper => SolverConfig::Paper(Params { tolerances, limits }),
             Method::Dls => SolverConfig::Dls(DlsParams::with_tolerances(tolerances)),
+            Method::Fast => SolverConfig::Fast(FastParams::with_tolerances(tolerances)),
         }
     }
 }
@@ -94,11 +107,13 @@ pub enum SolverConfig {
     Paper(Params),
     /// The damped-least-squares baseline.
     Dls(DlsParams),
+    /// The fast solver.
+    Fast(FastParams),
 }
 
 impl Default for SolverConfig {
     fn default() -> Self {
-        SolverConfig::Paper(Params::default())
+        Method::default().default_config()
     }
 }
 
@@ -109,6 +124,7 @@ impl SolverConfig {
         match self {
             SolverConfig::Paper(_) => Method::Paper,
             SolverConfig::Dls(_) => Method::Dls,
+            SolverConfig::Fast(_) => Method::Fast,
         }
     }
 
@@ -118,6 +134,7 @@ impl SolverConfig {
         match self {
             SolverConfig::Paper(p) => &p.tolerances,
             SolverConfig::Dls(d) => &d.tolerances,
+            SolverConfig::Fast(f) => &f.tolerances,
         }
     }
 
@@ -126,6 +143,7 @@ impl SolverConfig {
         match self {
             SolverConfig::Paper(p) => p.validate(),
             SolverConfig::Dls(d) => d.validate(),
+            SolverConfig::Fast(f) => f.validate(),
         }
     }
 
@@ -139,6 +157,7 @@ impl SolverConfig {
         Ok(match self {
             SolverConfig::Paper(p) => Box::new(PaperSolver::new(model, grasp, *p, start)?),
             SolverConfig::Dls(d) => Box::new(DlsSolver::new(model, grasp, *d, start)?),
+            SolverConfig::Fast(f) => Box::new(FastSolver::new(model, grasp, *f, start)?),
         })
     }
 
@@ -147,6 +166,7 @@ impl SolverConfig {
         match self {
             SolverConfig::Paper(p) => solve(model, grasp, *p, start),
             SolverConfig::Dls(d) => solve_dls(model, grasp, *d, start),
+            SolverConfig::Fast(f) => solve_fast(model, grasp, *f, start),
         }
     }
 }

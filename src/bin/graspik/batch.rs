@@ -28,7 +28,7 @@ pub struct SolveArgs {
     #[arg(long, value_enum, default_value = "exact")]
     limits: LimitsArg,
     /// Which solver.
-    #[arg(long, value_enum, default_value = "paper")]
+    #[arg(long, value_enum, default_value = "fast")]
     solver: SolverArg,
     #[command(flatten)]
     opts: SolveOptions,
@@ -38,8 +38,8 @@ pub struct SolveArgs {
 /// error (reported on stderr and as an `"error"` line; the others are still solved), 2 when the
 /// file itself cannot be used.
 pub fn solve(a: &SolveArgs) -> Result<ExitCode, String> {
-    if a.limits == LimitsArg::Both || a.solver == SolverArg::Both {
-        return Err("solve takes one solver and one limit mode (not `both`)".into());
+    if a.limits == LimitsArg::Both || matches!(a.solver, SolverArg::Both | SolverArg::All) {
+        return Err("solve takes one solver and one limit mode (not `both` or `all`)".into());
     }
     let model = load_model(&a.opts.model)?;
     let runner = runners(&a.opts, a.solver, a.limits)?[0];

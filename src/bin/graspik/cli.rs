@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use graspik::solver::DlsParams;
+use graspik::solver::{DlsParams, FastParams};
 use graspik::{HandArm, LimitMode, Method, Params, SolverConfig, Tolerances};
 
 use crate::{batch, validate};
@@ -65,21 +65,27 @@ impl LimitsArg {
 /// `--solver`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum SolverArg {
+    /// The fast solver: bounded LM raced over starts fitted to the grasp (the default).
+    Fast,
     /// The paper's single-joint method.
     Paper,
     /// Damped least squares (Levenberg–Marquardt) baseline.
     Dls,
-    /// Both, on the same grasps.
+    /// The paper's method and DLS, on the same grasps.
     Both,
+    /// All three, on the same grasps.
+    All,
 }
 
 impl SolverArg {
     /// The methods to run.
     pub fn methods(self) -> Vec<Method> {
         match self {
+            SolverArg::Fast => vec![Method::Fast],
             SolverArg::Paper => vec![Method::Paper],
             SolverArg::Dls => vec![Method::Dls],
             SolverArg::Both => vec![Method::Paper, Method::Dls],
+            SolverArg::All => Method::ALL.to_vec(),
         }
     }
 }
@@ -96,6 +102,9 @@ pub struct SolveOptions {
     /// Iteration budget of the DLS baseline (about the same time as the paper's I_max).
     #[arg(long, default_value_t = DlsParams::default().tolerances.max_iterations)]
     pub dls_max_iterations: u32,
+    /// Iteration budget of the fast solver (LM iterations over all its starts).
+    #[arg(long, default_value_t = FastParams::default().tolerances.max_iterations)]
+    pub fast_max_iterations: u32,
 }
 
 /// One solver configuration of a run: a method and its parameters.
@@ -123,7 +132,7 @@ impl Runner {
     pub fn limits(&self) -> Option<&'static str> {
         match &self.config {
             SolverConfig::Paper(p) => Some(limits_name(p.limits)),
-            SolverConfig::Dls(_) => None,
+            SolverConfig::Dls(_) | SolverConfig::Fast(_) => None,
         }
     }
 }
@@ -155,6 +164,12 @@ pub fn runners(
     };
     dls.validate()
         .map_err(|e| format!("{e} (--dls-max-iterations)"))?;
+    let fast = Tolerances {
+        max_iterations: opts.fast_max_iterations,
+        ..Tolerances::default()
+    };
+    fast.validate()
+        .map_err(|e| format!("{e} (--fast-max-iterations)"))?;
     let mut out = Vec::new();
     for method in solver.methods() {
         match method {
@@ -167,6 +182,9 @@ pub fn runners(
             }
             Method::Dls => out.push(Runner {
                 config: method.config(dls, LimitMode::Exact),
+            }),
+            Method::Fast => out.push(Runner {
+                config: method.config(fast, LimitMode::Exact),
             }),
         }
     }

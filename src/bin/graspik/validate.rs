@@ -26,7 +26,7 @@ pub struct ValidateArgs {
     #[arg(long, value_enum, default_value = "exact")]
     limits: LimitsArg,
     /// Which solvers to run, on the same grasps.
-    #[arg(long, value_enum, default_value = "both")]
+    #[arg(long, value_enum, default_value = "all")]
     solver: SolverArg,
     /// Write every solve's record (and the summaries) to this JSON file.
     #[arg(long, value_name = "OUT")]

@@ -1,0 +1,758 @@
+//! The fast solver, beyond the paper: bounded Levenberg–Marquardt on the stacked fingertip
+//! errors, solved through the tree's arrowhead structure, raced over a batch of deterministic
+//! starts, the first of them taken from the grasp itself.
+//!
+//! * **Step.** The normal equations `(JᵀJ + λI)Δq = Jᵀe` of a hand-arm tree are an arrowhead:
+//!   the arm's joints couple with every finger, a finger's joints only with the arm and
+//!   themselves. Eliminating each finger's block (a Schur complement) leaves an A × A system;
+//!   an iteration costs one forward kinematics, one Jacobian and K + 1 small Cholesky solves
+//!   (`f64`), with no allocation. Joints at a limit that the step would push further out are
+//!   held; every step is clamped into the limits; a step is kept only when it lowers the error.
+//! * **Starts.** [`grasp_starts`]: the palm's pose fitted to the targets (Horn's quaternion
+//!   method on the fingertips of a few finger postures), the arm alone solved for that pose,
+//!   fingers at mid-range: for any model with three fingers or more. Then points of the start
+//!   sequence (Halton, as the paper's retrials). A warm start comes first when given.
+//! * **Race.** A batch of starts gets a few iterations each; the better half goes on with
+//!   twice as many, and so on until one is left, which runs until it converges or stalls (λ
+//!   past its maximum, or the paper's relative-decrement test every ten of its iterations).
+//!   Then a new batch from the sequence (a retrial). Found as soon as any start has F < ε.
+//!
+//! Deterministic: the schedule depends only on the objective values, ties broken by order.
+
+use std::borrow::Borrow;
+
+use serde::{Deserialize, Serialize};
+
+use super::common::{start_configuration, IkSolver, Solution, Start, Status, Tolerances};
+use super::lsq::{cholesky_solve, errors, ROWS};
+use super::palm::grasp_starts;
+use crate::error::{Error, Result};
+use crate::grasp::Grasp;
+use crate::kinematics::{HandArm, Pose, TreeFrames};
+
+/// Parameters of the fast solver.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FastParams {
+    /// L, ε and δ as in the paper; I_max counts LM iterations over every start
+    /// ([`FAST_MAX_ITERATIONS`] by default).
+    #[serde(flatten)]
+    pub tolerances: Tolerances,
+    /// Starts raced in each batch.
+    pub batch: u32,
+    /// Iterations each start of a batch gets in the first round (doubled every round).
+    pub first_round: u32,
+    /// Whether the starts fitted to the grasp ([`grasp_starts`]) lead the first batch.
+    pub grasp_starts: bool,
+    /// Iterations the warm start and the grasp's starts get alone before the race (0: none).
+    pub lead: u32,
+    /// λ of every new start.
+    pub lambda_start: f32,
+    /// λ never goes below this.
+    pub lambda_min: f32,
+    /// A start whose λ grows past this has stalled.
+    pub lambda_max: f32,
+}
+
+/// Solves per LM step: a joint taken past its limit is held and the step solved again.
+const ACTIVE_SET_PASSES: usize = 1;
+
+/// The default iteration budget of the fast solver: a few milliseconds.
+pub const FAST_MAX_ITERATIONS: u32 = 10_000;
+
+impl Default for FastParams {
+    fn default() -> Self {
+        FastParams::with_tolerances(Tolerances {
+            max_iterations: FAST_MAX_ITERATIONS,
+            ..Tolerances::default()
+        })
+    }
+}
+
+impl FastParams {
+    /// These tolerances with the default race and damping.
+    #[must_use]
+    pub fn with_tolerances(tolerances: Tolerances) -> Self {
+        FastParams {
+            tolerances,
+            batch: 8,
+            first_round: 3,
+            grasp_starts: true,
+            lead: 12,
+            lambda_start: 1e-2,
+            lambda_min: 1e-9,
+            lambda_max: 1e4,
+        }
+    }
+
+    /// Checks every parameter's domain.
+    pub fn validate(&self) -> Result<()> {
+        self.tolerances.validate()?;
+        if !(1..=256).contains(&self.batch) {
+            return Err(Error::params(
+                "batch",
+                format!("must be from 1 to 256 starts, got {}", self.batch),
+            ));
+        }
+        if !(1..=10_000).contains(&self.first_round) {
+            return Err(Error::params(
+                "first_round",
+                format!(
+                    "must be from 1 to 10000 iterations, got {}",
+                    self.first_round
+                ),
+            ));
+        }
+        let ok = |v: f32| v.is_finite() && v > 0.0;
+        let ordered = self.lambda_min <= self.lambda_start && self.lambda_start <= self.lambda_max;
+        if !(ok(self.lambda_start) && ok(self.lambda_min) && ok(self.lambda_max) && ordered) {
+            return Err(Error::params(
+                "lambda",
+                "need 0 < lambda_min ≤ lambda_start ≤ lambda_max, all finite",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One start of the race and where its iterations have taken it.
+#[derive(Clone, Debug)]
+struct Candidate {
+    q: Vec<f32>,
+    frames: TreeFrames,
+    err: Vec<f32>,
+    /// `|e|²` and the mean objective F of `q`.
+    e2: f32,
+    f: f32,
+    lambda: f32,
+    /// F ten of its iterations ago, for the decrement test.
+    f_ant: Option<f32>,
+    age: u32,
+    stalled: bool,
+}
+
+/// Scratch of one LM step, allocated once per solve.
+#[derive(Clone, Debug)]
+struct Workspace {
+    /// Jacobian columns, 6 rows each: `arm[k][j]` how arm joint j moves fingertip k,
+    /// `fingers[k][i]` how finger k's joint i moves its fingertip.
+    arm: Vec<Vec<[f32; ROWS]>>,
+    fingers: Vec<Vec<[f32; ROWS]>>,
+    /// Right-hand side Jᵀe: the arm's part (then the Schur right-hand side), each finger's.
+    ga: Vec<f64>,
+    gf: Vec<Vec<f64>>,
+    /// A × A: the arm block, then the Schur complement.
+    s: Vec<f64>,
+    /// Per finger: the Cholesky factor L_k of its block D_k (n_k × n_k), W_k = L_k⁻¹ B_kᵀ
+    /// (n_k × A) and z_k = L_k⁻¹ g_k.
+    d: Vec<Vec<f64>>,
+    w: Vec<Vec<f64>>,
+    z: Vec<Vec<f64>>,
+    rhs: Vec<f64>,
+    col: Vec<f64>,
+    dq: Vec<f64>,
+    q_try: Vec<f32>,
+    frames_try: TreeFrames,
+    err_try: Vec<f32>,
+}
+
+#[inline]
+fn dot(x: &[f32; ROWS], y: &[f32; ROWS]) -> f64 {
+    f64::from(x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3] + x[4] * y[4] + x[5] * y[5])
+}
+
+/// Forward substitution `L x = x` in place (L lower triangular, n × n, row-major).
+#[inline]
+fn forward(l: &[f64], x: &mut [f64], n: usize) {
+    for i in 0..n {
+        let mut v = x[i];
+        for k in 0..i {
+            v -= l[i * n + k] * x[k];
+        }
+        x[i] = v / l[i * n + i];
+    }
+}
+
+/// Back substitution `Lᵀ x = x` in place.
+#[inline]
+fn backward(l: &[f64], x: &mut [f64], n: usize) {
+    for i in (0..n).rev() {
+        let mut v = x[i];
+        for k in i + 1..n {
+            v -= l[k * n + i] * x[k];
+        }
+        x[i] = v / l[i * n + i];
+    }
+}
+
+/// The state of one solve of the fast solver.
+#[derive(Clone, Debug)]
+pub struct FastSolver<M: Borrow<HandArm>> {
+    model: M,
+    targets: Vec<Pose>,
+    params: FastParams,
+    inv_l2: f32,
+    candidates: Vec<Candidate>,
+    /// Candidates still in the current round, best first after each round.
+    members: Vec<usize>,
+    /// Iterations each member gets this round; 0 = the last one left runs to the end.
+    round: u32,
+    /// Next member to step and the iterations it has had this round.
+    cursor: usize,
+    used: u32,
+    /// The next index of the start sequence to draw.
+    next_start: u64,
+    iterations: u32,
+    batches: u32,
+    /// Whether the lead is running; whether its best start waits in slot 0 for the race.
+    leading: bool,
+    carried: bool,
+    status: Status,
+    /// The candidate that converged, or the best configuration seen.
+    best_q: Vec<f32>,
+    best_f: f32,
+    work: Workspace,
+}
+
+impl<M: Borrow<HandArm>> FastSolver<M> {
+    /// Prepares a solve of `grasp` with `params` from `start`.
+    pub fn new(model: M, grasp: &Grasp, params: FastParams, start: Start) -> Result<Self> {
+        params.validate()?;
+        let m: &HandArm = model.borrow();
+        grasp.check_for(m)?;
+        let warm = match start {
+            Start::From(q) => Some(Start::From(q).configuration(m)?),
+            Start::Sequence => None,
+        };
+        let n = m.dof();
+        let a = m.arm_dof();
+        let rows = ROWS * m.finger_count();
+        let sizes: Vec<usize> = m.fingers().iter().map(|f| f.joints.len()).collect();
+        let work = Workspace {
+            arm: sizes.iter().map(|_| vec![[0.0; ROWS]; a]).collect(),
+            fingers: sizes.iter().map(|&k| vec![[0.0; ROWS]; k]).collect(),
+            ga: vec![0.0; a],
+            gf: sizes.iter().map(|&k| vec![0.0; k]).collect(),
+            s: vec![0.0; a * a],
+            d: sizes.iter().map(|&k| vec![0.0; k * k]).collect(),
+            w: sizes.iter().map(|&k| vec![0.0; k * a]).collect(),
+            z: sizes.iter().map(|&k| vec![0.0; k]).collect(),
+            rhs: vec![0.0; a],
+            col: vec![0.0; sizes.iter().copied().max().unwrap_or(0)],
+            dq: vec![0.0; n],
+            q_try: vec![0.0; n],
+            frames_try: TreeFrames::default(),
+            err_try: vec![0.0; rows],
+        };
+        let mut s = FastSolver {
+            targets: grasp.targets().to_vec(),
+            inv_l2: params.tolerances.inv_l2(),
+            params,
+            candidates: Vec::new(),
+            members: Vec::new(),
+            round: params.first_round,
+            cursor: 0,
+            used: 0,
+            next_start: 1,
+            iterations: 0,
+            batches: 0,
+            leading: false,
+            carried: false,
+            status: Status::Running,
+            best_q: vec![0.0; n],
+            best_f: f32::INFINITY,
+            work,
+            model,
+        };
+        let mut first: Vec<Vec<f32>> = warm.into_iter().collect();
+        if params.grasp_starts {
+            first.extend(grasp_starts(
+                s.model.borrow(),
+                &s.targets,
+                s.params.tolerances.weight_l,
+            ));
+        }
+        if first.is_empty() || params.lead == 0 {
+            s.new_batch(first);
+        } else {
+            s.start_lead(first);
+        }
+        Ok(s)
+    }
+
+    /// Starts a batch: `first` (if any), then points of the start sequence up to the batch
+    /// size. The pool's slots are reused: no allocation after the first batch but the starts'.
+    fn new_batch(&mut self, first: Vec<Vec<f32>>) {
+        let size = (self.params.batch as usize).max(first.len());
+        self.batches += 1;
+        self.members.clear();
+        // The lead's survivor, if any, is in slot 0 and races with the new starts.
+        let from = usize::from(self.carried);
+        if self.carried {
+            self.members.push(0);
+        }
+        for slot in from..size {
+            let q = match first.get(slot) {
+                Some(q) => q.clone(),
+                None => {
+                    self.next_start += 1;
+                    race_start(self.model.borrow(), self.next_start - 1)
+                }
+            };
+            self.load(slot, &q);
+            if !self.candidates[slot].stalled {
+                self.members.push(slot);
+            }
+            self.keep_best(slot);
+        }
+        self.carried = false;
+        self.leading = false;
+        self.round = self.params.first_round;
+        self.cursor = 0;
+        self.used = 0;
+    }
+
+    /// The lead: the warm start and the starts fitted to the grasp run alone first, each for
+    /// [`FastParams::lead`] iterations; the best of them then joins the race.
+    fn start_lead(&mut self, first: Vec<Vec<f32>>) {
+        self.batches += 1;
+        self.members.clear();
+        for (slot, q) in first.iter().enumerate() {
+            self.load(slot, q);
+            if !self.candidates[slot].stalled {
+                self.members.push(slot);
+            }
+            self.keep_best(slot);
+        }
+        self.leading = true;
+        self.round = self.params.lead;
+        self.cursor = 0;
+        self.used = 0;
+    }
+
+    /// Puts a fresh start `q` in pool slot `slot`.
+    fn load(&mut self, slot: usize, q: &[f32]) {
+        let model: &HandArm = self.model.borrow();
+        if slot == self.candidates.len() {
+            self.candidates.push(Candidate {
+                q: q.to_vec(),
+                frames: TreeFrames::default(),
+                err: vec![0.0; ROWS * model.finger_count()],
+                e2: 0.0,
+                f: 0.0,
+                lambda: 0.0,
+                f_ant: None,
+                age: 0,
+                stalled: false,
+            });
+        }
+        let c = &mut self.candidates[slot];
+        c.q.copy_from_slice(q);
+        model.forward_into(&c.q, &mut c.frames);
+        let (e2, f) = errors(
+            &c.frames,
+            &self.targets,
+            self.params.tolerances.weight_l,
+            self.inv_l2,
+            &mut c.err,
+        );
+        c.e2 = e2;
+        c.f = f;
+        c.lambda = self.params.lambda_start;
+        c.f_ant = None;
+        c.age = 0;
+        c.stalled = !f.is_finite();
+    }
+
+    fn keep_best(&mut self, i: usize) {
+        let c = &self.candidates[i];
+        if c.f < self.best_f {
+            self.best_f = c.f;
+            self.best_q.copy_from_slice(&c.q);
+            if c.f < self.params.tolerances.epsilon {
+                self.status = Status::Found;
+            }
+        }
+    }
+
+    /// One LM iteration of candidate `i`; returns whether the step was kept.
+    fn lm_step(&mut self, i: usize) -> bool {
+        let model: &HandArm = self.model.borrow();
+        let p = &self.params;
+        let w = &mut self.work;
+        let c = &mut self.candidates[i];
+        let n = model.dof();
+        let a = model.arm_dof();
+        let l = p.tolerances.weight_l;
+        let half_pi = std::f32::consts::FRAC_PI_2;
+        let column = |axis: &Pose, tip: &Pose| {
+            let z = axis.z_axis();
+            let dp = z.cross(tip.pos - axis.pos) / l;
+            let dr = z * half_pi;
+            [dp.x, dp.y, dp.z, dr.x, dr.y, dr.z]
+        };
+        let err = |k: usize| -> [f32; ROWS] {
+            let e = &c.err[ROWS * k..ROWS * (k + 1)];
+            [e[0], e[1], e[2], e[3], e[4], e[5]]
+        };
+        // The Jacobian's columns and Jᵀe.
+        w.ga.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..model.finger_count() {
+            let tip = *c.frames.tip(k);
+            let ek = err(k);
+            for j in 0..a {
+                w.arm[k][j] = column(&c.frames.arm[j], &tip);
+                w.ga[j] += dot(&w.arm[k][j], &ek);
+            }
+            for (ii, col) in w.fingers[k].iter_mut().enumerate() {
+                *col = column(&c.frames.fingers[k][ii], &tip);
+                w.gf[k][ii] = dot(col, &ek);
+            }
+        }
+        // Joints at a limit that the descent direction pushes further out are held: their
+        // columns are removed for this step.
+        for j in 0..a {
+            let (lo, hi) = model.limits(j);
+            if (c.q[j] <= lo && w.ga[j] < 0.0) || (c.q[j] >= hi && w.ga[j] > 0.0) {
+                w.arm.iter_mut().for_each(|cols| cols[j] = [0.0; ROWS]);
+                w.ga[j] = 0.0;
+            }
+        }
+        for k in 0..model.finger_count() {
+            let start = model.finger_start(k);
+            for ii in 0..w.fingers[k].len() {
+                let (lo, hi) = model.limits(start + ii);
+                let q = c.q[start + ii];
+                let g = w.gf[k][ii];
+                if (q <= lo && g < 0.0) || (q >= hi && g > 0.0) {
+                    w.fingers[k][ii] = [0.0; ROWS];
+                    w.gf[k][ii] = 0.0;
+                }
+            }
+        }
+        let lambda = f64::from(c.lambda);
+        // Two passes at most: a joint that the step takes past its limit is held and the step
+        // solved again without it (an active-set correction), so that the clamp does not
+        // throw away the other joints' progress.
+        for pass in 0..ACTIVE_SET_PASSES {
+            if !solve_step(model, w, lambda) {
+                c.lambda *= 4.0;
+                return false;
+            }
+            let mut newly_held = false;
+            for col in 0..n {
+                let (lo, hi) = model.limits(col);
+                let to = c.q[col] + w.dq[col] as f32;
+                if pass + 1 < ACTIVE_SET_PASSES && (to < lo || to > hi) {
+                    newly_held |= hold(model, w, col);
+                }
+                w.q_try[col] = to.clamp(lo, hi);
+            }
+            if !newly_held {
+                break;
+            }
+        }
+        model.forward_into(&w.q_try, &mut w.frames_try);
+        let (e2, f) = errors(&w.frames_try, &self.targets, l, self.inv_l2, &mut w.err_try);
+        if e2 < c.e2 {
+            std::mem::swap(&mut c.q, &mut w.q_try);
+            std::mem::swap(&mut c.frames, &mut w.frames_try);
+            std::mem::swap(&mut c.err, &mut w.err_try);
+            c.e2 = e2;
+            c.f = f;
+            c.lambda = (c.lambda / 3.0).max(p.lambda_min);
+            true
+        } else {
+            c.lambda *= 4.0;
+            false
+        }
+    }
+
+    /// Ends a round: the better half of the members (by F, ties by order) goes on with twice
+    /// the iterations; one left runs to the end.
+    fn end_round(&mut self) {
+        let cands = &self.candidates;
+        self.members.retain(|&i| !cands[i].stalled);
+        self.members
+            .sort_by(|&x, &y| cands[x].f.total_cmp(&cands[y].f).then(x.cmp(&y)));
+        if self.leading {
+            // The lead is over: its best start, moved to slot 0, races with a new batch.
+            self.leading = false;
+            if let Some(&best) = self.members.first() {
+                self.candidates.swap(0, best);
+                self.carried = true;
+            }
+            self.batches -= 1; // the lead and its race are one trial
+            self.new_batch(Vec::new());
+            return;
+        }
+        let keep = self.members.len().div_ceil(2);
+        self.members.truncate(keep);
+        self.round = if self.members.len() <= 1 {
+            0
+        } else {
+            self.round.saturating_mul(2)
+        };
+        self.cursor = 0;
+        self.used = 0;
+    }
+}
+
+/// Start `index` of the race: the paper's StartConfiguration (arm from the Halton sequence,
+/// fingers at mid-range) for odd indices; for even ones the fingers too are spread over their
+/// ranges, by the additive recurrence `frac(0.5 + index·αᵢ)` with αᵢ the fractional parts of
+/// square roots of primes (a deterministic low-discrepancy sequence), so that grasps whose
+/// fingers sit near their limits get starts near there.
+fn race_start(model: &HandArm, index: u64) -> Vec<f32> {
+    let mut q = start_configuration(model, index);
+    if index % 2 == 0 {
+        const ROOTS: [f64; 8] = [
+            std::f64::consts::SQRT_2,
+            1.732_050_807_568_877,
+            2.236_067_977_499_79,
+            2.645_751_311_064_591,
+            3.316_624_790_355_4,
+            3.605_551_275_463_989,
+            4.123_105_625_617_661,
+            4.358_898_943_540_674,
+        ];
+        for (j, v) in q.iter_mut().enumerate().skip(model.arm_dof()) {
+            let alpha =
+                ROOTS[j % ROOTS.len()] * (1.0 + (j / ROOTS.len()) as f64 * 0.618_033_988_749_895);
+            let x = (0.5 + index as f64 * alpha).fract();
+            let (lo, hi) = model.limits(j);
+            *v = (lo + (hi - lo) * x as f32).clamp(lo, hi);
+        }
+    }
+    q
+}
+
+/// Assembles the damped normal equations from the Jacobian's columns in `w` and solves them
+/// through the arrowhead (each finger's block eliminated, then the arm's A × A system) into
+/// `w.dq`. Returns false when a block is not positive definite.
+fn solve_step(model: &HandArm, w: &mut Workspace, lambda: f64) -> bool {
+    let a = model.arm_dof();
+    // The arm block, summed over the fingers, damped.
+    for ii in 0..a {
+        for jj in ii..a {
+            let v: f64 = w.arm.iter().map(|cols| dot(&cols[ii], &cols[jj])).sum();
+            w.s[ii * a + jj] = v;
+            w.s[jj * a + ii] = v;
+        }
+        w.s[ii * a + ii] += lambda;
+    }
+    w.rhs.copy_from_slice(&w.ga);
+    // Each finger's block eliminated: S −= B D⁻¹ Bᵀ = WᵀW, rhs −= B D⁻¹ g = Wᵀz, with
+    // D = L Lᵀ, W = L⁻¹ Bᵀ, z = L⁻¹ g.
+    for k in 0..model.finger_count() {
+        let cols = &w.fingers[k];
+        let nk = cols.len();
+        let (d, wk, zk) = (&mut w.d[k], &mut w.w[k], &mut w.z[k]);
+        for ii in 0..nk {
+            for jj in ii..nk {
+                let v = dot(&cols[ii], &cols[jj]);
+                d[ii * nk + jj] = v;
+                d[jj * nk + ii] = v;
+            }
+            d[ii * nk + ii] += lambda;
+        }
+        if !cholesky_factor(d, nk) {
+            return false;
+        }
+        // W column by column (each column is one arm joint's coupling).
+        for aa in 0..a {
+            let col = &mut w.col[..nk];
+            for (ii, v) in col.iter_mut().enumerate() {
+                *v = dot(&w.arm[k][aa], &cols[ii]);
+            }
+            forward(d, col, nk);
+            for ii in 0..nk {
+                wk[ii * a + aa] = col[ii];
+            }
+        }
+        zk.copy_from_slice(&w.gf[k]);
+        forward(d, zk, nk);
+        for ii in 0..a {
+            for jj in ii..a {
+                let mut v = 0.0;
+                for t in 0..nk {
+                    v += wk[t * a + ii] * wk[t * a + jj];
+                }
+                w.s[ii * a + jj] -= v;
+                if jj != ii {
+                    w.s[jj * a + ii] -= v;
+                }
+            }
+            let mut v = 0.0;
+            for t in 0..nk {
+                v += wk[t * a + ii] * zk[t];
+            }
+            w.rhs[ii] -= v;
+        }
+    }
+    if !cholesky_solve(&mut w.s, &w.rhs, &mut w.dq[..a], a) {
+        return false;
+    }
+    // Back to each finger: Lᵀ Δq_k = z − W Δq_arm.
+    let (dq_arm, dq_fingers) = w.dq.split_at_mut(a);
+    for k in 0..model.finger_count() {
+        let start = model.finger_start(k) - a;
+        let nk = w.z[k].len();
+        let out = &mut dq_fingers[start..start + nk];
+        for (ii, v) in out.iter_mut().enumerate() {
+            let mut x = w.z[k][ii];
+            for (aa, dqa) in dq_arm.iter().enumerate() {
+                x -= w.w[k][ii * a + aa] * dqa;
+            }
+            *v = x;
+        }
+        backward(&w.d[k], out, nk);
+    }
+    true
+}
+
+/// Holds joint `col` for this step: its Jacobian column and right-hand side become zero.
+/// Returns whether it was not held already.
+fn hold(model: &HandArm, w: &mut Workspace, col: usize) -> bool {
+    let a = model.arm_dof();
+    if col < a {
+        let was = w.ga[col] != 0.0 || w.arm.iter().any(|cols| cols[col] != [0.0; ROWS]);
+        w.arm.iter_mut().for_each(|cols| cols[col] = [0.0; ROWS]);
+        w.ga[col] = 0.0;
+        was
+    } else {
+        let (k, ii) = model.finger_joint(col);
+        let was = w.gf[k][ii] != 0.0 || w.fingers[k][ii] != [0.0; ROWS];
+        w.fingers[k][ii] = [0.0; ROWS];
+        w.gf[k][ii] = 0.0;
+        was
+    }
+}
+
+/// Factors a symmetric positive-definite `h` (n × n, row-major) in place: its lower triangle
+/// becomes L with `h = L Lᵀ`. Returns false when `h` is not positive definite.
+fn cholesky_factor(h: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = h[j * n + j];
+        for k in 0..j {
+            d -= h[j * n + k] * h[j * n + k];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        h[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = h[i * n + j];
+            for k in 0..j {
+                s -= h[i * n + k] * h[j * n + k];
+            }
+            h[i * n + j] = s / d;
+        }
+    }
+    true
+}
+
+impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
+    /// One LM iteration of the start whose turn it is in the race.
+    fn step(&mut self) -> Status {
+        if self.status != Status::Running {
+            return self.status;
+        }
+        if self.members.is_empty() {
+            self.new_batch(Vec::new());
+            if self.status != Status::Running {
+                return self.status;
+            }
+        }
+        let i = self.members[self.cursor];
+        self.lm_step(i);
+        self.iterations += 1;
+        let eps = self.params.tolerances.epsilon;
+        let delta = self.params.tolerances.delta;
+        let lambda_max = self.params.lambda_max;
+        {
+            let c = &mut self.candidates[i];
+            c.age += 1;
+            if c.lambda > lambda_max {
+                c.stalled = true;
+            }
+            if c.age % 10 == 0 {
+                if let Some(fa) = c.f_ant {
+                    if (fa - c.f) / c.f < delta {
+                        c.stalled = true;
+                    }
+                }
+                c.f_ant = Some(c.f);
+            }
+        }
+        self.keep_best(i);
+        if self.candidates[i].f < eps {
+            self.best_q.copy_from_slice(&self.candidates[i].q);
+            self.best_f = self.candidates[i].f;
+            self.status = Status::Found;
+            return self.status;
+        }
+        if self.iterations >= self.params.tolerances.max_iterations {
+            self.status = Status::NotFound;
+            return self.status;
+        }
+        // The schedule: this member's turn goes on, passes to the next, or the round ends.
+        self.used += 1;
+        let stalled = self.candidates[i].stalled;
+        if self.round == 0 {
+            if stalled {
+                self.members.clear(); // the last one left stalled: a new batch next step
+            }
+        } else if stalled || self.used >= self.round {
+            self.cursor += 1;
+            self.used = 0;
+            if self.cursor >= self.members.len() {
+                self.end_round();
+            }
+        }
+        self.status
+    }
+
+    fn status(&self) -> Status {
+        self.status
+    }
+
+    fn iterations(&self) -> u32 {
+        self.iterations
+    }
+
+    /// Batches after the first.
+    fn retrials(&self) -> u32 {
+        self.batches.saturating_sub(1)
+    }
+
+    fn joints(&self) -> &[f32] {
+        &self.best_q
+    }
+
+    fn objective(&self) -> f32 {
+        self.best_f
+    }
+
+    fn solution(&self) -> Solution {
+        Solution::judge(
+            self.model.borrow(),
+            &self.targets,
+            self.best_q.clone(),
+            self.iterations,
+            self.retrials(),
+            &self.params.tolerances,
+        )
+    }
+}
+
+/// Solves `grasp` with the fast solver: [`FastSolver`] run to the end.
+pub fn solve_fast(
+    model: &HandArm,
+    grasp: &Grasp,
+    params: FastParams,
+    start: Start,
+) -> Result<Solution> {
+    Ok(FastSolver::new(model, grasp, params, start)?.run())
+}

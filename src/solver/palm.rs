@@ -1,0 +1,299 @@
+//! Starts taken from the grasp itself, for any model with three fingers or more: where would
+//! the palm have to be for the fingertips, in a natural finger posture, to sit on their targets?
+//!
+//! 1. The hand frame `H = F(A−1)·Rz(θA)` (θA in finger 1's convention) carries every finger
+//!    rigidly for given finger joints. With the fingers at mid-range, the fingertips (and a
+//!    point along each fingertip's z axis, so that the normals count too) are fixed points in H.
+//! 2. Horn's quaternion method fits the rigid motion taking those points to the targets (and
+//!    points along the targets' z axes): the palm pose that best matches the grasp.
+//! 3. The arm alone (A joints, 6 error rows) is solved for that palm pose by damped least
+//!    squares from a few starts; the best arm configurations, fingers at mid-range, are the
+//!    grasp's starts. They land in the right arm branch far more often than a sequence point.
+
+use glam::{DQuat, DVec3, Mat3, Quat, Vec3};
+
+use super::common::start_configuration;
+use super::lsq::{cholesky_solve, rotation_log};
+use crate::kinematics::{HandArm, Pose};
+
+/// How far along a fingertip's z axis (the contact normal) the second point of each finger is
+/// taken (mm): it makes the fit respect the normals' directions.
+const NORMAL_ARM_MM: f32 = 40.0;
+/// Arm starts tried for the palm pose: mid-range, then this many points of the start sequence.
+const ARM_STARTS: u64 = 3;
+/// Iterations of each arm solve.
+const ARM_ITERATIONS: u32 = 15;
+/// At most this many grasp starts are returned.
+const MAX_STARTS: usize = 2;
+
+/// The hand frame of a configuration: `F(A−1)·Rz(θA)`.
+fn hand_frame(arm_last: &Pose, theta_a: f32) -> Pose {
+    arm_last.mul(&Pose::rz_then(theta_a, &Pose::IDENTITY))
+}
+
+/// Starts for the grasp `targets`: arm configurations that put the palm where the fitted pose
+/// says, fingers at mid-range, best first. Empty for hands of fewer than three fingers.
+#[must_use]
+pub fn grasp_starts(model: &HandArm, targets: &[Pose], weight_l: f32) -> Vec<Vec<f32>> {
+    let k = model.finger_count();
+    let a = model.arm_dof();
+    if k < 3 || targets.len() != k {
+        return Vec::new();
+    }
+    let mid = model.mid_configuration();
+    let frames = model.forward(&mid);
+    let to_hand = hand_frame(&frames.arm[a - 1], mid[a - 1]).inverse();
+    let mut local = Vec::with_capacity(2 * k);
+    let mut world = Vec::with_capacity(2 * k);
+    for (f, t) in targets.iter().enumerate() {
+        let tip = frames.tip(f);
+        for s in [0.0, NORMAL_ARM_MM] {
+            let p = tip.pos + tip.z_axis() * s;
+            local.push(to_hand.rot * p + to_hand.pos);
+            world.push(t.pos + t.z_axis() * s);
+        }
+    }
+    let Some(palm) = fit_rigid(&local, &world) else {
+        return Vec::new();
+    };
+    let mut found: Vec<(f32, Vec<f32>)> = Vec::new();
+    for index in 0..=ARM_STARTS {
+        let mut q = if index == 0 {
+            mid.clone()
+        } else {
+            start_configuration(model, index)
+        };
+        q[a..].copy_from_slice(&mid[a..]);
+        let e2 = solve_arm(model, &palm, weight_l, &mut q);
+        if e2.is_finite()
+            && !found
+                .iter()
+                .any(|(_, p)| p.iter().zip(&q).take(a).all(|(x, y)| (x - y).abs() < 0.2))
+        {
+            found.push((e2, q));
+        }
+    }
+    found.sort_by(|x, y| x.0.total_cmp(&y.0));
+    found.into_iter().take(MAX_STARTS).map(|(_, q)| q).collect()
+}
+
+/// The rigid motion `x ↦ R x + p` that best takes `from` onto `to` (least squares), by Horn's
+/// quaternion method; `None` when the points do not fix a rotation.
+fn fit_rigid(from: &[Vec3], to: &[Vec3]) -> Option<Pose> {
+    let n = from.len() as f64;
+    let cf = from.iter().map(|v| v.as_dvec3()).sum::<DVec3>() / n;
+    let ct = to.iter().map(|v| v.as_dvec3()).sum::<DVec3>() / n;
+    let mut s = [[0.0f64; 3]; 3];
+    for (a, b) in from.iter().zip(to) {
+        let (a, b) = (a.as_dvec3() - cf, b.as_dvec3() - ct);
+        let (a, b) = (a.to_array(), b.to_array());
+        for (i, ai) in a.iter().enumerate() {
+            for (j, bj) in b.iter().enumerate() {
+                s[i][j] += ai * bj;
+            }
+        }
+    }
+    let [[sxx, sxy, sxz], [syx, syy, syz], [szx, szy, szz]] = s;
+    let mut m = [
+        [sxx + syy + szz, syz - szy, szx - sxz, sxy - syx],
+        [syz - szy, sxx - syy - szz, sxy + syx, szx + sxz],
+        [szx - sxz, sxy + syx, -sxx + syy - szz, syz + szy],
+        [sxy - syx, szx + sxz, syz + szy, -sxx - syy + szz],
+    ];
+    let (values, vectors) = jacobi_eigen(&mut m);
+    let best = (0..4).max_by(|&i, &j| values[i].total_cmp(&values[j]))?;
+    let mut sorted = values;
+    sorted.sort_by(f64::total_cmp);
+    if !(sorted[3] - sorted[2]).is_finite()
+        || sorted[3] - sorted[2] < 1e-9 * sorted[3].abs().max(1.0)
+    {
+        return None;
+    }
+    let v = [
+        vectors[0][best],
+        vectors[1][best],
+        vectors[2][best],
+        vectors[3][best],
+    ];
+    let q = DQuat::from_xyzw(v[1], v[2], v[3], v[0]).normalize();
+    let rot = Mat3::from_quat(Quat::from_xyzw(
+        q.x as f32, q.y as f32, q.z as f32, q.w as f32,
+    ));
+    let pos = (ct - q * cf).as_vec3();
+    (rot.is_finite() && pos.is_finite()).then(|| Pose::new(rot, pos))
+}
+
+/// Eigenvalues and eigenvectors (columns) of a symmetric 4 × 4 matrix by cyclic Jacobi
+/// rotations (destroys `m`).
+#[allow(clippy::needless_range_loop)] // the rotations read as the algebra writes them
+fn jacobi_eigen(m: &mut [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
+    let mut v = [[0.0f64; 4]; 4];
+    for (i, row) in v.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    for _ in 0..50 {
+        let off: f64 = (0..4)
+            .flat_map(|i| (0..4).map(move |j| (i, j)))
+            .filter(|(i, j)| i != j)
+            .map(|(i, j)| m[i][j] * m[i][j])
+            .sum();
+        if off < 1e-30 {
+            break;
+        }
+        for p in 0..3 {
+            for q in p + 1..4 {
+                if m[p][q].abs() < 1e-300 {
+                    continue;
+                }
+                let theta = (m[q][q] - m[p][p]) / (2.0 * m[p][q]);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..4 {
+                    let (mkp, mkq) = (m[k][p], m[k][q]);
+                    m[k][p] = c * mkp - s * mkq;
+                    m[k][q] = s * mkp + c * mkq;
+                }
+                for k in 0..4 {
+                    let (mpk, mqk) = (m[p][k], m[q][k]);
+                    m[p][k] = c * mpk - s * mqk;
+                    m[q][k] = s * mpk + c * mqk;
+                }
+                for row in &mut v {
+                    let (vkp, vkq) = (row[p], row[q]);
+                    row[p] = c * vkp - s * vkq;
+                    row[q] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+    ([m[0][0], m[1][1], m[2][2], m[3][3]], v)
+}
+
+/// Damped least squares on the arm's joints (the first A of `q`, changed in place) so that the
+/// hand frame reaches `palm`; returns the final squared error (position over L, rotation
+/// weighted π/2, as the fingertips' errors).
+fn solve_arm(model: &HandArm, palm: &Pose, weight_l: f32, q: &mut [f32]) -> f32 {
+    let a = model.arm_dof();
+    let half_pi = std::f32::consts::FRAC_PI_2;
+    let mut arm = Vec::with_capacity(a);
+    let error = |arm: &[Pose], q: &[f32]| {
+        let h = hand_frame(&arm[a - 1], q[a - 1]);
+        let dp = (palm.pos - h.pos) / weight_l;
+        let w = rotation_log(palm.rot * h.rot.transpose()) * half_pi;
+        (h, [dp.x, dp.y, dp.z, w.x, w.y, w.z])
+    };
+    let e2 = |e: &[f32; 6]| e.iter().map(|v| v * v).sum::<f32>();
+    model.arm_forward_into(q, &mut arm);
+    let (mut h, mut e) = error(&arm, q);
+    let mut lambda = 1e-2f64;
+    let mut jac = vec![[0.0f32; 6]; a];
+    let mut normal = vec![0.0f64; a * a];
+    let mut g = vec![0.0f64; a];
+    let mut dq = vec![0.0f64; a];
+    let mut trial = q.to_vec();
+    for _ in 0..ARM_ITERATIONS {
+        if e2(&e) < 1e-6 {
+            break;
+        }
+        for (j, col) in jac.iter_mut().enumerate() {
+            let z = arm[j].z_axis();
+            let dp = z.cross(h.pos - arm[j].pos) / weight_l;
+            let dr = z * half_pi;
+            *col = [dp.x, dp.y, dp.z, dr.x, dr.y, dr.z];
+        }
+        for i in 0..a {
+            g[i] = (0..6).map(|r| f64::from(jac[i][r]) * f64::from(e[r])).sum();
+            for j in 0..a {
+                normal[i * a + j] = (0..6)
+                    .map(|r| f64::from(jac[i][r]) * f64::from(jac[j][r]))
+                    .sum::<f64>()
+                    + if i == j { lambda } else { 0.0 };
+            }
+        }
+        if !cholesky_solve(&mut normal, &g, &mut dq, a) {
+            lambda *= 4.0;
+            continue;
+        }
+        for j in 0..a {
+            let (lo, hi) = model.limits(j);
+            trial[j] = (q[j] + dq[j] as f32).clamp(lo, hi);
+        }
+        model.arm_forward_into(&trial, &mut arm);
+        let (h2, e_new) = error(&arm, &trial);
+        if e2(&e_new) < e2(&e) {
+            q[..a].copy_from_slice(&trial[..a]);
+            h = h2;
+            e = e_new;
+            lambda = (lambda / 3.0).max(1e-9);
+        } else {
+            lambda *= 4.0;
+            model.arm_forward_into(q, &mut arm);
+        }
+    }
+    e2(&e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::random_grasps;
+    use crate::kinematics::rx90_mai;
+
+    #[test]
+    fn the_fit_recovers_a_rigid_motion() {
+        let pts: Vec<Vec3> = [
+            [0.0, 0.0, 0.0],
+            [100.0, 0.0, 10.0],
+            [0.0, 80.0, -20.0],
+            [30.0, 40.0, 90.0],
+        ]
+        .iter()
+        .map(|p| Vec3::from(*p))
+        .collect();
+        let rot = Mat3::from_axis_angle(Vec3::new(0.3, -0.5, 0.8).normalize(), 2.1);
+        let pos = Vec3::new(400.0, -120.0, 650.0);
+        let moved: Vec<Vec3> = pts.iter().map(|p| rot * *p + pos).collect();
+        let fit = fit_rigid(&pts, &moved).unwrap();
+        assert!((fit.pos - pos).length() < 1e-3, "{:?}", fit.pos);
+        assert!(
+            (fit.rot - rot).abs_diff_eq(Mat3::ZERO, 1e-5),
+            "{:?}",
+            fit.rot
+        );
+        // Collinear points do not fix a rotation.
+        let line: Vec<Vec3> = (0..4).map(|i| Vec3::X * i as f32).collect();
+        assert!(fit_rigid(&line, &line).is_none());
+    }
+
+    #[test]
+    fn the_arm_reaches_a_palm_pose_it_can_reach() {
+        // The palm pose of a random configuration: the arm solve gets there from a start.
+        let model = rx90_mai();
+        let a = model.arm_dof();
+        for (q, _) in random_grasps(&model, 5, 10) {
+            let frames = model.forward(&q);
+            let palm = hand_frame(&frames.arm[a - 1], q[a - 1]);
+            let best = (0..=ARM_STARTS)
+                .map(|i| {
+                    let mut s = start_configuration(&model, i.max(1));
+                    solve_arm(&model, &palm, 80.0, &mut s)
+                })
+                .fold(f32::INFINITY, f32::min);
+            assert!(best < 1e-3, "palm pose error {best}");
+        }
+    }
+
+    #[test]
+    fn grasp_starts_are_inside_the_limits() {
+        let model = rx90_mai();
+        for (_, g) in random_grasps(&model, 9, 10) {
+            let starts = grasp_starts(&model, g.targets(), 80.0);
+            assert!(!starts.is_empty());
+            for s in starts {
+                model.check_joints(&s, 0.0).unwrap();
+            }
+        }
+    }
+}
