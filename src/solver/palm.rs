@@ -64,7 +64,7 @@ pub fn grasp_starts(model: &HandArm, targets: &[Pose], weight_l: f32) -> Vec<Vec
             start_configuration(model, index)
         };
         q[a..].copy_from_slice(&mid[a..]);
-        let e2 = solve_arm(model, &palm, weight_l, &mut q);
+        let e2 = solve_arm(model, &palm, weight_l, &mut q, ARM_ITERATIONS);
         if e2.is_finite()
             && !found
                 .iter()
@@ -174,7 +174,7 @@ fn jacobi_eigen(m: &mut [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
 /// Damped least squares on the arm's joints (the first A of `q`, changed in place) so that the
 /// hand frame reaches `palm`; returns the final squared error (position over L, rotation
 /// weighted π/2, as the fingertips' errors).
-fn solve_arm(model: &HandArm, palm: &Pose, weight_l: f32, q: &mut [f32]) -> f32 {
+fn solve_arm(model: &HandArm, palm: &Pose, weight_l: f32, q: &mut [f32], iterations: u32) -> f32 {
     let a = model.arm_dof();
     let half_pi = std::f32::consts::FRAC_PI_2;
     let mut arm = Vec::with_capacity(a);
@@ -193,7 +193,7 @@ fn solve_arm(model: &HandArm, palm: &Pose, weight_l: f32, q: &mut [f32]) -> f32 
     let mut g = vec![0.0f64; a];
     let mut dq = vec![0.0f64; a];
     let mut trial = q.to_vec();
-    for _ in 0..ARM_ITERATIONS {
+    for _ in 0..iterations {
         if e2(&e) < 1e-6 {
             break;
         }
@@ -269,16 +269,18 @@ mod tests {
 
     #[test]
     fn the_arm_reaches_a_palm_pose_it_can_reach() {
-        // The palm pose of a random configuration: the arm solve gets there from a start.
+        // The palm pose of a random configuration: the arm solve, given enough iterations,
+        // gets there from one of a few starts (the grasp starts use fewer: a start need not
+        // be exact).
         let model = rx90_mai();
         let a = model.arm_dof();
         for (q, _) in random_grasps(&model, 5, 10) {
             let frames = model.forward(&q);
             let palm = hand_frame(&frames.arm[a - 1], q[a - 1]);
-            let best = (0..=ARM_STARTS)
+            let best = (1..=8)
                 .map(|i| {
-                    let mut s = start_configuration(&model, i.max(1));
-                    solve_arm(&model, &palm, 80.0, &mut s)
+                    let mut s = start_configuration(&model, i);
+                    solve_arm(&model, &palm, 80.0, &mut s, 100)
                 })
                 .fold(f32::INFINITY, f32::min);
             assert!(best < 1e-3, "palm pose error {best}");
