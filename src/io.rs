@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
 use crate::kinematics::Pose;
-use crate::solver::{Solution, SolverConfig, Start};
+use crate::solver::{Deadline, Solution, SolverConfig, Start};
 
 /// JSON form of one fingertip target. Unknown keys are ignored.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -226,6 +226,12 @@ pub enum AnswerLine {
         retrials: u32,
         /// Mean objective F of `joints`.
         objective: f32,
+        /// What ended a solve that found nothing: `iterations`, `time` or `unreachable`.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        ended: Option<&'static str>,
+        /// Why an unreachable grasp is (the fingers, the distance and the bound, mm).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        reason: Option<String>,
         /// Time of the solve (µs), where measured.
         #[serde(skip_serializing_if = "Option::is_none")]
         micros: Option<u64>,
@@ -258,6 +264,8 @@ impl AnswerLine {
             iterations: sol.iterations,
             retrials: sol.retrials,
             objective: sol.objective,
+            ended: (!sol.found).then(|| sol.ended.name()),
+            reason: sol.ended.reason().map(str::to_string),
             micros,
         }
     }
@@ -281,6 +289,27 @@ impl AnswerLine {
     }
 }
 
+/// Solves grasp `index` of a grasp file (as parsed: the grasp or its error) from `start`, with
+/// `config` and, if given, a wall-clock budget `(ms, clock)`; errors name `grasps[index]`.
+/// One grasp of [`SolveEach`]; callers that solve grasps in parallel use it directly.
+pub fn solve_grasp(
+    model: &crate::HandArm,
+    index: usize,
+    grasp: Result<Grasp>,
+    config: &SolverConfig,
+    start: Start,
+    budget: Option<(f64, fn() -> f64)>,
+) -> Result<Solution> {
+    grasp.and_then(|g| {
+        let deadline = budget
+            .map(|(ms, clock)| Deadline::after_ms(ms, clock))
+            .transpose()?;
+        config
+            .solve_within(model, &g, start, deadline.as_ref())
+            .map_err(|e| e.within(&format!("grasps[{index}]")))
+    })
+}
+
 /// Solves grasps in order, each from the default start or, with `warm_start`, from the previous
 /// grasp's answer (found or not; a grasp that could not be read keeps the one before). An error
 /// names its grasp (`grasps[i]...`). The driver of `graspik solve` and `Model.solveGraspFile`.
@@ -288,6 +317,7 @@ pub struct SolveEach<'a> {
     model: &'a crate::HandArm,
     config: SolverConfig,
     warm_start: bool,
+    budget: Option<(f64, fn() -> f64)>,
     grasps: std::iter::Enumerate<std::vec::IntoIter<Result<Grasp>>>,
     previous: Option<Vec<f32>>,
 }
@@ -305,9 +335,18 @@ impl<'a> SolveEach<'a> {
             model,
             config,
             warm_start,
+            budget: None,
             grasps: grasps.into_iter().enumerate(),
             previous: None,
         }
+    }
+
+    /// Each solve within `budget_ms` of wall-clock time on `clock` (ms); the error names
+    /// `budget_ms` unless it is in (0, 10⁷].
+    pub fn within(mut self, budget_ms: f64, clock: fn() -> f64) -> Result<SolveEach<'a>> {
+        Deadline::after_ms(budget_ms, clock)?;
+        self.budget = Some((budget_ms, clock));
+        Ok(self)
     }
 }
 
@@ -320,11 +359,7 @@ impl Iterator for SolveEach<'_> {
             (Some(q), true) => Start::From(q.clone()),
             _ => Start::Sequence,
         };
-        let solved = grasp.and_then(|g| {
-            self.config
-                .solve(self.model, &g, start)
-                .map_err(|e| e.within(&format!("grasps[{i}]")))
-        });
+        let solved = solve_grasp(self.model, i, grasp, &self.config, start, self.budget);
         if let Ok(sol) = &solved {
             self.previous = Some(sol.joints.clone());
         }

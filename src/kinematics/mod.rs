@@ -1,8 +1,10 @@
-//! Kinematics layer: DH rows, the hand-arm tree, forward kinematics and the preset.
+//! Kinematics layer: DH rows, the hand-arm tree, forward kinematics, reach bounds and the
+//! preset.
 
 mod model;
 mod pose;
 mod preset;
+mod reach;
 
 pub use model::{
     DhRow, DhSpec, Finger, FingerSpec, HandArm, HandArmSpec, Joint, JointSpec, TreeFrames,
@@ -10,3 +12,4 @@ pub use model::{
 };
 pub use pose::{orthonormality_error, orthonormalize, Pose};
 pub use preset::{rx90_mai, rx90_mai_spec};
+pub use reach::{OutOfReach, ReachBounds};

@@ -172,11 +172,54 @@ pub struct FingerError {
     pub objective: f32,
 }
 
+/// What ended a solve.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Ending {
+    /// F < ε: found.
+    #[default]
+    Converged,
+    /// I_max iterations without reaching ε.
+    Iterations,
+    /// The wall-clock budget ran out first.
+    Time,
+    /// The grasp breaks the model's reach bounds: no configuration reaches it (the reason
+    /// names the fingers, the distance and the bound).
+    Unreachable(String),
+    /// Stopped before the end (a solution asked for while the solver still runs).
+    Running,
+}
+
+impl Ending {
+    /// `converged`, `iterations`, `time`, `unreachable` or `running`.
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            Ending::Converged => "converged",
+            Ending::Iterations => "iterations",
+            Ending::Time => "time",
+            Ending::Unreachable(_) => "unreachable",
+            Ending::Running => "running",
+        }
+    }
+
+    /// The reason of an unreachable grasp.
+    #[must_use]
+    pub fn reason(&self) -> Option<&str> {
+        match self {
+            Ending::Unreachable(r) => Some(r),
+            _ => None,
+        }
+    }
+}
+
 /// The answer of a solve.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Solution {
     /// Whether the forward kinematics of `joints` meets ε.
     pub found: bool,
+    /// What ended the solve: `Converged` exactly when `found`.
+    pub ended: Ending,
     /// The configuration (radians), always inside the limits: the converged one, or when not
     /// found the best one seen.
     pub joints: Vec<f32>,
@@ -204,8 +247,16 @@ impl Solution {
     ) -> Solution {
         let fingers = finger_errors(model, targets, &joints, tolerances.weight_l);
         let objective = fingers.iter().map(|e| e.objective).sum::<f32>() / fingers.len() as f32;
+        let found = objective < tolerances.epsilon && model.check_joints(&joints, 0.0).is_ok();
         Solution {
-            found: objective < tolerances.epsilon && model.check_joints(&joints, 0.0).is_ok(),
+            found,
+            ended: if found {
+                Ending::Converged
+            } else if iterations >= tolerances.max_iterations {
+                Ending::Iterations
+            } else {
+                Ending::Running
+            },
             joints,
             iterations,
             retrials,
@@ -268,4 +319,76 @@ pub trait IkSolver {
         }
         self.solution()
     }
+
+    /// Steps until found, out of iterations or past `deadline` (checked every
+    /// [`DEADLINE_STRIDE`] iterations), and answers; a solve the clock ended says so
+    /// (`ended: Time`).
+    fn run_until(&mut self, deadline: Option<&Deadline>) -> Solution {
+        let Some(deadline) = deadline else {
+            return self.run();
+        };
+        let mut n = 0u32;
+        while self.status() == Status::Running {
+            self.step();
+            n += 1;
+            if n % DEADLINE_STRIDE == 0 && deadline.passed() {
+                let mut s = self.solution();
+                if !s.found {
+                    s.ended = Ending::Time;
+                }
+                return s;
+            }
+        }
+        self.solution()
+    }
+}
+
+/// Iterations between two looks at the clock (a few tens of microseconds of any solver).
+pub const DEADLINE_STRIDE: u32 = 8;
+
+/// The largest time budget accepted (ms): about three hours.
+pub const MAX_BUDGET_MS: f64 = 1.0e7;
+
+/// A wall-clock budget: a clock (ms, any origin) and when the budget ends on it. The core reads
+/// no clock of its own: natively [`system_clock_ms`], in the browser the page's.
+#[derive(Clone, Copy, Debug)]
+pub struct Deadline {
+    clock: fn() -> f64,
+    until_ms: f64,
+}
+
+impl Deadline {
+    /// A budget of `budget_ms` from now on `clock`; the error names `budget_ms` unless it is
+    /// a number of ms in (0, 10⁷].
+    pub fn after_ms(budget_ms: f64, clock: fn() -> f64) -> Result<Deadline> {
+        if !(budget_ms.is_finite() && budget_ms > 0.0 && budget_ms <= MAX_BUDGET_MS) {
+            return Err(Error::params(
+                "budget_ms",
+                format!("the time budget must be a number of ms in (0, {MAX_BUDGET_MS:.0e}], got {budget_ms}"),
+            ));
+        }
+        Ok(Deadline {
+            clock,
+            until_ms: clock() + budget_ms,
+        })
+    }
+
+    /// Whether the budget has run out.
+    #[must_use]
+    pub fn passed(&self) -> bool {
+        (self.clock)() >= self.until_ms
+    }
+}
+
+/// Milliseconds since the first call, from the operating system's monotonic clock (native
+/// targets; on wasm32 the caller passes the page's clock).
+#[cfg(not(target_arch = "wasm32"))]
+#[must_use]
+pub fn system_clock_ms() -> f64 {
+    static ORIGIN: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    ORIGIN
+        .get_or_init(std::time::Instant::now)
+        .elapsed()
+        .as_secs_f64()
+        * 1e3
 }

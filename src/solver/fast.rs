@@ -23,12 +23,12 @@ use std::borrow::Borrow;
 
 use serde::{Deserialize, Serialize};
 
-use super::common::{start_configuration, IkSolver, Solution, Start, Status, Tolerances};
+use super::common::{start_configuration, Ending, IkSolver, Solution, Start, Status, Tolerances};
 use super::lsq::{cholesky_solve, errors, ROWS};
 use super::palm::grasp_starts;
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
-use crate::kinematics::{HandArm, Pose, TreeFrames};
+use crate::kinematics::{HandArm, OutOfReach, Pose, ReachBounds, TreeFrames};
 
 /// Parameters of the fast solver.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -208,6 +208,8 @@ pub struct FastSolver<M: Borrow<HandArm>> {
     leading: bool,
     carried: bool,
     status: Status,
+    /// The reach bound the grasp breaks, if any (then no iteration runs).
+    unreachable: Option<OutOfReach>,
     /// The candidate that converged, or the best configuration seen.
     best_q: Vec<f32>,
     best_f: f32,
@@ -259,11 +261,19 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             leading: false,
             carried: false,
             status: Status::Running,
+            unreachable: None,
             best_q: vec![0.0; n],
             best_f: f32::INFINITY,
             work,
             model,
         };
+        // A grasp beyond the model's reach bounds is answered at once.
+        if let Some(why) = ReachBounds::of(s.model.borrow()).check(&s.targets) {
+            s.best_q = warm.unwrap_or_else(|| s.model.borrow().mid_configuration());
+            s.unreachable = Some(why);
+            s.status = Status::NotFound;
+            return Ok(s);
+        }
         let mut first: Vec<Vec<f32>> = warm.into_iter().collect();
         if params.grasp_starts {
             first.extend(grasp_starts(
@@ -736,14 +746,18 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
     }
 
     fn solution(&self) -> Solution {
-        Solution::judge(
+        let mut s = Solution::judge(
             self.model.borrow(),
             &self.targets,
             self.best_q.clone(),
             self.iterations,
             self.retrials(),
             &self.params.tolerances,
-        )
+        );
+        if let Some(why) = &self.unreachable {
+            s.ended = Ending::Unreachable(why.to_string());
+        }
+        s
     }
 }
 

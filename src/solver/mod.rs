@@ -19,9 +19,12 @@ pub mod sampling;
 
 use std::borrow::Borrow;
 
+#[cfg(not(target_arch = "wasm32"))]
+pub use common::system_clock_ms;
 pub use common::{
-    finger_errors, start_configuration, FingerError, IkSolver, Solution, Start, Status, Tolerances,
-    MAX_DELTA, MAX_EPSILON, MAX_ITERATIONS, MAX_WEIGHT_L_MM,
+    finger_errors, start_configuration, Deadline, Ending, FingerError, IkSolver, Solution, Start,
+    Status, Tolerances, DEADLINE_STRIDE, MAX_BUDGET_MS, MAX_DELTA, MAX_EPSILON, MAX_ITERATIONS,
+    MAX_WEIGHT_L_MM,
 };
 pub use dls::{solve_dls, DlsParams, DlsSolver};
 pub use fast::{solve_fast, FastParams, FastSolver};
@@ -159,6 +162,20 @@ impl SolverConfig {
             SolverConfig::Dls(d) => Box::new(DlsSolver::new(model, grasp, *d, start)?),
             SolverConfig::Fast(f) => Box::new(FastSolver::new(model, grasp, *f, start)?),
         })
+    }
+
+    /// Solves `grasp` from `start` to the end, or until `deadline` (then `ended: Time`).
+    pub fn solve_within(
+        &self,
+        model: &HandArm,
+        grasp: &Grasp,
+        start: Start,
+        deadline: Option<&Deadline>,
+    ) -> Result<Solution> {
+        match deadline {
+            None => self.solve(model, grasp, start),
+            Some(d) => Ok(self.solver(model, grasp, start)?.run_until(Some(d))),
+        }
     }
 
     /// Solves `grasp` from `start` to the end.

@@ -8,11 +8,12 @@ use std::time::Instant;
 
 use clap::Args;
 use graspik::experiment;
-use graspik::io::{parse_grasp_file, AnswerLine, GraspSpec, SolveEach};
+use graspik::io::{parse_grasp_file, solve_grasp, AnswerLine, GraspSpec, SolveEach};
 use graspik::to_degrees;
+use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::cli::{load_model, runners, LimitsArg, SolveOptions, SolverArg};
+use crate::cli::{load_model, pool, runners, LimitsArg, SolveOptions, SolverArg};
 
 /// `graspik solve`.
 #[derive(Args, Debug)]
@@ -53,11 +54,10 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, String> {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let mut bad = 0usize;
-    let mut answers = SolveEach::new(&model, grasps, runner.config, a.warm_start);
-    for i in 0.. {
-        let t = Instant::now();
-        let Some(solved) = answers.next() else { break };
-        let micros = t.elapsed().as_micros() as u64;
+    let budget = runner
+        .budget_ms
+        .map(|ms| (ms, graspik::solver::system_clock_ms as fn() -> f64));
+    let mut emit = |i: usize, solved: graspik::Result<graspik::Solution>, micros: u64| {
         let line = match solved {
             Ok(sol) => AnswerLine::solved(&sol, Some(micros)),
             Err(e) => {
@@ -67,7 +67,41 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, String> {
             }
         }
         .to_json();
-        writeln!(out, "{line}").map_err(|e| format!("cannot write stdout: {e}"))?;
+        writeln!(out, "{line}").map_err(|e| format!("cannot write stdout: {e}"))
+    };
+    if a.opts.threads == 1 {
+        // One after the other, each line written as soon as it is solved.
+        let mut each = SolveEach::new(&model, grasps, runner.config, a.warm_start);
+        if let Some((ms, clock)) = budget {
+            each = each.within(ms, clock).map_err(|e| e.to_string())?;
+        }
+        for i in 0.. {
+            let t = Instant::now();
+            let Some(solved) = each.next() else { break };
+            emit(i, solved, t.elapsed().as_micros() as u64)?;
+        }
+    } else {
+        if a.warm_start {
+            return Err(
+                "--warm-start solves the grasps in order, each from the previous answer: it takes --threads 1"
+                    .into(),
+            );
+        }
+        let answers: Vec<_> = pool(a.opts.threads)?.install(|| {
+            grasps
+                .into_par_iter()
+                .enumerate()
+                .map(|(i, g)| {
+                    let t = Instant::now();
+                    let start = graspik::Start::Sequence;
+                    let r = solve_grasp(&model, i, g, &runner.config, start, budget);
+                    (r, t.elapsed().as_micros() as u64)
+                })
+                .collect()
+        });
+        for (i, (solved, micros)) in answers.into_iter().enumerate() {
+            emit(i, solved, micros)?;
+        }
     }
     out.flush()
         .map_err(|e| format!("cannot write stdout: {e}"))?;

@@ -105,13 +105,51 @@ pub struct SolveOptions {
     /// Iteration budget of the fast solver (LM iterations over all its starts).
     #[arg(long, default_value_t = FastParams::default().tolerances.max_iterations)]
     pub fast_max_iterations: u32,
+    /// Wall-clock budget of each solve (ms), beside the iteration budgets: a solve that runs
+    /// out of it answers "not found" with `"ended": "time"`.
+    #[arg(long, value_name = "MS")]
+    pub budget_ms: Option<f64>,
+    /// Threads solving grasps in parallel (0: one per core). Answers keep the input's order
+    /// and are the same as with one thread.
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
 }
 
-/// One solver configuration of a run: a method and its parameters.
+/// One solver configuration of a run: a method and its parameters, and the time budget.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Runner {
     /// The method and its parameters.
     pub config: SolverConfig,
+    /// Wall-clock budget of each solve (ms).
+    pub budget_ms: Option<f64>,
+}
+
+impl Runner {
+    /// Solves `grasp` from `start` within the budget (the system clock).
+    pub fn solve(
+        &self,
+        model: &HandArm,
+        grasp: &graspik::Grasp,
+        start: graspik::Start,
+    ) -> graspik::Result<graspik::Solution> {
+        let deadline = self
+            .budget_ms
+            .map(|ms| graspik::solver::Deadline::after_ms(ms, graspik::solver::system_clock_ms))
+            .transpose()?;
+        self.config
+            .solve_within(model, grasp, start, deadline.as_ref())
+    }
+}
+
+/// A pool of `threads` threads (0: one per core) for batches of solves.
+pub fn pool(threads: usize) -> Result<rayon::ThreadPool, String> {
+    if threads > 1024 {
+        return Err(format!("--threads must be from 0 to 1024, got {threads}"));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))
 }
 
 impl Runner {
@@ -170,6 +208,11 @@ pub fn runners(
     };
     fast.validate()
         .map_err(|e| format!("{e} (--fast-max-iterations)"))?;
+    if let Some(ms) = opts.budget_ms {
+        graspik::solver::Deadline::after_ms(ms, graspik::solver::system_clock_ms)
+            .map_err(|e| format!("{e} (--budget-ms)"))?;
+    }
+    let budget_ms = opts.budget_ms;
     let mut out = Vec::new();
     for method in solver.methods() {
         match method {
@@ -177,14 +220,17 @@ pub fn runners(
                 for mode in limits.modes() {
                     out.push(Runner {
                         config: method.config(paper, mode),
+                        budget_ms,
                     });
                 }
             }
             Method::Dls => out.push(Runner {
                 config: method.config(dls, LimitMode::Exact),
+                budget_ms,
             }),
             Method::Fast => out.push(Runner {
                 config: method.config(fast, LimitMode::Exact),
+                budget_ms,
             }),
         }
     }

@@ -10,8 +10,10 @@ use graspik::{Grasp, HandArm, Solution, Start};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 
-use crate::cli::{load_model, runners, LimitsArg, Runner, SolveOptions, SolverArg};
+use crate::cli::{load_model, pool, runners, LimitsArg, Runner, SolveOptions, SolverArg};
 use crate::stats::{histogram, Dist, Table};
+use rayon::prelude::*;
+use rayon::ThreadPool;
 
 /// `graspik validate`.
 #[derive(Args, Debug)]
@@ -98,6 +100,11 @@ struct Summary {
     retrials: Dist,
     millis: Dist,
     total_seconds: f64,
+    /// Wall-clock time of the whole batch (all threads) and the throughput it gives.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    wall_seconds: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    grasps_per_second: Option<f64>,
 }
 
 impl Summary {
@@ -115,7 +122,15 @@ impl Summary {
             retrials: Dist::of(&f(|r| f64::from(r.retrials))),
             millis: Dist::of(&f(|r| r.micros / 1000.0)),
             total_seconds: rec.iter().map(|r| r.micros).sum::<f64>() / 1e6,
+            wall_seconds: None,
+            grasps_per_second: None,
         }
+    }
+
+    fn with_wall(mut self, seconds: f64) -> Summary {
+        self.wall_seconds = Some(seconds);
+        self.grasps_per_second = Some(self.solves as f64 / seconds.max(1e-9));
+        self
     }
 }
 
@@ -144,7 +159,6 @@ fn timed(
 ) -> Result<(Solution, f64), String> {
     let t = Instant::now();
     let sol = runner
-        .config
         .solve(model, grasp, start)
         .map_err(|e| e.to_string())?;
     Ok((sol, t.elapsed().as_secs_f64() * 1e6))
@@ -200,17 +214,18 @@ pub fn run(a: &ValidateArgs) -> Result<ExitCode, String> {
             a.path_span_deg
         ));
     }
+    let pool = pool(a.opts.threads)?;
     let mut experiments = Vec::new();
     let mut ok = true;
     let random = !(a.paths || a.unreachable);
     if random {
-        experiments.push(random_grasps(a, &model, &runners)?);
+        experiments.push(random_grasps(a, &model, &runners, &pool)?);
     }
     if a.paths {
-        experiments.push(paths(a, &model, &runners)?);
+        experiments.push(paths(a, &model, &runners, &pool)?);
     }
     if a.unreachable {
-        let e = unreachable(a, &model, &runners)?;
+        let e = unreachable(a, &model, &runners, &pool)?;
         ok &= e.summaries.iter().all(|s| s.found == 0);
         experiments.push(e);
     }
@@ -241,24 +256,39 @@ fn random_grasps(
     a: &ValidateArgs,
     model: &HandArm,
     runners: &[Runner],
+    pool: &ThreadPool,
 ) -> Result<Experiment, String> {
     let n = a.n as usize;
     let cases = experiment::random_grasps_with(model, a.seed, n, a.virtual_mid);
     let bar = progress((n * runners.len()) as u64, a.quiet, "random grasps");
-    let mut per: Vec<Vec<Record>> = vec![Vec::with_capacity(n); runners.len()];
-    for (i, (_, grasp)) in cases.iter().enumerate() {
-        for (r, runner) in runners.iter().enumerate() {
-            let (sol, us) = timed(runner, model, grasp, Start::Sequence)?;
-            per[r].push(record(runner, i, &sol, us));
-            bar.inc(1);
-        }
-    }
+    // Each solver on every grasp, the grasps spread over the threads, records in order.
+    let mut walls = Vec::with_capacity(runners.len());
+    let per: Vec<Vec<Record>> = runners
+        .iter()
+        .map(|runner| {
+            let t0 = Instant::now();
+            let recs = pool.install(|| {
+                cases
+                    .par_iter()
+                    .enumerate()
+                    .map(|(i, (_, grasp))| {
+                        let (sol, us) = timed(runner, model, grasp, Start::Sequence)?;
+                        bar.inc(1);
+                        Ok(record(runner, i, &sol, us))
+                    })
+                    .collect::<Result<Vec<_>, String>>()
+            });
+            walls.push(t0.elapsed().as_secs_f64());
+            recs
+        })
+        .collect::<Result<_, String>>()?;
     bar.finish_and_clear();
 
     let summaries: Vec<Summary> = runners
         .iter()
         .zip(&per)
-        .map(|(r, rec)| Summary::of(r.label(), rec))
+        .zip(&walls)
+        .map(|((r, rec), &w)| Summary::of(r.label(), rec).with_wall(w))
         .collect();
     println!(
         "graspik validate: {n} random reachable grasps (forward kinematics of random joint values \
@@ -320,6 +350,13 @@ fn random_grasps(
         "total time (s)",
         cells(&|s| format!("{:.1}", s.total_seconds), "–"),
     );
+    t.row(
+        &format!("grasps per second ({} threads)", pool.current_num_threads()),
+        cells(
+            &|s| format!("{:.0}", s.grasps_per_second.unwrap_or(0.0)),
+            "–",
+        ),
+    );
     println!("{}", t.render());
     for (runner, rec) in runners.iter().zip(&per) {
         let it: Vec<u32> = rec.iter().map(|r| r.iterations).collect();
@@ -355,7 +392,12 @@ fn random_grasps(
     })
 }
 
-fn paths(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Result<Experiment, String> {
+fn paths(
+    a: &ValidateArgs,
+    model: &HandArm,
+    runners: &[Runner],
+    pool: &ThreadPool,
+) -> Result<Experiment, String> {
     let (count, steps) = (a.path_count as usize, a.path_steps as usize);
     let span = a.path_span_deg.to_radians();
     let mut paths = experiment::smooth_paths(model, a.seed, count, steps, span);
@@ -367,23 +409,37 @@ fn paths(a: &ValidateArgs, model: &HandArm, runners: &[Runner]) -> Result<Experi
     let bar = progress((count * steps * runners.len()) as u64, a.quiet, "paths");
     let mut per: Vec<Vec<Record>> = vec![Vec::new(); runners.len()];
     let mut cold_found = vec![0usize; runners.len()];
-    for (p, path) in paths.iter().enumerate() {
-        for (r, runner) in runners.iter().enumerate() {
-            // Step 0 from the default start; every later step from the previous answer.
-            let mut start = Start::Sequence;
-            for (s, q) in path.iter().enumerate() {
-                let grasp = Grasp::from_configuration(model, q);
-                let (sol, us) = timed(runner, model, &grasp, start)?;
-                if s == 0 {
-                    cold_found[r] += usize::from(sol.found);
-                } else {
-                    let mut rec = record(runner, p, &sol, us);
-                    rec.step = Some(s);
-                    per[r].push(rec);
-                }
-                start = Start::From(sol.joints);
-                bar.inc(1);
-            }
+    for (r, runner) in runners.iter().enumerate() {
+        // Paths spread over the threads; along a path, step 0 from the default start and every
+        // later step from the previous answer.
+        let walked: Vec<(bool, Vec<Record>)> = pool.install(|| {
+            paths
+                .par_iter()
+                .enumerate()
+                .map(|(p, path)| {
+                    let mut start = Start::Sequence;
+                    let mut cold = false;
+                    let mut recs = Vec::with_capacity(path.len());
+                    for (s, q) in path.iter().enumerate() {
+                        let grasp = Grasp::from_configuration(model, q);
+                        let (sol, us) = timed(runner, model, &grasp, start)?;
+                        if s == 0 {
+                            cold = sol.found;
+                        } else {
+                            let mut rec = record(runner, p, &sol, us);
+                            rec.step = Some(s);
+                            recs.push(rec);
+                        }
+                        start = Start::From(sol.joints);
+                        bar.inc(1);
+                    }
+                    Ok((cold, recs))
+                })
+                .collect::<Result<_, String>>()
+        })?;
+        for (cold, recs) in walked {
+            cold_found[r] += usize::from(cold);
+            per[r].extend(recs);
         }
     }
     bar.finish_and_clear();
@@ -480,19 +536,28 @@ fn unreachable(
     a: &ValidateArgs,
     model: &HandArm,
     runners: &[Runner],
+    pool: &ThreadPool,
 ) -> Result<Experiment, String> {
     let cases = experiment::unreachable_grasps(model, a.seed, a.unreachable_n as usize);
     let bar = progress((cases.len() * runners.len()) as u64, a.quiet, "unreachable");
-    let mut per: Vec<Vec<Record>> = vec![Vec::new(); runners.len()];
-    for (i, (kind, grasp)) in cases.iter().enumerate() {
-        for (r, runner) in runners.iter().enumerate() {
-            let (sol, us) = timed(runner, model, grasp, Start::Sequence)?;
-            let mut rec = record(runner, i, &sol, us);
-            rec.kind = Some(*kind);
-            per[r].push(rec);
-            bar.inc(1);
-        }
-    }
+    let per: Vec<Vec<Record>> = runners
+        .iter()
+        .map(|runner| {
+            pool.install(|| {
+                cases
+                    .par_iter()
+                    .enumerate()
+                    .map(|(i, (kind, grasp))| {
+                        let (sol, us) = timed(runner, model, grasp, Start::Sequence)?;
+                        let mut rec = record(runner, i, &sol, us);
+                        rec.kind = Some(*kind);
+                        bar.inc(1);
+                        Ok(rec)
+                    })
+                    .collect::<Result<Vec<_>, String>>()
+            })
+        })
+        .collect::<Result<_, String>>()?;
     bar.finish_and_clear();
     let summaries: Vec<Summary> = runners
         .iter()
@@ -592,7 +657,6 @@ pub fn bench(a: &BenchArgs) -> Result<ExitCode, String> {
         let (mut found, mut iterations) = (0u32, 0u64);
         for (_, g) in &cases {
             let sol = runner
-                .config
                 .solve(&model, g, Start::Sequence)
                 .map_err(|e| e.to_string())?;
             found += u32::from(sol.found);
