@@ -19,7 +19,7 @@ const q = model.midConfigurationDeg();
 q[0] += 25; q[2] -= 20;
 const targets = model.fingertips(q); // Float32Array, 12 floats a finger
 
-for (const method of ['paper', 'dls']) {
+for (const method of ['fast', 'paper', 'dls']) {
   const options = new SolveOptions();
   options.method = method;
   const t0 = performance.now();
@@ -32,8 +32,10 @@ for (const method of ['paper', 'dls']) {
   if (!r.found || worst > 1) process.exit(1);
 }
 
-// The same solve, a few iterations at a time, as the demo animates it.
-const stepper = model.stepper(targets, new SolveOptions());
+// The paper's method, a few iterations at a time, as the demo animates it.
+const paper = new SolveOptions();
+paper.method = 'paper';
+const stepper = model.stepper(targets, paper);
 stepper.step(1);
 const step = stepper.lastStep();
 console.log(`iteration ${step.iteration}: arm joint ${step.arm.name} ${step.arm.fromDeg.toFixed(1)}° → ${step.arm.toDeg.toFixed(1)}°, F ${step.objectiveBefore.toExponential(2)} → ${step.objectiveAfter.toExponential(2)}`);
@@ -50,6 +52,12 @@ const file = JSON.stringify({
 for (const a of model.solveGraspFile(file, new SolveOptions(), false)) {
   console.log(a.error ? `grasp error at ${a.error.at}: ${a.error.message}` : `grasp found ${a.found}, ${a.iterations} iterations`);
 }
+
+// A grasp out of reach is answered at once, with the reason.
+const far = targets.slice();
+far[24] += 5000; // fingertip 3, five metres out
+const no = model.solve(far, new SolveOptions());
+console.log(`far grasp: found ${no.found}, ended by ${no.ended} after ${no.iterations} iterations: ${no.reason}`);
 
 // Options are checked when set: the error names the option.
 const options = new SolveOptions();

@@ -9,10 +9,12 @@ export async function demo(): Promise<number> {
   const options = new SolveOptions();
   options.method = 'dls';
   options.maxIterations = 5000;
+  options.budgetMs = 50;
   options.paperClamp = false;
   const result = model.solve(targets, options);
   const joints: Float32Array = result.jointsDeg();
   const worstMm: number = Math.max(...result.positionErrorsMm());
+  const why: string | undefined = result.found ? undefined : `${result.ended}: ${result.reason ?? ''}`;
 
   const stepper = model.stepper(targets, new SolveOptions(), joints);
   let status: SolveStatus = stepper.step(10);
@@ -23,6 +25,6 @@ export async function demo(): Promise<number> {
 
   const answers: GraspAnswer[] = model.solveGraspFile('{"grasps": []}', options, true);
   const errors: string[] = answers.flatMap((a) => (a.error ? [a.error.at] : []));
-  console.log(result.found, worstMm, moved, check, errors.length);
+  console.log(result.found, worstMm, why, moved, check, errors.length);
   return result.iterations;
 }

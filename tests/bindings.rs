@@ -36,8 +36,10 @@ fn solve_through_the_js_api_round_trips() {
 fn stepping_through_the_js_api_matches_solve() {
     let model = Model::new();
     let targets = model.fingertips(&model.mid_configuration_deg()).unwrap();
-    let whole = model.solve(&targets, &SolveOptions::new(), None).unwrap();
-    let mut s = model.stepper(&targets, &SolveOptions::new(), None).unwrap();
+    let mut paper = SolveOptions::new();
+    paper.set_method(SolverMethod::Paper).unwrap();
+    let whole = model.solve(&targets, &paper, None).unwrap();
+    let mut s = model.stepper(&targets, &paper, None).unwrap();
     assert!(s.last_step().unwrap().is_none(), "no step before the first");
     while s.step(7) == SolveStatus::Running {}
     assert_eq!(
@@ -88,6 +90,24 @@ fn every_method_steps_through_the_same_api() {
 }
 
 #[wasm_bindgen_test]
+fn the_fast_solver_is_the_default_and_says_unreachable_at_once() {
+    let model = Model::new();
+    let mut targets = model.fingertips(&model.mid_configuration_deg()).unwrap();
+    let o = SolveOptions::new();
+    assert_eq!(o.method(), SolverMethod::Fast);
+    let r = model.solve(&targets, &o, None).unwrap();
+    assert!(r.found());
+    assert_eq!(r.ended(), "converged");
+    // Fingertip 3 five metres out: beyond the reach bounds, answered before any iteration.
+    targets[24] += 5000.0;
+    let r = model.solve(&targets, &o, None).unwrap();
+    assert!(!r.found());
+    assert_eq!((r.iterations(), r.ended().as_str()), (0, "unreachable"));
+    let why = r.reason().unwrap();
+    assert!(why.contains("fingertip 3") && why.contains("mm"), "{why}");
+}
+
+#[wasm_bindgen_test]
 fn options_reject_what_is_out_of_their_domain_by_name() {
     let mut o = SolveOptions::new();
     for (v, ok) in [
@@ -115,6 +135,9 @@ fn options_reject_what_is_out_of_their_domain_by_name() {
     assert!(message(o.set_weight_l(2e6).unwrap_err()).contains("weightL"));
     assert!(message(o.set_epsilon(1e38).unwrap_err()).contains("epsilon"));
     assert!(message(o.set_delta(f64::INFINITY).unwrap_err()).contains("delta"));
+    assert!(message(o.set_budget_ms(Some(-5.0)).unwrap_err()).contains("budgetMs"));
+    assert!(message(o.set_budget_ms(Some(f64::NAN)).unwrap_err()).contains("budgetMs"));
+    assert!(o.set_budget_ms(Some(20.0)).is_ok() && o.set_budget_ms(None).is_ok());
     assert!(o.set_epsilon(1e-4).is_ok());
     assert!((o.epsilon() - 1e-4).abs() < 1e-10);
 }

@@ -14,7 +14,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cli="$TARGET_DIR/release/graspik"
 "$cli" gen --n "$N" --seed 42 -o "$work/grasps.json"
-for run in "paper exact" "paper paper" "dls exact"; do
+for run in "fast exact" "paper exact" "paper paper" "dls exact"; do
   set -- $run
   for warm in "" --warm-start; do
     out="$work/native-$1-$2$warm.jsonl"

@@ -30,12 +30,12 @@ const require = createRequire(import.meta.url);
 const wasm = require(path.resolve(opt.pkg, 'graspik_wasm_bench.js'));
 
 function native() {
-  const text = execFileSync(opt.native, ['bench', '--n', String(opt.n), '--seed', String(opt.seed), '--solver', 'both'], { encoding: 'utf8' });
+  const text = execFileSync(opt.native, ['bench', '--n', String(opt.n), '--seed', String(opt.seed), '--solver', 'all'], { encoding: 'utf8' });
   return Object.fromEntries(text.trim().split('\n').map((l) => { const r = JSON.parse(l); return [r.solver, r]; }));
 }
 
 function inWasm() {
-  return Object.fromEntries(['paper', 'dls'].map((s) => [s, JSON.parse(wasm.benchSolves(opt.n, BigInt(opt.seed), s))]));
+  return Object.fromEntries(['fast', 'paper', 'dls'].map((s) => [s, JSON.parse(wasm.benchSolves(opt.n, BigInt(opt.seed), s))]));
 }
 
 const best = { native: {}, wasm: {} };

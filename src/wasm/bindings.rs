@@ -107,6 +107,16 @@ impl SolveResult {
     pub fn objective(&self) -> f32 {
         self.sol.objective
     }
+    /// What ended the solve: `"converged"`, `"iterations"`, `"time"` or `"unreachable"`.
+    #[wasm_bindgen(getter)]
+    pub fn ended(&self) -> String {
+        self.sol.ended.name().to_string()
+    }
+    /// Why the grasp is unreachable (fingers, distance and bound in mm), when it is.
+    #[wasm_bindgen(getter)]
+    pub fn reason(&self) -> Option<String> {
+        self.sol.ended.reason().map(str::to_string)
+    }
     /// The joints (degrees), the converged ones or the best seen.
     #[wasm_bindgen(js_name = jointsDeg)]
     pub fn joints_deg(&self) -> Vec<f32> {
@@ -233,7 +243,7 @@ impl Model {
         let (grasp, start) = self.request(targets, warm_start_deg).map_err(js)?;
         let sol = options
             .config()
-            .solve(&self.inner, &grasp, start)
+            .solve_within(&self.inner, &grasp, start, options.deadline().as_ref())
             .map_err(js)?;
         Ok(SolveResult { sol })
     }
@@ -251,30 +261,37 @@ impl Model {
         warm_start: bool,
     ) -> Result<Ts<GraspAnswers>, JsError> {
         let grasps = parse_grasp_file(text).map_err(js)?;
+        let mut each = SolveEach::new(&self.inner, grasps, options.config(), warm_start);
+        if let Some((ms, clock)) = options.budget() {
+            each = each.within(ms, clock).map_err(js)?;
+        }
         let answers = GraspAnswers(
-            SolveEach::new(&self.inner, grasps, options.config(), warm_start)
-                .map(|r| match r {
-                    Ok(sol) => GraspAnswer {
-                        found: sol.found,
-                        joints_deg: crate::to_degrees(&sol.joints),
-                        iterations: sol.iterations,
-                        retrials: sol.retrials,
-                        objective: Some(sol.objective),
-                        error: None,
-                    },
-                    Err(e) => GraspAnswer {
-                        found: false,
-                        joints_deg: Vec::new(),
-                        iterations: 0,
-                        retrials: 0,
-                        objective: None,
-                        error: Some(AnswerErrorView {
-                            at: e.at().to_string(),
-                            message: e.to_string(),
-                        }),
-                    },
-                })
-                .collect(),
+            each.map(|r| match r {
+                Ok(sol) => GraspAnswer {
+                    found: sol.found,
+                    joints_deg: crate::to_degrees(&sol.joints),
+                    iterations: sol.iterations,
+                    retrials: sol.retrials,
+                    objective: Some(sol.objective),
+                    ended: (!sol.found).then(|| sol.ended.name()),
+                    reason: sol.ended.reason().map(str::to_string),
+                    error: None,
+                },
+                Err(e) => GraspAnswer {
+                    found: false,
+                    joints_deg: Vec::new(),
+                    iterations: 0,
+                    retrials: 0,
+                    objective: None,
+                    ended: None,
+                    reason: None,
+                    error: Some(AnswerErrorView {
+                        at: e.at().to_string(),
+                        message: e.to_string(),
+                    }),
+                },
+            })
+            .collect(),
         );
         Ok(answers.into_ts()?)
     }

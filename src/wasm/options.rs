@@ -31,6 +31,8 @@ mod names {
     #[wasm_bindgen]
     #[derive(Clone, Copy, Debug, PartialEq, Eq)]
     pub enum SolverMethod {
+        /// The fast solver: bounded LM raced over starts fitted to the grasp (the default).
+        Fast = "fast",
         /// The paper's single-joint method (Section IV).
         Paper = "paper",
         /// The damped-least-squares baseline.
@@ -61,16 +63,18 @@ impl From<Status> for SolveStatus {
 impl From<SolverMethod> for solver::Method {
     fn from(m: SolverMethod) -> Self {
         match m {
+            SolverMethod::Fast => solver::Method::Fast,
             SolverMethod::Paper => solver::Method::Paper,
             SolverMethod::Dls => solver::Method::Dls,
-            SolverMethod::__Invalid => solver::Method::Paper,
+            SolverMethod::__Invalid => solver::Method::Fast,
         }
     }
 }
 
-/// The solver's options, checked on every write: the method, L (mm), ε, δ, I_max and the limit
-/// mode. The defaults are the paper's (L = 80 mm, ε = 1e-5, δ = 0.01, I_max = 25,000 for the
-/// paper's method, 7,000 for DLS) with exact joint limits. One type for `Model` and `Demo`.
+/// The solver's options, checked on every write: the method, L (mm), ε, δ, I_max, the time
+/// budget and the limit mode. The defaults: the fast solver, the paper's L = 80 mm, ε = 1e-5,
+/// δ = 0.01, each method's own I_max (10,000 fast, 25,000 paper, 7,000 DLS), no time budget,
+/// exact joint limits. One type for `Model` and `Demo`.
 #[wasm_bindgen]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolveOptions {
@@ -78,7 +82,14 @@ pub struct SolveOptions {
     tolerances: Tolerances,
     /// I_max as set; `None` = the method's default.
     max_iterations: Option<u32>,
+    /// Wall-clock budget of a solve (ms); `None` = none.
+    budget_ms: Option<f64>,
     limits: LimitMode,
+}
+
+/// The page's clock (ms), for time budgets.
+fn js_clock() -> f64 {
+    js_sys::Date::now()
 }
 
 /// A JS number that must be a finite f32 inside `[lo, hi]` (`lo` excluded when `open`).
@@ -102,13 +113,14 @@ fn option_number(
 
 #[wasm_bindgen]
 impl SolveOptions {
-    /// The paper's parameters, exact limits, the paper's method.
+    /// The fast solver with the paper's tolerances, exact limits, no time budget.
     #[wasm_bindgen(constructor)]
     pub fn new() -> SolveOptions {
         SolveOptions {
-            method: solver::Method::Paper,
+            method: solver::Method::Fast,
             tolerances: Tolerances::default(),
             max_iterations: None,
+            budget_ms: None,
             limits: LimitMode::Exact,
         }
     }
@@ -116,6 +128,7 @@ impl SolveOptions {
     #[wasm_bindgen(getter)]
     pub fn method(&self) -> SolverMethod {
         match self.method {
+            solver::Method::Fast => SolverMethod::Fast,
             solver::Method::Paper => SolverMethod::Paper,
             solver::Method::Dls => SolverMethod::Dls,
         }
@@ -125,10 +138,30 @@ impl SolveOptions {
     pub fn set_method(&mut self, m: SolverMethod) -> Result<(), JsError> {
         if m == SolverMethod::__Invalid {
             return Err(JsError::new(
-                "invalid option method: must be \"paper\" or \"dls\"",
+                "invalid option method: must be \"fast\", \"paper\" or \"dls\"",
             ));
         }
         self.method = m.into();
+        Ok(())
+    }
+    /// Wall-clock budget of a solve (ms), `undefined` for none: a solve that runs out of it
+    /// answers "not found" with `ended: "time"`.
+    #[wasm_bindgen(getter, js_name = budgetMs)]
+    pub fn budget_ms(&self) -> Option<f64> {
+        self.budget_ms
+    }
+    /// Wall-clock budget of a solve (ms, in (0, 1e7]), `undefined` for none.
+    #[wasm_bindgen(setter, js_name = budgetMs)]
+    pub fn set_budget_ms(&mut self, v: Option<f64>) -> Result<(), JsError> {
+        if let Some(ms) = v {
+            if !(ms.is_finite() && ms > 0.0 && ms <= solver::MAX_BUDGET_MS) {
+                return Err(JsError::new(&format!(
+                    "invalid option budgetMs: must be a number of ms in (0, {}] or undefined, got {ms}",
+                    solver::MAX_BUDGET_MS
+                )));
+            }
+        }
+        self.budget_ms = v;
         Ok(())
     }
     /// L (mm), in (0, 1e6].
@@ -228,8 +261,23 @@ impl SolveOptions {
                 p.limits = self.limits;
             }
             SolverConfig::Dls(d) => d.tolerances = tolerances,
+            SolverConfig::Fast(f) => f.tolerances = tolerances,
         }
         config
+    }
+
+    /// The time budget, as a deadline on the page's clock from now, and the same as a
+    /// `(ms, clock)` pair for batches.
+    #[must_use]
+    pub fn deadline(&self) -> Option<solver::Deadline> {
+        self.budget()
+            .and_then(|(ms, clock)| solver::Deadline::after_ms(ms, clock).ok())
+    }
+
+    /// See [`SolveOptions::deadline`].
+    #[must_use]
+    pub fn budget(&self) -> Option<(f64, fn() -> f64)> {
+        self.budget_ms.map(|ms| (ms, js_clock as fn() -> f64))
     }
 
     /// The paper's parameters of these options (the teaching view animates the paper).
@@ -243,7 +291,7 @@ impl SolveOptions {
                 },
                 limits: self.limits,
             },
-            SolverConfig::Dls(_) => unreachable!("the paper's method has the paper's parameters"),
+            _ => unreachable!("the paper's method has the paper's parameters"),
         }
     }
 
@@ -254,6 +302,7 @@ impl SolveOptions {
             method: solver::Method::Paper,
             tolerances: params.tolerances,
             max_iterations: Some(params.tolerances.max_iterations),
+            budget_ms: None,
             limits: params.limits,
         }
     }
@@ -267,6 +316,7 @@ impl SolveOptions {
             epsilon: self.epsilon(),
             delta: self.delta(),
             max_iterations: self.max_iterations(),
+            budget_ms: self.budget_ms,
             paper_clamp: self.paper_clamp(),
         }
     }
@@ -281,6 +331,7 @@ impl Default for SolveOptions {
 /// [`SolveOptions`] as a plain object (in state reports).
 #[derive(Clone, Debug, Serialize, Tsify)]
 #[serde(rename_all = "camelCase")]
+#[tsify(missing_as_null)]
 pub struct OptionsView {
     /// Which solver.
     #[tsify(type = "SolverMethod")]
@@ -293,6 +344,8 @@ pub struct OptionsView {
     pub delta: f32,
     /// I_max.
     pub max_iterations: u32,
+    /// Wall-clock budget (ms), `null` for none.
+    pub budget_ms: Option<f64>,
     /// The paper's clamp (eqs. 19–20) instead of the exact minimum.
     pub paper_clamp: bool,
 }

@@ -57,6 +57,11 @@ pub struct GraspAnswer {
     pub retrials: u32,
     /// Mean objective F (`null` for an error).
     pub objective: Option<f32>,
+    /// What ended a solve that found nothing: `"iterations"`, `"time"` or `"unreachable"`.
+    #[tsify(type = "\"iterations\" | \"time\" | \"unreachable\" | null")]
+    pub ended: Option<&'static str>,
+    /// Why the grasp is unreachable (fingers, distance and bound in mm), when it is.
+    pub reason: Option<String>,
     /// What was wrong, for a grasp that could not be read or solved.
     pub error: Option<AnswerErrorView>,
 }
