@@ -357,3 +357,93 @@ fn model_prints_a_template_that_loads_back() {
         stderr(&out)
     );
 }
+
+#[test]
+fn threads_give_the_answers_of_one_thread_in_order() {
+    let (file, _, grasps) = generated("threads.json", 12, 17);
+    let strip = |out: &Output| -> Vec<Value> {
+        lines(out)
+            .into_iter()
+            .map(|mut v| {
+                v.as_object_mut().unwrap().remove("micros");
+                v
+            })
+            .collect()
+    };
+    let one = graspik(&["solve", "--threads", "1", file.to_str().unwrap()]);
+    let two = graspik(&["solve", "--threads", "2", file.to_str().unwrap()]);
+    assert!(
+        one.status.success() && two.status.success(),
+        "{}",
+        stderr(&two)
+    );
+    let (a, b) = (strip(&one), strip(&two));
+    assert_eq!(a.len(), 12);
+    assert_eq!(a, b, "--threads 2 must give --threads 1's lines, in order");
+    for (i, (line, g)) in a.iter().zip(&grasps).enumerate() {
+        assert_reaches(&with_micros(line), g, &format!("fast grasp {i}"));
+    }
+    let out = graspik(&[
+        "solve",
+        "--threads",
+        "2",
+        "--warm-start",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("--threads 1"), "{}", stderr(&out));
+}
+
+fn with_micros(line: &Value) -> Value {
+    let mut v = line.clone();
+    v["micros"] = Value::from(0);
+    v
+}
+
+#[test]
+fn unreachable_and_budget_ended_lines_say_why() {
+    let (_, text, _) = generated("far.json", 2, 4);
+    // Grasp 0 moved five metres: beyond the reach bounds. Grasp 1 kept.
+    let mut doc: Value = serde_json::from_str(&text).unwrap();
+    for tip in doc["grasps"][0]["fingertips"].as_array_mut().unwrap() {
+        let x = tip["position"][0].as_f64().unwrap();
+        tip["position"][0] = Value::from(x + 5000.0);
+    }
+    let file = scratch("far-moved.json");
+    std::fs::write(&file, doc.to_string()).unwrap();
+    let out = graspik(&["solve", file.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let got = lines(&out);
+    assert_eq!(got[0]["found"], false);
+    assert_eq!(got[0]["ended"], "unreachable");
+    assert_eq!(got[0]["iterations"], 0);
+    assert!(
+        got[0]["reason"].as_str().unwrap().contains("from the base"),
+        "{}",
+        got[0]
+    );
+    assert_eq!(got[1]["found"], true);
+    assert!(got[1].get("ended").is_none(), "{}", got[1]);
+    // A budget of a tenth of a millisecond ends the paper's method early, and says so.
+    let out = graspik(&[
+        "solve",
+        "--solver",
+        "paper",
+        "--budget-ms",
+        "0.1",
+        file.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let got = lines(&out);
+    assert_eq!(got[1]["ended"], "time", "{}", got[1]);
+    for bad in ["0", "-3", "nan", "1e9"] {
+        let arg = format!("--budget-ms={bad}");
+        let out = graspik(&["solve", &arg, file.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2), "--budget-ms {bad}");
+        assert!(
+            stderr(&out).contains("budget"),
+            "--budget-ms {bad}: {}",
+            stderr(&out)
+        );
+    }
+}

@@ -1,0 +1,186 @@
+//! The fast solver and the reach bounds: round trips checked by forward kinematics here, warm
+//! path steps, unreachable grasps answered before any iteration with a reason, the bounds'
+//! soundness on many random configurations of several models, and the time budget.
+
+mod support;
+
+use glam::Vec3;
+use graspik::experiment::{random_grasps, smooth_paths};
+use graspik::kinematics::{HandArmSpec, ReachBounds};
+use graspik::solver::sampling::SplitMix64;
+use graspik::solver::{metric, solve_fast, Ending, FastParams};
+use graspik::{rx90_mai, Grasp, HandArm, Method, Pose, Start};
+use support::random_configuration;
+
+/// found ⇒ forward kinematics of the answer, evaluated here, meets ε; always inside the limits.
+fn assert_true(model: &HandArm, grasp: &Grasp, sol: &graspik::Solution) {
+    model.check_joints(&sol.joints, 0.0).unwrap();
+    let tips = model.fingertips(&sol.joints);
+    let f = tips
+        .iter()
+        .zip(grasp.targets())
+        .map(|(t, g)| metric::objective(t, g, 1.0 / (80.0 * 80.0)))
+        .sum::<f32>()
+        / tips.len() as f32;
+    assert_eq!(sol.found, f < 1e-5, "found must mean F < ε by FK (F = {f})");
+    assert_eq!(sol.found, sol.ended == Ending::Converged, "{:?}", sol.ended);
+}
+
+graspik_test! {
+    fn random_grasps_round_trip() {
+        let model = rx90_mai();
+        let mut found = 0;
+        for (_, g) in random_grasps(&model, 21, 60) {
+            let sol = solve_fast(&model, &g, FastParams::default(), Start::Sequence).unwrap();
+            assert_true(&model, &g, &sol);
+            found += usize::from(sol.found);
+        }
+        // `graspik validate --solver fast` finds 1,000 of 1,000 on seeds 1–3 (README).
+        assert!(found >= 59, "{found} of 60");
+    }
+}
+
+graspik_test! {
+    fn warm_path_steps_converge_in_a_few_iterations() {
+        let model = rx90_mai();
+        let path = smooth_paths(&model, 4, 1, 30, 20f32.to_radians()).remove(0);
+        let mut start = Start::Sequence;
+        let mut iterations = Vec::new();
+        for (s, q) in path.iter().enumerate() {
+            let g = Grasp::from_configuration(&model, q);
+            let sol = solve_fast(&model, &g, FastParams::default(), start).unwrap();
+            assert_true(&model, &g, &sol);
+            assert!(sol.found, "step {s}");
+            if s > 0 {
+                iterations.push(sol.iterations);
+            }
+            start = Start::From(sol.joints);
+        }
+        iterations.sort_unstable();
+        assert!(iterations[iterations.len() / 2] <= 5, "median {:?}", iterations);
+    }
+}
+
+graspik_test! {
+    fn grasps_beyond_the_bounds_are_answered_before_any_iteration() {
+        let model = rx90_mai();
+        let (_, g) = random_grasps(&model, 3, 1).remove(0);
+        let far: Vec<Pose> = g
+            .targets()
+            .iter()
+            .map(|t| Pose::new(t.rot, t.pos + Vec3::new(0.0, 4000.0, 0.0)))
+            .collect();
+        // Fingertip 3 put farther from fingertip 1 than the two fingers span, toward the base
+        // so that it stays within the arm's reach.
+        let bounds = ReachBounds::of(&model);
+        let mut apart = g.targets().to_vec();
+        let span = bounds.finger_mm[0] + bounds.finger_mm[2] + 50.0;
+        apart[2].pos = apart[0].pos - apart[0].pos.normalize() * span;
+        for (targets, words) in [(far, "from the base"), (apart, "apart")] {
+            let grasp = Grasp::new(targets).unwrap();
+            let sol = Method::Fast
+                .default_config()
+                .solve(&model, &grasp, Start::Sequence)
+                .unwrap();
+            assert!(!sol.found);
+            assert_eq!(sol.iterations, 0);
+            let why = sol.ended.reason().expect("a reason");
+            assert!(why.contains(words) && why.contains("mm"), "{why}");
+        }
+    }
+}
+
+/// Random models around the preset: lengths scaled, offsets and twists changed, fingers
+/// dropped, so that the property is not tuned to one robot.
+fn models() -> Vec<HandArm> {
+    let base = graspik::kinematics::rx90_mai_spec();
+    let mut out = vec![rx90_mai()];
+    let mut rng = SplitMix64::new(77);
+    for m in 0..3 {
+        let mut spec: HandArmSpec = base.clone();
+        for j in spec.arm.iter_mut() {
+            j.a *= f64::from(rng.range(0.3, 1.8));
+            j.d *= f64::from(rng.range(0.3, 1.8));
+            j.alpha += f64::from(rng.range(-20.0, 20.0));
+        }
+        for f in spec.fingers.iter_mut() {
+            f.wrist.a += f64::from(rng.range(-30.0, 30.0));
+            f.wrist.d += f64::from(rng.range(-30.0, 30.0));
+            for j in f.joints.iter_mut() {
+                j.a *= f64::from(rng.range(0.5, 2.0));
+                j.d *= f64::from(rng.range(0.5, 2.0));
+            }
+        }
+        spec.fingers.truncate(4 - m);
+        out.push(spec.build().unwrap());
+    }
+    out
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+#[test]
+fn the_bounds_never_reject_a_reachable_grasp() {
+    // Forward kinematics of random configurations inside the limits: every one is reachable,
+    // so no bound may reject it. 30,000 configurations of each of four models.
+    let mut rng = SplitMix64::new(2026);
+    let mut checked = 0;
+    for model in models() {
+        let bounds = ReachBounds::of(&model);
+        let mut closest = f32::INFINITY;
+        for _ in 0..30_000 {
+            let q = random_configuration(&model, &mut rng);
+            let tips = model.fingertips(&q);
+            if let Some(why) = bounds.check(&tips) {
+                panic!("{}: a reachable grasp rejected: {why}", model.name());
+            }
+            // How tight the bound is, for the record: the largest fingertip-to-base ratio.
+            for (k, t) in tips.iter().enumerate() {
+                closest = closest.min(bounds.arm_mm + bounds.finger_mm[k] - t.pos.length());
+            }
+            checked += 1;
+        }
+        assert!(closest >= 0.0);
+    }
+    assert_eq!(checked, 120_000);
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+#[test]
+fn a_time_budget_ends_a_long_solve() {
+    // A grasp inside the bounds that no configuration reaches (a fingertip 600 mm from the
+    // others: the MA-I spans under 400 mm, the loose bounds allow 760), with an iteration
+    // budget of hours: the clock must end it, and say so.
+    use graspik::solver::{system_clock_ms, Deadline};
+    let model = rx90_mai();
+    let (_, g) = random_grasps(&model, 8, 1).remove(0);
+    let mut t = g.targets().to_vec();
+    let others = (t[0].pos + t[2].pos + t[3].pos) / 3.0;
+    t[1].pos = others + (t[1].pos - others).normalize() * 600.0;
+    let grasp = Grasp::new(t).unwrap();
+    assert!(ReachBounds::of(&model).check(grasp.targets()).is_none());
+    for method in Method::ALL {
+        let mut config = method.default_config();
+        let huge = graspik::solver::MAX_ITERATIONS;
+        match &mut config {
+            graspik::SolverConfig::Paper(p) => p.tolerances.max_iterations = huge,
+            graspik::SolverConfig::Dls(p) => p.tolerances.max_iterations = huge,
+            graspik::SolverConfig::Fast(p) => p.tolerances.max_iterations = huge,
+        }
+        let budget = 60.0;
+        let t0 = system_clock_ms();
+        let deadline = Deadline::after_ms(budget, system_clock_ms).unwrap();
+        let sol = config
+            .solve_within(&model, &grasp, Start::Sequence, Some(&deadline))
+            .unwrap();
+        let took = system_clock_ms() - t0;
+        assert!(!sol.found, "{method:?}");
+        assert_eq!(sol.ended, Ending::Time, "{method:?}");
+        // Generous for a shared machine: the check runs every few iterations.
+        assert!(
+            took < 2.0 * budget + 100.0,
+            "{method:?}: {took} ms for a {budget} ms budget"
+        );
+    }
+    assert!(Deadline::after_ms(-1.0, system_clock_ms).is_err());
+    assert!(Deadline::after_ms(f64::NAN, system_clock_ms).is_err());
+}
