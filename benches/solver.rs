@@ -1,12 +1,14 @@
-//! Criterion benches (seeded), the paper's method against the damped-least-squares baseline on
-//! the same grasps: one iteration, one solve of a random grasp, one warm-started path step.
+//! Criterion benches (seeded), the fast solver, the paper's method and the damped-least-squares
+//! baseline on the same grasps: one iteration, one solve of a random grasp, one warm-started
+//! path step; and the reach bounds' check.
 //!
 //! `cargo bench -p graspik-benches`. The solves are timed over a fixed batch of seeded grasps (one
 //! criterion iteration solves the whole batch; time per solve = reported time / batch).
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use graspik::experiment;
-use graspik::solver::{DlsParams, DlsSolver};
+use graspik::kinematics::ReachBounds;
+use graspik::solver::{DlsParams, DlsSolver, FastParams, FastSolver};
 use graspik::{rx90_mai, Grasp, IkSolver, Method, PaperSolver, Params, Start};
 
 const SEED: u64 = 1;
@@ -44,6 +46,44 @@ fn iteration(c: &mut Criterion) {
             BatchSize::SmallInput,
         );
     });
+    let mut fast = FastSolver::new(&model, &grasp, FastParams::default(), Start::Sequence).unwrap();
+    for _ in 0..5 {
+        fast.step();
+    }
+    g.bench_function("fast", |b| {
+        b.iter_batched_ref(
+            || fast.clone(),
+            |s| {
+                s.step();
+            },
+            BatchSize::SmallInput,
+        );
+    });
+    g.finish();
+}
+
+fn bounds(c: &mut Criterion) {
+    // The reach bounds of the model, then the check of a grasp against them: the whole cost
+    // of answering a grasp beyond them (the fast solver does both before any iteration).
+    let model = rx90_mai();
+    let (_, grasp) = experiment::random_grasps(&model, SEED, 1).remove(0);
+    let mut g = c.benchmark_group("bounds");
+    g.bench_function("of_model_and_check", |b| {
+        b.iter(|| {
+            let bounds = ReachBounds::of(std::hint::black_box(&model));
+            std::hint::black_box(bounds.check(grasp.targets()))
+        });
+    });
+    let far = experiment::unreachable_grasps(&model, SEED, 1).remove(1).1;
+    g.bench_function("fast_solve_beyond_the_bounds", |b| {
+        b.iter(|| {
+            let s = Method::Fast
+                .default_config()
+                .solve(&model, std::hint::black_box(&far), Start::Sequence)
+                .unwrap();
+            std::hint::black_box(s.found)
+        });
+    });
     g.finish();
 }
 
@@ -56,7 +96,7 @@ fn solve(c: &mut Criterion) {
     let mut g = c.benchmark_group("solve");
     g.sample_size(10);
     g.throughput(Throughput::Elements(BATCH as u64));
-    for method in [Method::Paper, Method::Dls] {
+    for method in Method::ALL {
         g.bench_with_input(
             BenchmarkId::new(method.name(), BATCH),
             &cases,
@@ -87,7 +127,7 @@ fn path_step(c: &mut Criterion) {
         .collect();
     let mut g = c.benchmark_group("path_step");
     g.throughput(Throughput::Elements(BATCH as u64));
-    for method in [Method::Paper, Method::Dls] {
+    for method in Method::ALL {
         let config = method.default_config();
         let solve = |grasp: &Grasp, start: Start| config.solve(&model, grasp, start).unwrap();
         let mut answers = Vec::with_capacity(grasps.len());
@@ -110,5 +150,5 @@ fn path_step(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, iteration, solve, path_step);
+criterion_group!(benches, iteration, solve, path_step, bounds);
 criterion_main!(benches);

@@ -78,8 +78,8 @@ impl FastParams {
             batch: 8,
             first_round: 3,
             grasp_starts: true,
-            lead: 12,
-            lambda_start: 1e-2,
+            lead: 30,
+            lambda_start: 1e-1,
             lambda_min: 1e-9,
             lambda_max: 1e4,
         }
@@ -204,9 +204,11 @@ pub struct FastSolver<M: Borrow<HandArm>> {
     next_start: u64,
     iterations: u32,
     batches: u32,
-    /// Whether the lead is running; whether its best start waits in slot 0 for the race.
+    /// Whether the lead is running; whether its best start waits in slot 0 for the race;
+    /// whether the grasp's starts still have to lead (after a warm start's lead).
     leading: bool,
     carried: bool,
+    deferred: bool,
     status: Status,
     /// The reach bound the grasp breaks, if any (then no iteration runs).
     unreachable: Option<OutOfReach>,
@@ -260,6 +262,7 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             batches: 0,
             leading: false,
             carried: false,
+            deferred: false,
             status: Status::Running,
             unreachable: None,
             best_q: vec![0.0; n],
@@ -274,14 +277,16 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             s.status = Status::NotFound;
             return Ok(s);
         }
-        let mut first: Vec<Vec<f32>> = warm.into_iter().collect();
-        if params.grasp_starts {
-            first.extend(grasp_starts(
-                s.model.borrow(),
-                &s.targets,
-                s.params.tolerances.weight_l,
-            ));
-        }
+        // A warm start leads alone (a path step converges in a few iterations); the starts
+        // fitted to the grasp lead otherwise, or after a warm start that did not converge.
+        let first: Vec<Vec<f32>> = match warm {
+            Some(q) => {
+                s.deferred = params.grasp_starts;
+                vec![q]
+            }
+            None if params.grasp_starts => s.grasp_starts(),
+            None => Vec::new(),
+        };
         if first.is_empty() || params.lead == 0 {
             s.new_batch(first);
         } else {
@@ -338,6 +343,15 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         self.round = self.params.lead;
         self.cursor = 0;
         self.used = 0;
+    }
+
+    /// The starts fitted to the grasp ([`grasp_starts`]).
+    fn grasp_starts(&self) -> Vec<Vec<f32>> {
+        grasp_starts(
+            self.model.borrow(),
+            &self.targets,
+            self.params.tolerances.weight_l,
+        )
     }
 
     /// Puts a fresh start `q` in pool slot `slot`.
@@ -485,6 +499,16 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         self.members.retain(|&i| !cands[i].stalled);
         self.members
             .sort_by(|&x, &y| cands[x].f.total_cmp(&cands[y].f).then(x.cmp(&y)));
+        if self.leading && self.deferred {
+            // The warm start's lead is over: the grasp's starts lead next, in the same trial.
+            self.deferred = false;
+            let starts = self.grasp_starts();
+            if !starts.is_empty() {
+                self.batches -= 1;
+                self.start_lead(starts);
+                return;
+            }
+        }
         if self.leading {
             // The lead is over: its best start, moved to slot 0, races with a new batch.
             self.leading = false;

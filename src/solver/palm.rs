@@ -20,11 +20,11 @@ use crate::kinematics::{HandArm, Pose};
 /// taken (mm): it makes the fit respect the normals' directions.
 const NORMAL_ARM_MM: f32 = 40.0;
 /// Arm starts tried for the palm pose: mid-range, then this many points of the start sequence.
-const ARM_STARTS: u64 = 3;
+const ARM_STARTS: u64 = 8;
 /// Iterations of each arm solve.
 const ARM_ITERATIONS: u32 = 15;
 /// At most this many grasp starts are returned.
-const MAX_STARTS: usize = 2;
+const MAX_STARTS: usize = 3;
 
 /// The hand frame of a configuration: `F(A−1)·Rz(θA)`.
 fn hand_frame(arm_last: &Pose, theta_a: f32) -> Pose {
