@@ -238,8 +238,25 @@ fn solve_arm(model: &HandArm, palm: &Pose, weight_l: f32, q: &mut [f32], iterati
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::random_grasps;
     use crate::kinematics::rx90_mai;
+    use crate::solver::sampling::SplitMix64;
+
+    /// Random configurations inside the limits and their fingertips.
+    fn random_grasps(model: &HandArm, seed: u64, n: usize) -> Vec<(Vec<f32>, Vec<Pose>)> {
+        let mut rng = SplitMix64::new(seed);
+        (0..n)
+            .map(|_| {
+                let q: Vec<f32> = (0..model.dof())
+                    .map(|i| {
+                        let (lo, hi) = model.limits(i);
+                        rng.range(lo, hi)
+                    })
+                    .collect();
+                let tips = model.fingertips(&q);
+                (q, tips)
+            })
+            .collect()
+    }
 
     #[test]
     fn the_fit_recovers_a_rigid_motion() {
@@ -290,8 +307,8 @@ mod tests {
     #[test]
     fn grasp_starts_are_inside_the_limits() {
         let model = rx90_mai();
-        for (_, g) in random_grasps(&model, 9, 10) {
-            let starts = grasp_starts(&model, g.targets(), 80.0);
+        for (_, targets) in random_grasps(&model, 9, 10) {
+            let starts = grasp_starts(&model, &targets, 80.0);
             assert!(!starts.is_empty());
             for s in starts {
                 model.check_joints(&s, 0.0).unwrap();
