@@ -7,6 +7,7 @@ import init, { Demo } from './pkg/graspik.js';
 import { attachInput } from './input.js';
 import { attachTransport } from './transport.js';
 import { createPanel } from './panel.js';
+import { attachExperiment } from './experiment.js';
 
 const $ = (id) => document.getElementById(id);
 const query = new URLSearchParams(location.search);
@@ -22,7 +23,9 @@ const scaleWanted = Number(query.get('scale'));
  *   state?: () => DemoState, lastState?: DemoState, model?: ModelInfo, backend?: string,
  *   software?: boolean, scale?: number, rafFps: number, drawFps: number, frameMs?: number,
  *   panelMs?: number, pointScreen?: (k: number, du?: number, dv?: number) => Float32Array | undefined,
- *   history?: () => { iters: Uint32Array, f: Float32Array, retrials: Uint32Array } }}
+ *   history?: () => { iters: Uint32Array, f: Float32Array, retrials: Uint32Array },
+ *   compared?: () => import('./pkg/graspik.js').MethodCurves | null,
+ *   experiment?: { running: boolean, results: object | null, error: string | null } }}
  */
 const api = { ready: false, error: null, demo: null, rafFps: 0, drawFps: 0 };
 window.graspik = api;
@@ -81,6 +84,8 @@ async function main() {
   api.pointScreen = (k, du = 0, dv = 0) => demo.pointScreen(k, du, dv);
   api.history = () => ({ iters: demo.historyIterations(), f: demo.historyObjective(), retrials: demo.retrials() });
 
+  api.compared = () => panel.compared();
+  attachExperiment($, api);
   const transport = attachTransport($, demo, () => state);
   attachInput(canvas, demo, (action) => transport.key(action));
   $('view-grasp').addEventListener('click', () => demo.focus(true));

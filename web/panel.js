@@ -2,7 +2,7 @@
 // table, the solver options, the object's pose and the model loader. Everything it shows comes
 // from the Demo's typed state (degrees and millimetres).
 
-import { plotObjective, plotCurve } from './plots.js';
+import { plotObjective, plotCurve, plotCompare } from './plots.js';
 
 const fmt = {
   mm: (v) => (v < 0.01 ? v.toExponential(1) : v.toFixed(v < 10 ? 2 : 1)) + ' mm',
@@ -41,6 +41,15 @@ export function createPanel($, demo, { showTransient, onModel }) {
       demo.setOptions(o);
     });
   });
+  $('method').addEventListener('change', () => guard(() => demo.setMethod($('method').value, false)));
+  $('compare').addEventListener('click', () => guard(() => {
+    const curves = demo.compareMethods();
+    $('plot-compare').hidden = false;
+    $('compare-caption').hidden = false;
+    plotCompare($('plot-compare'), curves, demo.state().options.epsilon);
+    compared = curves;
+  }));
+  let compared = null;
   $('solve-scratch').addEventListener('click', () => guard(() => demo.solveFromScratch()));
   $('solve-warm').addEventListener('click', () => guard(() => demo.solveWarm()));
   $('reset').addEventListener('click', () => guard(() => demo.resetScene()));
@@ -121,12 +130,18 @@ export function createPanel($, demo, { showTransient, onModel }) {
     if (s.status === 'found') {
       pill.textContent = 'converged';
       st.innerHTML = `Converged: F = ${fmt.f(s.solution.objective)} &lt; ε` +
-        `<span class="detail">${s.kind === 'warm' ? 'warm start' : 'from scratch'} · ${s.solution.iterations} iterations, ` +
+        `<span class="detail">${s.method === 'paper' ? "the paper's method" : s.method === 'fast' ? 'the fast solver' : 'DLS'}, ` +
+        `${s.kind === 'warm' ? 'warm start' : 'from scratch'} · ${s.solution.iterations} iterations, ` +
         `${s.solution.retrials} retrials · ${secs(s.computeMs)} of solver time${replay}</span>`;
     } else if (s.status === 'running') {
       pill.textContent = 'still working';
       st.innerHTML = `Still working… iteration ${s.iterations} of at most ${s.options.maxIterations}` +
         `<span class="detail">F = ${fmt.f(s.objective)} · ${s.retrials} retrials so far</span>`;
+    } else if (s.solution.ended === 'unreachable') {
+      pill.textContent = 'unreachable';
+      st.innerHTML = `Unreachable: ${s.solution.reason}.` +
+        `<span class="detail">answered by the reach bounds before any iteration (${secs(s.computeMs)}) · ` +
+        `showing the configuration the solve started from${replay}</span>`;
     } else {
       pill.textContent = 'not found';
       st.innerHTML = `Not found: no configuration within ε after I<sub>max</sub> = ${s.options.maxIterations} iterations. ` +
@@ -191,13 +206,17 @@ export function createPanel($, demo, { showTransient, onModel }) {
   fillOptions(demo.state().options);
   return {
     model: () => model,
+    compared: () => compared,
     refresh(s, force) {
       refreshStatus(s);
       refreshErrors(s);
       refreshPlots(s, force);
       refreshJoints(s);
       fillObject(s.object);
-      if (!form.contains(document.activeElement)) fillOptions(s.options);
+      if (!form.contains(document.activeElement)) {
+        fillOptions(s.options);
+        $('method').value = s.scratchMethod;
+      }
     },
   };
 }

@@ -1,5 +1,6 @@
-// Small hand-written 2D-canvas plots: F against iteration (log scale) and the one-dimensional
-// objective F(θ) = a cos θ + b sin θ + c of the joint being moved.
+// Small hand-written 2D-canvas plots: F against iteration (log scale), the one-dimensional
+// objective F(θ) = a cos θ + b sin θ + c of the joint being moved, the methods' convergence
+// side by side, and the histograms of the Section V experiment.
 
 const C = {
   grid: '#1c2431',
@@ -213,4 +214,91 @@ export function plotCurve(canvas, m, color, label) {
   g.fillText(`${label}: ${m.name}   ${m.fromDeg.toFixed(1)}° → ${m.toDeg.toFixed(1)}°`, L, 4);
   g.strokeStyle = C.axis; g.lineWidth = 1; g.strokeRect(L + 0.5, T + 0.5, pw, ph);
   return { bestDeg: best, chosenDeg: m.toDeg };
+}
+
+const METHOD_COLORS = { paper: '#60a5fa', fast: '#34d399', dls: '#f59e0b' };
+
+/**
+ * F against iteration for several methods on one grasp (log–log: the paper's thousands of
+ * linear-rate iterations and the fast solver's handful of quadratic ones on one axis).
+ * `curves`: [{ method, iterations, objective, found }].
+ */
+export function plotCompare(canvas, curves, epsilon) {
+  const { g, w, h } = prepare(canvas);
+  const L = 44, R = 10, T = 10, B = 22;
+  const pw = w - L - R, ph = h - T - B;
+  let maxIt = 10, lo = epsilon * 0.5, hi = 1;
+  for (const c of curves) {
+    maxIt = Math.max(maxIt, c.iterations[c.iterations.length - 1] || 0);
+    for (const v of c.objective) if (Number.isFinite(v) && v > 0) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+  }
+  const x0 = 0, x1 = Math.log10(maxIt + 1);
+  const e0 = Math.floor(Math.log10(lo)), e1 = Math.max(Math.ceil(Math.log10(hi)), e0 + 1);
+  const X = (it) => L + ((Math.log10(it + 1) - x0) / (x1 - x0)) * pw;
+  const Y = (v) => T + (1 - (Math.log10(Math.max(v, 1e-12)) - e0) / (e1 - e0)) * ph;
+  g.strokeStyle = C.grid; g.fillStyle = C.text; g.lineWidth = 1;
+  const every = Math.max(1, Math.ceil((e1 - e0) / 5));
+  for (let e = e0; e <= e1; e += every) {
+    const y = Math.round(Y(Math.pow(10, e))) + 0.5;
+    g.beginPath(); g.moveTo(L, y); g.lineTo(L + pw, y); g.stroke();
+    g.textAlign = 'right'; g.textBaseline = 'middle'; g.fillText(fmtExp(e), L - 5, y);
+  }
+  g.textAlign = 'center'; g.textBaseline = 'top';
+  for (let p = 0; Math.pow(10, p) <= maxIt * 1.001; p++) {
+    const x = Math.round(X(Math.pow(10, p))) + 0.5;
+    g.beginPath(); g.moveTo(x, T); g.lineTo(x, T + ph); g.stroke();
+    g.fillText(String(Math.pow(10, p)), x, T + ph + 5);
+  }
+  g.strokeStyle = C.eps; g.setLineDash([2, 3]);
+  g.beginPath(); g.moveTo(L, Y(epsilon)); g.lineTo(L + pw, Y(epsilon)); g.stroke();
+  g.setLineDash([]);
+  curves.forEach((c, i) => {
+    g.strokeStyle = METHOD_COLORS[c.method] || C.line; g.lineWidth = 1.6;
+    g.beginPath();
+    let last = -1;
+    c.iterations.forEach((it, j) => {
+      const x = X(it);
+      if (j > 0 && x - last < 0.5 && j + 1 < c.iterations.length) return;
+      last = x;
+      if (j === 0) g.moveTo(x, Y(c.objective[j])); else g.lineTo(x, Y(c.objective[j]));
+    });
+    g.stroke();
+    g.fillStyle = METHOD_COLORS[c.method] || C.line; g.textAlign = 'right'; g.textBaseline = 'top';
+    const end = c.iterations[c.iterations.length - 1];
+    g.fillText(`${c.method}: ${end} it${c.found ? '' : ' (not found)'}`, L + pw - 2, T + 2 + 13 * i);
+  });
+}
+
+/**
+ * A histogram of `values` in `bins` equal bins from 0 to their maximum, one bar series per
+ * method: `series` = [{ method, values }]. `unit` labels the axis.
+ */
+export function plotHistogram(canvas, series, unit, bins = 20) {
+  const { g, w, h } = prepare(canvas);
+  const L = 34, R = 10, T = 10, B = 22;
+  const pw = w - L - R, ph = h - T - B;
+  const max = Math.max(1e-9, ...series.flatMap((s) => s.values));
+  const counts = series.map((s) => {
+    const c = new Array(bins).fill(0);
+    for (const v of s.values) c[Math.min(bins - 1, Math.floor((v / max) * bins))]++;
+    return c;
+  });
+  const top = Math.max(1, ...counts.flat());
+  g.strokeStyle = C.grid; g.fillStyle = C.text; g.lineWidth = 1;
+  g.textAlign = 'right'; g.textBaseline = 'middle';
+  g.fillText(String(top), L - 4, T); g.fillText('0', L - 4, T + ph);
+  g.textAlign = 'center'; g.textBaseline = 'top';
+  g.fillText('0', L, T + ph + 5);
+  g.fillText(`${max < 10 ? max.toPrecision(2) : Math.round(max)} ${unit}`, L + pw - 20, T + ph + 5);
+  const bw = pw / bins / Math.max(1, series.length);
+  counts.forEach((c, si) => {
+    g.fillStyle = METHOD_COLORS[series[si].method] || C.line;
+    c.forEach((n, b) => {
+      if (!n) return;
+      const bh = (n / top) * ph;
+      g.fillRect(L + (b * series.length + si) * bw, T + ph - bh, Math.max(1, bw - 1), bh);
+    });
+  });
+  g.strokeStyle = C.axis;
+  g.beginPath(); g.moveTo(L, T + ph + 0.5); g.lineTo(L + pw, T + ph + 0.5); g.stroke();
 }

@@ -150,7 +150,7 @@ impl Demo {
         );
         self.gesture = Gesture::None;
         if was_edit && self.drag_dirty {
-            if self.run.solver.targets() == self.scene.targets().as_slice() {
+            if self.run.targets == self.scene.targets() {
                 // The last solve of the drag was for where the point ended: replay it.
                 self.cursor = 0.0;
                 self.playing = true;

@@ -26,8 +26,8 @@ pub use gestures::PICK_RADIUS_PX;
 pub use recording::RECORD_CAP;
 
 use crate::kinematics::{HandArm, TreeFrames};
-use crate::solver::{finger_errors, FingerError, IkSolver, PaperSolver};
-use crate::{Error, Params, Result, Solution, Start, Status};
+use crate::solver::{finger_errors, FingerError, IkSolver, PaperSolver, SolverConfig};
+use crate::{Error, Method, Params, Result, Solution, Start, Status};
 
 /// Why a solve was started.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -39,10 +39,58 @@ pub enum RunKind {
     Warm,
 }
 
+/// The solver of a run: the paper's method, whose moves the teaching panel shows, or another.
+pub enum RunSolver {
+    /// The paper's method (Section IV): every iteration's moves are recorded.
+    Paper(Box<PaperSolver<Rc<HandArm>>>),
+    /// The fast solver or DLS: joints and F are recorded.
+    Other(Box<dyn IkSolver>),
+}
+
+impl RunSolver {
+    fn get(&self) -> &dyn IkSolver {
+        match self {
+            RunSolver::Paper(s) => s.as_ref(),
+            RunSolver::Other(s) => s.as_ref(),
+        }
+    }
+}
+
+impl IkSolver for RunSolver {
+    fn step(&mut self) -> Status {
+        match self {
+            RunSolver::Paper(s) => s.step(),
+            RunSolver::Other(s) => s.step(),
+        }
+    }
+    fn status(&self) -> Status {
+        self.get().status()
+    }
+    fn iterations(&self) -> u32 {
+        self.get().iterations()
+    }
+    fn retrials(&self) -> u32 {
+        self.get().retrials()
+    }
+    fn joints(&self) -> &[f32] {
+        self.get().joints()
+    }
+    fn objective(&self) -> f32 {
+        self.get().objective()
+    }
+    fn solution(&self) -> Solution {
+        self.get().solution()
+    }
+}
+
 /// One solve and its recording.
 pub struct Run {
+    /// The method solving.
+    pub method: Method,
     /// The solver.
-    pub solver: PaperSolver<Rc<HandArm>>,
+    pub solver: RunSolver,
+    /// The targets it solves for.
+    pub targets: Vec<crate::Pose>,
     /// Every iteration so far (strided past [`RECORD_CAP`]).
     pub recording: Recording,
     /// How it started.
@@ -55,6 +103,21 @@ pub struct Run {
     pub finished_at: Option<f64>,
     /// The answer, once finished.
     pub solution: Option<Solution>,
+}
+
+/// One method's convergence on a grasp ([`Demo::compare`]).
+#[derive(Clone, Debug)]
+pub struct MethodCurve {
+    /// The method.
+    pub method: Method,
+    /// Iterations, from 0 (the start).
+    pub iterations: Vec<u32>,
+    /// F after each (the best so far for the fast solver).
+    pub objective: Vec<f32>,
+    /// The answer.
+    pub solution: Option<Solution>,
+    /// Its time (ms, recording included).
+    pub ms: f64,
 }
 
 /// Object pose as the panel edits it: centre (mm) and Z–Y–X Euler angles (degrees).
@@ -88,6 +151,11 @@ pub struct Demo {
     /// The camera.
     pub camera: OrbitCamera,
     params: Params,
+    /// The method of solves from scratch (the teaching view: the paper's by default).
+    pub method: Method,
+    /// The method of warm solves while dragging (the fast solver by default: it follows the
+    /// pointer at frame rate).
+    pub drag_method: Method,
     run: Run,
     /// Playback position (frame index, fractional).
     cursor: f64,
@@ -145,7 +213,13 @@ impl Demo {
             Start::Sequence => RunKind::Scratch,
             Start::From(_) => RunKind::Warm,
         };
-        let run = Demo::start_run(&model, &scene, params, start, kind, now)?;
+        let (method, drag_method) = (Method::Paper, Method::Fast);
+        let first = if kind == RunKind::Scratch {
+            method
+        } else {
+            drag_method
+        };
+        let run = Demo::start_run(&model, &scene, (first, params), start, kind, now)?;
         let (yaw, pitch, roll) = euler_zyx(scene.object.rot);
         let pose = ObjectPose {
             center: scene.object.center.to_array(),
@@ -170,6 +244,8 @@ impl Demo {
             pose,
             camera,
             params,
+            method,
+            drag_method,
             run,
             cursor: 0.0,
             speed: 250.0,
@@ -197,21 +273,59 @@ impl Demo {
         Ok(())
     }
 
+    /// A run of `method` (the paper's with `params`; the others with their defaults and the
+    /// same L, ε and δ).
     fn start_run(
         model: &Rc<HandArm>,
         scene: &GraspScene,
-        params: Params,
+        (method, params): (Method, Params),
         start: Start,
         kind: RunKind,
         now: f64,
     ) -> Result<Run> {
         let grasp = scene.grasp()?;
-        let solver = PaperSolver::new(Rc::clone(model), &grasp, params, start)?;
-        let mut recording = Recording::new(model.dof(), model.finger_count());
+        let (solver, mut recording) = match method {
+            Method::Paper => (
+                RunSolver::Paper(Box::new(PaperSolver::new(
+                    Rc::clone(model),
+                    &grasp,
+                    params,
+                    start,
+                )?)),
+                Recording::new(model.dof(), model.finger_count()),
+            ),
+            other => {
+                let mut config = other.default_config();
+                let t = params.tolerances;
+                match &mut config {
+                    SolverConfig::Fast(f) => {
+                        (
+                            f.tolerances.weight_l,
+                            f.tolerances.epsilon,
+                            f.tolerances.delta,
+                        ) = (t.weight_l, t.epsilon, t.delta);
+                    }
+                    SolverConfig::Dls(d) => {
+                        (
+                            d.tolerances.weight_l,
+                            d.tolerances.epsilon,
+                            d.tolerances.delta,
+                        ) = (t.weight_l, t.epsilon, t.delta);
+                    }
+                    SolverConfig::Paper(_) => {}
+                }
+                (
+                    RunSolver::Other(config.solver(Rc::clone(model), &grasp, start)?),
+                    Recording::without_moves(model.dof()),
+                )
+            }
+        };
         recording.push(0, solver.joints(), solver.objective(), &[]);
         let done = solver.status() != Status::Running;
         let solution = done.then(|| solver.solution());
         Ok(Run {
+            method,
+            targets: grasp.targets().to_vec(),
             solver,
             recording,
             kind,
@@ -253,7 +367,18 @@ impl Demo {
             RunKind::Scratch => Start::Sequence,
             RunKind::Warm => Start::From(self.warm_start()),
         };
-        self.run = Demo::start_run(&self.model, &self.scene, self.params, start, kind, now)?;
+        let method = match kind {
+            RunKind::Scratch => self.method,
+            RunKind::Warm => self.drag_method,
+        };
+        self.run = Demo::start_run(
+            &self.model,
+            &self.scene,
+            (method, self.params),
+            start,
+            kind,
+            now,
+        )?;
         self.cursor = 0.0;
         self.playing = true;
         self.dirty = true;
@@ -371,7 +496,7 @@ impl Demo {
             self.run = Demo::start_run(
                 &self.model,
                 &self.scene,
-                self.params,
+                (self.drag_method, self.params),
                 Start::From(self.model.mid_configuration()),
                 RunKind::Warm,
                 now,
@@ -387,6 +512,38 @@ impl Demo {
     fn margin(&self) -> f32 {
         let (_, r) = fingertip_sphere(&self.model, &self.frames, 0, &self.style);
         r.min(self.scene.object.half.min_element())
+    }
+
+    /// The F of every iteration of each method on the current grasp, from the default start:
+    /// what the page overlays to show linear and quadratic convergence side by side.
+    pub fn compare(&self, clock: &dyn Fn() -> f64) -> Result<Vec<MethodCurve>> {
+        let grasp = self.scene.grasp()?;
+        Method::ALL
+            .into_iter()
+            .map(|method| {
+                let config = match method {
+                    Method::Paper => SolverConfig::Paper(self.params),
+                    other => other.default_config(),
+                };
+                let t0 = clock();
+                let mut s = config.solver(Rc::clone(&self.model), &grasp, Start::Sequence)?;
+                let mut curve = MethodCurve {
+                    method,
+                    iterations: vec![0],
+                    objective: vec![s.objective()],
+                    solution: None,
+                    ms: 0.0,
+                };
+                while s.status() == Status::Running {
+                    s.step();
+                    curve.iterations.push(s.iterations());
+                    curve.objective.push(s.objective());
+                }
+                curve.solution = Some(s.solution());
+                curve.ms = clock() - t0;
+                Ok(curve)
+            })
+            .collect()
     }
 
     /// Errors of the configuration shown against the targets.
@@ -494,7 +651,7 @@ mod tests {
         assert!(moved.length() > 5.0, "moved by {moved}");
         let t = d.scene.targets();
         assert_eq!(
-            d.run().solver.targets(),
+            &d.run().targets,
             t.as_slice(),
             "re-solving for the new targets"
         );
@@ -543,11 +700,36 @@ mod tests {
             (t.z_axis() + n).length() < 1e-5,
             "target z is into the new face"
         );
-        assert_eq!(
-            d.run().solver.targets()[k],
-            t,
-            "the solver aims at the new target"
-        );
+        assert_eq!(d.run().targets[k], t, "the solver aims at the new target");
+    }
+
+    #[test]
+    fn the_methods_are_compared_on_the_grasp_shown() {
+        let d = Demo::preset(&clock);
+        let curves = d.compare(&clock).unwrap();
+        let names: Vec<&str> = curves.iter().map(|c| c.method.name()).collect();
+        assert_eq!(names, ["paper", "dls", "fast"]);
+        for c in &curves {
+            let s = c.solution.as_ref().unwrap();
+            assert!(s.found, "{}", c.method.name());
+            assert_eq!(c.iterations.len(), c.objective.len());
+            assert_eq!(*c.iterations.last().unwrap(), s.iterations);
+            assert!(*c.objective.last().unwrap() < 1e-5);
+        }
+        // The paper's descent is linear, the fast solver's polish quadratic: far fewer
+        // iterations for the same ε.
+        assert!(curves[2].iterations.len() * 10 < curves[0].iterations.len());
+    }
+
+    #[test]
+    fn drags_use_the_fast_solver_and_solves_from_scratch_the_paper() {
+        let mut d = Demo::preset(&clock);
+        assert_eq!(d.run().method, Method::Paper);
+        d.solve(RunKind::Warm, 0.0).unwrap();
+        assert_eq!(d.run().method, Method::Fast);
+        d.method = Method::Dls;
+        d.solve(RunKind::Scratch, 0.0).unwrap();
+        assert_eq!(d.run().method, Method::Dls);
     }
 
     #[test]

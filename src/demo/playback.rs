@@ -3,7 +3,7 @@
 
 use super::gestures::Gesture;
 use super::recording::MoveRecord;
-use super::{now_or, Demo};
+use super::{now_or, Demo, RunSolver};
 use crate::solver::{IkSolver, Status};
 
 impl Demo {
@@ -16,20 +16,26 @@ impl Demo {
     }
 
     fn step_once(&mut self) {
+        let retrials = self.run.solver.retrials();
         self.run.solver.step();
-        let r = self.run.solver.last_step();
-        let mut moves = Vec::with_capacity(1 + r.fingers.len());
-        for m in std::iter::once(&r.arm).chain(r.fingers.iter()) {
-            moves.push(MoveRecord {
-                joint: m.joint as u16,
-                from: m.from,
-                to: m.to,
-                a: m.curve.a,
-                b: m.curve.b,
-                c: m.curve.c,
-            });
-        }
-        let (iteration, retrial, f) = (r.iteration, r.retrial, r.objective_after);
+        let mut moves = Vec::new();
+        let (iteration, retrial, f) = match &self.run.solver {
+            RunSolver::Paper(s) => {
+                let r = s.last_step();
+                for m in std::iter::once(&r.arm).chain(r.fingers.iter()) {
+                    moves.push(MoveRecord {
+                        joint: m.joint as u16,
+                        from: m.from,
+                        to: m.to,
+                        a: m.curve.a,
+                        b: m.curve.b,
+                        c: m.curve.c,
+                    });
+                }
+                (r.iteration, r.retrial, r.objective_after)
+            }
+            RunSolver::Other(s) => (s.iterations(), s.retrials() > retrials, s.objective()),
+        };
         if retrial {
             self.run.recording.retrials.push(iteration);
         }

@@ -38,7 +38,7 @@ pub struct Recording {
     pub objective: Vec<f32>,
     /// The moves of each kept frame: the arm's, then each finger's (`1 + K` each).
     pub moves: Vec<MoveRecord>,
-    /// Iterations that ended with a retry.
+    /// Iterations that ended with a retrial.
     pub retrials: Vec<u32>,
     moves_per_frame: usize,
 }
@@ -49,6 +49,16 @@ impl Recording {
             dof,
             stride: 1,
             moves_per_frame: fingers + 1,
+            ..Recording::default()
+        }
+    }
+
+    /// A recording of joints and F only, for methods that report no joint moves.
+    pub(super) fn without_moves(dof: usize) -> Recording {
+        Recording {
+            dof,
+            stride: 1,
+            moves_per_frame: 0,
             ..Recording::default()
         }
     }
@@ -71,7 +81,7 @@ impl Recording {
         &self.joints[i * self.dof..(i + 1) * self.dof]
     }
 
-    /// Moves of frame `i` (empty for the start frame).
+    /// Moves of frame `i` (empty for the start frame and for methods other than the paper's).
     #[must_use]
     pub fn frame_moves(&self, i: usize) -> &[MoveRecord] {
         &self.moves[i * self.moves_per_frame..(i + 1) * self.moves_per_frame]

@@ -232,6 +232,29 @@ impl Model {
         Ok(frames_to_flat(&self.inner.fingertips(&q)))
     }
 
+    /// `n` grasps the robot can reach, seeded: the fingertips of random configurations inside
+    /// the limits (the paper's Section V protocol, the grasps of `graspik validate --seed`),
+    /// flat, 12 floats a fingertip, `fingerCount` fingertips a grasp.
+    #[wasm_bindgen(js_name = randomGrasps)]
+    pub fn random_grasps(&self, n: u32, seed: f64) -> Result<Vec<f32>, JsError> {
+        if !(1..=100_000).contains(&n) {
+            return Err(JsError::new(&format!(
+                "randomGrasps: n must be from 1 to 100,000, got {n}"
+            )));
+        }
+        if !(seed.fract() == 0.0 && (0.0..=9_007_199_254_740_991.0).contains(&seed)) {
+            return Err(JsError::new(&format!(
+                "randomGrasps: seed must be a whole number from 0 to 2^53 − 1, got {seed}"
+            )));
+        }
+        Ok(
+            crate::experiment::random_grasps(&self.inner, seed as u64, n as usize)
+                .iter()
+                .flat_map(|(_, g)| frames_to_flat(g.targets()))
+                .collect(),
+        )
+    }
+
     /// Solves a grasp given as flat fingertip targets (12 floats a finger, the layout of
     /// [`Model::fingertips`]), from the start sequence or warm-started from `warmStartDeg`.
     pub fn solve(

@@ -250,13 +250,50 @@ async function runBackend(browserName, url) {
     })();
     void last;
     s = await page.evaluate(() => window.graspik.state());
-    check(done && s.status === 'notFound' && !s.solution.found, `unreachable grasp reported not found after ${s.iterations} iterations (${((Date.now() - tU) / 1000).toFixed(1)} s)`);
+    check(done && s.status === 'notFound' && !s.solution.found && s.solution.ended === 'unreachable' && s.iterations === 0,
+      `unreachable grasp answered by the reach bounds after ${s.iterations} iterations, ${((Date.now() - tU) / 1000).toFixed(2)} s: ${s.solution && s.solution.reason}`);
+    check(/mm/.test((s.solution && s.solution.reason) || ''), 'the reason names the distance and the bound in mm');
     check(maxGap < 1000, `page answered every poll during the long solve (slowest ${maxGap} ms)`);
-    await waitFor(page, () => /Not found/.test(document.getElementById('status').textContent), null, 10000, 'the status line');
+    await waitFor(page, () => /Unreachable/.test(document.getElementById('status').textContent), null, 10000, 'the status line');
     const statusText = await page.textContent('#status');
-    check(/Not found/.test(statusText), `status line: "${statusText.slice(0, 70)}…"`);
+    check(/Unreachable: fingertip/.test(statusText), `status line: "${statusText.slice(0, 90)}…"`);
     r.unreachable = { iterations: s.iterations, computeMs: s.computeMs, wallMs: s.wallMs, slowestPollMs: maxGap };
     writeFileSync(join(outDir, `${browserName}-unreachable.png`), await page.screenshot());
+
+    // ---- the methods side by side on one grasp ----
+    await page.click('#reset');
+    await waitFor(page, () => { const s = window.graspik.state(); return s.status === 'found' && s.atEnd; }, null, 30000, 'the reset scene');
+    await page.click('#compare');
+    await waitFor(page, () => window.graspik.compared() !== null, null, 30000, 'the comparison');
+    const cmp = await page.evaluate(() => window.graspik.compared().map((c) => ({ method: c.method, found: c.found, its: c.iterations[c.iterations.length - 1], n: c.iterations.length, lastF: c.objective[c.objective.length - 1], ms: c.ms })));
+    const by = Object.fromEntries(cmp.map((c) => [c.method, c]));
+    check(cmp.length === 3 && cmp.every((c) => c.found && c.lastF < 1e-5 && c.n === c.its + 1),
+      `overlay: ${cmp.map((c) => `${c.method} ${c.its} iterations ${c.ms.toFixed(1)} ms`).join(', ')}`);
+    check(by.fast.its * 10 < by.paper.its, `the fast solver's quadratic polish needs far fewer iterations than the paper's descent (${by.fast.its} vs ${by.paper.its})`);
+    r.compare = cmp;
+
+    // ---- Section V in a Web Worker, the page responsive throughout ----
+    await page.fill('#experiment input[name=n]', '24');
+    await page.click('#experiment button[type=submit]');
+    const tE = Date.now();
+    let expGap = 0, polls = 0;
+    while (Date.now() - tE < 120000) {
+      const t = Date.now();
+      const e = await page.evaluate(() => { window.graspik.state(); return window.graspik.experiment; });
+      expGap = Math.max(expGap, Date.now() - t);
+      polls++;
+      if (e && !e.running && (e.results || e.error)) break;
+      await page.waitForTimeout(50);
+    }
+    const exp = await page.evaluate(() => window.graspik.experiment);
+    const counts = exp.results ? Object.fromEntries(Object.entries(exp.results).map(([m, v]) => [m, v.filter((x) => x.found).length])) : {};
+    check(!exp.error && exp.results && exp.results.fast.length === 24, `the worker solved 24 grasps per method (${JSON.stringify(counts)}, ${exp.wallMs ? exp.wallMs.toFixed(0) : '?'} ms; ${exp.error || 'no error'})`);
+    check(exp.results && counts.fast === 24, 'the fast solver found all 24');
+    check(polls > 3 && expGap < 500, `the page answered ${polls} polls while the worker ran (slowest ${expGap} ms)`);
+    const shownExp = await page.isVisible('#plot-exp-iters');
+    check(shownExp, 'the histograms are shown');
+    r.experiment = { counts, wallMs: exp.wallMs, slowestPollMs: expGap };
+    writeFileSync(join(outDir, `${browserName}-methods.png`), await page.screenshot({ fullPage: true }));
 
     // ---- another model: three fingers, longer links ----
     await page.evaluate(() => {

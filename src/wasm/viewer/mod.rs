@@ -15,10 +15,11 @@ use web_sys::HtmlCanvasElement;
 mod state;
 
 pub use state::{
-    CameraView, DemoState, ModelInfo, MoveView, ObjectPoseView, SolutionView, TargetView,
+    CameraView, DemoState, MethodCurveView, MethodCurves, ModelInfo, MoveView, ObjectPoseView,
+    SolutionView, TargetView,
 };
 
-use super::options::SolveOptions;
+use super::options::{SolveOptions, SolverMethod};
 use crate::demo::draw::DrawList;
 use crate::demo::scene::GraspPoint;
 use crate::demo::{Demo, ObjectPose, RunKind};
@@ -390,6 +391,51 @@ impl WebDemo {
         self.demo
             .set_params(options.paper_params(), now())
             .map_err(|e| js_err("setOptions", e))
+    }
+
+    /// The method of solves from scratch (`"paper"` by default: the teaching view) or of the
+    /// warm solves of drags and object moves (`"fast"` by default), then solves again.
+    #[wasm_bindgen(js_name = setMethod)]
+    pub fn set_method(&mut self, method: SolverMethod, for_drags: bool) -> Result<(), JsError> {
+        if method == SolverMethod::__Invalid {
+            return Err(js_err(
+                "setMethod",
+                "method must be \"fast\", \"paper\" or \"dls\"",
+            ));
+        }
+        let kind = if for_drags {
+            self.demo.drag_method = method.into();
+            RunKind::Warm
+        } else {
+            self.demo.method = method.into();
+            RunKind::Scratch
+        };
+        self.demo
+            .solve(kind, now())
+            .map_err(|e| js_err("setMethod", e))
+    }
+
+    /// Every method on the current grasp from the default start: F at each iteration, for the
+    /// overlay of linear against quadratic convergence.
+    #[wasm_bindgen(js_name = compareMethods)]
+    pub fn compare_methods(&self) -> Result<Ts<MethodCurves>, JsError> {
+        let curves = self
+            .demo
+            .compare(&now)
+            .map_err(|e| js_err("compareMethods", e))?;
+        Ok(MethodCurves(
+            curves
+                .into_iter()
+                .map(|c| MethodCurveView {
+                    method: c.method.name(),
+                    found: c.solution.as_ref().is_some_and(|s| s.found),
+                    iterations: c.iterations,
+                    objective: c.objective,
+                    ms: c.ms,
+                })
+                .collect(),
+        )
+        .into_ts()?)
     }
 
     /// Sets the object's pose (centre mm, yaw/pitch/roll degrees); re-solves warm.

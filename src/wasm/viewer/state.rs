@@ -59,9 +59,14 @@ pub struct TargetView {
 /// The answer of the finished run.
 #[derive(Clone, Debug, Serialize, Tsify)]
 #[serde(rename_all = "camelCase")]
+#[tsify(missing_as_null)]
 pub struct SolutionView {
     /// Whether forward kinematics of the answer meets ε.
     pub found: bool,
+    /// What ended the solve: `"converged"`, `"iterations"`, `"time"` or `"unreachable"`.
+    pub ended: &'static str,
+    /// Why the grasp is unreachable (fingers, distance and bound in mm), when it is.
+    pub reason: Option<String>,
     /// Mean objective F of the answer.
     pub objective: f32,
     /// Iterations over all trials.
@@ -93,6 +98,15 @@ pub struct DemoState {
     /// How the run started.
     #[tsify(type = "\"scratch\" | \"warm\"")]
     pub kind: &'static str,
+    /// The method of the run.
+    #[tsify(type = "SolverMethod")]
+    pub method: &'static str,
+    /// The method of solves from scratch (the selector) and of drags.
+    #[tsify(type = "SolverMethod")]
+    pub scratch_method: &'static str,
+    /// See `scratchMethod`.
+    #[tsify(type = "SolverMethod")]
+    pub drag_method: &'static str,
     /// Iterations of the run so far.
     pub iterations: u32,
     /// Retrials of the run so far.
@@ -289,6 +303,8 @@ impl WebDemo {
             iterations: s.iterations,
             retrials: s.retrials,
             fingers: s.fingers.iter().map(FingerErrorView::from).collect(),
+            ended: s.ended.name(),
+            reason: s.ended.reason().map(str::to_string),
         });
         let t = now();
         let pose = d.object_pose();
@@ -303,6 +319,9 @@ impl WebDemo {
                 RunKind::Scratch => "scratch",
                 RunKind::Warm => "warm",
             },
+            method: run.method.name(),
+            scratch_method: d.method.name(),
+            drag_method: d.drag_method.name(),
             iterations: run.solver.iterations(),
             retrials: run.solver.retrials(),
             objective: run.solver.objective(),
@@ -369,3 +388,25 @@ impl WebDemo {
         view
     }
 }
+
+/// One method's convergence on the current grasp, for the overlay.
+#[derive(Clone, Debug, Serialize, Tsify)]
+#[serde(rename_all = "camelCase")]
+pub struct MethodCurveView {
+    /// The method.
+    #[tsify(type = "SolverMethod")]
+    pub method: &'static str,
+    /// Iterations, from 0.
+    pub iterations: Vec<u32>,
+    /// F after each.
+    pub objective: Vec<f32>,
+    /// Whether it found the grasp.
+    pub found: bool,
+    /// Solver time (ms).
+    pub ms: f64,
+}
+
+/// The overlay's curves, one per method.
+#[derive(Clone, Debug, Serialize, Tsify)]
+#[serde(transparent)]
+pub struct MethodCurves(pub Vec<MethodCurveView>);
