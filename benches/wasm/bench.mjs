@@ -49,7 +49,7 @@ for (let r = 0; r < opt.repeat; r++) {
 
 let ok = true;
 const rows = [];
-for (const s of ['paper', 'dls']) {
+for (const s of ['fast', 'paper', 'dls']) {
   const n = best.native[s], w = best.wasm[s];
   const same = n.found === w.found && n.iterations === w.iterations;
   ok &&= same;
