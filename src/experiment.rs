@@ -49,6 +49,20 @@ pub fn random_grasps_with(
         .collect()
 }
 
+/// The grasps of [`random_grasps`], one at a time and without end: the same sequence for the
+/// same seed, for writers that stream any number of them.
+pub fn random_grasp_iter(
+    model: &HandArm,
+    seed: u64,
+) -> impl Iterator<Item = (Vec<f32>, Grasp)> + '_ {
+    let mut rng = SplitMix64::new(seed);
+    std::iter::from_fn(move || {
+        let q = random_configuration(model, &mut rng);
+        let g = Grasp::from_configuration(model, &q);
+        Some((q, g))
+    })
+}
+
 /// Puts the last [`VIRTUAL_JOINTS`] joints of every finger at mid-range.
 pub fn virtual_joints_to_mid(model: &HandArm, q: &mut [f32]) {
     for k in 0..model.finger_count() {

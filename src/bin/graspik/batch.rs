@@ -1,7 +1,7 @@
 //! `graspik solve` (batch solving of a grasp file) and `graspik gen` (a grasp file from random
 //! configurations).
 
-use std::io::Write as _;
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -13,7 +13,9 @@ use graspik::to_degrees;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::cli::{load_model, pool, runners, LimitsArg, SolveOptions, SolverArg};
+use crate::cli::{
+    load_model, output_failure, pool, runners, Failure, LimitsArg, SolveOptions, SolverArg,
+};
 
 /// `graspik solve`.
 #[derive(Args, Debug)]
@@ -38,7 +40,7 @@ pub struct SolveArgs {
 /// `graspik solve`: exit 0 when every grasp was read (found or not), 1 when some grasp had an
 /// error (reported on stderr and as an `"error"` line; the others are still solved), 2 when the
 /// file itself cannot be used.
-pub fn solve(a: &SolveArgs) -> Result<ExitCode, String> {
+pub fn solve(a: &SolveArgs) -> Result<ExitCode, Failure> {
     if a.limits == LimitsArg::Both || matches!(a.solver, SolverArg::Both | SolverArg::All) {
         return Err("solve takes one solver and one limit mode (not `both` or `all`)".into());
     }
@@ -67,7 +69,7 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, String> {
             }
         }
         .to_json();
-        writeln!(out, "{line}").map_err(|e| format!("cannot write stdout: {e}"))
+        writeln!(out, "{line}").map_err(|e| output_failure("stdout", &e))
     };
     if a.opts.threads == 1 {
         // One after the other, each line written as soon as it is solved.
@@ -103,8 +105,7 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, String> {
             emit(i, solved, micros)?;
         }
     }
-    out.flush()
-        .map_err(|e| format!("cannot write stdout: {e}"))?;
+    out.flush().map_err(|e| output_failure("stdout", &e))?;
     Ok(if bad == 0 {
         ExitCode::SUCCESS
     } else {
@@ -139,25 +140,35 @@ struct GenGrasp {
     joints_deg: Vec<f32>,
 }
 
-/// `graspik gen`: `{"grasps": [...]}` made by forward kinematics of random configurations.
-pub fn gen(a: &GenArgs) -> Result<ExitCode, String> {
+/// `graspik gen`: `{"grasps": [...]}` made by forward kinematics of random configurations,
+/// streamed: any `--n` needs no memory (a full disk is an error, a closed pipe ends quietly).
+pub fn gen(a: &GenArgs) -> Result<ExitCode, Failure> {
     let model = load_model(&a.model)?;
-    let grasps: Vec<GenGrasp> = experiment::random_grasps(&model, a.seed, a.n as usize)
-        .into_iter()
-        .map(|(q, g)| GenGrasp {
+    let (mut out, what): (Box<dyn Write>, String) = match &a.out {
+        Some(p) => (
+            Box::new(
+                std::fs::File::create(p)
+                    .map_err(|e| format!("cannot create {}: {e}", p.display()))?,
+            ),
+            p.display().to_string(),
+        ),
+        None => (Box::new(std::io::stdout().lock()), "stdout".to_string()),
+    };
+    let mut out = std::io::BufWriter::new(&mut out);
+    let fail = |e: std::io::Error| output_failure(&what, &e);
+    out.write_all(b"{\n  \"grasps\": [\n").map_err(fail)?;
+    let grasps = experiment::random_grasp_iter(&model, a.seed).take(a.n as usize);
+    for (i, (q, g)) in grasps.enumerate() {
+        let item = GenGrasp {
             grasp: GraspSpec::from(&g),
             joints_deg: to_degrees(&q),
-        })
-        .collect();
-    #[derive(Serialize)]
-    struct File {
-        grasps: Vec<GenGrasp>,
+        };
+        let text = serde_json::to_string_pretty(&item).map_err(|e| e.to_string())?;
+        let indented = text.replace('\n', "\n    ");
+        let sep = if i + 1 < a.n as usize { "," } else { "" };
+        writeln!(out, "    {indented}{sep}").map_err(fail)?;
     }
-    let text = serde_json::to_string_pretty(&File { grasps }).map_err(|e| e.to_string())?;
-    match &a.out {
-        Some(p) => std::fs::write(p, text + "\n")
-            .map_err(|e| format!("cannot write {}: {e}", p.display()))?,
-        None => println!("{text}"),
-    }
+    out.write_all(b"  ]\n}\n").map_err(fail)?;
+    out.flush().map_err(fail)?;
     Ok(ExitCode::SUCCESS)
 }

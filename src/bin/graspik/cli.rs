@@ -248,7 +248,57 @@ pub fn load_model(spec: &str) -> Result<HandArm, String> {
     HandArm::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// Parses the command line and runs it. Errors go to stderr; never a panic on user input.
+/// What ends a command before it is done.
+#[derive(Debug)]
+pub enum Failure {
+    /// An error for the user: printed on stderr, exit status 2.
+    Message(String),
+    /// The reader of stdout went away (`graspik gen | head`): end quietly with the status of
+    /// a process killed by SIGPIPE, 141.
+    BrokenPipe,
+}
+
+impl From<String> for Failure {
+    fn from(m: String) -> Self {
+        Failure::Message(m)
+    }
+}
+
+impl From<&str> for Failure {
+    fn from(m: &str) -> Self {
+        Failure::Message(m.to_string())
+    }
+}
+
+/// An output error: a closed pipe ends quietly; anything else (a full disk) is an error that
+/// names what could not be written.
+pub fn output_failure(what: &str, e: &std::io::Error) -> Failure {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        Failure::BrokenPipe
+    } else {
+        Failure::Message(format!("cannot write {what}: {e}"))
+    }
+}
+
+/// Writes one line to stdout (every line the command line prints goes through here).
+pub fn out_line(args: std::fmt::Arguments) -> Result<(), Failure> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    out.write_fmt(args)
+        .and_then(|()| out.write_all(b"\n"))
+        .map_err(|e| output_failure("stdout", &e))
+}
+
+/// `println!` through [`out_line`]: `outln!(...)?`.
+#[macro_export]
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::cli::out_line(format_args!($($arg)*))
+    };
+}
+
+/// Parses the command line and runs it. Errors go to stderr; never a panic on user input or
+/// on output errors.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -256,27 +306,40 @@ pub fn main() -> ExitCode {
         Command::Solve(a) => batch::solve(&a),
         Command::Gen(a) => batch::gen(&a),
         Command::Bench(a) => validate::bench(&a),
-        Command::Model(a) => load_model(&a.model).map(|m| {
-            println!("{}", m.to_json());
-            eprintln!(
-                "{}: {} arm joints, {} fingers, {} joints in all",
-                if m.name().is_empty() {
-                    "model"
-                } else {
-                    m.name()
-                },
-                m.arm_dof(),
-                m.finger_count(),
-                m.dof()
-            );
-            ExitCode::SUCCESS
-        }),
+        Command::Model(a) => model(&a),
     };
-    match result {
+    // What is still buffered must reach its reader too.
+    let flushed = {
+        use std::io::Write as _;
+        std::io::stdout()
+            .lock()
+            .flush()
+            .map_err(|e| output_failure("stdout", &e))
+    };
+    match result.and_then(|code| flushed.map(|()| code)) {
         Ok(code) => code,
-        Err(msg) => {
+        Err(Failure::BrokenPipe) => ExitCode::from(141),
+        Err(Failure::Message(msg)) => {
             eprintln!("error: {msg}");
             ExitCode::from(2)
         }
     }
+}
+
+/// `graspik model`: the model as JSON on stdout, a summary on stderr.
+fn model(a: &ModelArgs) -> Result<ExitCode, Failure> {
+    let m = load_model(&a.model)?;
+    crate::outln!("{}", m.to_json())?;
+    eprintln!(
+        "{}: {} arm joints, {} fingers, {} joints in all",
+        if m.name().is_empty() {
+            "model"
+        } else {
+            m.name()
+        },
+        m.arm_dof(),
+        m.finger_count(),
+        m.dof()
+    );
+    Ok(ExitCode::SUCCESS)
 }

@@ -10,16 +10,21 @@ use graspik::{Grasp, HandArm, Solution, Start};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 
-use crate::cli::{load_model, pool, runners, LimitsArg, Runner, SolveOptions, SolverArg};
+use crate::cli::{load_model, pool, runners, Failure, LimitsArg, Runner, SolveOptions, SolverArg};
 use crate::stats::{histogram, Dist, Table};
 use rayon::prelude::*;
 use rayon::ThreadPool;
+
+/// The most grasps one `validate` or `bench` run holds records of (about 100 MB of them).
+const MAX_GRASPS: i64 = 1_000_000;
+/// The most path steps one `validate --paths` run holds records of.
+const MAX_PATH_STEPS: u64 = 10_000_000;
 
 /// `graspik validate`.
 #[derive(Args, Debug)]
 pub struct ValidateArgs {
     /// Number of random reachable grasps (the paper: 1,000).
-    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..=MAX_GRASPS))]
     n: u32,
     /// Seed of the random configurations (SplitMix64).
     #[arg(long, default_value_t = 1)]
@@ -43,10 +48,10 @@ pub struct ValidateArgs {
     #[arg(long)]
     paths: bool,
     /// Number of paths.
-    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     path_count: u32,
     /// Configurations per path.
-    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(2..))]
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(2..=100_000))]
     path_steps: u32,
     /// Largest change of any joint from a path's start to its end (degrees).
     #[arg(long, default_value_t = 30.0)]
@@ -55,7 +60,7 @@ pub struct ValidateArgs {
     #[arg(long)]
     unreachable: bool,
     /// Unreachable grasps of each kind (a fingertip moved away; the whole grasp out of reach).
-    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     unreachable_n: u32,
     /// No progress bar.
     #[arg(long, short)]
@@ -205,14 +210,22 @@ fn pct(a: usize, b: usize) -> String {
 }
 
 /// `graspik validate`.
-pub fn run(a: &ValidateArgs) -> Result<ExitCode, String> {
+pub fn run(a: &ValidateArgs) -> Result<ExitCode, Failure> {
     let model = load_model(&a.opts.model)?;
     let runners = runners(&a.opts, a.solver, a.limits)?;
     if !(a.path_span_deg.is_finite() && a.path_span_deg > 0.0) {
         return Err(format!(
             "--path-span-deg must be a positive number of degrees, got {}",
             a.path_span_deg
-        ));
+        )
+        .into());
+    }
+    if u64::from(a.path_count) * u64::from(a.path_steps) > MAX_PATH_STEPS {
+        return Err(format!(
+            "--path-count × --path-steps may be at most {MAX_PATH_STEPS} (its records are kept), got {} × {}",
+            a.path_count, a.path_steps
+        )
+        .into());
     }
     let pool = pool(a.opts.threads)?;
     let mut experiments = Vec::new();
@@ -257,7 +270,7 @@ fn random_grasps(
     model: &HandArm,
     runners: &[Runner],
     pool: &ThreadPool,
-) -> Result<Experiment, String> {
+) -> Result<Experiment, Failure> {
     let n = a.n as usize;
     let cases = experiment::random_grasps_with(model, a.seed, n, a.virtual_mid);
     let bar = progress((n * runners.len()) as u64, a.quiet, "random grasps");
@@ -290,7 +303,7 @@ fn random_grasps(
         .zip(&walls)
         .map(|((r, rec), &w)| Summary::of(r.label(), rec).with_wall(w))
         .collect();
-    println!(
+    crate::outln!(
         "graspik validate: {n} random reachable grasps (forward kinematics of random joint values \
          inside the limits{}), seed {}, model {}, solved from the default start",
         if a.virtual_mid {
@@ -300,12 +313,16 @@ fn random_grasps(
         },
         a.seed,
         model.name()
-    );
+    )?;
     let tol = graspik::Tolerances::default();
-    println!(
+    crate::outln!(
         "paper: I_max {}, ε {:e}, δ {}, L {} mm; dls: {} iterations, same ε and success test\n",
-        a.opts.max_iterations, tol.epsilon, tol.delta, tol.weight_l, a.opts.dls_max_iterations
-    );
+        a.opts.max_iterations,
+        tol.epsilon,
+        tol.delta,
+        tol.weight_l,
+        a.opts.dls_max_iterations
+    )?;
     let mut head = header(runners);
     head.push("paper, Sect. V".into());
     let mut t = Table::new(head);
@@ -357,11 +374,11 @@ fn random_grasps(
             "–",
         ),
     );
-    println!("{}", t.render());
+    crate::outln!("{}", t.render())?;
     for (runner, rec) in runners.iter().zip(&per) {
         let it: Vec<u32> = rec.iter().map(|r| r.iterations).collect();
         let rt: Vec<u32> = rec.iter().map(|r| r.retrials).collect();
-        println!(
+        crate::outln!(
             "{}",
             histogram(
                 &format!(
@@ -371,8 +388,8 @@ fn random_grasps(
                 &it,
                 26
             )
-        );
-        println!(
+        )?;
+        crate::outln!(
             "{}",
             histogram(
                 &format!(
@@ -382,7 +399,7 @@ fn random_grasps(
                 &rt,
                 25
             )
-        );
+        )?;
     }
     Ok(Experiment {
         name: "random",
@@ -397,7 +414,7 @@ fn paths(
     model: &HandArm,
     runners: &[Runner],
     pool: &ThreadPool,
-) -> Result<Experiment, String> {
+) -> Result<Experiment, Failure> {
     let (count, steps) = (a.path_count as usize, a.path_steps as usize);
     let span = a.path_span_deg.to_radians();
     let mut paths = experiment::smooth_paths(model, a.seed, count, steps, span);
@@ -448,7 +465,7 @@ fn paths(
         .zip(&per)
         .map(|(r, rec)| Summary::of(r.label(), rec))
         .collect();
-    println!(
+    crate::outln!(
         "graspik validate --paths: {count} smooth joint-space paths × {steps} configurations \
          (every joint moves at most {}° from start to end, smoothstep{}), seed {}",
         a.path_span_deg,
@@ -458,12 +475,12 @@ fn paths(
             ""
         },
         a.seed
-    );
-    println!(
+    )?;
+    crate::outln!(
         "step 0 solved from the default start (not counted); steps 1–{} warm-started from the \
          previous answer\n",
         steps - 1
-    );
+    )?;
     let mut head = header(runners);
     head.push("paper, Sect. V".into());
     let mut t = Table::new(head);
@@ -520,7 +537,7 @@ fn paths(
         "time per step, p95 (ms)",
         cells(&|_, s| format!("{:.3}", s.millis.p95), "–"),
     );
-    println!("{}", t.render());
+    crate::outln!("{}", t.render())?;
     Ok(Experiment {
         name: "paths",
         description: format!(
@@ -537,7 +554,7 @@ fn unreachable(
     model: &HandArm,
     runners: &[Runner],
     pool: &ThreadPool,
-) -> Result<Experiment, String> {
+) -> Result<Experiment, Failure> {
     let cases = experiment::unreachable_grasps(model, a.seed, a.unreachable_n as usize);
     let bar = progress((cases.len() * runners.len()) as u64, a.quiet, "unreachable");
     let per: Vec<Vec<Record>> = runners
@@ -564,7 +581,7 @@ fn unreachable(
         .zip(&per)
         .map(|(r, rec)| Summary::of(r.label(), rec))
         .collect();
-    println!(
+    crate::outln!(
         "graspik validate --unreachable: {} grasps, {} of each kind: one fingertip moved {} mm \
          from the others' centroid; the whole grasp moved {} mm away from the base; seed {}\n",
         cases.len(),
@@ -572,7 +589,7 @@ fn unreachable(
         experiment::FINGER_SHIFT_MM,
         experiment::ARM_SHIFT_MM,
         a.seed
-    );
+    )?;
     let mut t = Table::new(header(runners));
     let cells = |f: &dyn Fn(&Summary) -> String| summaries.iter().map(f).collect::<Vec<_>>();
     let by_kind = |kind: Unreachable| {
@@ -609,16 +626,16 @@ fn unreachable(
         "total time (s)",
         cells(&|s| format!("{:.2}", s.total_seconds)),
     );
-    println!("{}", t.render());
+    crate::outln!("{}", t.render())?;
     let all = summaries.iter().all(|s| s.found == 0);
-    println!(
+    crate::outln!(
         "{}",
         if all {
             "PASS: every unreachable grasp came back \"not found\""
         } else {
             "FAIL: some unreachable grasp was reported found"
         }
-    );
+    )?;
     Ok(Experiment {
         name: "unreachable",
         description: format!("{} unreachable grasps, seed {}", cases.len(), a.seed),
@@ -631,7 +648,7 @@ fn unreachable(
 #[derive(Args, Debug)]
 pub struct BenchArgs {
     /// Number of seeded random grasps.
-    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=MAX_GRASPS))]
     n: u32,
     /// Seed (the same grasps as `validate --seed` and the wasm bench).
     #[arg(long, default_value_t = 1)]
@@ -648,7 +665,7 @@ pub struct BenchArgs {
 
 /// `graspik bench`: one JSON line per solver, `{"solver", "n", "seed", "found", "iterations",
 /// "ms_per_solve"}`; the same work as `bench_solves` in the wasm build.
-pub fn bench(a: &BenchArgs) -> Result<ExitCode, String> {
+pub fn bench(a: &BenchArgs) -> Result<ExitCode, Failure> {
     let model = load_model(&a.opts.model)?;
     let runners = runners(&a.opts, a.solver, a.limits)?;
     let cases = experiment::random_grasps(&model, a.seed, a.n as usize);
@@ -663,7 +680,7 @@ pub fn bench(a: &BenchArgs) -> Result<ExitCode, String> {
             iterations += u64::from(sol.iterations);
         }
         let ms = t.elapsed().as_secs_f64() * 1e3 / f64::from(a.n);
-        println!(
+        crate::outln!(
             "{}",
             serde_json::json!({
                 "solver": runner.method().name(),
@@ -674,7 +691,7 @@ pub fn bench(a: &BenchArgs) -> Result<ExitCode, String> {
                 "iterations": iterations,
                 "ms_per_solve": ms,
             })
-        );
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }
