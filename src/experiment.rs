@@ -153,7 +153,8 @@ pub const FINGER_SHIFT_MM: f32 = 1000.0;
 /// 1,400 mm from its base (tested: under 1,500).
 pub const ARM_SHIFT_MM: f32 = 5000.0;
 
-/// `n` grasps of each kind of [`Unreachable`], built from reachable grasps drawn with `seed`.
+/// `n` grasps of each kind of [`Unreachable`], built from reachable grasps drawn with `seed`
+/// (only [`Unreachable::OutOfReach`] for a one-finger model).
 #[must_use]
 pub fn unreachable_grasps(model: &HandArm, seed: u64, n: usize) -> Vec<(Unreachable, Grasp)> {
     let mut rng = SplitMix64::new(seed);
@@ -161,7 +162,8 @@ pub fn unreachable_grasps(model: &HandArm, seed: u64, n: usize) -> Vec<(Unreacha
     for _ in 0..n {
         let q = random_configuration(model, &mut rng);
         let tips = model.fingertips(&q);
-        // One fingertip pushed away from the centroid of the others.
+        // One fingertip pushed away from the centroid of the others (a hand of one finger has
+        // no others: that kind is left out for it).
         let k = (rng.next_u64() % tips.len() as u64) as usize;
         let others: Vec<Vec3> = tips
             .iter()
@@ -175,9 +177,11 @@ pub fn unreachable_grasps(model: &HandArm, seed: u64, n: usize) -> Vec<(Unreacha
             others.iter().copied().sum::<Vec3>() / others.len() as f32
         };
         let away = (tips[k].pos - centroid).try_normalize().unwrap_or(Vec3::X);
-        let mut moved = tips.clone();
-        moved[k].pos = centroid + away * FINGER_SHIFT_MM;
-        out.push((Unreachable::FingerMoved, grasp_of(moved)));
+        if tips.len() > 1 {
+            let mut moved = tips.clone();
+            moved[k].pos = centroid + away * FINGER_SHIFT_MM;
+            out.push((Unreachable::FingerMoved, grasp_of(moved)));
+        }
 
         // The whole grasp moved away from the base, in the direction of its centroid.
         let c = tips.iter().map(|t| t.pos).sum::<Vec3>() / tips.len() as f32;

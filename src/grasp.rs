@@ -11,6 +11,10 @@ use crate::kinematics::{orthonormality_error, orthonormalize, HandArm, Pose};
 /// is rejected. Accepted rotations are re-orthonormalised.
 pub const ROTATION_TOLERANCE: f32 = 1e-3;
 
+/// The largest coordinate accepted for a target (mm): a kilometre, far beyond any robot, and
+/// small enough that squared distances stay finite in `f32`.
+pub const MAX_POSITION_MM: f32 = 1.0e6;
+
 /// The desired fingertip frames, one per finger, in the base frame (mm).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grasp {
@@ -68,6 +72,15 @@ fn check_target(t: &Pose) -> Result<Pose> {
         return Err(Error::grasp(
             "position",
             format!("{:?} has a non-finite coordinate", t.pos.to_array()),
+        ));
+    }
+    if t.pos.abs().max_element() > MAX_POSITION_MM {
+        return Err(Error::grasp(
+            "position",
+            format!(
+                "{:?} is beyond the accepted range ±{MAX_POSITION_MM:.0e} mm",
+                t.pos.to_array()
+            ),
         ));
     }
     if !t.rot.is_finite() {

@@ -9,7 +9,8 @@ use glam::{Mat3, Vec3};
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::grasp::Grasp;
+use crate::grasp::{Grasp, MAX_POSITION_MM};
+use crate::json::{kind, parse_strict};
 use crate::kinematics::Pose;
 use crate::solver::{Deadline, Solution, SolverConfig, Start};
 
@@ -48,7 +49,7 @@ impl From<&Grasp> for GraspSpec {
 
 /// Parses one grasp `{"fingertips": [...]}`; errors name the field.
 pub fn parse_grasp(text: &str) -> Result<Grasp> {
-    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| Error::json(&e))?;
+    let v = parse_strict(text)?;
     GraspSpec::from_value(&v)?.build()
 }
 
@@ -60,21 +61,15 @@ impl GraspSpec {
             let at = |field: &str| format!("fingertips[{k}].{field}");
             let mut pos = [0.0f32; 3];
             for (i, &v) in f.position.iter().enumerate() {
-                pos[i] = to_f32(v).ok_or_else(|| {
-                    Error::grasp(
-                        at(&format!("position[{i}]")),
-                        format!("{v} is not a finite number of mm"),
-                    )
+                pos[i] = within(v, f64::from(MAX_POSITION_MM)).map_err(|why| {
+                    Error::grasp(at(&format!("position[{i}]")), format!("{v} {why} of mm"))
                 })?;
             }
             let mut rows = [[0.0f32; 3]; 3];
             for (i, row) in f.rotation.iter().enumerate() {
                 for (j, &v) in row.iter().enumerate() {
-                    rows[i][j] = to_f32(v).ok_or_else(|| {
-                        Error::grasp(
-                            at(&format!("rotation[{i}][{j}]")),
-                            format!("{v} is not a finite number"),
-                        )
+                    rows[i][j] = within(v, 2.0).map_err(|why| {
+                        Error::grasp(at(&format!("rotation[{i}][{j}]")), format!("{v} {why}"))
                     })?;
                 }
             }
@@ -90,16 +85,22 @@ impl GraspSpec {
     }
 }
 
-fn to_f32(v: f64) -> Option<f32> {
-    let f = v as f32;
-    (v.is_finite() && f.is_finite()).then_some(f)
+/// `v` as f32 when it is finite and within ±`limit`; otherwise what is wrong with it.
+fn within(v: f64, limit: f64) -> std::result::Result<f32, String> {
+    if !v.is_finite() {
+        return Err("is not a finite number".into());
+    }
+    if v.abs() > limit {
+        return Err(format!("is beyond the accepted range ±{limit:.0e}"));
+    }
+    Ok(v as f32)
 }
 
 /// Parses a grasp file. The outer JSON must be valid; each grasp is then validated on its own so
 /// that one bad grasp does not hide the others: the result has one entry per grasp, errors
 /// naming `grasps[i]` and the field (`grasps[1].fingertips[2].position[1]`).
 pub fn parse_grasp_file(text: &str) -> Result<Vec<Result<Grasp>>> {
-    let doc: serde_json::Value = serde_json::from_str(text).map_err(|e| Error::json(&e))?;
+    let doc = parse_strict(text)?;
     let grasps = doc
         .get("grasps")
         .ok_or_else(|| Error::grasp("grasps", "missing: a grasp file is {\"grasps\": [...]}"))?
@@ -195,15 +196,6 @@ fn numbers<const N: usize>(
         })?;
     }
     Ok(out)
-}
-
-fn kind(v: Option<&serde_json::Value>) -> String {
-    match v {
-        None => "nothing".into(),
-        Some(serde_json::Value::Array(a)) => format!("an array of {}", a.len()),
-        Some(serde_json::Value::Object(_)) => "an object".into(),
-        Some(other) => other.to_string(),
-    }
 }
 
 /// One line of the answer to a grasp file, the format of `graspik solve` and of the JS

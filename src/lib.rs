@@ -6,6 +6,7 @@ pub mod error;
 pub mod experiment;
 pub mod grasp;
 pub mod io;
+pub mod json;
 pub mod kinematics;
 #[cfg(feature = "render")]
 pub mod render;

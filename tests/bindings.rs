@@ -175,6 +175,11 @@ fn bad_input_is_an_error_not_a_panic() {
     assert!(e.contains("warmStartDeg"), "{e}");
     assert!(SolveOptions::new().set_weight_l(-1.0).is_err());
     let e = message(Model::from_json("{\"arm\": 1}").err().unwrap());
+    assert!(
+        e.contains("at arm") && e.contains("expected an array"),
+        "{e}"
+    );
+    let e = message(Model::from_json("{\"arm\": [").err().unwrap());
     assert!(e.contains("invalid JSON"), "{e}");
     let e = message(model.fingertips(&[1.0, 2.0]).err().unwrap());
     assert!(e.contains("jointsDeg"), "{e}");

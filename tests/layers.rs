@@ -9,7 +9,7 @@
 //! io, experiment                     → solver, grasp, kinematics, error
 //! solver                             → grasp, kinematics, error
 //! grasp                              → kinematics, error
-//! kinematics                         → error
+//! kinematics                         → json (strict reading), error
 //! ```
 #![cfg(not(target_arch = "wasm32"))]
 
@@ -20,14 +20,16 @@ use std::path::{Path, PathBuf};
 fn allowed(layer: &str) -> &'static [&'static str] {
     match layer {
         "error" => &[],
-        "kinematics" => &["error"],
+        "json" => &["error"],
+        "kinematics" => &["error", "json"],
         "grasp" => &["error", "kinematics"],
         "solver" => &["error", "kinematics", "grasp"],
-        "io" | "experiment" => &["error", "kinematics", "grasp", "solver"],
+        "io" | "experiment" => &["error", "json", "kinematics", "grasp", "solver"],
         "demo" => &["error", "kinematics", "grasp", "solver"],
         "render" => &["error", "kinematics", "demo"],
         "wasm" => &[
             "error",
+            "json",
             "kinematics",
             "grasp",
             "solver",

@@ -46,7 +46,7 @@ lint() {
     cargo clippy --quiet -p graspik-wasm-bench --target wasm32-unknown-unknown -- -D warnings
 }
 # Plain `cargo test` (the core, the GPU-free demo layer, the layers check), then the CLI's.
-native() { cargo test --quiet && cargo test --quiet --features cli --test cli; }
+native() { cargo test --quiet && cargo test --quiet --features cli --test cli --test hostile; }
 wasm() { wasm-pack test --node -- --features wasm; }
 determinism() { bash tests/determinism.sh; }
 # The npm package as a web developer gets it: wasm-pack's pkg/, the Node example, tsc.

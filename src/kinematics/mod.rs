@@ -8,7 +8,7 @@ mod reach;
 
 pub use model::{
     DhRow, DhSpec, Finger, FingerSpec, HandArm, HandArmSpec, Joint, JointSpec, TreeFrames,
-    WristSpec,
+    WristSpec, MAX_CHAIN_JOINTS, MAX_DOF, MAX_FINGERS,
 };
 pub use pose::{orthonormality_error, orthonormalize, Pose};
 pub use preset::{rx90_mai, rx90_mai_spec};

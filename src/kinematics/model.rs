@@ -326,9 +326,15 @@ impl HandArm {
         serde_json::to_string_pretty(&self.spec).expect("plain data serialises")
     }
 
-    /// Parses and validates a JSON model (mm, degrees). Errors name the field.
+    /// Parses and validates a JSON model (mm, degrees). Errors name the field: a duplicated
+    /// key, an array where an object is documented, a value out of range.
     pub fn from_json(text: &str) -> Result<HandArm> {
-        let spec: HandArmSpec = serde_json::from_str(text).map_err(|e| Error::json(&e))?;
+        let v = crate::json::parse_strict(text)?;
+        require_shape(&v)?;
+        let spec: HandArmSpec = serde_json::from_value(v).map_err(|e| Error::Json {
+            at: String::new(),
+            reason: e.to_string(),
+        })?;
         spec.build()
     }
 }
@@ -414,6 +420,58 @@ pub struct HandArmSpec {
     pub fingers: Vec<FingerSpec>,
 }
 
+/// Objects where the format documents objects (serde alone would read an array by field
+/// order: `"wrist": [90, 100, 5]` as α, a, d).
+fn require_shape(v: &serde_json::Value) -> Result<()> {
+    use crate::json::kind;
+    let object = |v: Option<&serde_json::Value>, at: &str| -> Result<()> {
+        match v {
+            Some(serde_json::Value::Object(_)) | None => Ok(()),
+            other => Err(Error::model(
+                at,
+                format!("expected an object, got {}", kind(other)),
+            )),
+        }
+    };
+    let objects = |v: Option<&serde_json::Value>, at: &str| -> Result<()> {
+        match v {
+            Some(serde_json::Value::Array(items)) => items
+                .iter()
+                .enumerate()
+                .try_for_each(|(i, x)| object(Some(x), &format!("{at}[{i}]"))),
+            None => Ok(()),
+            other => Err(Error::model(
+                at,
+                format!("expected an array, got {}", kind(other)),
+            )),
+        }
+    };
+    if !v.is_object() {
+        return Err(Error::model(
+            "",
+            format!("a model is a JSON object, got {}", kind(Some(v))),
+        ));
+    }
+    objects(v.get("arm"), "arm")?;
+    object(v.get("wrist"), "wrist")?;
+    objects(v.get("fingers"), "fingers")?;
+    if let Some(serde_json::Value::Array(fingers)) = v.get("fingers") {
+        for (k, f) in fingers.iter().enumerate() {
+            object(f.get("wrist"), &format!("fingers[{k}].wrist"))?;
+            objects(f.get("joints"), &format!("fingers[{k}].joints"))?;
+        }
+    }
+    Ok(())
+}
+
+/// The most joints a model may have in all, and per chain: bounds on the work of one
+/// iteration (DLS solves a dof × dof system).
+pub const MAX_DOF: usize = 256;
+/// See [`MAX_DOF`].
+pub const MAX_FINGERS: usize = 32;
+/// See [`MAX_DOF`].
+pub const MAX_CHAIN_JOINTS: usize = 64;
+
 const MAX_LENGTH_MM: f64 = 1.0e6;
 const MAX_ANGLE_DEG: f64 = 7200.0;
 
@@ -480,6 +538,40 @@ impl HandArmSpec {
     pub fn build(&self) -> Result<HandArm> {
         if self.fingers.is_empty() {
             return Err(Error::model("fingers", "a hand needs at least one finger"));
+        }
+        if self.fingers.len() > MAX_FINGERS {
+            return Err(Error::model(
+                "fingers",
+                format!("at most {MAX_FINGERS} fingers, got {}", self.fingers.len()),
+            ));
+        }
+        if self.arm.len() + 1 > MAX_CHAIN_JOINTS {
+            return Err(Error::model(
+                "arm",
+                format!(
+                    "at most {} arm joints, got {}",
+                    MAX_CHAIN_JOINTS - 1,
+                    self.arm.len()
+                ),
+            ));
+        }
+        for (k, f) in self.fingers.iter().enumerate() {
+            if f.joints.len() > MAX_CHAIN_JOINTS {
+                return Err(Error::model(
+                    format!("fingers[{k}].joints"),
+                    format!(
+                        "at most {MAX_CHAIN_JOINTS} joints a finger, got {}",
+                        f.joints.len()
+                    ),
+                ));
+            }
+        }
+        let dof = self.arm.len() + 1 + self.fingers.iter().map(|f| f.joints.len()).sum::<usize>();
+        if dof > MAX_DOF {
+            return Err(Error::model(
+                "fingers",
+                format!("at most {MAX_DOF} joints in all, got {dof}"),
+            ));
         }
         let arm = self
             .arm

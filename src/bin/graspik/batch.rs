@@ -14,7 +14,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::cli::{
-    load_model, output_failure, pool, runners, Failure, LimitsArg, SolveOptions, SolverArg,
+    load_model, load_model_within, output_failure, pool, read_input, runners, Failure, LimitsArg,
+    SolveOptions, SolverArg,
 };
 
 /// `graspik solve`.
@@ -44,14 +45,9 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, Failure> {
     if a.limits == LimitsArg::Both || matches!(a.solver, SolverArg::Both | SolverArg::All) {
         return Err("solve takes one solver and one limit mode (not `both` or `all`)".into());
     }
-    let model = load_model(&a.opts.model)?;
+    let model = load_model_within(&a.opts.model, a.opts.max_input_mb)?;
     let runner = runners(&a.opts, a.solver, a.limits)?[0];
-    let text = if a.grasps.as_os_str() == "-" {
-        std::io::read_to_string(std::io::stdin()).map_err(|e| format!("cannot read stdin: {e}"))?
-    } else {
-        std::fs::read_to_string(&a.grasps)
-            .map_err(|e| format!("cannot read {}: {e}", a.grasps.display()))?
-    };
+    let text = read_input(&a.grasps, a.opts.max_input_mb)?;
     let grasps = parse_grasp_file(&text).map_err(|e| format!("{}: {e}", a.grasps.display()))?;
     let stdout = std::io::stdout();
     let mut out = stdout.lock();

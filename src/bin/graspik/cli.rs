@@ -113,6 +113,9 @@ pub struct SolveOptions {
     /// and are the same as with one thread.
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
+    /// The largest input file read (MiB).
+    #[arg(long, default_value_t = DEFAULT_MAX_INPUT_MB, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub max_input_mb: u64,
 }
 
 /// One solver configuration of a run: a method and its parameters, and the time budget.
@@ -237,14 +240,49 @@ pub fn runners(
     Ok(out)
 }
 
+/// The default bound on an input file (MiB): far beyond any model or grasp file a person
+/// writes, small enough that `/dev/urandom` given as a file ends at once.
+pub const DEFAULT_MAX_INPUT_MB: u64 = 64;
+
+/// Reads a text file (`-`: stdin) of at most `max_mb` MiB; the error names the file.
+pub fn read_input(path: &std::path::Path, max_mb: u64) -> Result<String, String> {
+    use std::io::Read as _;
+    let max = max_mb.saturating_mul(1 << 20);
+    let name = if path.as_os_str() == "-" {
+        "stdin".to_string()
+    } else {
+        path.display().to_string()
+    };
+    let reader: Box<dyn std::io::Read> = if path.as_os_str() == "-" {
+        Box::new(std::io::stdin())
+    } else {
+        Box::new(std::fs::File::open(path).map_err(|e| format!("cannot read {name}: {e}"))?)
+    };
+    let mut bytes = Vec::new();
+    reader
+        .take(max + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read {name}: {e}"))?;
+    if bytes.len() as u64 > max {
+        return Err(format!(
+            "{name} is larger than {max_mb} MiB (--max-input-mb raises the bound)"
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| format!("{name} is not UTF-8 text: {e}"))
+}
+
 /// Loads `--model`.
 pub fn load_model(spec: &str) -> Result<HandArm, String> {
+    load_model_within(spec, DEFAULT_MAX_INPUT_MB)
+}
+
+/// Loads `--model`, its file at most `max_mb` MiB.
+pub fn load_model_within(spec: &str, max_mb: u64) -> Result<HandArm, String> {
     if spec == "rx90-mai" {
         return Ok(graspik::rx90_mai());
     }
     let path = PathBuf::from(spec);
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| format!("cannot read model file {}: {e}", path.display()))?;
+    let text = read_input(&path, max_mb).map_err(|e| format!("model file: {e}"))?;
     HandArm::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 

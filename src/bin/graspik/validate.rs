@@ -10,7 +10,9 @@ use graspik::{Grasp, HandArm, Solution, Start};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 
-use crate::cli::{load_model, pool, runners, Failure, LimitsArg, Runner, SolveOptions, SolverArg};
+use crate::cli::{
+    load_model_within, pool, runners, Failure, LimitsArg, Runner, SolveOptions, SolverArg,
+};
 use crate::stats::{histogram, Dist, Table};
 use rayon::prelude::*;
 use rayon::ThreadPool;
@@ -211,7 +213,7 @@ fn pct(a: usize, b: usize) -> String {
 
 /// `graspik validate`.
 pub fn run(a: &ValidateArgs) -> Result<ExitCode, Failure> {
-    let model = load_model(&a.opts.model)?;
+    let model = load_model_within(&a.opts.model, a.opts.max_input_mb)?;
     let runners = runners(&a.opts, a.solver, a.limits)?;
     if !(a.path_span_deg.is_finite() && a.path_span_deg > 0.0) {
         return Err(format!(
@@ -666,7 +668,7 @@ pub struct BenchArgs {
 /// `graspik bench`: one JSON line per solver, `{"solver", "n", "seed", "found", "iterations",
 /// "ms_per_solve"}`; the same work as `bench_solves` in the wasm build.
 pub fn bench(a: &BenchArgs) -> Result<ExitCode, Failure> {
-    let model = load_model(&a.opts.model)?;
+    let model = load_model_within(&a.opts.model, a.opts.max_input_mb)?;
     let runners = runners(&a.opts, a.solver, a.limits)?;
     let cases = experiment::random_grasps(&model, a.seed, a.n as usize);
     for runner in &runners {
