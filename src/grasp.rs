@@ -11,6 +11,10 @@ use crate::kinematics::{orthonormality_error, orthonormalize, HandArm, Pose};
 /// is rejected. Accepted rotations are re-orthonormalised.
 pub const ROTATION_TOLERANCE: f32 = 1e-3;
 
+/// A rotation this close to orthonormal (largest entry of `|RᵀR − I|`) is a rotation to `f32`
+/// rounding: it is kept as it is.
+const EXACT_ROTATION: f32 = 1e-6;
+
 /// The largest coordinate accepted for a target (mm): a kilometre, far beyond any robot, and
 /// small enough that squared distances stay finite in `f32`.
 pub const MAX_POSITION_MM: f32 = 1.0e6;
@@ -95,5 +99,12 @@ fn check_target(t: &Pose) -> Result<Pose> {
             ),
         ));
     }
-    Ok(Pose::new(orthonormalize(t.rot), t.pos))
+    // A rotation already exact to f32 rounding is kept as given, so that writing a grasp and
+    // reading it back gives the very same grasp; a looser one is made orthonormal.
+    let rot = if err <= EXACT_ROTATION {
+        t.rot
+    } else {
+        orthonormalize(t.rot)
+    };
+    Ok(Pose::new(rot, t.pos))
 }
