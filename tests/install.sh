@@ -26,6 +26,15 @@ if ! command -v wasm-pack >/dev/null; then
 fi
 [ "${1:-}" = "--wasm" ] && exit 0
 
+if ! command -v cargo-fuzz >/dev/null; then
+  say "cargo install cargo-fuzz (about 3 minutes; the fuzz targets run on the nightly toolchain)"
+  cargo install cargo-fuzz
+fi
+if ! cargo +nightly --version >/dev/null 2>&1; then
+  say "the fuzz step needs the nightly toolchain (rustup toolchain install nightly)"
+  rustup toolchain install nightly --profile minimal || true
+fi
+
 apt_missing=()
 command -v chromium >/dev/null || apt_missing+=(chromium)
 for p in mesa-vulkan-drivers libvulkan1; do

@@ -12,7 +12,16 @@ use proptest::prelude::*;
 fn model() -> impl Strategy<Value = HandArmSpec> {
     let number = || -500.0f64..500.0;
     (
-        proptest::collection::vec((number(), number(), -180.0f64..180.0, -170.0f64..0.0, 0.0f64..170.0), 34),
+        proptest::collection::vec(
+            (
+                number(),
+                number(),
+                -180.0f64..180.0,
+                -170.0f64..0.0,
+                0.0f64..170.0,
+            ),
+            34,
+        ),
         1usize..=4,
         -90.0f64..90.0,
     )
@@ -43,7 +52,10 @@ fn pose() -> impl Strategy<Value = Pose> {
     )
         .prop_filter_map("a rotation axis", |((x, y, z), angle, (px, py, pz))| {
             let axis = Vec3::new(x, y, z).try_normalize()?;
-            Some(Pose::new(Mat3::from_axis_angle(axis, angle), Vec3::new(px, py, pz)))
+            Some(Pose::new(
+                Mat3::from_axis_angle(axis, angle),
+                Vec3::new(px, py, pz),
+            ))
         })
 }
 

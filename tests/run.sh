@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
 # Runs every test of graspik: lint (and the layers' dependency check), native, wasm under
-# Node.js, cross-target determinism, the npm package (its example and a TypeScript check), the
-# native render test (lavapipe) and the browser tests (headless Chromium, WebGL2 and WebGPU).
+# Node.js, cross-target determinism, the npm package (its example and a TypeScript check), a
+# short run of every fuzz target, the native render test (lavapipe) and the browser tests
+# (headless Chromium, WebGL2 and WebGPU).
 # Installs whatever is missing first (tests/install.sh). Prints one line per step and ends
 # with "N passed, M failed".
 #   tests/run.sh              everything
-#   tests/run.sh native wasm  only the named steps (lint native wasm determinism package render browser)
+#   tests/run.sh native wasm  only the named steps (lint native wasm determinism package fuzz render browser)
 set -uo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
 export CARGO_TERM_COLOR=never
 
-all=(lint native wasm determinism package render browser)
+all=(lint native wasm determinism package fuzz render browser)
 steps=("${@:-${all[@]}}")
 [ $# -eq 0 ] && steps=("${all[@]}")
 
@@ -38,6 +39,7 @@ core_deps() {
 }
 lint() {
   cargo fmt --all -- --check &&
+    (cd fuzz && cargo fmt -- --check) &&
     core_deps &&
     cargo clippy --quiet --all-targets -- -D warnings &&
     cargo clippy --quiet --all-targets --features cli,render -- -D warnings &&
@@ -49,6 +51,15 @@ lint() {
 native() { cargo test --quiet && cargo test --quiet --features cli --test cli --test hostile; }
 wasm() { wasm-pack test --node -- --features wasm; }
 determinism() { bash tests/determinism.sh; }
+# A short run of every fuzz target (cargo-fuzz, nightly), from the corpora in fuzz/corpus:
+# no panic, no hang, every "found" re-checked by FK (fuzz/fuzz_targets/*.rs).
+fuzz() {
+  local t
+  for t in model_json grasp_file solve; do
+    (cd fuzz && cargo +nightly fuzz run "$t" "corpus/$t" -- -runs="${FUZZ_RUNS:-20000}" \
+      -max_total_time=120 -timeout=10 -rss_limit_mb=2048 2>&1 | tail -n 3) || return 1
+  done
+}
 # The npm package as a web developer gets it: wasm-pack's pkg/, the Node example, tsc.
 package() {
   bash web/pkg.sh lib &&
@@ -59,7 +70,7 @@ browser() { bash tests/browser/run.sh; }
 
 for s in "${steps[@]}"; do
   case "$s" in
-    lint|native|wasm|determinism|package|render|browser) run_step "$s" "$s" ;;
+    lint|native|wasm|determinism|package|fuzz|render|browser) run_step "$s" "$s" ;;
     *) echo "unknown step '$s' (known: ${all[*]})"; failed=$((failed + 1)) ;;
   esac
 done

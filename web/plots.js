@@ -34,6 +34,17 @@ function fmtExp(e) {
   return '10' + String(e).split('').map((c) => sup[c] ?? c).join('');
 }
 
+/** The horizontal grid of a log-scale y axis from 10^e0 to 10^e1, labelled on the left. */
+function logRows(g, Y, e0, e1, L, pw) {
+  g.strokeStyle = C.grid; g.fillStyle = C.text; g.lineWidth = 1;
+  const every = Math.max(1, Math.ceil((e1 - e0) / 5));
+  for (let e = e0; e <= e1; e += every) {
+    const y = Math.round(Y(Math.pow(10, e))) + 0.5;
+    g.beginPath(); g.moveTo(L, y); g.lineTo(L + pw, y); g.stroke();
+    g.textAlign = 'right'; g.textBaseline = 'middle'; g.fillText(fmtExp(e), L - 5, y);
+  }
+}
+
 function niceStep(range, n) {
   const raw = range / Math.max(n, 1);
   const p = Math.pow(10, Math.floor(Math.log10(raw)));
@@ -64,13 +75,7 @@ export function plotObjective(canvas, { iters, f, retrials, cursor, epsilon }) {
   const Y = (v) => T + (1 - (Math.log10(Math.max(v, 1e-12)) - e0) / (e1 - e0)) * ph;
 
   // Grid and labels.
-  g.strokeStyle = C.grid; g.fillStyle = C.text; g.lineWidth = 1;
-  const every = Math.max(1, Math.ceil((e1 - e0) / 5));
-  for (let e = e0; e <= e1; e += every) {
-    const y = Math.round(Y(Math.pow(10, e))) + 0.5;
-    g.beginPath(); g.moveTo(L, y); g.lineTo(L + pw, y); g.stroke();
-    g.textAlign = 'right'; g.textBaseline = 'middle'; g.fillText(fmtExp(e), L - 5, y);
-  }
+  logRows(g, Y, e0, e1, L, pw);
   const step = niceStep(maxIt, 5);
   g.textAlign = 'center'; g.textBaseline = 'top';
   for (let it = 0; it <= maxIt + 1e-9; it += step) {
@@ -236,13 +241,7 @@ export function plotCompare(canvas, curves, epsilon) {
   const e0 = Math.floor(Math.log10(lo)), e1 = Math.max(Math.ceil(Math.log10(hi)), e0 + 1);
   const X = (it) => L + ((Math.log10(it + 1) - x0) / (x1 - x0)) * pw;
   const Y = (v) => T + (1 - (Math.log10(Math.max(v, 1e-12)) - e0) / (e1 - e0)) * ph;
-  g.strokeStyle = C.grid; g.fillStyle = C.text; g.lineWidth = 1;
-  const every = Math.max(1, Math.ceil((e1 - e0) / 5));
-  for (let e = e0; e <= e1; e += every) {
-    const y = Math.round(Y(Math.pow(10, e))) + 0.5;
-    g.beginPath(); g.moveTo(L, y); g.lineTo(L + pw, y); g.stroke();
-    g.textAlign = 'right'; g.textBaseline = 'middle'; g.fillText(fmtExp(e), L - 5, y);
-  }
+  logRows(g, Y, e0, e1, L, pw);
   g.textAlign = 'center'; g.textBaseline = 'top';
   for (let p = 0; Math.pow(10, p) <= maxIt * 1.001; p++) {
     const x = Math.round(X(Math.pow(10, p))) + 0.5;

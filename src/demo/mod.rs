@@ -371,6 +371,11 @@ impl Demo {
             RunKind::Scratch => self.method,
             RunKind::Warm => self.drag_method,
         };
+        self.restart(method, start, kind, now)
+    }
+
+    /// Replaces the run with a new one of `method` from `start`, played from its beginning.
+    fn restart(&mut self, method: Method, start: Start, kind: RunKind, now: f64) -> Result<()> {
         self.run = Demo::start_run(
             &self.model,
             &self.scene,
@@ -493,18 +498,8 @@ impl Demo {
         if self.model.to_spec() == crate::rx90_mai().to_spec() {
             self.solve(RunKind::Scratch, now)
         } else {
-            self.run = Demo::start_run(
-                &self.model,
-                &self.scene,
-                (self.drag_method, self.params),
-                Start::From(self.model.mid_configuration()),
-                RunKind::Warm,
-                now,
-            )?;
-            self.cursor = 0.0;
-            self.playing = true;
-            self.dirty = true;
-            Ok(())
+            let start = Start::From(self.model.mid_configuration());
+            self.restart(self.drag_method, start, RunKind::Warm, now)
         }
     }
 

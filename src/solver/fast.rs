@@ -24,7 +24,10 @@ use std::borrow::Borrow;
 use serde::{Deserialize, Serialize};
 
 use super::common::{start_configuration, Ending, IkSolver, Solution, Start, Status, Tolerances};
-use super::lsq::{cholesky_solve, errors, ROWS};
+use super::lsq::{
+    backward_substitute as backward, cholesky_factor, cholesky_solve, errors,
+    forward_substitute as forward, ROWS,
+};
 use super::palm::grasp_starts;
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
@@ -159,30 +162,6 @@ struct Workspace {
 #[inline]
 fn dot(x: &[f32; ROWS], y: &[f32; ROWS]) -> f64 {
     f64::from(x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3] + x[4] * y[4] + x[5] * y[5])
-}
-
-/// Forward substitution `L x = x` in place (L lower triangular, n × n, row-major).
-#[inline]
-fn forward(l: &[f64], x: &mut [f64], n: usize) {
-    for i in 0..n {
-        let mut v = x[i];
-        for k in 0..i {
-            v -= l[i * n + k] * x[k];
-        }
-        x[i] = v / l[i * n + i];
-    }
-}
-
-/// Back substitution `Lᵀ x = x` in place.
-#[inline]
-fn backward(l: &[f64], x: &mut [f64], n: usize) {
-    for i in (0..n).rev() {
-        let mut v = x[i];
-        for k in i + 1..n {
-            v -= l[k * n + i] * x[k];
-        }
-        x[i] = v / l[i * n + i];
-    }
 }
 
 /// The state of one solve of the fast solver.
@@ -661,30 +640,6 @@ fn hold(model: &HandArm, w: &mut Workspace, col: usize) -> bool {
         w.gf[k][ii] = 0.0;
         was
     }
-}
-
-/// Factors a symmetric positive-definite `h` (n × n, row-major) in place: its lower triangle
-/// becomes L with `h = L Lᵀ`. Returns false when `h` is not positive definite.
-fn cholesky_factor(h: &mut [f64], n: usize) -> bool {
-    for j in 0..n {
-        let mut d = h[j * n + j];
-        for k in 0..j {
-            d -= h[j * n + k] * h[j * n + k];
-        }
-        if d.is_nan() || d <= 0.0 {
-            return false;
-        }
-        let d = d.sqrt();
-        h[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = h[i * n + j];
-            for k in 0..j {
-                s -= h[i * n + k] * h[j * n + k];
-            }
-            h[i * n + j] = s / d;
-        }
-    }
-    true
 }
 
 impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {

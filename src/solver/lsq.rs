@@ -87,6 +87,18 @@ pub(crate) fn jacobian(model: &HandArm, frames: &TreeFrames, weight_l: f32, jac:
 /// Solves `h x = g` for a symmetric positive-definite `h` (n × n, row-major, overwritten by its
 /// Cholesky factor). Returns false when `h` is not positive definite.
 pub(crate) fn cholesky_solve(h: &mut [f64], g: &[f64], x: &mut [f64], n: usize) -> bool {
+    if !cholesky_factor(h, n) {
+        return false;
+    }
+    x[..n].copy_from_slice(&g[..n]);
+    forward_substitute(h, x, n);
+    backward_substitute(h, x, n);
+    true
+}
+
+/// Factors a symmetric positive-definite `h` (n × n, row-major) in place: its lower triangle
+/// becomes L with `h = L Lᵀ`. Returns false when `h` is not positive definite.
+pub(crate) fn cholesky_factor(h: &mut [f64], n: usize) -> bool {
     for j in 0..n {
         let mut d = h[j * n + j];
         for k in 0..j {
@@ -105,22 +117,29 @@ pub(crate) fn cholesky_solve(h: &mut [f64], g: &[f64], x: &mut [f64], n: usize) 
             h[i * n + j] = s / d;
         }
     }
-    // L y = g, then Lᵀ x = y.
+    true
+}
+
+/// `L y = x` in place, L the factor of [`cholesky_factor`].
+pub(crate) fn forward_substitute(l: &[f64], x: &mut [f64], n: usize) {
     for i in 0..n {
-        let mut s = g[i];
+        let mut s = x[i];
         for k in 0..i {
-            s -= h[i * n + k] * x[k];
+            s -= l[i * n + k] * x[k];
         }
-        x[i] = s / h[i * n + i];
+        x[i] = s / l[i * n + i];
     }
+}
+
+/// `Lᵀ y = x` in place.
+pub(crate) fn backward_substitute(l: &[f64], x: &mut [f64], n: usize) {
     for i in (0..n).rev() {
         let mut s = x[i];
         for k in i + 1..n {
-            s -= h[k * n + i] * x[k];
+            s -= l[k * n + i] * x[k];
         }
-        x[i] = s / h[i * n + i];
+        x[i] = s / l[i * n + i];
     }
-    true
 }
 
 #[cfg(test)]
