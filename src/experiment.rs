@@ -6,7 +6,7 @@
 use glam::Vec3;
 
 use crate::grasp::Grasp;
-use crate::kinematics::{HandArm, Pose};
+use crate::kinematics::{orthonormalize, HandArm, Pose};
 use crate::solver::sampling::SplitMix64;
 
 /// Uniform random joint values inside the limits (radians).
@@ -195,7 +195,13 @@ pub fn unreachable_grasps(model: &HandArm, seed: u64, n: usize) -> Vec<(Unreacha
     out
 }
 
+/// The grasp of frames made by forward kinematics, their rotations orthonormalised first (so
+/// that the test set is the same whatever `Grasp::new` keeps of a near-exact rotation).
 fn grasp_of(targets: Vec<Pose>) -> Grasp {
+    let targets = targets
+        .into_iter()
+        .map(|t| Pose::new(orthonormalize(t.rot), t.pos))
+        .collect();
     Grasp::new(targets).expect("frames made by forward kinematics are valid targets")
 }
 
