@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 
 use super::common::{start_configuration, IkSolver, Solution, Start, Status, Tolerances};
 use super::lsq::{cholesky_solve, errors, jacobian, ROWS};
-use super::retrials::Retrials;
+use super::retrials::{retrial_accessors, Retrials};
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
 use crate::kinematics::{HandArm, Pose, TreeFrames};
@@ -303,37 +303,7 @@ impl<M: Borrow<HandArm>> IkSolver for DlsSolver<M> {
         self.retrials.status()
     }
 
-    fn status(&self) -> Status {
-        self.retrials.status()
-    }
-
-    fn iterations(&self) -> u32 {
-        self.retrials.iterations()
-    }
-
-    fn retrials(&self) -> u32 {
-        self.retrials.retrials()
-    }
-
-    fn joints(&self) -> &[f32] {
-        &self.q
-    }
-
-    fn objective(&self) -> f32 {
-        self.f
-    }
-
-    /// The answer so far: the current configuration when found, otherwise the best one seen.
-    /// `found` is decided by a fresh forward kinematics of the returned joints (the paper's
-    /// test, as for [`super::PaperSolver`]).
-    fn solution(&self) -> Solution {
-        self.retrials.solution(
-            self.model.borrow(),
-            &self.targets,
-            &self.q,
-            &self.params.tolerances,
-        )
-    }
+    retrial_accessors!();
 }
 
 /// Solves `grasp` with the damped-least-squares baseline: [`DlsSolver`] run to the end.

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use super::common::{start_configuration, IkSolver, Solution, Start, Status, Tolerances};
 use super::metric;
 use super::objective::{Curve, Fingertip, Harmonic, LimitMode};
-use super::retrials::{DecrementCheck, Retrials};
+use super::retrials::{retrial_accessors, DecrementCheck, Retrials};
 use crate::error::Result;
 use crate::grasp::Grasp;
 use crate::kinematics::{HandArm, Pose, TreeFrames};
@@ -329,36 +329,7 @@ impl<M: Borrow<HandArm>> IkSolver for PaperSolver<M> {
         self.report.status
     }
 
-    fn status(&self) -> Status {
-        self.retrials.status()
-    }
-
-    fn iterations(&self) -> u32 {
-        self.retrials.iterations()
-    }
-
-    fn retrials(&self) -> u32 {
-        self.retrials.retrials()
-    }
-
-    fn joints(&self) -> &[f32] {
-        &self.q
-    }
-
-    fn objective(&self) -> f32 {
-        self.f
-    }
-
-    /// The answer so far: the current configuration when found, otherwise the best one seen.
-    /// `found` is decided by a fresh forward kinematics of the returned joints.
-    fn solution(&self) -> Solution {
-        self.retrials.solution(
-            self.model.borrow(),
-            &self.targets,
-            &self.q,
-            &self.params.tolerances,
-        )
-    }
+    retrial_accessors!();
 }
 
 /// FK of the whole tree and every F_k; returns the mean F.

@@ -8,6 +8,44 @@
 
 use serde::Serialize;
 
+/// The [`super::IkSolver`] methods of a solver that keeps its configuration in `q`, its mean
+/// objective in `f`, its outer loop in `retrials` and its model, targets and
+/// `params.tolerances`: status, counts, joints, objective and the answer judged by a fresh
+/// forward kinematics (the current configuration when found, otherwise the best one seen).
+macro_rules! retrial_accessors {
+    () => {
+        fn status(&self) -> Status {
+            self.retrials.status()
+        }
+
+        fn iterations(&self) -> u32 {
+            self.retrials.iterations()
+        }
+
+        fn retrials(&self) -> u32 {
+            self.retrials.retrials()
+        }
+
+        fn joints(&self) -> &[f32] {
+            &self.q
+        }
+
+        fn objective(&self) -> f32 {
+            self.f
+        }
+
+        fn solution(&self) -> Solution {
+            self.retrials.solution(
+                self.model.borrow(),
+                &self.targets,
+                &self.q,
+                &self.params.tolerances,
+            )
+        }
+    };
+}
+pub(crate) use retrial_accessors;
+
 use super::common::{Solution, Status, Tolerances};
 use crate::kinematics::{HandArm, Pose};
 
