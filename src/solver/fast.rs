@@ -57,9 +57,6 @@ pub struct FastParams {
     pub lambda_max: f32,
 }
 
-/// Solves per LM step: a joint taken past its limit is held and the step solved again.
-const ACTIVE_SET_PASSES: usize = 1;
-
 /// The default iteration budget of the fast solver: a few milliseconds.
 pub const FAST_MAX_ITERATIONS: u32 = 10_000;
 
@@ -433,27 +430,13 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
                 }
             }
         }
-        let lambda = f64::from(c.lambda);
-        // Two passes at most: a joint that the step takes past its limit is held and the step
-        // solved again without it (an active-set correction), so that the clamp does not
-        // throw away the other joints' progress.
-        for pass in 0..ACTIVE_SET_PASSES {
-            if !solve_step(model, w, lambda) {
-                c.lambda *= 4.0;
-                return false;
-            }
-            let mut newly_held = false;
-            for col in 0..n {
-                let (lo, hi) = model.limits(col);
-                let to = c.q[col] + w.dq[col] as f32;
-                if pass + 1 < ACTIVE_SET_PASSES && (to < lo || to > hi) {
-                    newly_held |= hold(model, w, col);
-                }
-                w.q_try[col] = to.clamp(lo, hi);
-            }
-            if !newly_held {
-                break;
-            }
+        if !solve_step(model, w, f64::from(c.lambda)) {
+            c.lambda *= 4.0;
+            return false;
+        }
+        for col in 0..n {
+            let (lo, hi) = model.limits(col);
+            w.q_try[col] = (c.q[col] + w.dq[col] as f32).clamp(lo, hi);
         }
         model.forward_into(&w.q_try, &mut w.frames_try);
         let (e2, f) = errors(&w.frames_try, &self.targets, l, self.inv_l2, &mut w.err_try);
@@ -622,24 +605,6 @@ fn solve_step(model: &HandArm, w: &mut Workspace, lambda: f64) -> bool {
         backward(&w.d[k], out, nk);
     }
     true
-}
-
-/// Holds joint `col` for this step: its Jacobian column and right-hand side become zero.
-/// Returns whether it was not held already.
-fn hold(model: &HandArm, w: &mut Workspace, col: usize) -> bool {
-    let a = model.arm_dof();
-    if col < a {
-        let was = w.ga[col] != 0.0 || w.arm.iter().any(|cols| cols[col] != [0.0; ROWS]);
-        w.arm.iter_mut().for_each(|cols| cols[col] = [0.0; ROWS]);
-        w.ga[col] = 0.0;
-        was
-    } else {
-        let (k, ii) = model.finger_joint(col);
-        let was = w.gf[k][ii] != 0.0 || w.fingers[k][ii] != [0.0; ROWS];
-        w.fingers[k][ii] = [0.0; ROWS];
-        w.gf[k][ii] = 0.0;
-        was
-    }
 }
 
 impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
