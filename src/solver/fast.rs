@@ -275,48 +275,49 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
     /// size. The pool's slots are reused: no allocation after the first batch but the starts'.
     fn new_batch(&mut self, first: Vec<Vec<f32>>) {
         let size = (self.params.batch as usize).max(first.len());
-        self.batches += 1;
         self.members.clear();
         // The lead's survivor, if any, is in slot 0 and races with the new starts.
         let from = usize::from(self.carried);
         if self.carried {
             self.members.push(0);
         }
-        for slot in from..size {
-            let q = match first.get(slot) {
-                Some(q) => q.clone(),
-                None => {
-                    self.next_start += 1;
-                    race_start(self.model.borrow(), self.next_start - 1)
-                }
-            };
-            self.load(slot, &q);
-            if !self.candidates[slot].stalled {
-                self.members.push(slot);
-            }
-            self.keep_best(slot);
-        }
+        self.load_starts(from, &first, size);
         self.carried = false;
-        self.leading = false;
-        self.round = self.params.first_round;
-        self.cursor = 0;
-        self.used = 0;
+        self.begin(false, self.params.first_round);
     }
 
     /// The lead: the warm start and the starts fitted to the grasp run alone first, each for
     /// [`FastParams::lead`] iterations; the best of them then joins the race.
     fn start_lead(&mut self, first: Vec<Vec<f32>>) {
-        self.batches += 1;
         self.members.clear();
-        for (slot, q) in first.iter().enumerate() {
-            self.load(slot, q);
+        self.load_starts(0, &first, first.len());
+        self.begin(true, self.params.lead);
+    }
+
+    /// Loads pool slots `from..size`: the `given` starts first, then points of the race's
+    /// sequence; the live ones join the members.
+    fn load_starts(&mut self, from: usize, given: &[Vec<f32>], size: usize) {
+        for slot in from..size {
+            match given.get(slot - from) {
+                Some(q) => self.load(slot, q),
+                None => {
+                    self.next_start += 1;
+                    let q = race_start(self.model.borrow(), self.next_start - 1);
+                    self.load(slot, &q);
+                }
+            }
             if !self.candidates[slot].stalled {
                 self.members.push(slot);
             }
             self.keep_best(slot);
         }
-        self.leading = true;
-        self.round = self.params.lead;
+    }
+
+    /// A new trial (lead or race) begins, its members getting `round` iterations each.
+    fn begin(&mut self, leading: bool, round: u32) {
+        self.batches += 1;
+        self.leading = leading;
+        self.round = round;
         self.cursor = 0;
         self.used = 0;
     }
@@ -622,7 +623,6 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
         let i = self.members[self.cursor];
         self.lm_step(i);
         self.iterations += 1;
-        let eps = self.params.tolerances.epsilon;
         let delta = self.params.tolerances.delta;
         let lambda_max = self.params.lambda_max;
         {
@@ -640,11 +640,9 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
                 c.f_ant = Some(c.f);
             }
         }
+        // F < ε makes it the best seen (nothing before was below ε) and the answer.
         self.keep_best(i);
-        if self.candidates[i].f < eps {
-            self.best_q.copy_from_slice(&self.candidates[i].q);
-            self.best_f = self.candidates[i].f;
-            self.status = Status::Found;
+        if self.status == Status::Found {
             return self.status;
         }
         if self.iterations >= self.params.tolerances.max_iterations {
