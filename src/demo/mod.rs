@@ -26,7 +26,7 @@ pub use gestures::PICK_RADIUS_PX;
 pub use recording::RECORD_CAP;
 
 use crate::kinematics::{HandArm, TreeFrames};
-use crate::solver::{finger_errors, FingerError, IkSolver, PaperSolver, SolverConfig};
+use crate::solver::{finger_errors, FingerError, IkSolver, PaperSolver};
 use crate::{Error, Method, Params, Result, Solution, Start, Status};
 
 /// Why a solve was started.
@@ -295,25 +295,7 @@ impl Demo {
                 Recording::new(model.dof(), model.finger_count()),
             ),
             other => {
-                let mut config = other.default_config();
-                let t = params.tolerances;
-                match &mut config {
-                    SolverConfig::Fast(f) => {
-                        (
-                            f.tolerances.weight_l,
-                            f.tolerances.epsilon,
-                            f.tolerances.delta,
-                        ) = (t.weight_l, t.epsilon, t.delta);
-                    }
-                    SolverConfig::Dls(d) => {
-                        (
-                            d.tolerances.weight_l,
-                            d.tolerances.epsilon,
-                            d.tolerances.delta,
-                        ) = (t.weight_l, t.epsilon, t.delta);
-                    }
-                    SolverConfig::Paper(_) => {}
-                }
+                let config = other.like(&params);
                 (
                     RunSolver::Other(config.solver(Rc::clone(model), &grasp, start)?),
                     Recording::without_moves(model.dof()),
@@ -516,10 +498,7 @@ impl Demo {
         Method::ALL
             .into_iter()
             .map(|method| {
-                let config = match method {
-                    Method::Paper => SolverConfig::Paper(self.params),
-                    other => other.default_config(),
-                };
+                let config = method.like(&self.params);
                 let t0 = clock();
                 let mut s = config.solver(Rc::clone(&self.model), &grasp, Start::Sequence)?;
                 let mut curve = MethodCurve {

@@ -91,6 +91,29 @@ impl Method {
         }
     }
 
+    /// This method's own I_max: 25,000 for the paper's, 7,000 for DLS, 10,000 for the fast
+    /// solver.
+    #[must_use]
+    pub fn default_max_iterations(self) -> u32 {
+        self.default_config().tolerances().max_iterations
+    }
+
+    /// This method with the paper's parameters `params` (L, ε, δ, the limit mode) and its own
+    /// I_max: how a run of any method follows the settings the teaching view edits.
+    #[must_use]
+    pub fn like(self, params: &Params) -> SolverConfig {
+        match self {
+            Method::Paper => SolverConfig::Paper(*params),
+            other => other.config(
+                Tolerances {
+                    max_iterations: other.default_max_iterations(),
+                    ..params.tolerances
+                },
+                params.limits,
+            ),
+        }
+    }
+
     /// This method with these tolerances (L, ε, δ and I_max) and, for the paper's method, this
     /// limit mode.
     #[must_use]

@@ -249,21 +249,16 @@ impl SolveOptions {
     /// The method and its parameters.
     #[must_use]
     pub fn config(&self) -> SolverConfig {
-        let mut config = self.method.default_config();
-        let default_max = config.tolerances().max_iterations;
-        let tolerances = Tolerances {
-            max_iterations: self.max_iterations.unwrap_or(default_max),
-            ..self.tolerances
-        };
-        match &mut config {
-            SolverConfig::Paper(p) => {
-                p.tolerances = tolerances;
-                p.limits = self.limits;
-            }
-            SolverConfig::Dls(d) => d.tolerances = tolerances,
-            SolverConfig::Fast(f) => f.tolerances = tolerances,
-        }
-        config
+        let max_iterations = self
+            .max_iterations
+            .unwrap_or(self.method.default_max_iterations());
+        self.method.config(
+            Tolerances {
+                max_iterations,
+                ..self.tolerances
+            },
+            self.limits,
+        )
     }
 
     /// The time budget, as a deadline on the page's clock from now, and the same as a
@@ -283,15 +278,15 @@ impl SolveOptions {
     /// The paper's parameters of these options (the teaching view animates the paper).
     #[must_use]
     pub fn paper_params(&self) -> solver::Params {
-        match solver::Method::Paper.default_config() {
-            SolverConfig::Paper(p) => solver::Params {
-                tolerances: Tolerances {
-                    max_iterations: self.max_iterations.unwrap_or(p.tolerances.max_iterations),
-                    ..self.tolerances
-                },
-                limits: self.limits,
+        let max_iterations = self
+            .max_iterations
+            .unwrap_or(solver::Method::Paper.default_max_iterations());
+        solver::Params {
+            tolerances: Tolerances {
+                max_iterations,
+                ..self.tolerances
             },
-            _ => unreachable!("the paper's method has the paper's parameters"),
+            limits: self.limits,
         }
     }
 
