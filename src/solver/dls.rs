@@ -27,9 +27,9 @@ use std::borrow::Borrow;
 use serde::{Deserialize, Serialize};
 
 use super::common::{start_configuration, IkSolver, Solution, Start, Status, Tolerances};
-use super::lsq::{cholesky_solve, errors, jacobian, ROWS};
+use super::lsq::{check_damping, cholesky_solve, errors, jacobian, ROWS};
 use super::retrials::{retrial_accessors, Retrials};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::grasp::Grasp;
 use crate::kinematics::{HandArm, Pose, TreeFrames};
 
@@ -78,22 +78,7 @@ impl DlsParams {
     /// Checks every parameter's domain.
     pub fn validate(&self) -> Result<()> {
         self.tolerances.validate()?;
-        let ok = |v: f32| v.is_finite() && v > 0.0;
-        if !(ok(self.lambda_start) && ok(self.lambda_min) && ok(self.lambda_max)) {
-            return Err(Error::params(
-                "lambda",
-                "λ start, min and max must be positive",
-            ));
-        }
-        if !(self.lambda_min <= self.lambda_start && self.lambda_start <= self.lambda_max) {
-            return Err(Error::params(
-                "lambda",
-                format!(
-                    "need lambda_min ≤ lambda_start ≤ lambda_max, got {} ≤ {} ≤ {}",
-                    self.lambda_min, self.lambda_start, self.lambda_max
-                ),
-            ));
-        }
+        check_damping(self.lambda_start, self.lambda_min, self.lambda_max)?;
         Ok(())
     }
 }

@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use super::common::{start_configuration, Ending, IkSolver, Solution, Start, Status, Tolerances};
 use super::lsq::{
-    backward_substitute as backward, cholesky_factor, cholesky_solve, errors,
+    backward_substitute as backward, check_damping, cholesky_factor, cholesky_solve, errors,
     forward_substitute as forward, ROWS,
 };
 use super::palm::grasp_starts;
@@ -103,14 +103,7 @@ impl FastParams {
                 ),
             ));
         }
-        let ok = |v: f32| v.is_finite() && v > 0.0;
-        let ordered = self.lambda_min <= self.lambda_start && self.lambda_start <= self.lambda_max;
-        if !(ok(self.lambda_start) && ok(self.lambda_min) && ok(self.lambda_max) && ordered) {
-            return Err(Error::params(
-                "lambda",
-                "need 0 < lambda_min ≤ lambda_start ≤ lambda_max, all finite",
-            ));
-        }
+        check_damping(self.lambda_start, self.lambda_min, self.lambda_max)?;
         Ok(())
     }
 }

@@ -12,6 +12,7 @@
 use glam::{Quat, Vec3};
 
 use super::metric;
+use crate::error::{Error, Result};
 use crate::kinematics::{HandArm, Pose, TreeFrames};
 
 /// Rows of the error of one fingertip.
@@ -82,6 +83,25 @@ pub(crate) fn jacobian(model: &HandArm, frames: &TreeFrames, weight_l: f32, jac:
             put(k, start + i, &frames.fingers[k][i], &tip);
         }
     }
+}
+
+/// Checks a Levenberg–Marquardt damping schedule: λ's start, floor and ceiling positive,
+/// finite and ordered (`floor ≤ start ≤ ceiling`). The error names `lambda`.
+pub(crate) fn check_damping(start: f32, min: f32, max: f32) -> Result<()> {
+    let ok = |v: f32| v.is_finite() && v > 0.0;
+    if !(ok(start) && ok(min) && ok(max)) {
+        return Err(Error::params(
+            "lambda",
+            "λ start, min and max must be positive",
+        ));
+    }
+    if !(min <= start && start <= max) {
+        return Err(Error::params(
+            "lambda",
+            format!("need lambda_min ≤ lambda_start ≤ lambda_max, got {min} ≤ {start} ≤ {max}"),
+        ));
+    }
+    Ok(())
 }
 
 /// Solves `h x = g` for a symmetric positive-definite `h` (n × n, row-major, overwritten by its
