@@ -262,6 +262,15 @@ impl AnswerLine {
         }
     }
 
+    /// The line for one grasp's outcome: its answer, or its error.
+    #[must_use]
+    pub fn of(outcome: &Result<Solution>, micros: Option<u64>) -> AnswerLine {
+        match outcome {
+            Ok(sol) => AnswerLine::solved(sol, micros),
+            Err(e) => AnswerLine::failed(e),
+        }
+    }
+
     /// The line for a grasp that could not be read or solved.
     #[must_use]
     pub fn failed(e: &Error) -> AnswerLine {

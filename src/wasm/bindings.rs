@@ -22,9 +22,9 @@ use wasm_bindgen::prelude::*;
 
 use super::options::{SolveOptions, SolveStatus};
 use super::reports::{
-    step_view, AnswerErrorView, FingerErrorView, FingerErrors, GraspAnswer, GraspAnswers, StepView,
+    step_view, FingerErrorView, FingerErrors, GraspAnswer, GraspAnswers, StepView,
 };
-use crate::io::{parse_grasp_file, SolveEach};
+use crate::io::{parse_grasp_file, AnswerLine, SolveEach};
 use crate::kinematics::{HandArm, Pose};
 use crate::solver::{IkSolver, PaperSolver, Solution, SolverConfig, Start, Status};
 use crate::{Error, Grasp};
@@ -289,32 +289,8 @@ impl Model {
             each = each.within(ms, clock).map_err(js)?;
         }
         let answers = GraspAnswers(
-            each.map(|r| match r {
-                Ok(sol) => GraspAnswer {
-                    found: sol.found,
-                    joints_deg: crate::to_degrees(&sol.joints),
-                    iterations: sol.iterations,
-                    retrials: sol.retrials,
-                    objective: Some(sol.objective),
-                    ended: (!sol.found).then(|| sol.ended.name()),
-                    reason: sol.ended.reason().map(str::to_string),
-                    error: None,
-                },
-                Err(e) => GraspAnswer {
-                    found: false,
-                    joints_deg: Vec::new(),
-                    iterations: 0,
-                    retrials: 0,
-                    objective: None,
-                    ended: None,
-                    reason: None,
-                    error: Some(AnswerErrorView {
-                        at: e.at().to_string(),
-                        message: e.to_string(),
-                    }),
-                },
-            })
-            .collect(),
+            each.map(|r| GraspAnswer::from(AnswerLine::of(&r, None)))
+                .collect(),
         );
         Ok(answers.into_ts()?)
     }

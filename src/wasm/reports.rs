@@ -6,6 +6,7 @@ use serde::Serialize;
 use tsify::Tsify;
 
 use super::options::status_name;
+use crate::io::AnswerLine;
 use crate::kinematics::HandArm;
 use crate::solver::{Curve, FingerError, JointMove, StepReport};
 
@@ -64,6 +65,46 @@ pub struct GraspAnswer {
     pub reason: Option<String>,
     /// What was wrong, for a grasp that could not be read or solved.
     pub error: Option<AnswerErrorView>,
+}
+
+impl From<AnswerLine> for GraspAnswer {
+    /// The answer line of `graspik solve`, as the plain object JavaScript gets.
+    fn from(line: AnswerLine) -> Self {
+        match line {
+            AnswerLine::Solved {
+                found,
+                joints,
+                iterations,
+                retrials,
+                objective,
+                ended,
+                reason,
+                ..
+            } => GraspAnswer {
+                found,
+                joints_deg: joints,
+                iterations,
+                retrials,
+                objective: Some(objective),
+                ended,
+                reason,
+                error: None,
+            },
+            AnswerLine::Failed { error, .. } => GraspAnswer {
+                found: false,
+                joints_deg: Vec::new(),
+                iterations: 0,
+                retrials: 0,
+                objective: None,
+                ended: None,
+                reason: None,
+                error: Some(AnswerErrorView {
+                    at: error.at,
+                    message: error.message,
+                }),
+            },
+        }
+    }
 }
 
 /// The answers to a grasp file, one per grasp, in order.

@@ -56,15 +56,11 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, Failure> {
         .budget_ms
         .map(|ms| (ms, graspik::solver::system_clock_ms as fn() -> f64));
     let mut emit = |i: usize, solved: graspik::Result<graspik::Solution>, micros: u64| {
-        let line = match solved {
-            Ok(sol) => AnswerLine::solved(&sol, Some(micros)),
-            Err(e) => {
-                bad += 1;
-                eprintln!("grasp {i}: {e}");
-                AnswerLine::failed(&e)
-            }
+        if let Err(e) = &solved {
+            bad += 1;
+            eprintln!("grasp {i}: {e}");
         }
-        .to_json();
+        let line = AnswerLine::of(&solved, Some(micros)).to_json();
         writeln!(out, "{line}").map_err(|e| output_failure("stdout", &e))
     };
     if a.opts.threads == 1 {
