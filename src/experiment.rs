@@ -36,28 +36,24 @@ pub fn random_grasps_with(
     n: usize,
     virtual_mid: bool,
 ) -> Vec<(Vec<f32>, Grasp)> {
-    let mut rng = SplitMix64::new(seed);
-    (0..n)
-        .map(|_| {
-            let mut q = random_configuration(model, &mut rng);
-            if virtual_mid {
-                virtual_joints_to_mid(model, &mut q);
-            }
-            let g = Grasp::from_configuration(model, &q);
-            (q, g)
-        })
+    random_grasp_iter(model, seed, virtual_mid)
+        .take(n)
         .collect()
 }
 
-/// The grasps of [`random_grasps`], one at a time and without end: the same sequence for the
-/// same seed, for writers that stream any number of them.
+/// The grasps of [`random_grasps_with`], one at a time and without end: the same sequence for
+/// the same seed, for writers that stream any number of them.
 pub fn random_grasp_iter(
     model: &HandArm,
     seed: u64,
+    virtual_mid: bool,
 ) -> impl Iterator<Item = (Vec<f32>, Grasp)> + '_ {
     let mut rng = SplitMix64::new(seed);
     std::iter::from_fn(move || {
-        let q = random_configuration(model, &mut rng);
+        let mut q = random_configuration(model, &mut rng);
+        if virtual_mid {
+            virtual_joints_to_mid(model, &mut q);
+        }
         let g = Grasp::from_configuration(model, &q);
         Some((q, g))
     })

@@ -149,7 +149,7 @@ pub fn gen(a: &GenArgs) -> Result<ExitCode, Failure> {
     let mut out = std::io::BufWriter::new(&mut out);
     let fail = |e: std::io::Error| output_failure(&what, &e);
     out.write_all(b"{\n  \"grasps\": [\n").map_err(fail)?;
-    let grasps = experiment::random_grasp_iter(&model, a.seed).take(a.n as usize);
+    let grasps = experiment::random_grasp_iter(&model, a.seed, false).take(a.n as usize);
     for (i, (q, g)) in grasps.enumerate() {
         let item = GenGrasp {
             grasp: GraspSpec::from(&g),
