@@ -53,11 +53,15 @@ wasm() { wasm-pack test --node -- --features wasm; }
 determinism() { bash tests/determinism.sh; }
 # A short run of every fuzz target (cargo-fuzz, nightly), from the corpora in fuzz/corpus:
 # no panic, no hang, every "found" re-checked by FK (fuzz/fuzz_targets/*.rs).
+# New inputs go to a scratch directory (libFuzzer writes into its first corpus), so that a
+# test run leaves the committed corpora as they are.
 fuzz() {
-  local t
+  local t scratch
   for t in model_json grasp_file solve; do
-    (cd fuzz && cargo +nightly fuzz run "$t" "corpus/$t" -- -runs="${FUZZ_RUNS:-20000}" \
-      -max_total_time=120 -timeout=10 -rss_limit_mb=2048 2>&1 | tail -n 3) || return 1
+    scratch=$(mktemp -d)
+    (cd fuzz && cargo +nightly fuzz run "$t" "$scratch" "corpus/$t" -- -runs="${FUZZ_RUNS:-20000}" \
+      -max_total_time=120 -timeout=10 -rss_limit_mb=2048 2>&1 | tail -n 3) || { rm -rf "$scratch"; return 1; }
+    rm -rf "$scratch"
   done
 }
 # The npm package as a web developer gets it: wasm-pack's pkg/, the Node example, tsc.
