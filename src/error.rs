@@ -38,6 +38,14 @@ pub enum Error {
         /// What is wrong there.
         reason: String,
     },
+    /// A URDF robot description that cannot be imported (a missing link, a zero axis, a loop,
+    /// an unsupported joint type, ...).
+    Urdf {
+        /// The element, e.g. `joint "elbow_joint"` or `link "tool0"`.
+        at: String,
+        /// What is wrong there.
+        reason: String,
+    },
     /// Solver parameters out of their domain (L ≤ 0, ε ≤ 0, ...).
     Params {
         /// The parameter's name.
@@ -66,6 +74,12 @@ impl Error {
             reason: reason.into(),
         }
     }
+    pub(crate) fn urdf(at: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Urdf {
+            at: at.into(),
+            reason: reason.into(),
+        }
+    }
     pub(crate) fn params(at: impl Into<String>, reason: impl Into<String>) -> Self {
         Error::Params {
             at: at.into(),
@@ -87,6 +101,7 @@ impl Error {
             | Error::Model { at, .. }
             | Error::Grasp { at, .. }
             | Error::Joints { at, .. }
+            | Error::Urdf { at, .. }
             | Error::Params { at, .. } => at,
         }
     }
@@ -118,6 +133,10 @@ impl Error {
                 at: join(at),
                 reason,
             },
+            Error::Urdf { at, reason } => Error::Urdf {
+                at: join(at),
+                reason,
+            },
             Error::Params { at, reason } => Error::Params {
                 at: join(at),
                 reason,
@@ -133,6 +152,7 @@ impl fmt::Display for Error {
             Error::Model { at, reason } => ("invalid model", at, reason),
             Error::Grasp { at, reason } => ("invalid grasp", at, reason),
             Error::Joints { at, reason } => ("invalid joints", at, reason),
+            Error::Urdf { at, reason } => ("invalid URDF", at, reason),
             Error::Params { at, reason } => ("invalid parameter", at, reason),
         };
         if at.is_empty() {

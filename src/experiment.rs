@@ -26,8 +26,8 @@ pub fn random_grasps(model: &HandArm, seed: u64, n: usize) -> Vec<(Vec<f32>, Gra
     random_grasps_with(model, seed, n, false)
 }
 
-/// [`random_grasps`], optionally with the fingertips' virtual joints (the last
-/// [`VIRTUAL_JOINTS`] joints of every finger: θ11–θ13 of the MA-I) put at mid-range after the
+/// [`random_grasps`], optionally with the fingertips' virtual joints (θ11–θ13 of every MA-I
+/// finger; the contact-sphere joints of an imported hand) put at mid-range after the
 /// draw, so that only the real joints are random. The other values drawn are the same.
 #[must_use]
 pub fn random_grasps_with(
@@ -59,22 +59,16 @@ pub fn random_grasp_iter(
     })
 }
 
-/// Puts the last [`VIRTUAL_JOINTS`] joints of every finger at mid-range.
+/// Puts every virtual joint (the fingertip contacts' joints, Section II-B: for the MA-I the
+/// last three of every finger) at mid-range.
 pub fn virtual_joints_to_mid(model: &HandArm, q: &mut [f32]) {
-    for k in 0..model.finger_count() {
-        let start = model.finger_start(k);
-        let end = start + model.fingers()[k].joints.len();
-        let first = end.saturating_sub(VIRTUAL_JOINTS).max(start);
-        for (i, v) in q.iter_mut().enumerate().take(end).skip(first) {
+    for (i, v) in q.iter_mut().enumerate() {
+        if model.is_virtual(i) {
             let (lo, hi) = model.limits(i);
             *v = 0.5 * (lo + hi);
         }
     }
 }
-
-/// The fingertip's virtual joints at the end of each MA-I finger (Section II-B): two pick the
-/// contact point on the sphere, one turns about the contact normal.
-pub const VIRTUAL_JOINTS: usize = 3;
 
 /// A smooth joint-space path of `steps` configurations: from a random configuration to another
 /// one at most `span` radians away in every joint (inside the limits), eased by smoothstep so
@@ -213,6 +207,7 @@ mod tests {
         let mid = random_grasps_with(&model, 3, 5, true);
         for ((qa, _), (qm, gm)) in all.iter().zip(&mid) {
             for i in 0..model.dof() {
+                // The MA-I's virtual joints, counted from the appendix: θ11–θ13 of every finger.
                 let virtual_joint = i >= model.arm_dof() && (i - model.arm_dof()) % 7 >= 4;
                 let (lo, hi) = model.limits(i);
                 if virtual_joint {

@@ -249,10 +249,10 @@ pub struct AnswerError {
 impl AnswerLine {
     /// The line for a solve's answer, `micros` when timed.
     #[must_use]
-    pub fn solved(sol: &Solution, micros: Option<u64>) -> AnswerLine {
+    pub fn solved(model: &crate::HandArm, sol: &Solution, micros: Option<u64>) -> AnswerLine {
         AnswerLine::Solved {
             found: sol.found,
-            joints: crate::to_degrees(&sol.joints),
+            joints: model.to_units(&sol.joints),
             iterations: sol.iterations,
             retrials: sol.retrials,
             objective: sol.objective,
@@ -264,9 +264,9 @@ impl AnswerLine {
 
     /// The line for one grasp's outcome: its answer, or its error.
     #[must_use]
-    pub fn of(outcome: &Result<Solution>, micros: Option<u64>) -> AnswerLine {
+    pub fn of(model: &crate::HandArm, outcome: &Result<Solution>, micros: Option<u64>) -> AnswerLine {
         match outcome {
-            Ok(sol) => AnswerLine::solved(sol, micros),
+            Ok(sol) => AnswerLine::solved(model, sol, micros),
             Err(e) => AnswerLine::failed(e),
         }
     }

@@ -35,7 +35,7 @@ fn mul(x: &M4, y: &M4) -> M4 {
 
 /// Fingertip transform of finger `k` straight from the appendix-style spec (degrees), in f64.
 fn reference_fingertip(model: &HandArm, q: &[f32], k: usize) -> M4 {
-    let spec = model.to_spec();
+    let spec = model.to_spec().dh().expect("a DH model");
     let rad = |deg: f64| deg.to_radians();
     let mut t: M4 = [
         [1.0, 0.0, 0.0, 0.0],
@@ -145,8 +145,8 @@ graspik_test! {
         assert!((d4 + 33.7).abs() < 1e-4);
         assert!((deg(lo) + d4 + 213.7).abs() < 1e-3 && (deg(hi) + d4 - 326.3).abs() < 1e-3);
         // Finger 2's a8 is 0 as printed.
-        assert_eq!(model.fingers()[1].joints[1].dh.a, 0.0);
-        assert_eq!(model.fingers()[0].joints[1].dh.a, 76.0);
+        assert_eq!(model.fingers()[1].joints[1].dh.unwrap().a, 0.0);
+        assert_eq!(model.fingers()[0].joints[1].dh.unwrap().a, 76.0);
         // θ13 covers a full turn.
         let (lo, hi) = model.limits(6 + 6);
         assert!((deg(hi - lo) - 360.0).abs() < 1e-3);
@@ -159,7 +159,7 @@ graspik_test! {
         let text = model.to_json();
         let back = HandArm::from_json(&text).expect("the preset's own JSON loads");
         assert_eq!(back, model);
-        assert_eq!(back.to_spec(), &rx90_mai_spec());
+        assert_eq!(back.to_spec().dh(), Some(&rx90_mai_spec()));
         // A JSON model written by hand (the preset's structure) gives the same FK.
         let q = model.mid_configuration();
         assert_eq!(back.fingertips(&q), model.fingertips(&q));

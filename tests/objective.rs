@@ -119,7 +119,7 @@ graspik_test! {
         let mut paper_worse = 0;
         let f = |h: &Harmonic, u: f32| f64::from(h.a) * f64::from(u).cos() + f64::from(h.b) * f64::from(u).sin();
         for case in 0..600 {
-            let h = Harmonic { a: rng.range(-5.0, 5.0), b: rng.range(-5.0, 5.0) };
+            let h = Harmonic { a: rng.range(-5.0, 5.0), b: rng.range(-5.0, 5.0), quadratic: false };
             // Narrow ranges, ranges around a full turn, and ranges wider than 360° (θ6: 540°).
             let width = match case % 3 {
                 0 => rng.range(0.01, 2.0),
@@ -166,7 +166,7 @@ graspik_test! {
         let target = 330.0f32.to_radians();
         // a cos u + b sin u has its minimum at u* with (a, b) = −(cos u*, sin u*).
         let u_star = target - q;
-        let h = Harmonic { a: -u_star.cos(), b: -u_star.sin() };
+        let h = Harmonic { a: -u_star.cos(), b: -u_star.sin(), quadratic: false };
         let u = h.minimize(q, lo, hi, LimitMode::Exact);
         assert!(((q + u).to_degrees() - 330.0).abs() < 1e-3, "{}", (q + u).to_degrees());
         let up = h.minimize(q, lo, hi, LimitMode::Paper);

@@ -181,14 +181,16 @@ graspik_test! {
             let before_q = s.joints().to_vec();
             s.step();
             let r = s.last_step().clone();
+            let arm = r.arm.expect("the RX90 has arm joints");
             // The arm move: the reported curve evaluated at the new value is the new F.
-            let predicted = r.arm.curve.eval(r.arm.to);
-            assert!((predicted - r.arm.objective_after).abs() < 1e-3 * (1.0 + predicted.abs()), "{r:?}");
-            assert_eq!(before_q[r.arm.joint], r.arm.from);
-            assert!(r.arm.joint < model.arm_dof());
+            let predicted = arm.curve.eval(arm.to);
+            assert!((predicted - arm.objective_after).abs() < 1e-3 * (1.0 + predicted.abs()), "{r:?}");
+            assert_eq!(before_q[arm.joint], arm.from);
+            assert!(arm.joint < model.arm_dof());
             // Exact limits never increase the objective.
-            assert!(r.arm.objective_after <= r.arm.objective_before * (1.0 + 1e-4) + 1e-7);
+            assert!(arm.objective_after <= arm.objective_before * (1.0 + 1e-4) + 1e-7);
             for (k, m) in r.fingers.iter().enumerate() {
+                let m = m.as_ref().expect("every MA-I finger has joints");
                 assert_eq!(model.finger_joint(m.joint).0, k);
                 assert!(m.objective_after <= m.objective_before * (1.0 + 1e-4) + 1e-7);
             }

@@ -11,7 +11,7 @@
 use glam::{Mat3, Vec3};
 
 use super::scene::GraspScene;
-use crate::kinematics::{HandArm, Pose, TreeFrames};
+use crate::kinematics::{Contact, HandArm, Pose, TreeFrames};
 
 /// One instance of a primitive: an affine transform (columns, the last the translation) and a
 /// colour (linear RGB; alpha above 1 adds `alpha − 1` of self-illumination, for highlights).
@@ -214,14 +214,14 @@ impl RobotStyle {
         let arm_len = model
             .arm()
             .iter()
-            .map(|j| j.dh.a.abs().max(j.dh.d.abs()))
+            .map(|j| j.link.fixed.pos.abs().max_element())
             .fold(0.0f32, f32::max)
             .max(50.0);
         let finger_len = model
             .fingers()
             .iter()
             .flat_map(|f| f.joints.iter())
-            .map(|j| j.dh.a.abs().max(j.dh.d.abs()))
+            .map(|j| j.link.fixed.pos.abs().max_element())
             .fold(0.0f32, f32::max)
             .max(10.0)
             .min(arm_len * 0.5);
@@ -251,9 +251,9 @@ pub struct Highlight {
     pub hovered: Option<usize>,
 }
 
-/// The fingertip sphere of finger `k`: centre and radius. When the last joint is a pure offset
-/// along z (the MA-I's θ13: d = 15 mm) the sphere is the one that offset is the radius of;
-/// otherwise a small ball at the fingertip.
+/// The fingertip sphere of finger `k`: centre and radius. When the fingertip is a contact on a
+/// sphere (the MA-I's θ13: d = 15 mm; a URDF tip's collision sphere) that sphere; otherwise a
+/// small ball at the fingertip.
 #[must_use]
 pub fn fingertip_sphere(
     model: &HandArm,
@@ -262,15 +262,11 @@ pub fn fingertip_sphere(
     style: &RobotStyle,
 ) -> (Vec3, f32) {
     let tip = frames.tip(k);
-    let last = model.fingers()[k]
-        .joints
-        .last()
-        .expect("validated: every finger has joints");
-    let d = last.dh.d;
-    if last.dh.a.abs() < 1e-6 && d.abs() > 1e-3 && d.abs() <= style.finger_joint.1 * 3.0 {
-        (tip.pos - tip.z_axis() * d, d.abs())
-    } else {
-        (tip.pos, style.finger_link * 1.3)
+    match model.fingers()[k].contact {
+        Contact::Sphere { radius } if radius <= style.finger_joint.1 * 3.0 => {
+            (tip.pos - tip.z_axis() * radius, radius)
+        }
+        _ => (tip.pos, style.finger_link * 1.3),
     }
 }
 
@@ -299,7 +295,7 @@ pub fn add_robot(
 
     // Arm links between consecutive frames, then joints on their axes.
     let a = model.arm_dof();
-    for j in 0..a - 1 {
+    for j in 0..a.saturating_sub(1) {
         dh_link(
             list,
             &frames.arm[j],
@@ -311,7 +307,7 @@ pub fn add_robot(
     for k in 0..model.finger_count() {
         dh_link(
             list,
-            &frames.arm[a - 1],
+            &frames.arm[a.saturating_sub(1)],
             frames.fingers[k][0].pos,
             style.palm_link,
             link,

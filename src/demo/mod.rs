@@ -591,7 +591,7 @@ mod tests {
 
     #[test]
     fn a_loaded_model_gets_a_reachable_scene() {
-        let mut spec = crate::rx90_mai().to_spec().clone();
+        let mut spec = crate::kinematics::rx90_mai_spec();
         spec.fingers.truncate(3);
         spec.arm[1].a = 600.0;
         let json = serde_json::to_string(&spec).expect("json");

@@ -22,7 +22,7 @@ impl Demo {
         let (iteration, retrial, f) = match &self.run.solver {
             RunSolver::Paper(s) => {
                 let r = s.last_step();
-                for m in std::iter::once(&r.arm).chain(r.fingers.iter()) {
+                for m in r.arm.iter().chain(r.fingers.iter().flatten()) {
                     moves.push(MoveRecord {
                         joint: m.joint as u16,
                         from: m.from,
@@ -30,6 +30,7 @@ impl Demo {
                         a: m.curve.a,
                         b: m.curve.b,
                         c: m.curve.c,
+                        quadratic: m.curve.quadratic,
                     });
                 }
                 (r.iteration, r.retrial, r.objective_after)

@@ -22,6 +22,8 @@ pub struct MoveRecord {
     pub b: f32,
     /// Constant term.
     pub c: f32,
+    /// A prismatic joint's quadratic `a d² + b d + c` instead.
+    pub quadratic: bool,
 }
 
 /// The iterations of one solve, for replay.

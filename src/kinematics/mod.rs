@@ -1,14 +1,21 @@
-//! Kinematics layer: DH rows, the hand-arm tree, forward kinematics, reach bounds and the
-//! preset.
+//! Kinematics layer: DH rows and general joints, the hand-arm tree, forward kinematics, reach
+//! bounds and the preset.
 
 mod model;
 mod pose;
 mod preset;
 mod reach;
+mod tree;
+#[cfg(feature = "urdf")]
+pub mod urdf;
 
 pub use model::{
-    DhRow, DhSpec, Finger, FingerSpec, HandArm, HandArmSpec, Joint, JointSpec, TreeFrames,
-    WristSpec, MAX_CHAIN_JOINTS, MAX_DOF, MAX_FINGERS,
+    Contact, DhRow, DhSpec, Finger, FingerSpec, HandArm, HandArmSpec, Joint, JointKind, JointSpec,
+    Link, ModelSpec, TreeFrames, WristSpec, MAX_CHAIN_JOINTS, MAX_DOF, MAX_FINGERS,
+};
+pub use tree::{
+    align_z, AxisJointSpec, ContactSpec, FrameRef, GeometrySpec, LinkSpec, OriginSpec, Rigid,
+    TreeFingerSpec, TreeSpec, VisualSpec,
 };
 pub use pose::{orthonormality_error, orthonormalize, Pose};
 pub use preset::{rx90_mai, rx90_mai_spec};

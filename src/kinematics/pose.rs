@@ -101,6 +101,16 @@ impl Pose {
         }
     }
 
+    /// `Tz(d)·fixed`: a prismatic joint's transform from its constant part (d in mm).
+    #[inline]
+    #[must_use]
+    pub fn tz_then(d: f32, fixed: &Pose) -> Pose {
+        Pose {
+            rot: fixed.rot,
+            pos: Vec3::new(fixed.pos.x, fixed.pos.y, fixed.pos.z + d),
+        }
+    }
+
     /// The rotation as rows (`rows[i][j]` = R_ij), the layout of the JSON grasp format.
     #[must_use]
     pub fn rotation_rows(&self) -> [[f32; 3]; 3] {

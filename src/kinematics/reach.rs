@@ -1,12 +1,14 @@
-//! Sound reach bounds of a hand-arm tree, computed once from its DH rows (no sampling): a grasp
+//! Sound reach bounds of a hand-arm tree, computed once from its links (no sampling): a grasp
 //! outside them has no solution, whatever the joint values.
 //!
-//! Every DH transform `Rz(θ)·Tz(d)·Tx(a)·Rx(α)` moves the frame's origin by
-//! `Rz(θ)·(a, 0, d)` in the previous frame: a vector of length `√(a² + d²)` whatever θ. So by the
-//! triangle inequality, with `o` the origin of frame F(A−1) (the frame the fingers hang from):
+//! Every link `Rz(θ)·F` moves the frame's origin by `Rz(θ)·p_F` in the previous frame: a
+//! vector of length `|p_F|` whatever θ (for a DH row `√(a² + d²)`); a prismatic link
+//! `Tz(q)·F` by at most `|p_F| + max |q|`. So by the triangle inequality, with `base` the origin
+//! of the first joint's frame F0 and `o` the origin of frame F(A−1) (the frame the fingers hang
+//! from):
 //!
-//! * `|o − base| ≤ R_arm = Σ √(a² + d²)` over the shared arm rows;
-//! * `|tip_k − o| ≤ R_k = Σ √(a² + d²)` over finger k's rows (its θA row included);
+//! * `|o − base| ≤ R_arm = Σ |p_F|` over the shared arm links;
+//! * `|tip_k − o| ≤ R_k = Σ |p_F|` over finger k's links (its θA link included);
 //! * hence `|tip_k − base| ≤ R_arm + R_k` and `|tip_j − tip_k| ≤ R_j + R_k`.
 //!
 //! These are necessary conditions only: a grasp inside them may still be unreachable (the joint
@@ -14,7 +16,7 @@
 
 use glam::Vec3;
 
-use super::model::HandArm;
+use super::model::{HandArm, Joint, JointKind, Link};
 use super::pose::Pose;
 
 /// Slack for rounding when comparing a distance with a bound: relative and absolute (mm).
@@ -24,6 +26,8 @@ const SLACK_MM: f32 = 1e-3;
 /// The bounds of one model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReachBounds {
+    /// The origin of frame F0, where distances from the base are measured (mm).
+    pub origin: Vec3,
     /// `R_arm` (mm): how far the fingers' common frame can be from the base.
     pub arm_mm: f32,
     /// `R_k` (mm): how far fingertip k can be from that frame.
@@ -79,8 +83,17 @@ impl std::fmt::Display for OutOfReach {
     }
 }
 
-fn row_reach(a: f32, d: f32) -> f32 {
-    (a * a + d * d).sqrt()
+/// How far one link can carry a point: its constant translation, plus the joint's travel for a
+/// prismatic joint.
+fn link_reach(link: &Link, travel: f32) -> f32 {
+    link.fixed.pos.length() + travel
+}
+
+fn travel(j: &Joint) -> f32 {
+    match j.kind {
+        JointKind::Revolute => 0.0,
+        JointKind::Prismatic => j.min.abs().max(j.max.abs()),
+    }
 }
 
 fn exceeds(distance: f32, bound: f32) -> bool {
@@ -91,16 +104,24 @@ impl ReachBounds {
     /// The bounds of `model`.
     #[must_use]
     pub fn of(model: &HandArm) -> ReachBounds {
+        let a = model.arm_dof();
         ReachBounds {
-            arm_mm: model.arm().iter().map(|j| row_reach(j.dh.a, j.dh.d)).sum(),
+            origin: model.base().pos,
+            arm_mm: model
+                .arm()
+                .iter()
+                .take(a.saturating_sub(1))
+                .map(|j| link_reach(&j.link, travel(j)))
+                .sum(),
             finger_mm: model
                 .fingers()
                 .iter()
                 .map(|f| {
-                    row_reach(f.wrist.a, f.wrist.d)
+                    f.mount.pos.length()
+                        + model.arm().last().map_or(0.0, travel)
                         + f.joints
                             .iter()
-                            .map(|j| row_reach(j.dh.a, j.dh.d))
+                            .map(|j| link_reach(&j.link, travel(j)))
                             .sum::<f32>()
                 })
                 .collect(),
@@ -113,7 +134,7 @@ impl ReachBounds {
     pub fn check(&self, targets: &[Pose]) -> Option<OutOfReach> {
         for (k, t) in targets.iter().enumerate() {
             let bound = self.arm_mm + self.finger_mm[k];
-            let distance = t.pos.length();
+            let distance = (t.pos - self.origin).length();
             if exceeds(distance, bound) {
                 return Some(OutOfReach::FromBase {
                     finger: k,

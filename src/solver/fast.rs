@@ -379,10 +379,10 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         let a = model.arm_dof();
         let l = p.tolerances.weight_l;
         let half_pi = std::f32::consts::FRAC_PI_2;
-        let column = |axis: &Pose, tip: &Pose| {
-            let z = axis.z_axis();
-            let dp = z.cross(tip.pos - axis.pos) / l;
-            let dr = z * half_pi;
+        let column = |i: usize, axis: &Pose, tip: &Pose| {
+            let (dp, dr) = super::lsq::motion(model.kind(i), axis, tip.pos);
+            let dp = dp / l;
+            let dr = dr * half_pi;
             [dp.x, dp.y, dp.z, dr.x, dr.y, dr.z]
         };
         let err = |k: usize| -> [f32; ROWS] {
@@ -395,11 +395,12 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             let tip = *c.frames.tip(k);
             let ek = err(k);
             for j in 0..a {
-                w.arm[k][j] = column(&c.frames.arm[j], &tip);
+                w.arm[k][j] = column(j, &c.frames.arm[j], &tip);
                 w.ga[j] += dot(&w.arm[k][j], &ek);
             }
+            let start = model.finger_start(k);
             for (ii, col) in w.fingers[k].iter_mut().enumerate() {
-                *col = column(&c.frames.fingers[k][ii], &tip);
+                *col = column(start + ii, &c.frames.fingers[k][ii], &tip);
                 w.gf[k][ii] = dot(col, &ek);
             }
         }

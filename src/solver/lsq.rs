@@ -13,7 +13,7 @@ use glam::{Quat, Vec3};
 
 use super::metric;
 use crate::error::{Error, Result};
-use crate::kinematics::{HandArm, Pose, TreeFrames};
+use crate::kinematics::{HandArm, JointKind, Pose, TreeFrames};
 
 /// Rows of the error of one fingertip.
 pub(crate) const ROWS: usize = 6;
@@ -57,17 +57,30 @@ pub(crate) fn errors(
     (e2, f / targets.len() as f32)
 }
 
+/// How fingertip point `p` moves, per unit of a joint of kind `kind` whose axis is the z axis
+/// of `axis`: `(z × (p − o), z)` (translation, rotation) per radian of a revolute joint,
+/// `(z, 0)` per mm of a prismatic one.
+#[inline]
+pub(crate) fn motion(kind: JointKind, axis: &Pose, p: Vec3) -> (Vec3, Vec3) {
+    let z = axis.z_axis();
+    match kind {
+        JointKind::Revolute => (z.cross(p - axis.pos), z),
+        JointKind::Prismatic => (z, Vec3::ZERO),
+    }
+}
+
 /// The stacked Jacobian (rows × dof, row-major) of [`errors`]' rows, up to sign: column i is
-/// how fingertip k moves, `z × (p − o)/L`, and turns, `(π/2)·z`, per radian of joint i.
+/// how fingertip k moves, `z × (p − o)/L`, and turns, `(π/2)·z`, per radian of joint i (per
+/// mm of a prismatic joint: `z/L` and no turn).
 pub(crate) fn jacobian(model: &HandArm, frames: &TreeFrames, weight_l: f32, jac: &mut [f32]) {
     let n = model.dof();
     let a = model.arm_dof();
     let half_pi = std::f32::consts::FRAC_PI_2;
     jac.iter_mut().for_each(|v| *v = 0.0);
     let mut put = |k: usize, col: usize, axis: &Pose, tip: &Pose| {
-        let z = axis.z_axis();
-        let dp = z.cross(tip.pos - axis.pos) / weight_l;
-        let dr = z * half_pi;
+        let (dp, dr) = motion(model.kind(col), axis, tip.pos);
+        let dp = dp / weight_l;
+        let dr = dr * half_pi;
         let base = ROWS * k;
         for (r, v) in dp.to_array().into_iter().chain(dr.to_array()).enumerate() {
             jac[(base + r) * n + col] = v;

@@ -24,7 +24,7 @@
 use glam::{Mat3, Vec3};
 
 use super::metric::PI2_OVER_4;
-use crate::kinematics::Pose;
+use crate::kinematics::{JointKind, Pose};
 
 const TAU: f32 = std::f32::consts::TAU;
 
@@ -43,13 +43,16 @@ pub enum LimitMode {
 }
 
 /// The objective along one joint, relative to its current value `q`:
-/// `F(q + u) = F(q) + a (cos u − 1) + b sin u`.
+/// `F(q + u) = F(q) + a (cos u − 1) + b sin u` for a revolute joint, and
+/// `F(q + u) = F(q) + a u² + b u` for a prismatic one (`quadratic`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Harmonic {
-    /// Coefficient of cos u.
+    /// Coefficient of cos u (of u² for a prismatic joint).
     pub a: f32,
-    /// Coefficient of sin u.
+    /// Coefficient of sin u (of u for a prismatic joint).
     pub b: f32,
+    /// A prismatic joint's quadratic rather than a revolute joint's harmonic.
+    pub quadratic: bool,
 }
 
 /// What every joint's coefficients need of one fingertip and its target, computed once per
@@ -108,25 +111,56 @@ impl Fingertip {
         Harmonic {
             a: PI2_OVER_4 * a_r + self.inv_l2 * a_t,
             b: PI2_OVER_4 * b_r + self.inv_l2 * b_t,
+            quadratic: false,
+        }
+    }
+
+    /// The coefficients along a prismatic joint sliding along the z axis of `axis_frame`: the
+    /// fingertip moves by `u z` and keeps its rotation, so
+    /// `|p + u z − p*|² − |p − p*|² = u² + 2u z·(p − p*)`.
+    #[inline]
+    #[must_use]
+    pub fn quadratic(&self, axis_frame: &Pose) -> Harmonic {
+        let z = axis_frame.z_axis();
+        Harmonic {
+            a: self.inv_l2,
+            b: 2.0 * self.inv_l2 * z.dot(self.p - self.p_star),
+            quadratic: true,
+        }
+    }
+
+    /// The coefficients along a joint of kind `kind` whose axis is the z axis of `axis_frame`.
+    #[inline]
+    #[must_use]
+    pub fn along(&self, axis_frame: &Pose, kind: JointKind) -> Harmonic {
+        match kind {
+            JointKind::Revolute => self.harmonic(axis_frame),
+            JointKind::Prismatic => self.quadratic(axis_frame),
         }
     }
 }
 
-/// The objective along one joint in its absolute value θ: `F(θ) = a cos θ + b sin θ + c`.
+/// The objective along one joint in its absolute value θ: `F(θ) = a cos θ + b sin θ + c`
+/// (revolute), or `F(d) = a d² + b d + c` (prismatic, `quadratic`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Curve {
-    /// Coefficient of cos θ.
+    /// Coefficient of cos θ (of d²).
     pub a: f32,
-    /// Coefficient of sin θ.
+    /// Coefficient of sin θ (of d).
     pub b: f32,
     /// Constant term.
     pub c: f32,
+    /// A prismatic joint's quadratic.
+    pub quadratic: bool,
 }
 
 impl Curve {
-    /// F(θ), θ in radians.
+    /// F(θ), θ in radians (or F(d), d in mm).
     #[must_use]
     pub fn eval(&self, theta: f32) -> f32 {
+        if self.quadratic {
+            return (self.a * theta + self.b) * theta + self.c;
+        }
         self.a * libm::cosf(theta) + self.b * libm::sinf(theta) + self.c
     }
 }
@@ -135,6 +169,7 @@ impl std::ops::AddAssign for Harmonic {
     fn add_assign(&mut self, rhs: Harmonic) {
         self.a += rhs.a;
         self.b += rhs.b;
+        self.quadratic = rhs.quadratic;
     }
 }
 
@@ -151,6 +186,9 @@ impl Harmonic {
     #[inline]
     #[must_use]
     pub fn change(&self, u: f32) -> f32 {
+        if self.quadratic {
+            return (self.a * u + self.b) * u;
+        }
         // cos u − 1 = −2 sin²(u/2), without the cancellation of the direct form at small u.
         let h = libm::sinf(0.5 * u);
         -2.0 * self.a * h * h + self.b * libm::sinf(u)
@@ -159,11 +197,21 @@ impl Harmonic {
     /// The curve in the absolute joint value θ, given the current value `q` and `F(q)`.
     #[must_use]
     pub fn absolute(&self, q: f32, f_at_q: f32) -> Curve {
+        if self.quadratic {
+            // a (θ − q)² + b (θ − q) + F(q).
+            return Curve {
+                a: self.a,
+                b: self.b - 2.0 * self.a * q,
+                c: (self.a * q - self.b) * q + f_at_q,
+                quadratic: true,
+            };
+        }
         let (s, c) = (libm::sinf(q), libm::cosf(q));
         Curve {
             a: self.a * c - self.b * s,
             b: self.a * s + self.b * c,
             c: f_at_q - self.a,
+            quadratic: false,
         }
     }
 
@@ -180,6 +228,12 @@ impl Harmonic {
     pub fn best_step(&self, q: f32, min: f32, max: f32, mode: LimitMode) -> (f32, f32) {
         if self.a == 0.0 && self.b == 0.0 {
             return (0.0, 0.0);
+        }
+        if self.quadratic {
+            // A convex quadratic (a = Σ 1/L² > 0): its constrained minimum is the free one
+            // clamped to the range, in either mode.
+            let u = (-self.b / (2.0 * self.a)).clamp(min - q, max - q);
+            return (u, self.change(u));
         }
         match mode {
             LimitMode::Exact => self.minimize_exact(min - q, max - q),

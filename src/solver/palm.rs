@@ -13,7 +13,7 @@
 use glam::{DQuat, DVec3, Mat3, Quat, Vec3};
 
 use super::common::start_configuration;
-use super::lsq::{cholesky_solve, rotation_log};
+use super::lsq::{cholesky_solve, motion, rotation_log};
 use crate::kinematics::{HandArm, Pose};
 
 /// How far along a fingertip's z axis (the contact normal) the second point of each finger is
@@ -26,23 +26,18 @@ const ARM_ITERATIONS: u32 = 15;
 /// At most this many grasp starts are returned.
 const MAX_STARTS: usize = 3;
 
-/// The hand frame of a configuration: `F(A−1)·Rz(θA)`.
-fn hand_frame(arm_last: &Pose, theta_a: f32) -> Pose {
-    arm_last.mul(&Pose::rz_then(theta_a, &Pose::IDENTITY))
-}
-
 /// Starts for the grasp `targets`: arm configurations that put the palm where the fitted pose
 /// says, fingers at mid-range, best first. Empty for hands of fewer than three fingers.
 #[must_use]
 pub fn grasp_starts(model: &HandArm, targets: &[Pose], weight_l: f32) -> Vec<Vec<f32>> {
     let k = model.finger_count();
     let a = model.arm_dof();
-    if k < 3 || targets.len() != k {
+    if k < 3 || targets.len() != k || a == 0 {
         return Vec::new();
     }
     let mid = model.mid_configuration();
     let frames = model.forward(&mid);
-    let to_hand = hand_frame(&frames.arm[a - 1], mid[a - 1]).inverse();
+    let to_hand = model.hand_frame(&frames.arm, &mid).inverse();
     let mut local = Vec::with_capacity(2 * k);
     let mut world = Vec::with_capacity(2 * k);
     for (f, t) in targets.iter().enumerate() {
@@ -179,7 +174,7 @@ fn solve_arm(model: &HandArm, palm: &Pose, weight_l: f32, q: &mut [f32], iterati
     let half_pi = std::f32::consts::FRAC_PI_2;
     let mut arm = Vec::with_capacity(a);
     let error = |arm: &[Pose], q: &[f32]| {
-        let h = hand_frame(&arm[a - 1], q[a - 1]);
+        let h = model.hand_frame(arm, q);
         let dp = (palm.pos - h.pos) / weight_l;
         let w = rotation_log(palm.rot * h.rot.transpose()) * half_pi;
         (h, [dp.x, dp.y, dp.z, w.x, w.y, w.z])
@@ -198,9 +193,9 @@ fn solve_arm(model: &HandArm, palm: &Pose, weight_l: f32, q: &mut [f32], iterati
             break;
         }
         for (j, col) in jac.iter_mut().enumerate() {
-            let z = arm[j].z_axis();
-            let dp = z.cross(h.pos - arm[j].pos) / weight_l;
-            let dr = z * half_pi;
+            let (dp, dr) = motion(model.kind(j), &arm[j], h.pos);
+            let dp = dp / weight_l;
+            let dr = dr * half_pi;
             *col = [dp.x, dp.y, dp.z, dr.x, dr.y, dr.z];
         }
         for i in 0..a {
@@ -290,10 +285,9 @@ mod tests {
         // gets there from one of a few starts (the grasp starts use fewer: a start need not
         // be exact).
         let model = rx90_mai();
-        let a = model.arm_dof();
         for (q, _) in random_grasps(&model, 5, 10) {
             let frames = model.forward(&q);
-            let palm = hand_frame(&frames.arm[a - 1], q[a - 1]);
+            let palm = model.hand_frame(&frames.arm, &q);
             let best = (1..=8)
                 .map(|i| {
                     let mut s = start_configuration(&model, i);

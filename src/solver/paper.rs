@@ -76,10 +76,10 @@ pub struct StepReport {
     pub objective_before: f32,
     /// Mean objective F after it (before any retrial).
     pub objective_after: f32,
-    /// The arm joint moved.
-    pub arm: JointMove,
-    /// The joint each finger moved, in finger order.
-    pub fingers: Vec<JointMove>,
+    /// The arm joint moved (none when the model has no arm joints).
+    pub arm: Option<JointMove>,
+    /// The joint each finger moved, in finger order (none for a finger without joints).
+    pub fingers: Vec<Option<JointMove>>,
     /// The relative-decrement test, on every tenth iteration.
     pub check: Option<DecrementCheck>,
     /// Whether the iteration ended with a retrial: the configuration is now the next start.
@@ -146,7 +146,7 @@ impl<M: Borrow<HandArm>> PaperSolver<M> {
                 trial: 0,
                 objective_before: 0.0,
                 objective_after: f,
-                arm: JointMove::default(),
+                arm: None,
                 fingers: Vec::with_capacity(k),
                 check: None,
                 retrial: false,
@@ -211,7 +211,7 @@ impl<M: Borrow<HandArm>> PaperSolver<M> {
     /// (15) (for the last arm joint, whose rotation all fingers share, the sum *is* eq. (17));
     /// the joint whose [`move_joint`] lowers the mean objective most moves, and the tree's
     /// frames follow.
-    fn optimize_arm(&mut self) -> JointMove {
+    fn optimize_arm(&mut self) -> Option<JointMove> {
         let model: &HandArm = self.model.borrow();
         let mode = self.params.limits;
         let kf = self.f_k.len() as f32;
@@ -227,8 +227,9 @@ impl<M: Borrow<HandArm>> PaperSolver<M> {
         let mut best: Option<(usize, f32, f32, Harmonic)> = None;
         for j in 0..model.arm_dof() {
             let mut h = Harmonic::default();
+            let kind = model.kind(j);
             for tip in &self.tips {
-                h += tip.harmonic(&self.frames.arm[j]);
+                h += tip.along(&self.frames.arm[j], kind);
             }
             let (lo, hi) = model.limits(j);
             let (to, change) = move_joint(&h, self.q[j], lo, hi, mode);
@@ -236,7 +237,7 @@ impl<M: Borrow<HandArm>> PaperSolver<M> {
                 best = Some((j, to, change, h));
             }
         }
-        let (j, to, _, h) = best.expect("A ≥ 1");
+        let (j, to, _, h) = best?;
         let from = self.q[j];
         let sum_before: f32 = self.f_k.iter().sum();
         let curve = h.absolute(from, sum_before);
@@ -244,7 +245,7 @@ impl<M: Borrow<HandArm>> PaperSolver<M> {
         if to != from {
             self.refresh();
         }
-        JointMove {
+        Some(JointMove {
             joint: j,
             from,
             to,
@@ -254,14 +255,15 @@ impl<M: Borrow<HandArm>> PaperSolver<M> {
                 a: curve.a / kf,
                 b: curve.b / kf,
                 c: curve.c / kf,
+                quadratic: curve.quadratic,
             },
-        }
+        })
     }
 
     /// OptimizeFinger for finger `k`: every joint of the finger has the curve of eq. (14) in its
     /// own value; the one whose [`move_joint`] lowers F_k most moves, and the finger's frames
     /// follow.
-    fn optimize_finger(&mut self, k: usize) -> JointMove {
+    fn optimize_finger(&mut self, k: usize) -> Option<JointMove> {
         let model: &HandArm = self.model.borrow();
         let mode = self.params.limits;
         let start = model.finger_start(k);
@@ -272,14 +274,14 @@ impl<M: Borrow<HandArm>> PaperSolver<M> {
             .enumerate()
             .take(self.frames.fingers[k].len() - 1)
         {
-            let h = tip.harmonic(axis);
+            let h = tip.along(axis, model.kind(start + i));
             let (lo, hi) = model.limits(start + i);
             let (to, change) = move_joint(&h, self.q[start + i], lo, hi, mode);
             if best.is_none_or(|b| change < b.2) {
                 best = Some((start + i, to, change, h));
             }
         }
-        let (j, to, _, h) = best.expect("every finger has joints");
+        let (j, to, _, h) = best?;
         let from = self.q[j];
         let fk_before = self.f_k[k];
         self.q[j] = to;
@@ -287,14 +289,14 @@ impl<M: Borrow<HandArm>> PaperSolver<M> {
             model.finger_forward_into(&self.q, k, &self.frames.arm, &mut self.frames.fingers[k]);
             self.f_k[k] = metric::objective(self.frames.tip(k), &self.targets[k], self.inv_l2);
         }
-        JointMove {
+        Some(JointMove {
             joint: j,
             from,
             to,
             objective_before: fk_before,
             objective_after: self.f_k[k],
             curve: h.absolute(from, fk_before),
-        }
+        })
     }
 }
 

@@ -74,7 +74,7 @@ fn grasp_from_flat(model: &HandArm, flat: &[f32]) -> Result<Grasp, Error> {
 }
 
 fn joints_from_deg(model: &HandArm, deg: &[f32], at: &str) -> Result<Vec<f32>, Error> {
-    let q = crate::to_radians(deg);
+    let q = model.from_units(deg);
     model.check_joints(&q, 1e-5).map_err(|e| e.within(at))?;
     Ok(q)
 }
@@ -83,6 +83,17 @@ fn joints_from_deg(model: &HandArm, deg: &[f32], at: &str) -> Result<Vec<f32>, E
 #[wasm_bindgen]
 pub struct SolveResult {
     sol: Solution,
+    /// The joints in degrees (mm for a prismatic joint).
+    units: Vec<f32>,
+}
+
+impl SolveResult {
+    fn new(model: &HandArm, sol: Solution) -> SolveResult {
+        SolveResult {
+            units: model.to_units(&sol.joints),
+            sol,
+        }
+    }
 }
 
 #[wasm_bindgen]
@@ -117,10 +128,10 @@ impl SolveResult {
     pub fn reason(&self) -> Option<String> {
         self.sol.ended.reason().map(str::to_string)
     }
-    /// The joints (degrees), the converged ones or the best seen.
+    /// The joints (degrees; mm for a prismatic joint), the converged ones or the best seen.
     #[wasm_bindgen(js_name = jointsDeg)]
     pub fn joints_deg(&self) -> Vec<f32> {
-        crate::to_degrees(&self.sol.joints)
+        self.units.clone()
     }
     /// Per-finger position errors (mm).
     #[wasm_bindgen(js_name = positionErrorsMm)]
@@ -222,7 +233,7 @@ impl Model {
     /// Every joint at mid-range (degrees).
     #[wasm_bindgen(js_name = midConfigurationDeg)]
     pub fn mid_configuration_deg(&self) -> Vec<f32> {
-        crate::to_degrees(&self.inner.mid_configuration())
+        self.inner.to_units(&self.inner.mid_configuration())
     }
 
     /// Forward kinematics: the fingertip frames of `jointsDeg`, flat, 12 floats a finger
@@ -268,7 +279,7 @@ impl Model {
             .config()
             .solve_within(&self.inner, &grasp, start, options.deadline().as_ref())
             .map_err(js)?;
-        Ok(SolveResult { sol })
+        Ok(SolveResult::new(&self.inner, sol))
     }
 
     /// Solves every grasp of a grasp file (`{"grasps": [{"fingertips": [...]}, ...]}`, the
@@ -289,7 +300,7 @@ impl Model {
             each = each.within(ms, clock).map_err(js)?;
         }
         let answers = GraspAnswers(
-            each.map(|r| GraspAnswer::from(AnswerLine::of(&r, None)))
+            each.map(|r| GraspAnswer::from(AnswerLine::of(&self.inner, &r, None)))
                 .collect(),
         );
         Ok(answers.into_ts()?)
@@ -390,10 +401,10 @@ impl Stepper {
         self.solver.solver().status().into()
     }
 
-    /// The current joints (degrees).
+    /// The current joints (degrees; mm for a prismatic joint).
     #[wasm_bindgen(js_name = jointsDeg)]
     pub fn joints_deg(&self) -> Vec<f32> {
-        crate::to_degrees(self.solver.solver().joints())
+        self.model.to_units(self.solver.solver().joints())
     }
 
     /// Mean objective F now.
@@ -428,8 +439,6 @@ impl Stepper {
 
     /// The answer so far (the converged configuration, or the best seen).
     pub fn solution(&self) -> SolveResult {
-        SolveResult {
-            sol: self.solver.solver().solution(),
-        }
+        SolveResult::new(&self.model, self.solver.solver().solution())
     }
 }

@@ -186,10 +186,11 @@ pub struct StepView {
     pub objective_before: f32,
     /// Mean objective F after (before any retrial).
     pub objective_after: f32,
-    /// The arm joint moved (OptimizeArm).
-    pub arm: JointMoveView,
-    /// The joint each finger moved (OptimizeFinger), in finger order.
-    pub fingers: Vec<JointMoveView>,
+    /// The arm joint moved (OptimizeArm; none for a hand without arm joints).
+    pub arm: Option<JointMoveView>,
+    /// The joint each finger moved (OptimizeFinger), in finger order (none for a finger
+    /// without joints).
+    pub fingers: Vec<Option<JointMoveView>>,
     /// The decrement test, on every tenth iteration.
     pub check: Option<DecrementCheckView>,
     /// Whether the iteration ended with a retrial.
@@ -217,8 +218,12 @@ pub(crate) fn step_view(model: &HandArm, r: &StepReport) -> StepView {
         trial: r.trial,
         objective_before: r.objective_before,
         objective_after: r.objective_after,
-        arm: move_view(model, &r.arm),
-        fingers: r.fingers.iter().map(|m| move_view(model, m)).collect(),
+        arm: r.arm.as_ref().map(|m| move_view(model, m)),
+        fingers: r
+            .fingers
+            .iter()
+            .map(|m| m.as_ref().map(|m| move_view(model, m)))
+            .collect(),
         check: r.check.map(|c| DecrementCheckView {
             previous: c.previous,
             relative: c.relative,

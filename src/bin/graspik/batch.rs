@@ -9,12 +9,11 @@ use std::time::Instant;
 use clap::Args;
 use graspik::experiment;
 use graspik::io::{parse_grasp_file, solve_grasp, AnswerLine, GraspSpec, SolveEach};
-use graspik::to_degrees;
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::cli::{
-    load_model, load_model_within, output_failure, pool, read_input, runners, Failure, LimitsArg,
+    load_model, load_model_within, output_failure, RobotArgs, pool, read_input, runners, Failure, LimitsArg,
     SolveOptions, SolverArg,
 };
 
@@ -45,7 +44,7 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, Failure> {
     if a.limits == LimitsArg::Both || matches!(a.solver, SolverArg::Both | SolverArg::All) {
         return Err("solve takes one solver and one limit mode (not `both` or `all`)".into());
     }
-    let model = load_model_within(&a.opts.model, a.opts.max_input_mb)?;
+    let model = load_model_within(&a.opts.model, &a.opts.robot, a.opts.max_input_mb)?;
     let runner = runners(&a.opts, a.solver, a.limits)?[0];
     let text = read_input(&a.grasps, a.opts.max_input_mb)?;
     let grasps = parse_grasp_file(&text).map_err(|e| format!("{}: {e}", a.grasps.display()))?;
@@ -60,7 +59,7 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, Failure> {
             bad += 1;
             eprintln!("grasp {i}: {e}");
         }
-        let line = AnswerLine::of(&solved, Some(micros)).to_json();
+        let line = AnswerLine::of(&model, &solved, Some(micros)).to_json();
         writeln!(out, "{line}").map_err(|e| output_failure("stdout", &e))
     };
     if a.opts.threads == 1 {
@@ -114,9 +113,11 @@ pub struct GenArgs {
     /// Seed of the random configurations (the same grasps as `validate --seed`).
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// The model: `rx90-mai` or a model JSON file.
+    /// The model: `rx90-mai`, a model JSON file or a `.urdf`.
     #[arg(long, default_value = "rx90-mai")]
     model: String,
+    #[command(flatten)]
+    robot: RobotArgs,
     /// Output file (stdout when absent).
     #[arg(long, short)]
     out: Option<PathBuf>,
@@ -135,7 +136,7 @@ struct GenGrasp {
 /// `graspik gen`: `{"grasps": [...]}` made by forward kinematics of random configurations,
 /// streamed: any `--n` needs no memory (a full disk is an error, a closed pipe ends quietly).
 pub fn gen(a: &GenArgs) -> Result<ExitCode, Failure> {
-    let model = load_model(&a.model)?;
+    let model = load_model(&a.model, &a.robot)?;
     let (mut out, what): (Box<dyn Write>, String) = match &a.out {
         Some(p) => (
             Box::new(
@@ -153,7 +154,7 @@ pub fn gen(a: &GenArgs) -> Result<ExitCode, Failure> {
     for (i, (q, g)) in grasps.enumerate() {
         let item = GenGrasp {
             grasp: GraspSpec::from(&g),
-            joints_deg: to_degrees(&q),
+            joints_deg: model.to_units(&q),
         };
         let text = serde_json::to_string_pretty(&item).map_err(|e| e.to_string())?;
         let indented = text.replace('\n', "\n    ");

@@ -35,9 +35,66 @@ enum Command {
 /// `graspik model`.
 #[derive(Debug, clap::Args)]
 pub struct ModelArgs {
-    /// The model: `rx90-mai` or a model JSON file (checked, then printed back).
+    /// The model: `rx90-mai`, a model JSON file (checked, then printed back) or a `.urdf`.
     #[arg(long, default_value = "rx90-mai")]
     pub model: String,
+    /// A URDF robot (an arm, a whole hand-arm robot, or a hand) to import instead of
+    /// `--model`; the JSON model (mm, degrees) is printed on stdout.
+    #[arg(long, value_name = "ARM_OR_WHOLE.urdf")]
+    pub urdf: Option<PathBuf>,
+    #[command(flatten)]
+    pub robot: RobotArgs,
+}
+
+/// How a URDF is imported (`--urdf`, or `--model` given a `.urdf`).
+#[derive(Args, Debug, Clone, Default)]
+pub struct RobotArgs {
+    /// A hand URDF to mount on the arm (with --at and --mount).
+    #[arg(long, value_name = "HAND.urdf")]
+    pub attach: Option<PathBuf>,
+    /// The arm link the hand is mounted on.
+    #[arg(long, value_name = "LINK", requires = "attach")]
+    pub at: Option<String>,
+    /// The hand root's pose in that link's frame: mm and degrees, URDF's roll-pitch-yaw.
+    #[arg(long, value_name = "X,Y,Z,ROLL,PITCH,YAW", requires = "attach", allow_hyphen_values = true)]
+    pub mount: Option<String>,
+    /// The fingertip links, in finger order (default: the leaf links with a joint of their
+    /// own).
+    #[arg(long, value_name = "LINK,LINK,...", value_delimiter = ',')]
+    pub tips: Vec<String>,
+    /// The link the model starts at (default: the URDF's root link).
+    #[arg(long, value_name = "LINK")]
+    pub root: Option<String>,
+    /// Range of continuous joints: [-DEG, +DEG].
+    #[arg(long, value_name = "DEG")]
+    pub continuous_range: Option<f64>,
+    /// Where `package://NAME/...` mesh paths point: DIR/... (or DIR/NAME/...).
+    #[arg(long, value_name = "DIR")]
+    pub package_dir: Option<PathBuf>,
+    /// Target the tip links' frames even where they have a collision sphere (no virtual
+    /// contact joints).
+    #[arg(long)]
+    pub tip_frames: bool,
+}
+
+impl RobotArgs {
+    fn given(&self) -> Option<&'static str> {
+        if self.attach.is_some() {
+            Some("--attach")
+        } else if !self.tips.is_empty() {
+            Some("--tips")
+        } else if self.root.is_some() {
+            Some("--root")
+        } else if self.continuous_range.is_some() {
+            Some("--continuous-range")
+        } else if self.package_dir.is_some() {
+            Some("--package-dir")
+        } else if self.tip_frames {
+            Some("--tip-frames")
+        } else {
+            None
+        }
+    }
 }
 
 /// `--limits`.
@@ -93,9 +150,12 @@ impl SolverArg {
 /// Options shared by every command that solves.
 #[derive(Args, Debug, Clone)]
 pub struct SolveOptions {
-    /// The model: `rx90-mai` (the paper's appendix) or a model JSON file (mm, degrees).
+    /// The model: `rx90-mai` (the paper's appendix), a model JSON file (mm, degrees) or a
+    /// `.urdf` (imported with the URDF flags below).
     #[arg(long, default_value = "rx90-mai")]
     pub model: String,
+    #[command(flatten)]
+    pub robot: RobotArgs,
     /// I_max of the paper's method (iterations over all trials).
     #[arg(long, default_value_t = Params::default().tolerances.max_iterations)]
     pub max_iterations: u32,
@@ -271,19 +331,115 @@ pub fn read_input(path: &std::path::Path, max_mb: u64) -> Result<String, String>
     String::from_utf8(bytes).map_err(|e| format!("{name} is not UTF-8 text: {e}"))
 }
 
-/// Loads `--model`.
-pub fn load_model(spec: &str) -> Result<HandArm, String> {
-    load_model_within(spec, DEFAULT_MAX_INPUT_MB)
+/// Loads `--model` (a `.urdf` imported with `robot`).
+pub fn load_model(spec: &str, robot: &RobotArgs) -> Result<HandArm, String> {
+    load_model_within(spec, robot, DEFAULT_MAX_INPUT_MB)
 }
 
 /// Loads `--model`, its file at most `max_mb` MiB.
-pub fn load_model_within(spec: &str, max_mb: u64) -> Result<HandArm, String> {
+pub fn load_model_within(spec: &str, robot: &RobotArgs, max_mb: u64) -> Result<HandArm, String> {
+    let path = PathBuf::from(spec);
+    let is_urdf = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+    if is_urdf {
+        return import_urdf(&path, robot, max_mb);
+    }
+    if let Some(flag) = robot.given() {
+        return Err(format!(
+            "{flag} applies to a URDF model (--model ROBOT.urdf or graspik model --urdf), not to {spec}"
+        ));
+    }
     if spec == "rx90-mai" {
         return Ok(graspik::rx90_mai());
     }
-    let path = PathBuf::from(spec);
     let text = read_input(&path, max_mb).map_err(|e| format!("model file: {e}"))?;
     HandArm::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Parses `--mount X,Y,Z,ROLL,PITCH,YAW`.
+fn parse_mount(text: &str) -> Result<([f64; 3], [f64; 3]), String> {
+    let v: Vec<f64> = text
+        .split(',')
+        .enumerate()
+        .map(|(i, x)| {
+            x.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| format!("--mount: value {} ({x:?}) is not a finite number", i + 1))
+        })
+        .collect::<Result<_, _>>()?;
+    let [x, y, z, r, p, w] = v[..] else {
+        return Err(format!(
+            "--mount takes 6 numbers X,Y,Z,ROLL,PITCH,YAW (mm, degrees), got {}",
+            v.len()
+        ));
+    };
+    Ok(([x, y, z], [r, p, w]))
+}
+
+/// Imports a URDF (and a hand mounted on it) as the flags say.
+pub fn import_urdf(path: &std::path::Path, robot: &RobotArgs, max_mb: u64) -> Result<HandArm, String> {
+    use graspik::kinematics::urdf::{from_urdf, from_urdf_mounted, Mount, UrdfOptions};
+    let options = UrdfOptions {
+        tips: robot.tips.iter().map(|t| t.trim().to_string()).collect(),
+        root: robot.root.clone(),
+        continuous_range_deg: robot.continuous_range.unwrap_or(180.0),
+        contact_spheres: !robot.tip_frames,
+    };
+    let text = read_input(path, max_mb).map_err(|e| format!("URDF: {e}"))?;
+    let mut spec = match &robot.attach {
+        None => from_urdf(&text, &options).map_err(|e| format!("{}: {e}", path.display()))?,
+        Some(hand_path) => {
+            let at = robot
+                .at
+                .clone()
+                .ok_or("--attach needs --at LINK: the arm link the hand is mounted on")?;
+            let (xyz_mm, rpy_deg) = match &robot.mount {
+                Some(m) => parse_mount(m)?,
+                None => ([0.0; 3], [0.0; 3]),
+            };
+            let hand = read_input(hand_path, max_mb).map_err(|e| format!("hand URDF: {e}"))?;
+            let mount = Mount {
+                link: at,
+                xyz_mm,
+                rpy_deg,
+            };
+            from_urdf_mounted(&text, &hand, &mount, &options).map_err(|e| {
+                format!("{} + {}: {e}", path.display(), hand_path.display())
+            })?
+        }
+    };
+    if let Some(dir) = &robot.package_dir {
+        resolve_meshes(&mut spec, dir);
+    }
+    spec.build().map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Rewrites `package://NAME/rest` mesh names to `DIR/rest` (or `DIR/NAME/rest`, whichever
+/// exists); names a missing file on stderr (the page draws a stick figure for it).
+fn resolve_meshes(spec: &mut graspik::kinematics::TreeSpec, dir: &std::path::Path) {
+    use graspik::kinematics::GeometrySpec;
+    for link in &mut spec.links {
+        for v in &mut link.visuals {
+            if let GeometrySpec::Mesh { file, .. } = &mut v.geometry {
+                let Some(rest) = file.strip_prefix("package://") else {
+                    continue;
+                };
+                let (package, inner) = rest.split_once('/').unwrap_or(("", rest));
+                let candidates = [dir.join(inner), dir.join(package).join(inner)];
+                match candidates.iter().find(|p| p.is_file()) {
+                    Some(p) => *file = p.display().to_string(),
+                    None => eprintln!(
+                        "note: link {}: mesh {file} not found under {}",
+                        link.name,
+                        dir.display()
+                    ),
+                }
+            }
+        }
+    }
 }
 
 /// What ends a command before it is done.
@@ -366,7 +522,10 @@ pub fn main() -> ExitCode {
 
 /// `graspik model`: the model as JSON on stdout, a summary on stderr.
 fn model(a: &ModelArgs) -> Result<ExitCode, Failure> {
-    let m = load_model(&a.model)?;
+    let m = match &a.urdf {
+        Some(path) => import_urdf(path, &a.robot, DEFAULT_MAX_INPUT_MB)?,
+        None => load_model(&a.model, &a.robot)?,
+    };
     crate::outln!("{}", m.to_json())?;
     eprintln!(
         "{}: {} arm joints, {} fingers, {} joints in all",
@@ -379,5 +538,14 @@ fn model(a: &ModelArgs) -> Result<ExitCode, Failure> {
         m.finger_count(),
         m.dof()
     );
+    for f in m.fingers() {
+        let contact = match f.contact {
+            graspik::kinematics::Contact::Sphere { radius } => {
+                format!("a contact frame on its {radius} mm sphere (3 virtual joints)")
+            }
+            graspik::kinematics::Contact::TipFrame => "its tip frame".to_string(),
+        };
+        eprintln!("  {}: {} joints, target {contact}", f.name, f.joints.len());
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -213,7 +213,7 @@ fn pct(a: usize, b: usize) -> String {
 
 /// `graspik validate`.
 pub fn run(a: &ValidateArgs) -> Result<ExitCode, Failure> {
-    let model = load_model_within(&a.opts.model, a.opts.max_input_mb)?;
+    let model = load_model_within(&a.opts.model, &a.opts.robot, a.opts.max_input_mb)?;
     let runners = runners(&a.opts, a.solver, a.limits)?;
     if !(a.path_span_deg.is_finite() && a.path_span_deg > 0.0) {
         return Err(format!(
@@ -668,7 +668,7 @@ pub struct BenchArgs {
 /// `graspik bench`: one JSON line per solver, `{"solver", "n", "seed", "found", "iterations",
 /// "ms_per_solve"}`; the same work as `bench_solves` in the wasm build.
 pub fn bench(a: &BenchArgs) -> Result<ExitCode, Failure> {
-    let model = load_model_within(&a.opts.model, a.opts.max_input_mb)?;
+    let model = load_model_within(&a.opts.model, &a.opts.robot, a.opts.max_input_mb)?;
     let runners = runners(&a.opts, a.solver, a.limits)?;
     let cases = experiment::random_grasps(&model, a.seed, a.n as usize);
     for runner in &runners {

@@ -336,7 +336,7 @@ impl WebDemo {
             at_end: d.at_end(),
             playing: d.playing,
             speed: d.speed.is_finite().then_some(d.speed),
-            joints_deg: crate::to_degrees(&d.shown_joints()),
+            joints_deg: d.model().to_units(&d.shown_joints()),
             moves,
             errors: d.shown_errors().iter().map(FingerErrorView::from).collect(),
             targets,
