@@ -46,6 +46,13 @@ pub enum Error {
         /// What is wrong there.
         reason: String,
     },
+    /// A visual mesh file that cannot be read (not STL, truncated, not finite).
+    Mesh {
+        /// The file's name.
+        at: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// Solver parameters out of their domain (L ≤ 0, ε ≤ 0, ...).
     Params {
         /// The parameter's name.
@@ -102,6 +109,7 @@ impl Error {
             | Error::Grasp { at, .. }
             | Error::Joints { at, .. }
             | Error::Urdf { at, .. }
+            | Error::Mesh { at, .. }
             | Error::Params { at, .. } => at,
         }
     }
@@ -137,6 +145,10 @@ impl Error {
                 at: join(at),
                 reason,
             },
+            Error::Mesh { at, reason } => Error::Mesh {
+                at: join(at),
+                reason,
+            },
             Error::Params { at, reason } => Error::Params {
                 at: join(at),
                 reason,
@@ -153,6 +165,7 @@ impl fmt::Display for Error {
             Error::Grasp { at, reason } => ("invalid grasp", at, reason),
             Error::Joints { at, reason } => ("invalid joints", at, reason),
             Error::Urdf { at, reason } => ("invalid URDF", at, reason),
+            Error::Mesh { at, reason } => ("invalid mesh", at, reason),
             Error::Params { at, reason } => ("invalid parameter", at, reason),
         };
         if at.is_empty() {

@@ -12,6 +12,7 @@ use std::task::{Context, Poll, Waker};
 
 use glam::{Mat4, Vec2, Vec3};
 use graspik::demo::camera::OrbitCamera;
+use graspik::demo::meshes::MeshLibrary;
 use graspik::demo::draw::{build_frame, fingertip_sphere, DrawList, Highlight, RobotStyle};
 use graspik::demo::scene::GraspScene;
 use graspik::kinematics::HandArmSpec;
@@ -192,6 +193,7 @@ fn render_robot(
         model,
         &frames,
         &style,
+        &MeshLibrary::default(),
         scene,
         &Highlight::default(),
     );
@@ -290,7 +292,7 @@ fn preset_renders_where_forward_kinematics_says() {
         .expect("test configuration inside the limits");
     let (img, camera) = render_robot(&device, &queue, &model, &q, None);
     write_ppm("preset.ppm", &img);
-    check_silhouette(&img, &camera, model.to_spec(), &q_deg, "preset");
+    check_silhouette(&img, &camera, model.to_spec().dh().unwrap(), &q_deg, "preset");
 
     // Fingertip spheres are drawn in their finger's colour (reddish for finger 1).
     let frames = model.forward(&q);
@@ -308,7 +310,7 @@ fn preset_renders_where_forward_kinematics_says() {
 fn a_model_loaded_from_json_renders_too() {
     let (device, queue, _) = gpu();
     // Three fingers, longer links: not the preset.
-    let mut spec = rx90_mai().to_spec().clone();
+    let mut spec = graspik::kinematics::rx90_mai_spec();
     spec.name = "three-finger test hand".into();
     spec.fingers.truncate(3);
     spec.arm[1].a = 600.0;
@@ -365,5 +367,5 @@ fn default_scene_is_reachable_and_renders() {
     }
     // And the robot holding it is drawn where independent FK puts it.
     let q_deg = graspik::to_degrees(&solution.joints);
-    check_silhouette(&img, &camera, model.to_spec(), &q_deg, "default scene");
+    check_silhouette(&img, &camera, model.to_spec().dh().unwrap(), &q_deg, "default scene");
 }

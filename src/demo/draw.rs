@@ -10,8 +10,9 @@
 
 use glam::{Mat3, Vec3};
 
+use super::meshes::MeshLibrary;
 use super::scene::GraspScene;
-use crate::kinematics::{Contact, HandArm, Pose, TreeFrames};
+use crate::kinematics::{Contact, GeometrySpec, HandArm, LinkSpec, Pose, TreeFrames};
 
 /// One instance of a primitive: an affine transform (columns, the last the translation) and a
 /// colour (linear RGB; alpha above 1 adds `alpha − 1` of self-illumination, for highlights).
@@ -75,11 +76,14 @@ pub fn finger_color(k: usize) -> u32 {
     FINGER_COLORS[k % FINGER_COLORS.len()]
 }
 
-/// Everything one frame draws: instances per shape and floor lines.
+/// Everything one frame draws: instances per shape, instances of loaded meshes and floor
+/// lines.
 #[derive(Clone, Debug, Default)]
 pub struct DrawList {
     /// Instances, indexed by [`Shape`].
     pub instances: [Vec<Instance>; SHAPES],
+    /// Instances of the meshes of a [`MeshLibrary`], by mesh index.
+    pub meshes: Vec<(usize, Instance)>,
     /// Line list vertices (pairs).
     pub lines: Vec<LineVertex>,
 }
@@ -101,7 +105,25 @@ impl DrawList {
         for v in &mut self.instances {
             v.clear();
         }
+        self.meshes.clear();
         self.lines.clear();
+    }
+
+    /// Adds an instance of mesh `index` of a [`MeshLibrary`].
+    pub fn add_mesh(&mut self, index: usize, rot: Mat3, scale: Vec3, pos: Vec3, color: [f32; 4]) {
+        let c = |v: Vec3| [v.x, v.y, v.z, 0.0];
+        self.meshes.push((
+            index,
+            Instance {
+                cols: [
+                    c(rot.x_axis * scale.x),
+                    c(rot.y_axis * scale.y),
+                    c(rot.z_axis * scale.z),
+                    [pos.x, pos.y, pos.z, 1.0],
+                ],
+                color,
+            },
+        ));
     }
 
     /// Adds a primitive with rotation `rot`, per-axis `scale` and origin `pos`.
@@ -455,12 +477,97 @@ pub fn add_floor(list: &mut DrawList, center: Vec3, z: f32, half: f32, step: f32
     );
 }
 
-/// The whole picture of one configuration: floor, robot, scene, error lines.
+/// Where a link of an imported model is, in configuration `frames`: the frame it rides on
+/// times its offset.
+#[must_use]
+pub fn link_pose(frames: &TreeFrames, link: &LinkSpec) -> Option<Pose> {
+    let frame = match link.frame.finger {
+        None => frames.arm.get(link.frame.index),
+        Some(k) => frames.fingers.get(k).and_then(|f| f.get(link.frame.index)),
+    }?;
+    Some(frame.mul(&link.offset.transform("offset").ok()?.to_pose()))
+}
+
+/// The visual elements of an imported model's links: the meshes `meshes` holds, boxes,
+/// cylinders and spheres. A mesh file not loaded is left out (the stick figure still shows its
+/// link); returns how many were.
+pub fn add_links(
+    list: &mut DrawList,
+    model: &HandArm,
+    frames: &TreeFrames,
+    meshes: &MeshLibrary,
+) -> usize {
+    let Some(tree) = model.to_spec().tree() else {
+        return 0;
+    };
+    let default = color4(srgb(0xb8bec9), 0.0);
+    let mut missing = 0;
+    for link in &tree.links {
+        let Some(at) = link_pose(frames, link) else {
+            continue;
+        };
+        for v in &link.visuals {
+            let Ok(origin) = v.origin.transform("origin") else {
+                continue;
+            };
+            let pose = at.mul(&origin.to_pose());
+            // URDF colours are display values: to linear.
+            let color = v.color.map_or(default, |c| {
+                let lin = |x: f64| (x.clamp(0.0, 1.0) as f32).powf(2.2);
+                color4([lin(c[0]), lin(c[1]), lin(c[2])], 0.0)
+            });
+            let v3 = |a: [f64; 3]| Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32);
+            match &v.geometry {
+                GeometrySpec::Mesh { file, scale } => match meshes.find(file) {
+                    Some(i) => list.add_mesh(i, pose.rot, v3(*scale), pose.pos, color),
+                    None => missing += 1,
+                },
+                GeometrySpec::Box { size } => {
+                    list.add(Shape::Cube, pose.rot, v3(*size) * 0.5, pose.pos, color);
+                }
+                GeometrySpec::Cylinder { radius, length } => {
+                    let (r, l) = (*radius as f32, *length as f32);
+                    list.add(Shape::Cylinder, pose.rot, Vec3::new(r, r, l), pose.pos, color);
+                }
+                GeometrySpec::Sphere { radius } => {
+                    list.add(
+                        Shape::Sphere,
+                        pose.rot,
+                        Vec3::splat(*radius as f32),
+                        pose.pos,
+                        color,
+                    );
+                }
+            }
+        }
+    }
+    missing
+}
+
+/// The mesh files an imported model's links refer to that `meshes` does not hold, each once.
+#[must_use]
+pub fn missing_meshes(model: &HandArm, meshes: &MeshLibrary) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for link in model.to_spec().tree().map_or(&[][..], |t| &t.links[..]) {
+        for v in &link.visuals {
+            if let GeometrySpec::Mesh { file, .. } = &v.geometry {
+                if meshes.find(file).is_none() && !out.contains(file) {
+                    out.push(file.clone());
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The whole picture of one configuration: floor, robot (its links' meshes from `meshes`
+/// where it has them), scene, error lines.
 pub fn build_frame(
     list: &mut DrawList,
     model: &HandArm,
     frames: &TreeFrames,
     style: &RobotStyle,
+    meshes: &MeshLibrary,
     scene: Option<&GraspScene>,
     highlight: &Highlight,
 ) {
@@ -474,6 +581,7 @@ pub fn build_frame(
         100.0,
     );
     add_robot(list, model, frames, style, highlight);
+    add_links(list, model, frames, meshes);
     if let Some(s) = scene {
         add_scene(list, s, highlight.selected, highlight.hovered);
         if highlight.errors {

@@ -12,6 +12,7 @@ use serde::Serialize;
 pub mod camera;
 pub mod draw;
 mod gestures;
+pub mod meshes;
 mod playback;
 pub mod recording;
 pub mod scene;
@@ -174,6 +175,8 @@ pub struct Demo {
     pub dirty: bool,
     frames: TreeFrames,
     shown: Vec<f32>,
+    /// Visual meshes loaded for imported models, by file name.
+    pub meshes: meshes::MeshLibrary,
 }
 
 fn now_or(t: f64) -> f64 {
@@ -257,20 +260,43 @@ impl Demo {
             drag_dirty: false,
             dirty: true,
             shown,
+            meshes: meshes::MeshLibrary::default(),
         })
     }
 
     /// Replaces the model (JSON, mm and degrees). The scene becomes a box near the fingertips of
     /// the mid configuration with one grasp point per finger; a solve from scratch starts.
     pub fn load_model(&mut self, json: &str, now: f64) -> Result<()> {
-        let model = Rc::new(HandArm::from_json(json)?);
+        self.set_model(HandArm::from_json(json)?, now)
+    }
+
+    /// Replaces the model: the scene becomes a box near the fingertips of the mid
+    /// configuration with one grasp point per finger, and a solve starts; the meshes loaded
+    /// stay.
+    pub fn set_model(&mut self, model: HandArm, now: f64) -> Result<()> {
+        let model = Rc::new(model);
         let scene = scene_for(&model);
         let start = Start::From(model.mid_configuration());
         let mut d = Demo::with(model, scene, now, start)?;
         d.camera.viewport = self.camera.viewport;
         d.speed = self.speed;
+        d.meshes = std::mem::take(&mut self.meshes);
         *self = d;
         Ok(())
+    }
+
+    /// Parses and keeps an STL mesh (binary or ASCII) for the links that name `file`; returns
+    /// its number of triangles.
+    pub fn add_mesh(&mut self, file: &str, bytes: &[u8]) -> Result<usize> {
+        let n = self.meshes.add(file, bytes)?;
+        self.dirty = true;
+        Ok(n)
+    }
+
+    /// The mesh files the model's links name that are not loaded (drawn as the stick figure).
+    #[must_use]
+    pub fn missing_meshes(&self) -> Vec<String> {
+        draw::missing_meshes(&self.model, &self.meshes)
     }
 
     /// A run of `method` (the paper's with `params`; the others with their defaults and the
@@ -412,6 +438,7 @@ impl Demo {
             &self.model,
             &self.frames,
             &self.style,
+            &self.meshes,
             Some(&self.scene),
             &highlight,
         );

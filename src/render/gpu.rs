@@ -11,6 +11,7 @@ use wgpu::util::DeviceExt;
 use super::mesh::{GpuInstance, GpuLineVertex, Mesh, Vertex};
 use crate::demo::camera::OrbitCamera;
 use crate::demo::draw::{DrawList, Shape, SHAPES};
+use crate::demo::meshes::MeshLibrary;
 
 /// The depth buffer's format (available on WebGPU, WebGL2 and Vulkan).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
@@ -86,6 +87,8 @@ pub struct Renderer {
     globals: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     meshes: Vec<GpuMesh>,
+    /// The uploaded meshes of a [`MeshLibrary`] (vertex buffer, vertex count), by index.
+    user_meshes: Vec<(wgpu::Buffer, u32)>,
     instances: Stream,
     lines: Stream,
     depth: wgpu::TextureView,
@@ -269,6 +272,7 @@ impl Renderer {
             globals,
             bind_group,
             meshes,
+            user_meshes: Vec::new(),
             instances: Stream::new(device, "instances", 64 * 1024),
             lines: Stream::new(device, "lines", 64 * 1024),
             depth,
@@ -330,7 +334,29 @@ impl Renderer {
         }
     }
 
+    /// Uploads the meshes of `library` not uploaded yet (indices never change, so this is the
+    /// tail of its list).
+    pub fn sync_meshes(&mut self, library: &MeshLibrary) {
+        for m in &library.meshes()[self.user_meshes.len().min(library.meshes().len())..] {
+            let vertices: Vec<Vertex> = m
+                .positions
+                .iter()
+                .zip(&m.normals)
+                .map(|(&pos, &normal)| Vertex { pos, normal })
+                .collect();
+            let buffer = self
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("user mesh"),
+                    contents: bytemuck::cast_slice(&vertices),
+                    usage: wgpu::BufferUsages::VERTEX,
+                });
+            self.user_meshes.push((buffer, vertices.len() as u32));
+        }
+    }
+
     /// Draws `list` seen by `camera` into `target` (a view of this renderer's format and size).
+    /// Instances of meshes not uploaded by [`Renderer::sync_meshes`] are skipped.
     pub fn render(&mut self, target: &wgpu::TextureView, list: &DrawList, camera: &OrbitCamera) {
         let vp: Mat4 = camera.view_projection();
         let eye = camera.eye();
@@ -355,6 +381,21 @@ impl Renderer {
             let start = self.scratch.len() as u32;
             self.scratch.extend(v.iter().map(GpuInstance::from));
             ranges[s] = (start, self.scratch.len() as u32);
+        }
+        // Mesh instances grouped by mesh, one draw each.
+        let mut order: Vec<usize> = (0..list.meshes.len())
+            .filter(|&i| list.meshes[i].0 < self.user_meshes.len())
+            .collect();
+        order.sort_by_key(|&i| list.meshes[i].0);
+        let mut mesh_ranges: Vec<(usize, u32, u32)> = Vec::new();
+        for &i in &order {
+            let (m, inst) = &list.meshes[i];
+            let at = self.scratch.len() as u32;
+            self.scratch.push(GpuInstance::from(inst));
+            match mesh_ranges.last_mut() {
+                Some(r) if r.0 == *m => r.2 = at + 1,
+                _ => mesh_ranges.push((*m, at, at + 1)),
+            }
         }
         self.instances.write(
             &self.device,
@@ -420,6 +461,11 @@ impl Renderer {
                     pass.set_vertex_buffer(0, mesh.vertices.slice(..));
                     pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
                     pass.draw_indexed(0..mesh.count, 0, a..b);
+                }
+                for &(m, a, b) in &mesh_ranges {
+                    let (buffer, count) = &self.user_meshes[m];
+                    pass.set_vertex_buffer(0, buffer.slice(..));
+                    pass.draw(0..*count, a..b);
                 }
             }
         }

@@ -25,7 +25,8 @@ use super::reports::{
     step_view, FingerErrorView, FingerErrors, GraspAnswer, GraspAnswers, StepView,
 };
 use crate::io::{parse_grasp_file, AnswerLine, SolveEach};
-use crate::kinematics::{HandArm, Pose};
+use crate::kinematics::urdf::{from_urdf, from_urdf_mounted, Mount, UrdfOptions};
+use crate::kinematics::{Contact, HandArm, JointKind, Pose};
 use crate::solver::{IkSolver, PaperSolver, Solution, SolverConfig, Start, Status};
 use crate::{Error, Grasp};
 
@@ -149,6 +150,73 @@ impl SolveResult {
     }
 }
 
+/// What `Model.fromUrdf` reads: every field optional.
+#[derive(Clone, Debug, Default, serde::Deserialize, Tsify)]
+#[serde(rename_all = "camelCase", deny_unknown_fields, default)]
+pub struct UrdfImportOptions {
+    /// The fingertip links, in finger order (default: the leaf links with a joint of their
+    /// own).
+    #[tsify(optional)]
+    pub tips: Vec<String>,
+    /// The link the model starts at (default: the URDF's root).
+    #[tsify(optional)]
+    pub root: Option<String>,
+    /// Range of continuous joints, `[−R, +R]` degrees (default 180).
+    #[tsify(optional)]
+    pub continuous_range_deg: Option<f64>,
+    /// Whether collision spheres on fingertip links make contact frames (default true).
+    #[tsify(optional)]
+    pub contact_spheres: Option<bool>,
+    /// A hand to mount on the robot.
+    #[tsify(optional)]
+    pub attach: Option<AttachOptions>,
+}
+
+/// A hand mounted on a link of the arm.
+#[derive(Clone, Debug, serde::Deserialize, Tsify)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct AttachOptions {
+    /// The hand's URDF text.
+    pub urdf: String,
+    /// The arm link it is mounted on.
+    pub at: String,
+    /// The hand root's pose in that link's frame: `[x, y, z]` mm then roll, pitch, yaw
+    /// degrees (URDF's convention); identity when absent.
+    #[tsify(optional)]
+    #[serde(default)]
+    pub mount: Option<[f64; 6]>,
+}
+
+impl UrdfImportOptions {
+    pub(crate) fn import(&self, text: &str) -> Result<HandArm, Error> {
+        let options = UrdfOptions {
+            tips: self.tips.clone(),
+            root: self.root.clone(),
+            continuous_range_deg: self.continuous_range_deg.unwrap_or(180.0),
+            contact_spheres: self.contact_spheres.unwrap_or(true),
+        };
+        let spec = match &self.attach {
+            None => from_urdf(text, &options)?,
+            Some(a) => {
+                let m = a.mount.unwrap_or([0.0; 6]);
+                if let Some(i) = m.iter().position(|v| !v.is_finite()) {
+                    return Err(Error::params(
+                        format!("attach.mount[{i}]"),
+                        "the mount's numbers must be finite",
+                    ));
+                }
+                let mount = Mount {
+                    link: a.at.clone(),
+                    xyz_mm: [m[0], m[1], m[2]],
+                    rpy_deg: [m[3], m[4], m[5]],
+                };
+                from_urdf_mounted(text, &a.urdf, &mount, &options)?
+            }
+        };
+        spec.build()
+    }
+}
+
 /// A hand-arm model. `new Model()` is the RX90 + MA-I preset; `Model.fromJson(text)` loads any.
 #[wasm_bindgen]
 pub struct Model {
@@ -171,6 +239,53 @@ impl Model {
         Ok(Model {
             inner: Rc::new(HandArm::from_json(text).map_err(js)?),
         })
+    }
+
+    /// Imports a URDF robot (`text`): an arm, a whole hand-arm robot or a hand, with a hand
+    /// mounted on it when `options.attach` is given. Metres become mm, continuous joints get
+    /// `±options.continuousRangeDeg` (180), the fingertips are `options.tips` or the leaf links
+    /// with a joint of their own, and a fingertip link's collision sphere makes its target a
+    /// contact frame on the sphere (three virtual joints). Errors name the element
+    /// (`joint "elbow"`, `link "tool0"`).
+    #[wasm_bindgen(js_name = fromUrdf)]
+    pub fn from_urdf(text: &str, options: Option<Ts<UrdfImportOptions>>) -> Result<Model, JsError> {
+        let options: UrdfImportOptions = match options {
+            Some(o) => o
+                .to_rust()
+                .map_err(|e| JsError::new(&format!("fromUrdf options: {e}")))?,
+            None => UrdfImportOptions::default(),
+        };
+        Ok(Model {
+            inner: Rc::new(options.import(text).map_err(js)?),
+        })
+    }
+
+    /// The fingertip links of an imported model, in finger order (empty strings for a model
+    /// not imported from URDF).
+    #[wasm_bindgen(js_name = tipLinks)]
+    pub fn tip_links(&self) -> Vec<String> {
+        self.inner.fingers().iter().map(|f| f.tip.clone()).collect()
+    }
+
+    /// Each fingertip's contact-sphere radius (mm), 0 where the target is the tip frame itself.
+    #[wasm_bindgen(js_name = contactRadiiMm)]
+    pub fn contact_radii_mm(&self) -> Vec<f32> {
+        self.inner
+            .fingers()
+            .iter()
+            .map(|f| match f.contact {
+                Contact::Sphere { radius } => radius,
+                Contact::TipFrame => 0.0,
+            })
+            .collect()
+    }
+
+    /// Whether each joint slides (prismatic, values in mm) rather than turns (degrees).
+    #[wasm_bindgen(js_name = prismaticJoints)]
+    pub fn prismatic_joints(&self) -> Vec<u8> {
+        (0..self.inner.dof())
+            .map(|i| u8::from(self.inner.kind(i) == JointKind::Prismatic))
+            .collect()
     }
 
     /// The model file (JSON text, mm and degrees) of this model.
@@ -219,13 +334,13 @@ impl Model {
             .collect()
     }
 
-    /// Limits as `[min0, max0, min1, max1, ...]` (degrees).
+    /// Limits as `[min0, max0, min1, max1, ...]` (degrees; mm for a prismatic joint).
     #[wasm_bindgen(js_name = limitsDeg)]
     pub fn limits_deg(&self) -> Vec<f32> {
         (0..self.inner.dof())
             .flat_map(|i| {
                 let (lo, hi) = self.inner.limits(i);
-                [lo.to_degrees(), hi.to_degrees()]
+                [self.inner.to_unit(i, lo), self.inner.to_unit(i, hi)]
             })
             .collect()
     }

@@ -19,6 +19,7 @@ pub use state::{
     SolutionView, TargetView,
 };
 
+use super::bindings::UrdfImportOptions;
 use super::options::{SolveOptions, SolverMethod};
 use crate::demo::draw::DrawList;
 use crate::demo::scene::GraspPoint;
@@ -112,6 +113,7 @@ impl WebDemo {
             (-self.demo.floor_z() * 6.0).max(2500.0),
             [self.demo.camera.target.x, self.demo.camera.target.y],
         );
+        self.gpu.renderer.sync_meshes(&self.demo.meshes);
         self.gpu
             .renderer
             .render(&view, &self.list, &self.demo.camera);
@@ -505,6 +507,51 @@ impl WebDemo {
         self.demo
             .load_model(json, now())
             .map_err(|e| js_err("loadModel", e))
+    }
+
+    /// Imports a URDF robot (options as `Model.fromUrdf`: tips, root, continuousRangeDeg,
+    /// contactSpheres, attach) and solves for a box near its fingertips; errors name the
+    /// element. Meshes added with `addMesh` are drawn at its links.
+    #[wasm_bindgen(js_name = loadUrdf)]
+    pub fn load_urdf(
+        &mut self,
+        text: &str,
+        options: Option<Ts<UrdfImportOptions>>,
+    ) -> Result<(), JsError> {
+        let options: UrdfImportOptions = match options {
+            Some(o) => o
+                .to_rust()
+                .map_err(|e| JsError::new(&format!("loadUrdf options: {e}")))?,
+            None => UrdfImportOptions::default(),
+        };
+        let model = options.import(text).map_err(|e| js_err("loadUrdf", e))?;
+        self.demo
+            .set_model(model, now())
+            .map_err(|e| js_err("loadUrdf", e))
+    }
+
+    /// Adds an STL mesh (binary or ASCII bytes) under its file name: the links whose URDF
+    /// names a file of that name (`package://…/meshes/NAME`, or a relative path) draw it.
+    /// Returns its number of triangles; a file that is not STL is an error naming it.
+    #[wasm_bindgen(js_name = addMesh)]
+    pub fn add_mesh(&mut self, file: &str, bytes: &[u8]) -> Result<u32, JsError> {
+        self.demo
+            .add_mesh(file, bytes)
+            .map(|n| n as u32)
+            .map_err(|e| js_err("addMesh", e))
+    }
+
+    /// The mesh files the model's links name that are not loaded: those links show as the
+    /// stick figure only.
+    #[wasm_bindgen(js_name = missingMeshes)]
+    pub fn missing_meshes(&self) -> Vec<String> {
+        self.demo.missing_meshes()
+    }
+
+    /// The number of mesh files loaded.
+    #[wasm_bindgen(js_name = meshCount)]
+    pub fn mesh_count(&self) -> u32 {
+        self.demo.meshes.len() as u32
     }
 
     /// Plays the recording.
