@@ -672,6 +672,23 @@ fn allegro_tips_match_an_independent_fk() {
         (16, 0, 4)
     );
     check_fk("Allegro", &model, &Reference::alone(ALLEGRO), 2, SAMPLES);
+
+    // Tips named in another order: the fingers (and their joints) follow it.
+    let o = UrdfOptions {
+        tips: vec!["link_15.0_tip".into(), "link_3.0_tip".into()],
+        ..options_without_spheres()
+    };
+    let spec = from_urdf(ALLEGRO, &o).unwrap();
+    assert_eq!(spec.tips, ["link_15.0_tip", "link_3.0_tip"]);
+    let model = build(&spec);
+    assert_eq!(model.fingers()[0].tip, "link_15.0_tip");
+    check_fk(
+        "Allegro, two tips",
+        &model,
+        &Reference::alone(ALLEGRO),
+        2,
+        SAMPLES,
+    );
 }
 
 /// The Allegro mounted on the UR5's `ee_link` (pitched 90°): 6 arm joints, four fingers, and
@@ -1406,6 +1423,41 @@ fn rail_arm_matches_an_independent_fk() {
     assert_eq!(model.limits(0), (-500.0, 500.0));
     assert!((1..6).all(|i| model.kind(i) == JointKind::Revolute));
     check_fk("rail arm", &model, &Reference::alone(RAIL_ARM), 10, SAMPLES);
+}
+
+/// A collision sphere on the rail arm's one tip (a finger with no real joints of its own, only
+/// the three virtual ones after the arm): the contact frames lie on it.
+#[test]
+fn a_sphere_on_an_arm_tip_is_followed() {
+    let text = RAIL_ARM.replace(
+        r#"<link name="tool"/>"#,
+        r#"<link name="tool"><collision><origin xyz="0.01 0 0.02"/><geometry><sphere radius="0.015"/></geometry></collision></link>"#,
+    );
+    let model = build(&from_urdf(&text, &UrdfOptions::default()).unwrap());
+    let reference = Reference::alone(&text);
+    assert_eq!(model.fingers()[0].contact, Contact::Sphere { radius: 15.0 });
+    assert_eq!(
+        (model.arm_dof(), model.dof()),
+        (6, 9),
+        "6 arm joints, 3 virtual"
+    );
+    let mut rng = SplitMix64::new(13);
+    let mut worst = (0.0f64, 0.0f64);
+    for _ in 0..SAMPLES {
+        let q = random_configuration(&model, &mut rng);
+        let e = sphere_errors(&model, &reference, &q);
+        worst = (worst.0.max(e.0), worst.1.max(e.1));
+    }
+    println!(
+        "rail arm tip sphere: worst radial error {:.3e} mm, normal {:.3e} rad",
+        worst.0, worst.1
+    );
+    // Positions up to ~1.5 m from the origin: the normal is held to the position tolerance over
+    // the radius (see `contact_frames_lie_on_the_tip_spheres`).
+    assert!(
+        worst.0 <= POS_TOL_MM && worst.1 <= POS_TOL_MM / 15.0,
+        "off the tip sphere: {worst:?}"
+    );
 }
 
 /// A grasp beyond the arm's reach from the rail's zero is solved by moving the rail: found,

@@ -8,6 +8,7 @@ import { attachInput } from './input.js';
 import { attachTransport } from './transport.js';
 import { createPanel } from './panel.js';
 import { attachExperiment } from './experiment.js';
+import { attachRobot } from './robot.js';
 
 const $ = (id) => document.getElementById(id);
 const query = new URLSearchParams(location.search);
@@ -25,7 +26,9 @@ const scaleWanted = Number(query.get('scale'));
  *   panelMs?: number, pointScreen?: (k: number, du?: number, dv?: number) => Float32Array | undefined,
  *   history?: () => { iters: Uint32Array, f: Float32Array, retrials: Uint32Array },
  *   compared?: () => import('./pkg/graspik.js').MethodCurves | null,
- *   experiment?: { running: boolean, results: object | null, error: string | null } }}
+ *   experiment?: { running: boolean, results: object | null, error: string | null },
+ *   robot?: { busy: boolean, lastError: string | null, loaded: string,
+ *     loadExample: (name: string) => Promise<boolean>, addFiles: (files: Iterable<File>) => Promise<void> } }}
  */
 const api = { ready: false, error: null, demo: null, rafFps: 0, drawFps: 0 };
 window.graspik = api;
@@ -85,6 +88,7 @@ async function main() {
   api.history = () => ({ iters: demo.historyIterations(), f: demo.historyObjective(), retrials: demo.retrials() });
 
   api.compared = () => panel.compared();
+  api.robot = attachRobot($, demo, { showTransient, modelChanged: () => { panel.modelChanged(); refresh(true); } });
   attachExperiment($, api);
   const transport = attachTransport($, demo, () => state);
   attachInput(canvas, demo, (action) => transport.key(action));

@@ -69,12 +69,16 @@ export function createPanel($, demo, { showTransient, onModel }) {
   });
 
   // ---- model ----
-  $('load-model').addEventListener('click', () => guard(() => {
-    demo.loadModel($('model-json').value);
+  const modelChanged = () => {
     model = demo.modelInfo();
+    curveTab = 0;
     buildJointTable();
     buildTabs();
     onModel(model);
+  };
+  $('load-model').addEventListener('click', () => guard(() => {
+    demo.loadModel($('model-json').value);
+    modelChanged();
   }));
 
   // ---- joint table ----
@@ -110,7 +114,7 @@ export function createPanel($, demo, { showTransient, onModel }) {
   function buildTabs() {
     const t = $('curve-tabs');
     t.innerHTML = '';
-    const names = ['arm', ...model.fingerStarts.map((_, k) => `finger ${k + 1}`)];
+    const names = [...(model.armDof > 0 ? ['arm'] : []), ...model.fingerStarts.map((_, k) => `finger ${k + 1}`)];
     names.forEach((n, i) => {
       const b = document.createElement('button');
       b.textContent = n;
@@ -178,11 +182,14 @@ export function createPanel($, demo, { showTransient, onModel }) {
     if (force || curveKey !== lastCurveKey) {
       lastCurveKey = curveKey;
       const m = s.moves[curveTab];
-      const color = curveTab === 0 ? model.highlightColor : model.fingerColors[curveTab - 1];
-      const r = plotCurve($('plot-curve'), m, color, curveTab === 0 ? 'arm (mean F)' : `finger ${curveTab} (F${curveTab})`);
+      const armTab = model.armDof > 0 && curveTab === 0;
+      const k = curveTab - (model.armDof > 0 ? 1 : 0);
+      const color = armTab ? model.highlightColor : model.fingerColors[k];
+      const r = plotCurve($('plot-curve'), m, color, armTab ? 'arm (mean F)' : `finger ${k + 1} (F${k + 1})`);
       if (m && r) {
         const off = Math.abs(r.bestDeg - r.chosenDeg) > 0.5;
-        $('curve-caption').innerHTML = `▲ exact minimum in range at ${r.bestDeg.toFixed(1)}° · ● chosen ${r.chosenDeg.toFixed(1)}°` +
+        const u = m.prismatic ? ' mm' : '°';
+        $('curve-caption').innerHTML = `▲ exact minimum in range at ${r.bestDeg.toFixed(1)}${u} · ● chosen ${r.chosenDeg.toFixed(1)}${u}` +
           (off ? ' — the paper\'s clamp missed the constrained minimum' : '') +
           '. <i>F</i>(θ) = <i>a</i> cos θ + <i>b</i> sin θ + <i>c</i> with ' +
           `a = ${m.a.toExponential(2)}, b = ${m.b.toExponential(2)}, c = ${m.c.toExponential(2)}; shaded: outside the joint's range.`;
@@ -195,7 +202,7 @@ export function createPanel($, demo, { showTransient, onModel }) {
     s.jointsDeg.forEach((v, i) => {
       const r = jointRows[i];
       if (!r) return;
-      r.val.textContent = `${v.toFixed(1)}°`;
+      r.val.textContent = model.prismatic[i] ? `${v.toFixed(1)} mm` : `${v.toFixed(1)}°`;
       const f = (v - r.lo) / Math.max(r.hi - r.lo, 1e-9);
       r.knob.style.left = `calc(${(Math.min(Math.max(f, 0), 1) * 100).toFixed(1)}% - 1.5px)`;
       r.tr.className = (hot.has(i) ? 'hot ' : '') + (f < 0.002 || f > 0.998 ? 'edge' : '');
@@ -206,6 +213,7 @@ export function createPanel($, demo, { showTransient, onModel }) {
   fillOptions(demo.state().options);
   return {
     model: () => model,
+    modelChanged,
     compared: () => compared,
     refresh(s, force) {
       refreshStatus(s);

@@ -129,7 +129,8 @@ export function plotObjective(canvas, { iters, f, retrials, cursor, epsilon }) {
 
 /**
  * The objective along one joint over its range (degrees on the axis, radians inside).
- * `m`: {name, a, b, c, loDeg, hiDeg, fromDeg, toDeg}; `color`: the curve's colour.
+ * `m`: {name, a, b, c, loDeg, hiDeg, fromDeg, toDeg, prismatic} (mm for a prismatic joint);
+ * `color`: the curve's colour.
  */
 export function plotCurve(canvas, m, color, label) {
   const { g, w, h } = prepare(canvas);
@@ -140,7 +141,11 @@ export function plotCurve(canvas, m, color, label) {
     g.fillText('the start configuration: no joint moved yet', w / 2, h / 2);
     return;
   }
-  const F = (deg) => { const t = (deg * Math.PI) / 180; return m.a * Math.cos(t) + m.b * Math.sin(t) + m.c; };
+  // A revolute joint's a cos θ + b sin θ + c (θ in radians), a prismatic joint's a d² + b d + c (mm).
+  const F = m.prismatic
+    ? (d) => (m.a * d + m.b) * d + m.c
+    : (deg) => { const t = (deg * Math.PI) / 180; return m.a * Math.cos(t) + m.b * Math.sin(t) + m.c; };
+  const unit = m.prismatic ? ' mm' : '°';
   const span = Math.max(m.hiDeg - m.loDeg, 1);
   const x0 = m.loDeg - span * 0.08, x1 = m.hiDeg + span * 0.08;
   const N = 360;
@@ -173,7 +178,7 @@ export function plotCurve(canvas, m, color, label) {
   for (let d = Math.ceil(x0 / sx) * sx; d <= x1; d += sx) {
     const x = Math.round(X(d)) + 0.5;
     g.beginPath(); g.moveTo(x, T); g.lineTo(x, T + ph); g.stroke();
-    g.fillText(`${Math.round(d)}°`, x, T + ph + 5);
+    g.fillText(`${Math.round(d)}${unit}`, x, T + ph + 5);
   }
   const sy = niceStep(hi - lo, 4);
   g.textAlign = 'right'; g.textBaseline = 'middle';
@@ -216,7 +221,7 @@ export function plotCurve(canvas, m, color, label) {
   g.beginPath(); g.arc(X(m.toDeg), Y(F(m.toDeg)), 4.5, 0, Math.PI * 2); g.fill();
 
   g.fillStyle = '#dfe5ee'; g.textAlign = 'left'; g.textBaseline = 'top';
-  g.fillText(`${label}: ${m.name}   ${m.fromDeg.toFixed(1)}° → ${m.toDeg.toFixed(1)}°`, L, 4);
+  g.fillText(`${label}: ${m.name}   ${m.fromDeg.toFixed(1)}${unit} → ${m.toDeg.toFixed(1)}${unit}`, L, 4);
   g.strokeStyle = C.axis; g.lineWidth = 1; g.strokeRect(L + 0.5, T + 0.5, pw, ph);
   return { bestDeg: best, chosenDeg: m.toDeg };
 }

@@ -37,6 +37,8 @@ pub struct MoveView {
     pub lo_deg: f32,
     /// See `loDeg`.
     pub hi_deg: f32,
+    /// A prismatic joint: the values are in mm and the curve is `a d² + b d + c`.
+    pub prismatic: bool,
 }
 
 /// A grasp point or a fingertip: where it is and where it shows on the canvas.
@@ -209,8 +211,12 @@ pub struct ModelInfo {
     pub finger_starts: Vec<usize>,
     /// Joint names in joint-vector order.
     pub joint_names: Vec<String>,
-    /// `[min, max]` of every joint (degrees).
+    /// `[min, max]` of every joint (degrees; mm for a prismatic joint).
     pub limits_deg: Vec<[f32; 2]>,
+    /// Whether each joint is prismatic (values in mm).
+    pub prismatic: Vec<bool>,
+    /// The fingertip links of an imported model (empty names otherwise).
+    pub tips: Vec<String>,
     /// The fingers' colours (CSS hex).
     pub finger_colors: Vec<String>,
     /// Colour of the joints moved by the iteration shown.
@@ -239,17 +245,19 @@ impl WebDemo {
             rec.frame_moves(frame)
                 .iter()
                 .map(|m| {
-                    let (lo, hi) = model.limits(usize::from(m.joint));
+                    let j = usize::from(m.joint);
+                    let (lo, hi) = model.limits(j);
                     MoveView {
                         joint: m.joint,
-                        name: model.joint_name(usize::from(m.joint)),
-                        from_deg: m.from.to_degrees(),
-                        to_deg: m.to.to_degrees(),
+                        name: model.joint_name(j),
+                        from_deg: model.to_unit(j, m.from),
+                        to_deg: model.to_unit(j, m.to),
                         a: m.a,
                         b: m.b,
                         c: m.c,
-                        lo_deg: lo.to_degrees(),
-                        hi_deg: hi.to_degrees(),
+                        lo_deg: model.to_unit(j, lo),
+                        hi_deg: model.to_unit(j, hi),
+                        prismatic: m.quadratic,
                     }
                 })
                 .collect()
@@ -377,9 +385,13 @@ impl WebDemo {
             limits_deg: (0..m.dof())
                 .map(|i| {
                     let (lo, hi) = m.limits(i);
-                    [lo.to_degrees(), hi.to_degrees()]
+                    [m.to_unit(i, lo), m.to_unit(i, hi)]
                 })
                 .collect(),
+            prismatic: (0..m.dof())
+                .map(|i| m.kind(i) == crate::kinematics::JointKind::Prismatic)
+                .collect(),
+            tips: m.fingers().iter().map(|f| f.tip.clone()).collect(),
             finger_colors: (0..m.finger_count().max(FINGER_COLORS.len()))
                 .map(|k| hex(finger_color(k)))
                 .collect(),
