@@ -369,3 +369,69 @@ fn default_scene_is_reachable_and_renders() {
     let q_deg = graspik::to_degrees(&solution.joints);
     check_silhouette(&img, &camera, model.to_spec().dh().unwrap(), &q_deg, "default scene");
 }
+
+/// UR5 + Allegro from their URDF files with the Allegro's STL meshes: the meshes are drawn at
+/// the links' frames. Each fingertip link's mesh (a 24 mm white ball around its contact
+/// sphere's centre) shows white at the centre's projection, found by the model's forward
+/// kinematics (which tests/urdf.rs checks against an independent FK of the URDF text).
+#[test]
+fn imported_meshes_render_at_their_links() {
+    use graspik::kinematics::urdf::{from_urdf_mounted, Mount, UrdfOptions};
+    let (device, queue, _) = gpu();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots");
+    let read = |p: &str| std::fs::read_to_string(dir.join(p)).expect("robot file");
+    let spec = from_urdf_mounted(
+        &read("ur5/ur5.urdf"),
+        &read("allegro_hand_right/allegro_hand_description_right.urdf"),
+        &Mount {
+            link: "ee_link".into(),
+            xyz_mm: [0.0; 3],
+            rpy_deg: [0.0, 90.0, 0.0],
+        },
+        &UrdfOptions::default(),
+    )
+    .expect("import");
+    let model = spec.build().expect("model");
+    let mut meshes = MeshLibrary::default();
+    for e in std::fs::read_dir(dir.join("allegro_hand_right/meshes")).expect("meshes") {
+        let p = e.expect("entry").path();
+        let name = p.file_name().unwrap().to_string_lossy().to_string();
+        meshes
+            .add(&name, &std::fs::read(&p).expect("stl"))
+            .expect("a valid STL");
+    }
+    let q = model.mid_configuration();
+    let frames = model.forward(&q);
+    let style = RobotStyle::for_model(&model);
+    let mut list = DrawList::default();
+    build_frame(&mut list, &model, &frames, &style, &meshes, None, &Highlight::default());
+    assert!(list.meshes.len() >= 21, "{} mesh instances", list.meshes.len());
+    let tips: Vec<Vec3> = (0..4)
+        .map(|k| {
+            let t = frames.tip(k);
+            t.pos - t.z_axis() * 12.0
+        })
+        .collect();
+    let centre = tips.iter().sum::<Vec3>() / 4.0;
+    let mut camera = OrbitCamera {
+        viewport: Vec2::new(W as f32, H as f32),
+        ..OrbitCamera::default()
+    };
+    camera.frame(centre, 160.0);
+    let mut renderer = Renderer::new(&device, &queue, wgpu::TextureFormat::Rgba8UnormSrgb, 1, W, H);
+    renderer.sync_meshes(&meshes);
+    renderer.floor_z = style.floor_z;
+    renderer.floor_fade = (1e6, [0.0, 0.0]);
+    let img = gpu::render_to_rgba(&device, &queue, &mut renderer, &list, &camera).expect("render");
+    write_ppm("ur5-allegro.ppm", &img);
+    let bg = background_srgb();
+    let mut seen = 0;
+    for (k, c) in tips.iter().enumerate() {
+        let Some(px) = pinhole(&camera, *c) else {
+            continue;
+        };
+        seen += 1;
+        assert!(near_foreground(&img, px, 1, bg), "fingertip {k}'s mesh at {px} is drawn");
+    }
+    assert!(seen >= 3, "the fingertips are in view");
+}

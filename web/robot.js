@@ -107,9 +107,10 @@ export function attachRobot($, demo, hooks) {
     }
     refreshForm();
     const newUrdfs = list.filter((f) => /\.(urdf|xml)$/i.test(f.name));
-    if (newUrdfs.length === 1 && urdfs.size === 1) {
-      // One robot file: import it as it is.
+    if (newUrdfs.length === 1) {
+      // One robot file: import it as it is (a hand to mount on it is then chosen in the form).
       form.arm.value = newUrdfs[0].name;
+      form.hand.value = '';
       importUrdf(urdfs.get(newUrdfs[0].name), optionsFromForm(), newUrdfs[0].name);
     } else if (newUrdfs.length === 0 && api.loaded) {
       describe(api.loaded);

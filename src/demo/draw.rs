@@ -260,6 +260,22 @@ impl RobotStyle {
     }
 }
 
+impl RobotStyle {
+    /// The stick figure drawn with the links' meshes: thinner, so that it marks the joints
+    /// (and the ones an iteration moves) without hiding the meshes.
+    #[must_use]
+    pub fn beside_meshes(&self) -> RobotStyle {
+        RobotStyle {
+            arm_link: self.arm_link * 0.35,
+            arm_joint: (self.arm_joint.0 * 0.45, self.arm_joint.1 * 0.6),
+            palm_link: self.palm_link * 0.35,
+            finger_link: self.finger_link * 0.5,
+            finger_joint: (self.finger_joint.0 * 0.6, self.finger_joint.1 * 0.8),
+            floor_z: self.floor_z,
+        }
+    }
+}
+
 /// What to emphasise when drawing a configuration.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Highlight {
@@ -511,9 +527,10 @@ pub fn add_links(
                 continue;
             };
             let pose = at.mul(&origin.to_pose());
-            // URDF colours are display values: to linear.
+            // URDF colours are display values: to linear, lifted a little so that black
+            // parts stay visible on the dark background.
             let color = v.color.map_or(default, |c| {
-                let lin = |x: f64| (x.clamp(0.0, 1.0) as f32).powf(2.2);
+                let lin = |x: f64| 0.08 + 0.92 * (x.clamp(0.0, 1.0) as f32).powf(2.2);
                 color4([lin(c[0]), lin(c[1]), lin(c[2])], 0.0)
             });
             let v3 = |a: [f64; 3]| Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32);
@@ -580,8 +597,13 @@ pub fn build_frame(
         1500.0_f32.max(-style.floor_z * 3.5),
         100.0,
     );
-    add_robot(list, model, frames, style, highlight);
+    let before = list.meshes.len();
     add_links(list, model, frames, meshes);
+    if list.meshes.len() > before {
+        add_robot(list, model, frames, &style.beside_meshes(), highlight);
+    } else {
+        add_robot(list, model, frames, style, highlight);
+    }
     if let Some(s) = scene {
         add_scene(list, s, highlight.selected, highlight.hovered);
         if highlight.errors {

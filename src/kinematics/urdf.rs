@@ -106,9 +106,16 @@ fn origin_of(p: &urdf_rs::Pose) -> Rigid {
 fn parse(text: &str) -> Result<Robot> {
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| Error::urdf("robot", format!("cannot read the URDF: {e}")))?;
+    // Named colours: the robot's materials and those defined inside a link's visual, which
+    // later visuals may name alone (`<material name="black"/>`).
+    let inline = robot
+        .links
+        .iter()
+        .flat_map(|l| l.visual.iter().filter_map(|v| v.material.as_ref()));
     let colors: HashMap<&str, [f64; 4]> = robot
         .materials
         .iter()
+        .chain(inline)
         .filter_map(|m| Some((m.name.as_str(), m.color.as_ref()?.rgba.0)))
         .collect();
     let links = robot

@@ -17,6 +17,8 @@ import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { decodePng } from './png.mjs';
 import { armPoints, project } from './geometry.mjs';
+import { readUrdf, linkPoses, meshCentroids, origin, mul } from './urdf.mjs';
+import { readFileSync } from 'node:fs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 const root = resolve(here, '../..');
@@ -316,6 +318,110 @@ async function runBackend(browserName, url) {
     check(s.targets.length === 3 && s.tips.length === 3 && rows === 27, `a three-finger model loads (${s.targets.length} targets, ${rows} joint rows)`);
     check(s.status === 'found', `its opening grasp (fingertips of the mid configuration on a box) is solved: ${s.status}, ${s.iterations} iterations`);
     check(arm3.pts >= 4 && arm3.hit === arm3.pts, `and renders: robot pixels at ${arm3.hit} of ${arm3.pts} independently placed arm points`);
+
+    // ---- UR5 + Allegro from its URDF files: picked without meshes, then STLs dropped ----
+    const ROBOTS = join(root, 'robots');
+    const armFile = join(ROBOTS, 'ur5/ur5.urdf');
+    const handFile = join(ROBOTS, 'allegro_hand_right/allegro_hand_description_right.urdf');
+    const meshDir = join(ROBOTS, 'allegro_hand_right/meshes');
+    await page.setInputFiles('#robot-files', [armFile, handFile]);
+    await waitFor(page, () => !document.getElementById('robot-import').hidden, null, 10000, 'the import form');
+    await page.selectOption('#robot-import select[name=arm]', 'ur5.urdf');
+    await page.selectOption('#robot-import select[name=hand]', 'allegro_hand_description_right.urdf');
+    await page.fill('#robot-import input[name=at]', 'ee_link');
+    await page.fill('#robot-import input[name=mount]', '0,0,0,0,90,0');
+    await page.fill('#robot-import input[name=range]', '360');
+    await page.click('#robot-import-button');
+    const imported = await waitFor(page, () => { const s = window.graspik.state(); return s.targets.length === 4 && s.status !== 'running' && s.atEnd && window.graspik.model.dof === 34; }, null, 60000, 'the UR5 + Allegro solve');
+    let info = await page.evaluate(() => window.graspik.model);
+    const note0 = await page.textContent('#robot-note');
+    check(imported && info.armDof === 6 && info.dof === 34 && info.tips.join() === 'link_3.0_tip,link_7.0_tip,link_11.0_tip,link_15.0_tip',
+      `UR5 + Allegro imported from the picked files: ${info.armDof} arm joints, ${info.dof} joints, tips ${info.tips.join(', ')}`);
+    check(/missing, shown as the stick figure/.test(note0), `without its STL files the note says so, not an error ("${note0.slice(0, 70)}…")`);
+    await page.click('#view-robot');
+    await page.waitForTimeout(400);
+    const imgSticks = decodePng(await page.screenshot());
+    const sSticks = await page.evaluate(() => window.graspik.state());
+    // Drop the meshes on the page, as a user would.
+    const stls = ['base_link.STL', 'link_0.0.STL', 'link_1.0.STL', 'link_2.0.STL', 'link_3.0.STL', 'link_3.0_tip.STL',
+      'link_4.0.STL', 'link_12.0_right.STL', 'link_13.0.STL', 'link_14.0.STL', 'link_15.0.STL', 'link_15.0_tip.STL'];
+    await page.evaluate(async (files) => {
+      const dt = new DataTransfer();
+      for (const f of files) {
+        const b = await (await fetch(`robots/allegro_hand_right/meshes/${f}`)).arrayBuffer();
+        dt.items.add(new File([b], f));
+      }
+      window.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+    }, stls);
+    await waitFor(page, () => window.graspik.demo.missingMeshes().length === 0, null, 20000, 'the dropped meshes');
+    await page.waitForTimeout(400);
+    const note1 = await page.textContent('#robot-note');
+    check(/12 meshes/.test(note1), `the dropped STL files are used: "${note1.slice(0, 80)}"`);
+    s = await page.evaluate(() => window.graspik.state());
+    info = await page.evaluate(() => window.graspik.model);
+    const shotU = await page.screenshot();
+    writeFileSync(join(outDir, `${browserName}-ur5-allegro.png`), shotU);
+    const imgU = decodePng(shotU);
+
+    // Where each mesh must be: URDF FK of the page's joint values and the mesh centroids, here.
+    const values = new Map(info.jointNames.map((n, i) => [n, s.jointsDeg[i] * Math.PI / 180]));
+    const arm5 = readUrdf(readFileSync(armFile, 'utf8'));
+    const hand = readUrdf(readFileSync(handFile, 'utf8'));
+    const I = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]];
+    const armPoses = linkPoses(arm5, values, I);
+    const handBase = mul(armPoses.get('ee_link'), origin([0, 0, 0], [0, Math.PI / 2, 0]));
+    const cents = meshCentroids(hand, linkPoses(hand, values, handBase), meshDir)
+      .map((c) => ({ ...c, px: project(s.camera, s.viewport, c.world) }))
+      .filter((c) => c.px && c.px[0] >= 0 && c.px[1] >= 0 && c.px[0] < s.viewport[0] && c.px[1] < s.viewport[1]);
+    const hitU = cents.filter((c) => differsNear(imgU, box.x + c.px[0], box.y + c.px[1], 1, bg, 40));
+    // A centroid may sit behind the arm's (dark) joint drums, whose colour is near the
+    // background's: most, not all, must differ from it.
+    check(cents.length >= 15 && hitU.length >= 0.8 * cents.length,
+      `mesh pixels at ${hitU.length} of ${cents.length} mesh centroids placed by independent URDF FK and projection` +
+      (hitU.length < cents.length ? ` (missed: ${cents.filter((c) => !hitU.includes(c)).map((c) => `${c.link} at ${c.px.map((v) => v.toFixed(0))}`).join(', ')})` : ''));
+    // Same configuration and camera as before the drop: the meshes changed what is drawn there.
+    const sameView = JSON.stringify(sSticks.camera) === JSON.stringify(s.camera) && sSticks.jointsDeg.every((v, i) => v === s.jointsDeg[i]);
+    const pix = (image, p) => { const i = (Math.round(box.y + p[1]) * image.width + Math.round(box.x + p[0])) * 4; return [image.data[i], image.data[i + 1], image.data[i + 2]]; };
+    const changed = cents.filter((c) => { const a = pix(imgSticks, c.px), b = pix(imgU, c.px); return Math.abs(a[0] - b[0]) + Math.abs(a[1] - b[1]) + Math.abs(a[2] - b[2]) > 40; });
+    check(sameView && changed.length * 2 > cents.length, `the dropped meshes are drawn: the picture changed at ${changed.length} of ${cents.length} mesh centroids (same view and joints: ${sameView})`);
+    // The tips on their targets, then a drag and a re-converge.
+    check(s.status === 'found' && s.solution.found, `its opening grasp is solved: ${s.status}, ${s.solution && s.solution.iterations} iterations`);
+    const kU = 0;
+    const beforeU = s.targets[kU];
+    const fromU = await page.evaluate((kk) => window.graspik.pointScreen(kk, 0, 0), kU);
+    const toU = await page.evaluate((kk) => window.graspik.pointScreen(kk, 12, 8), kU);
+    await page.mouse.move(box.x + fromU[0], box.y + fromU[1]);
+    await page.mouse.down();
+    for (let i = 1; i <= 10; i++) {
+      await page.mouse.move(box.x + fromU[0] + ((toU[0] - fromU[0]) * i) / 10, box.y + fromU[1] + ((toU[1] - fromU[1]) * i) / 10);
+      await page.waitForTimeout(30);
+    }
+    const midU = await page.evaluate(() => window.graspik.state());
+    await page.mouse.up();
+    const convU = await waitFor(page, () => { const s = window.graspik.state(); return !s.dragging && s.status !== 'running' && s.atEnd; }, null, 60000, 'the UR5 + Allegro re-solve');
+    s = await page.evaluate(() => window.graspik.state());
+    const movedU = Math.hypot(...s.targets[kU].pos.map((v, i) => v - beforeU.pos[i]));
+    check(midU.dragging && movedU > 3, `grasp point ${kU + 1} dragged ${movedU.toFixed(1)} mm`);
+    check(convU && s.status === 'found' && s.solution.fingers[kU].positionMm < 1.0,
+      `UR5 + Allegro re-converged after the drag: ${s.status}, ${s.solution && s.solution.iterations} iterations, fingertip ${s.solution && s.solution.fingers[kU].positionMm.toFixed(3)} mm from its target`);
+    writeFileSync(join(outDir, `${browserName}-ur5-allegro-dragged.png`), await page.screenshot());
+    // The built-in example loads the same robot and all its meshes by itself.
+    await page.selectOption('#robot-example', 'ur5-allegro');
+    await page.click('#robot-load-example');
+    await waitFor(page, () => !window.graspik.robot.busy && window.graspik.robot.loaded === 'UR5 + Allegro', null, 30000, 'the example');
+    const exErr = await page.evaluate(() => window.graspik.robot.lastError);
+    const exMissing = await page.evaluate(() => window.graspik.demo.missingMeshes().length);
+    check(!exErr && exMissing === 0, `the built-in "UR5 + Allegro" example loads with every mesh (${exErr || 'no error'})`);
+    // A bad URDF is an error naming the element; the robot shown stays.
+    await page.evaluate(() => {
+      const dt = new DataTransfer();
+      dt.items.add(new File(['<robot name="r"><link name="a"/><joint name="j" type="revolute"><parent link="nowhere"/><child link="a"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>'], 'bad.urdf'));
+      window.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+    });
+    await page.waitForTimeout(300);
+    const badErr = await page.evaluate(() => window.graspik.robot.lastError);
+    const still = await page.evaluate(() => window.graspik.model.dof);
+    check(/joint "j"/.test(badErr || '') && /nowhere/.test(badErr || '') && still === 34, `a bad URDF is refused by name ("${(badErr || '').slice(0, 80)}"), the robot stays`);
 
     const panics = logs.filter((l) => /panicked|pageerror/.test(l));
     check(panics.length === 0, `no panics or page errors (${panics.slice(0, 2).join(' | ')})`);
