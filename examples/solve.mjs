@@ -67,3 +67,24 @@ try {
   console.log(`refused: ${e.message}`);
 }
 console.log(`maxIterations is still ${options.maxIterations}`);
+
+// Any hand on any arm: a UR5 from its URDF with an Allegro hand (URDF) mounted on its flange.
+// Metres become mm, the fingertips' 12 mm collision spheres become contact frames.
+const robots = new URL('../robots/', import.meta.url);
+const urdf = (f) => readFileSync(new URL(f, robots), 'utf8');
+const ur5 = Model.fromUrdf(urdf('ur5/ur5.urdf'), {
+  continuousRangeDeg: 360,
+  attach: { urdf: urdf('allegro_hand_right/allegro_hand_description_right.urdf'), at: 'ee_link', mount: [0, 0, 0, 0, 90, 0] },
+});
+console.log(`${ur5.name}: ${ur5.armDof} arm joints, ${ur5.fingerCount} fingers (${ur5.tipLinks().join(', ')}), ${ur5.dof} joints`);
+const grasp = ur5.randomGrasps(1, 7);
+const answer = ur5.solve(grasp, new SolveOptions());
+const reached = ur5.fingertips(answer.jointsDeg());
+const off = Math.max(...[0, 1, 2, 3].map((k) => Math.hypot(...[0, 1, 2].map((i) => reached[12 * k + i] - grasp[12 * k + i]))));
+console.log(`UR5 + Allegro: found ${answer.found} in ${answer.iterations} iterations; worst fingertip ${off.toFixed(3)} mm`);
+if (!answer.found || off > 1) process.exit(1);
+try {
+  Model.fromUrdf(urdf('ur5/ur5.urdf'), { tips: ['tool0'] });
+} catch (e) {
+  console.log(`refused: ${e.message}`);
+}

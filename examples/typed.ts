@@ -1,6 +1,6 @@
 // The graspik npm package from TypeScript: this file is type-checked against the package's
 // generated .d.ts by tests/run.sh (`tsc --noEmit`), so the types a web developer sees stay true.
-import init, { Model, SolveOptions, type GraspAnswer, type SolveStatus, type StepView } from 'graspik';
+import init, { Model, SolveOptions, type GraspAnswer, type SolveStatus, type StepView, type UrdfImportOptions } from 'graspik';
 
 export async function demo(): Promise<number> {
   await init(); // fetches graspik_bg.wasm next to graspik.js
@@ -20,11 +20,24 @@ export async function demo(): Promise<number> {
   let status: SolveStatus = stepper.step(10);
   while (status === 'running') status = stepper.step(100);
   const last: StepView | undefined = stepper.lastStep();
-  const moved: string = last ? `${last.arm.name}: ${last.arm.fromDeg}° → ${last.arm.toDeg}°` : 'nothing';
+  const moved: string = last?.arm ? `${last.arm.name}: ${last.arm.fromDeg}° → ${last.arm.toDeg}°` : 'nothing';
   const check: boolean | undefined = last?.check?.retrial;
 
   const answers: GraspAnswer[] = model.solveGraspFile('{"grasps": []}', options, true);
   const errors: string[] = answers.flatMap((a) => (a.error ? [a.error.at] : []));
   console.log(result.found, worstMm, why, moved, check, errors.length);
   return result.iterations;
+}
+
+/** Any hand on any arm: a URDF arm with a URDF hand mounted on its flange. */
+export function importRobot(armUrdf: string, handUrdf: string): Model {
+  const options: UrdfImportOptions = {
+    continuousRangeDeg: 360,
+    attach: { urdf: handUrdf, at: 'ee_link', mount: [0, 0, 0, 0, 90, 0] },
+  };
+  const robot = Model.fromUrdf(armUrdf, options);
+  const tips: string[] = robot.tipLinks();
+  const radii: Float32Array = robot.contactRadiiMm();
+  console.log(robot.dof, tips.join(), radii[0]);
+  return robot;
 }

@@ -191,3 +191,66 @@ fn bad_input_is_an_error_not_a_panic() {
     );
     assert!(e.contains("line 1"), "{e}");
 }
+
+const UR5: &str = include_str!("../robots/ur5/ur5.urdf");
+const ALLEGRO: &str = include_str!("../robots/allegro_hand_right/allegro_hand_description_right.urdf");
+
+fn options(js: &str) -> Option<tsify::Ts<graspik::wasm::UrdfImportOptions>> {
+    let v = js_sys::JSON::parse(js).expect("test JSON");
+    Some(wasm_bindgen::JsCast::unchecked_into(v))
+}
+
+#[wasm_bindgen_test]
+fn a_urdf_robot_imports_and_solves_through_the_js_api() {
+    let text = format!(
+        r#"{{"continuousRangeDeg": 360, "attach": {{"urdf": {}, "at": "ee_link", "mount": [0, 0, 0, 0, 90, 0]}}}}"#,
+        js_sys::JSON::stringify(&JsValue::from_str(ALLEGRO)).unwrap().as_string().unwrap()
+    );
+    let model = Model::from_urdf(UR5, options(&text)).unwrap();
+    assert_eq!((model.dof(), model.arm_dof(), model.finger_count()), (34, 6, 4));
+    assert_eq!(model.tip_links(), ["link_3.0_tip", "link_7.0_tip", "link_11.0_tip", "link_15.0_tip"]);
+    assert_eq!(model.contact_radii_mm(), [12.0; 4]);
+    assert_eq!(model.limits_deg()[..2], [-360.0, 360.0]);
+    assert!(model.joint_names().iter().any(|n| n == "link_3.0_tip/contact_roll"));
+    let targets = model.random_grasps(1, 5.0).unwrap();
+    let r = model.solve(&targets, &SolveOptions::new(), None).unwrap();
+    assert!(r.found());
+    let back = model.fingertips(&r.joints_deg()).unwrap();
+    for k in 0..4 {
+        let d: f32 = (0..3)
+            .map(|i| (back[12 * k + i] - targets[12 * k + i]).powi(2))
+            .sum::<f32>()
+            .sqrt();
+        assert!(d < 0.6, "finger {k} is {d} mm off");
+    }
+    // No options: the robot alone, its one leaf link the fingertip.
+    let arm = Model::from_urdf(UR5, None).unwrap();
+    assert_eq!((arm.dof(), arm.finger_count()), (6, 1));
+    assert_eq!(arm.tip_links(), ["ee_link"]);
+}
+
+#[wasm_bindgen_test]
+fn bad_urdf_input_is_an_error_naming_the_element() {
+    let cases: [(&str, Option<&str>, &str); 5] = [
+        ("<robot", None, "cannot read the URDF"),
+        (
+            r#"<robot name="r"><link name="a"/><joint name="j" type="revolute"><parent link="x"/><child link="a"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#,
+            None,
+            r#"joint "j""#,
+        ),
+        (UR5, Some(r#"{"tips": ["nope"]}"#), r#"link "nope""#),
+        (UR5, Some(r#"{"continuousRangeDeg": -5}"#), "continuous"),
+        (UR5, Some(r#"{"tipz": []}"#), "tipz"),
+    ];
+    for (urdf, opts, want) in cases {
+        let e = Model::from_urdf(urdf, opts.and_then(options)).err().expect("an error");
+        let m = message(e);
+        assert!(m.contains(want), "{m:?} should name {want:?}");
+    }
+    let bad_mount = format!(
+        r#"{{"attach": {{"urdf": {}, "at": "ee_link", "mount": [0, 0, 0]}}}}"#,
+        js_sys::JSON::stringify(&JsValue::from_str(ALLEGRO)).unwrap().as_string().unwrap()
+    );
+    let m = message(Model::from_urdf(UR5, options(&bad_mount)).err().expect("an error"));
+    assert!(m.contains("mount"), "{m}");
+}

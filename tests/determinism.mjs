@@ -1,4 +1,4 @@
-// node tests/determinism.mjs PKG GRASPS.json paper|dls exact|paper cold|--warm-start NATIVE.jsonl
+// node tests/determinism.mjs PKG GRASPS.json paper|dls exact|paper cold|--warm-start NATIVE.jsonl [ur5-allegro]
 // Solves GRASPS.json with the npm package PKG (wasm-pack --target web, loaded with initSync)
 // and compares each answer with the native CLI's line, field by field (all but the timing),
 // exactly: the solver must be bit-for-bit the same on both targets. Numbers are compared as
@@ -7,13 +7,20 @@ import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { pathToFileURL } from 'node:url';
 
-const [pkg, grasps, method, limits, warm, nativeFile] = process.argv.slice(2);
+const [pkg, grasps, method, limits, warm, nativeFile, which] = process.argv.slice(2);
 const wasm = await import(pathToFileURL(path.resolve(pkg, 'graspik.js')).href);
 wasm.initSync({ module: readFileSync(path.resolve(pkg, 'graspik_bg.wasm')) });
 const options = new wasm.SolveOptions();
 options.method = method;
 options.paperClamp = limits === 'paper';
-const model = new wasm.Model();
+// The RX90 + MA-I, or the UR5 + Allegro imported from its URDF files as the native side does.
+const robot = (f) => readFileSync(path.resolve('robots', f), 'utf8');
+const model = which === 'ur5-allegro'
+  ? wasm.Model.fromUrdf(robot('ur5/ur5.urdf'), {
+    continuousRangeDeg: 360,
+    attach: { urdf: robot('allegro_hand_right/allegro_hand_description_right.urdf'), at: 'ee_link', mount: [0, 0, 0, 0, 90, 0] },
+  })
+  : new wasm.Model();
 const ours = model.solveGraspFile(readFileSync(grasps, 'utf8'), options, warm !== 'cold');
 const theirs = readFileSync(nativeFile, 'utf8').trim().split('\n').map((l) => JSON.parse(l));
 let bad = 0;
@@ -31,5 +38,5 @@ ours.forEach((w, i) => {
   if (wj.length !== nj.length || wj.some((v, j) => Math.fround(v) !== Math.fround(nj[j]))) { bad++; console.error(`grasp ${i}: joints differ`); }
 });
 const found = ours.filter((r) => r.found).length;
-console.log(`determinism ${method}/${limits} ${warm}: ${ours.length} grasps (${found} found), ${bad ? bad + ' differences' : 'identical native and wasm'}`);
+console.log(`determinism ${which || 'rx90-mai'} ${method}/${limits} ${warm}: ${ours.length} grasps (${found} found), ${bad ? bad + ' differences' : 'identical native and wasm'}`);
 process.exit(bad ? 1 : 0);

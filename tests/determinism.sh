@@ -3,7 +3,9 @@
 # (`graspik solve`) and with the npm package (pkg/, what `wasm-pack build` ships) under Node.js
 # (`Model.solveGraspFile`), for every method, cold and warm-started, and for the paper's method
 # both limit modes, and requires every joint value, iteration count and objective to be
-# identical. Then times the same solves on both (benches/wasm).
+# identical; the same for the UR5 + Allegro imported from their URDF files (natively by
+# `--model ur5.urdf --attach …`, in wasm by `Model.fromUrdf`). Then times the same solves on
+# both (benches/wasm).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 N=${1:-12}
@@ -20,6 +22,16 @@ for run in "fast exact" "paper exact" "paper paper" "dls exact"; do
     out="$work/native-$1-$2$warm.jsonl"
     "$cli" solve --solver "$1" --limits "$2" $warm "$work/grasps.json" >"$out"
     node tests/determinism.mjs pkg "$work/grasps.json" "$1" "$2" "${warm:-cold}" "$out"
+  done
+done
+urdf=(--model robots/ur5/ur5.urdf --attach robots/allegro_hand_right/allegro_hand_description_right.urdf
+  --at ee_link --mount 0,0,0,0,90,0 --continuous-range 360)
+"$cli" gen "${urdf[@]}" --n "$N" --seed 43 -o "$work/ua-grasps.json"
+for method in fast paper dls; do
+  for warm in "" --warm-start; do
+    out="$work/ua-native-$method$warm.jsonl"
+    "$cli" solve "${urdf[@]}" --solver "$method" $warm "$work/ua-grasps.json" >"$out"
+    node tests/determinism.mjs pkg "$work/ua-grasps.json" "$method" exact "${warm:-cold}" "$out" ur5-allegro
   done
 done
 bash benches/wasm/run.sh 20 1 1

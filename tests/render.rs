@@ -374,6 +374,7 @@ fn default_scene_is_reachable_and_renders() {
 /// the links' frames. Each fingertip link's mesh (a 24 mm white ball around its contact
 /// sphere's centre) shows white at the centre's projection, found by the model's forward
 /// kinematics (which tests/urdf.rs checks against an independent FK of the URDF text).
+#[cfg(feature = "urdf")]
 #[test]
 fn imported_meshes_render_at_their_links() {
     use graspik::kinematics::urdf::{from_urdf_mounted, Mount, UrdfOptions};

@@ -32,10 +32,14 @@ run_step() {
 
 # The library alone depends on no CLI, wasm or GPU crate (what a dependent compiles).
 core_deps() {
-  local extra
+  local extra core
   extra=$(cargo tree -e normal -p graspik --prefix none | grep -E '^(clap|indicatif|wgpu|wasm-bindgen|web-sys|js-sys|tsify|criterion) ' || true)
   [ -z "$extra" ] || { echo "the library's own dependencies include: $extra"; return 1; }
-  echo "core dependencies: $(cargo tree -e normal -p graspik --depth 1 --prefix none | tail -n +2 | cut -d' ' -f1 | sort -u | tr '\n' ' ')"
+  # The solver core without the default URDF import: exactly these four.
+  core=$(cargo tree -e normal -p graspik --no-default-features --depth 1 --prefix none | tail -n +2 | cut -d' ' -f1 | sort -u | tr '\n' ' ')
+  [ "$core" = "glam libm serde serde_json " ] || { echo "the solver core depends on: $core"; return 1; }
+  cargo check --quiet --no-default-features --lib || return 1
+  echo "core dependencies: $core(+ urdf-rs for the default URDF import)"
 }
 lint() {
   cargo fmt --all -- --check &&

@@ -9,5 +9,5 @@ pub mod reports;
 #[cfg(all(feature = "viewer", target_arch = "wasm32"))]
 pub mod viewer;
 
-pub use bindings::{Model, SolveResult, Stepper};
+pub use bindings::{AttachOptions, Model, SolveResult, Stepper, UrdfImportOptions};
 pub use options::{SolveOptions, SolveStatus, SolverMethod};
