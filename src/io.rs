@@ -264,7 +264,11 @@ impl AnswerLine {
 
     /// The line for one grasp's outcome: its answer, or its error.
     #[must_use]
-    pub fn of(model: &crate::HandArm, outcome: &Result<Solution>, micros: Option<u64>) -> AnswerLine {
+    pub fn of(
+        model: &crate::HandArm,
+        outcome: &Result<Solution>,
+        micros: Option<u64>,
+    ) -> AnswerLine {
         match outcome {
             Ok(sol) => AnswerLine::solved(model, sol, micros),
             Err(e) => AnswerLine::failed(e),

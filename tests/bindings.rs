@@ -193,7 +193,8 @@ fn bad_input_is_an_error_not_a_panic() {
 }
 
 const UR5: &str = include_str!("../robots/ur5/ur5.urdf");
-const ALLEGRO: &str = include_str!("../robots/allegro_hand_right/allegro_hand_description_right.urdf");
+const ALLEGRO: &str =
+    include_str!("../robots/allegro_hand_right/allegro_hand_description_right.urdf");
 
 fn options(js: &str) -> Option<tsify::Ts<graspik::wasm::UrdfImportOptions>> {
     let v = js_sys::JSON::parse(js).expect("test JSON");
@@ -204,14 +205,31 @@ fn options(js: &str) -> Option<tsify::Ts<graspik::wasm::UrdfImportOptions>> {
 fn a_urdf_robot_imports_and_solves_through_the_js_api() {
     let text = format!(
         r#"{{"continuousRangeDeg": 360, "attach": {{"urdf": {}, "at": "ee_link", "mount": [0, 0, 0, 0, 90, 0]}}}}"#,
-        js_sys::JSON::stringify(&JsValue::from_str(ALLEGRO)).unwrap().as_string().unwrap()
+        js_sys::JSON::stringify(&JsValue::from_str(ALLEGRO))
+            .unwrap()
+            .as_string()
+            .unwrap()
     );
     let model = Model::from_urdf(UR5, options(&text)).unwrap();
-    assert_eq!((model.dof(), model.arm_dof(), model.finger_count()), (34, 6, 4));
-    assert_eq!(model.tip_links(), ["link_3.0_tip", "link_7.0_tip", "link_11.0_tip", "link_15.0_tip"]);
+    assert_eq!(
+        (model.dof(), model.arm_dof(), model.finger_count()),
+        (34, 6, 4)
+    );
+    assert_eq!(
+        model.tip_links(),
+        [
+            "link_3.0_tip",
+            "link_7.0_tip",
+            "link_11.0_tip",
+            "link_15.0_tip"
+        ]
+    );
     assert_eq!(model.contact_radii_mm(), [12.0; 4]);
     assert_eq!(model.limits_deg()[..2], [-360.0, 360.0]);
-    assert!(model.joint_names().iter().any(|n| n == "link_3.0_tip/contact_roll"));
+    assert!(model
+        .joint_names()
+        .iter()
+        .any(|n| n == "link_3.0_tip/contact_roll"));
     let targets = model.random_grasps(1, 5.0).unwrap();
     let r = model.solve(&targets, &SolveOptions::new(), None).unwrap();
     assert!(r.found());
@@ -243,14 +261,23 @@ fn bad_urdf_input_is_an_error_naming_the_element() {
         (UR5, Some(r#"{"tipz": []}"#), "tipz"),
     ];
     for (urdf, opts, want) in cases {
-        let e = Model::from_urdf(urdf, opts.and_then(options)).err().expect("an error");
+        let e = Model::from_urdf(urdf, opts.and_then(options))
+            .err()
+            .expect("an error");
         let m = message(e);
         assert!(m.contains(want), "{m:?} should name {want:?}");
     }
     let bad_mount = format!(
         r#"{{"attach": {{"urdf": {}, "at": "ee_link", "mount": [0, 0, 0]}}}}"#,
-        js_sys::JSON::stringify(&JsValue::from_str(ALLEGRO)).unwrap().as_string().unwrap()
+        js_sys::JSON::stringify(&JsValue::from_str(ALLEGRO))
+            .unwrap()
+            .as_string()
+            .unwrap()
     );
-    let m = message(Model::from_urdf(UR5, options(&bad_mount)).err().expect("an error"));
+    let m = message(
+        Model::from_urdf(UR5, options(&bad_mount))
+            .err()
+            .expect("an error"),
+    );
     assert!(m.contains("mount"), "{m}");
 }

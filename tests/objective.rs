@@ -1,5 +1,7 @@
-//! The per-joint closed form `F(θ) = a cos θ + b sin θ + c` against direct evaluation of the
-//! metric, and the constrained minimum against a brute-force scan.
+//! The per-joint closed form `F(θ) = a cos θ + b sin θ + c` (a prismatic joint's
+//! `F(d) = a d² + b d + c`) against direct evaluation of the metric, for the RX90 + MA-I's DH
+//! joints and for general joints (URDF's arbitrary axes, a prismatic rail), and the constrained
+//! minimum against a brute-force scan.
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix algebra
 
@@ -9,7 +11,7 @@ use graspik::kinematics::{HandArm, Pose};
 use graspik::rx90_mai;
 use graspik::solver::metric;
 use graspik::solver::sampling::SplitMix64;
-use graspik::solver::{Harmonic, LimitMode};
+use graspik::solver::{Fingertip, Harmonic, LimitMode};
 use support::random_configuration;
 
 const L: f32 = 80.0;
@@ -27,49 +29,217 @@ fn direct(model: &HandArm, q: &[f32], targets: &[Pose], fingers: &[usize]) -> f6
 /// The closed form of joint `i` at `q` and which fingers it moves.
 fn closed_form(model: &HandArm, q: &[f32], targets: &[Pose], i: usize) -> (Harmonic, Vec<usize>) {
     let frames = model.forward(q);
+    let kind = model.kind(i);
+    let along = |axis: &Pose, k: usize| {
+        Fingertip::new(frames.tip(k), &targets[k], INV_L2).along(axis, kind)
+    };
     if i < model.arm_dof() {
         let mut h = Harmonic::default();
         for k in 0..model.finger_count() {
-            h += Harmonic::of_joint(&frames.arm[i], frames.tip(k), &targets[k], INV_L2);
+            h += along(&frames.arm[i], k);
         }
         (h, (0..model.finger_count()).collect())
     } else {
         let (k, j) = model.finger_joint(i);
-        (
-            Harmonic::of_joint(&frames.fingers[k][j], frames.tip(k), &targets[k], INV_L2),
-            vec![k],
-        )
+        (along(&frames.fingers[k][j], k), vec![k])
     }
+}
+
+/// Checks every joint's closed form against direct evaluation at a few configurations: the
+/// change `h.change(u)` from the current value and the absolute curve, over revolute joints'
+/// ±2π and prismatic joints' ranges and beyond. Returns the worst relative error.
+fn check_every_joint(model: &HandArm, seed: u64, configurations: usize) -> f64 {
+    let mut rng = SplitMix64::new(seed);
+    let mut worst = 0.0f64;
+    for _ in 0..configurations {
+        let q = random_configuration(model, &mut rng);
+        // Targets from another configuration: a reachable, generic grasp.
+        let targets = model.fingertips(&random_configuration(model, &mut rng));
+        for i in 0..model.dof() {
+            let (h, fingers) = closed_form(model, &q, &targets, i);
+            let f0 = direct(model, &q, &targets, &fingers);
+            let curve = h.absolute(q[i], f0 as f32);
+            let (lo, hi) = model.limits(i);
+            for step in 0..24 {
+                let theta = match model.kind(i) {
+                    graspik::kinematics::JointKind::Revolute => {
+                        -std::f32::consts::PI * 2.0 + step as f32 * 0.55
+                    }
+                    graspik::kinematics::JointKind::Prismatic => {
+                        lo - 50.0 + (hi - lo + 100.0) * step as f32 / 23.0
+                    }
+                };
+                let mut qq = q.clone();
+                qq[i] = theta;
+                let want = direct(model, &qq, &targets, &fingers);
+                let got_rel = f0 + f64::from(h.change(theta - q[i]));
+                let got_abs = f64::from(curve.eval(theta));
+                let scale = 1.0 + want.abs();
+                let err = ((got_rel - want) / scale)
+                    .abs()
+                    .max(((got_abs - want) / scale).abs());
+                worst = worst.max(err);
+                assert!(
+                    err < 2e-4,
+                    "joint {i} ({}) at {theta}: closed form {got_rel}/{got_abs}, direct {want}",
+                    model.joint_name(i)
+                );
+            }
+        }
+    }
+    assert!(worst > 0.0, "the comparison must have run");
+    worst
 }
 
 graspik_test! {
     fn closed_form_of_every_joint_matches_direct_evaluation() {
-        let model = rx90_mai();
-        let mut rng = SplitMix64::new(11);
-        let mut worst = 0.0f64;
-        for _ in 0..12 {
+        check_every_joint(&rx90_mai(), 11, 12);
+    }
+}
+
+/// The UR5 + Allegro from their URDF files: every joint about an arbitrary axis, contact joints
+/// on the fingertip spheres.
+#[cfg(feature = "urdf")]
+fn ur5_allegro() -> HandArm {
+    use graspik::kinematics::urdf::{from_urdf_mounted, Mount, UrdfOptions};
+    from_urdf_mounted(
+        include_str!("../robots/ur5/ur5.urdf"),
+        include_str!("../robots/allegro_hand_right/allegro_hand_description_right.urdf"),
+        &Mount {
+            link: "ee_link".into(),
+            xyz_mm: [0.0; 3],
+            rpy_deg: [0.0, 90.0, 0.0],
+        },
+        &UrdfOptions::default(),
+    )
+    .and_then(|s| s.build())
+    .expect("the UR5 + Allegro import")
+}
+
+#[cfg(feature = "urdf")]
+graspik_test! {
+    fn closed_form_holds_for_urdf_joints_about_any_axis() {
+        check_every_joint(&ur5_allegro(), 12, 6);
+    }
+}
+
+/// A general model with a prismatic rail under a three-joint arm with tilted axes, two fingers.
+fn rail() -> HandArm {
+    let j = |name: &str,
+             kind: &str,
+             xyz: [f64; 3],
+             rpy: [f64; 3],
+             axis: [f64; 3],
+             lo: f64,
+             hi: f64| {
+        format!(
+            r#"{{"name": "{name}", "type": "{kind}", "origin": {{"xyz": {xyz:?}, "rpy": {rpy:?}}}, "axis": {axis:?}, "min": {lo}, "max": {hi}}}"#
+        )
+    };
+    let arm = [
+        j(
+            "rail",
+            "prismatic",
+            [0.0, 0.0, 100.0],
+            [0.0, 0.0, 20.0],
+            [1.0, 0.2, 0.0],
+            -400.0,
+            400.0,
+        ),
+        j(
+            "a1",
+            "revolute",
+            [50.0, 0.0, 80.0],
+            [10.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0],
+            -170.0,
+            170.0,
+        ),
+        j(
+            "a2",
+            "revolute",
+            [0.0, 40.0, 300.0],
+            [0.0, 30.0, 0.0],
+            [0.0, 1.0, 0.3],
+            -120.0,
+            120.0,
+        ),
+        j(
+            "a3",
+            "revolute",
+            [0.0, 0.0, 250.0],
+            [0.0, 0.0, 0.0],
+            [0.2, 1.0, 0.0],
+            -150.0,
+            150.0,
+        ),
+    ];
+    let finger = |k: i32| {
+        format!(
+            r#"{{"name": "f{k}", "mount": {{"xyz": [0, {y}, 60], "rpy": [0, 0, 0]}}, "joints": [{a}, {b}], "end": {{"xyz": [0, 0, 40], "rpy": [0, 0, 0]}}}}"#,
+            y = 30 * k,
+            a = j(
+                &format!("f{k}a"),
+                "revolute",
+                [0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                -90.0,
+                90.0
+            ),
+            b = j(
+                &format!("f{k}b"),
+                "prismatic",
+                [0.0, 0.0, 30.0],
+                [0.0, 0.0, 0.0],
+                [0.0, 0.3, 1.0],
+                0.0,
+                25.0
+            ),
+        )
+    };
+    let json = format!(
+        r#"{{"name": "rail arm", "arm": [{}], "fingers": [{}, {}]}}"#,
+        arm.join(", "),
+        finger(-1),
+        finger(1)
+    );
+    HandArm::from_json(&json).expect("the rail model")
+}
+
+graspik_test! {
+    fn closed_form_holds_for_prismatic_joints() {
+        let model = rail();
+        assert_eq!(model.kind(0), graspik::kinematics::JointKind::Prismatic);
+        check_every_joint(&model, 13, 8);
+    }
+}
+
+graspik_test! {
+    fn a_prismatic_joints_minimum_is_exact_and_inside_its_range() {
+        // The quadratic's constrained minimum against a scan of direct evaluations.
+        let model = rail();
+        let mut rng = SplitMix64::new(21);
+        for _ in 0..20 {
             let q = random_configuration(&model, &mut rng);
-            // Targets from another configuration: a reachable, generic grasp.
             let targets = model.fingertips(&random_configuration(&model, &mut rng));
-            for i in 0..model.dof() {
+            for i in [0, model.finger_start(0) + 1, model.finger_start(1) + 1] {
                 let (h, fingers) = closed_form(&model, &q, &targets, i);
-                let f0 = direct(&model, &q, &targets, &fingers);
-                let curve = h.absolute(q[i], f0 as f32);
-                for step in 0..24 {
-                    let theta = -std::f32::consts::PI * 2.0 + step as f32 * 0.55;
+                let (lo, hi) = model.limits(i);
+                let (to, _) = graspik::solver::move_joint(&h, q[i], lo, hi, LimitMode::Exact);
+                assert!((lo..=hi).contains(&to), "joint {i} moved out of [{lo}, {hi}]");
+                let at = |v: f32| {
                     let mut qq = q.clone();
-                    qq[i] = theta;
-                    let want = direct(&model, &qq, &targets, &fingers);
-                    let got_rel = f0 + f64::from(h.change(theta - q[i]));
-                    let got_abs = f64::from(curve.eval(theta));
-                    let scale = 1.0 + want.abs();
-                    let err = ((got_rel - want) / scale).abs().max(((got_abs - want) / scale).abs());
-                    worst = worst.max(err);
-                    assert!(err < 2e-4, "joint {i} ({}) θ = {theta}: closed form {got_rel}/{got_abs}, direct {want}", model.joint_name(i));
-                }
+                    qq[i] = v;
+                    direct(&model, &qq, &targets, &fingers)
+                };
+                let best = at(to);
+                let scanned = (0..=2000)
+                    .map(|s| at(lo + (hi - lo) * s as f32 / 2000.0))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(best <= scanned + 1e-5 * (1.0 + scanned), "joint {i}: {best} vs scan {scanned}");
             }
         }
-        assert!(worst > 0.0, "the comparison must have run");
     }
 }
 

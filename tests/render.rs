@@ -12,8 +12,8 @@ use std::task::{Context, Poll, Waker};
 
 use glam::{Mat4, Vec2, Vec3};
 use graspik::demo::camera::OrbitCamera;
-use graspik::demo::meshes::MeshLibrary;
 use graspik::demo::draw::{build_frame, fingertip_sphere, DrawList, Highlight, RobotStyle};
+use graspik::demo::meshes::MeshLibrary;
 use graspik::demo::scene::GraspScene;
 use graspik::kinematics::HandArmSpec;
 use graspik::render::{gpu, Renderer};
@@ -292,7 +292,13 @@ fn preset_renders_where_forward_kinematics_says() {
         .expect("test configuration inside the limits");
     let (img, camera) = render_robot(&device, &queue, &model, &q, None);
     write_ppm("preset.ppm", &img);
-    check_silhouette(&img, &camera, model.to_spec().dh().unwrap(), &q_deg, "preset");
+    check_silhouette(
+        &img,
+        &camera,
+        model.to_spec().dh().unwrap(),
+        &q_deg,
+        "preset",
+    );
 
     // Fingertip spheres are drawn in their finger's colour (reddish for finger 1).
     let frames = model.forward(&q);
@@ -367,7 +373,13 @@ fn default_scene_is_reachable_and_renders() {
     }
     // And the robot holding it is drawn where independent FK puts it.
     let q_deg = graspik::to_degrees(&solution.joints);
-    check_silhouette(&img, &camera, model.to_spec().dh().unwrap(), &q_deg, "default scene");
+    check_silhouette(
+        &img,
+        &camera,
+        model.to_spec().dh().unwrap(),
+        &q_deg,
+        "default scene",
+    );
 }
 
 /// UR5 + Allegro from their URDF files with the Allegro's STL meshes: the meshes are drawn at
@@ -405,8 +417,20 @@ fn imported_meshes_render_at_their_links() {
     let frames = model.forward(&q);
     let style = RobotStyle::for_model(&model);
     let mut list = DrawList::default();
-    build_frame(&mut list, &model, &frames, &style, &meshes, None, &Highlight::default());
-    assert!(list.meshes.len() >= 21, "{} mesh instances", list.meshes.len());
+    build_frame(
+        &mut list,
+        &model,
+        &frames,
+        &style,
+        &meshes,
+        None,
+        &Highlight::default(),
+    );
+    assert!(
+        list.meshes.len() >= 21,
+        "{} mesh instances",
+        list.meshes.len()
+    );
     let tips: Vec<Vec3> = (0..4)
         .map(|k| {
             let t = frames.tip(k);
@@ -419,7 +443,14 @@ fn imported_meshes_render_at_their_links() {
         ..OrbitCamera::default()
     };
     camera.frame(centre, 160.0);
-    let mut renderer = Renderer::new(&device, &queue, wgpu::TextureFormat::Rgba8UnormSrgb, 1, W, H);
+    let mut renderer = Renderer::new(
+        &device,
+        &queue,
+        wgpu::TextureFormat::Rgba8UnormSrgb,
+        1,
+        W,
+        H,
+    );
     renderer.sync_meshes(&meshes);
     renderer.floor_z = style.floor_z;
     renderer.floor_fade = (1e6, [0.0, 0.0]);
@@ -432,7 +463,10 @@ fn imported_meshes_render_at_their_links() {
             continue;
         };
         seen += 1;
-        assert!(near_foreground(&img, px, 1, bg), "fingertip {k}'s mesh at {px} is drawn");
+        assert!(
+            near_foreground(&img, px, 1, bg),
+            "fingertip {k}'s mesh at {px} is drawn"
+        );
     }
     assert!(seen >= 3, "the fingertips are in view");
 }

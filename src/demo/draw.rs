@@ -544,7 +544,13 @@ pub fn add_links(
                 }
                 GeometrySpec::Cylinder { radius, length } => {
                     let (r, l) = (*radius as f32, *length as f32);
-                    list.add(Shape::Cylinder, pose.rot, Vec3::new(r, r, l), pose.pos, color);
+                    list.add(
+                        Shape::Cylinder,
+                        pose.rot,
+                        Vec3::new(r, r, l),
+                        pose.pos,
+                        color,
+                    );
                 }
                 GeometrySpec::Sphere { radius } => {
                     list.add(

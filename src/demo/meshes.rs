@@ -154,7 +154,10 @@ fn parse_ascii(file: &str, bytes: &[u8]) -> Result<TriMesh> {
 /// The key a mesh is found by: its file name without directories, lower case.
 #[must_use]
 pub fn mesh_key(file: &str) -> String {
-    file.rsplit(['/', '\\']).next().unwrap_or(file).to_lowercase()
+    file.rsplit(['/', '\\'])
+        .next()
+        .unwrap_or(file)
+        .to_lowercase()
 }
 
 /// The meshes loaded so far, by [`mesh_key`]. Indices never change once given, so the renderer

@@ -13,10 +13,10 @@ pub use model::{
     Contact, DhRow, DhSpec, Finger, FingerSpec, HandArm, HandArmSpec, Joint, JointKind, JointSpec,
     Link, ModelSpec, TreeFrames, WristSpec, MAX_CHAIN_JOINTS, MAX_DOF, MAX_FINGERS,
 };
+pub use pose::{orthonormality_error, orthonormalize, Pose};
+pub use preset::{rx90_mai, rx90_mai_spec};
+pub use reach::{OutOfReach, ReachBounds};
 pub use tree::{
     align_z, AxisJointSpec, ContactSpec, FrameRef, GeometrySpec, LinkSpec, OriginSpec, Rigid,
     TreeFingerSpec, TreeSpec, VisualSpec,
 };
-pub use pose::{orthonormality_error, orthonormalize, Pose};
-pub use preset::{rx90_mai, rx90_mai_spec};
-pub use reach::{OutOfReach, ReachBounds};

@@ -265,7 +265,11 @@ impl HandArm {
             spec,
         } = parts;
         let a = arm.len();
-        let links_arm = arm.iter().take(a.saturating_sub(1)).map(|j| j.link).collect();
+        let links_arm = arm
+            .iter()
+            .take(a.saturating_sub(1))
+            .map(|j| j.link)
+            .collect();
         let wrist_kind = arm.last().map_or(JointKind::Revolute, |j| j.kind);
         let links_fingers = fingers
             .iter()

@@ -330,7 +330,9 @@ pub struct TreeSpec {
 pub(crate) fn from_value(v: serde_json::Value) -> Result<HandArm> {
     let spec: TreeSpec = serde_json::from_value(v).map_err(|e| Error::Json {
         at: String::new(),
-        reason: format!("{e} (a DH model has a \"wrist\"; a general model has joints with \"axis\")"),
+        reason: format!(
+            "{e} (a DH model has a \"wrist\"; a general model has joints with \"axis\")"
+        ),
     })?;
     spec.build()
 }
@@ -409,7 +411,10 @@ impl TreeSpec {
         if self.arm.len() > MAX_CHAIN_JOINTS {
             return Err(Error::model(
                 "arm",
-                format!("at most {MAX_CHAIN_JOINTS} arm joints, got {}", self.arm.len()),
+                format!(
+                    "at most {MAX_CHAIN_JOINTS} arm joints, got {}",
+                    self.arm.len()
+                ),
             ));
         }
         for (k, f) in self.fingers.iter().enumerate() {
@@ -499,7 +504,11 @@ impl TreeSpec {
             let contact = match f.contact {
                 ContactSpec::TipFrame => Contact::TipFrame,
                 ContactSpec::Sphere { radius } => {
-                    let r = num(radius, &format!("{at}.contact.sphere.radius"), MAX_LENGTH_MM)?;
+                    let r = num(
+                        radius,
+                        &format!("{at}.contact.sphere.radius"),
+                        MAX_LENGTH_MM,
+                    )?;
                     if r <= 0.0 {
                         return Err(Error::model(
                             format!("{at}.contact.sphere.radius"),
@@ -546,7 +555,12 @@ impl TreeSpec {
         }
         if !self.tips.is_empty() {
             let tips: Vec<&str> = self.fingers.iter().map(|f| f.tip.as_str()).collect();
-            if self.tips.iter().map(String::as_str).ne(tips.iter().copied()) {
+            if self
+                .tips
+                .iter()
+                .map(String::as_str)
+                .ne(tips.iter().copied())
+            {
                 return Err(Error::model(
                     "tips",
                     format!("{:?} but the fingers' tips are {tips:?}", self.tips),
@@ -556,14 +570,15 @@ impl TreeSpec {
         for (i, l) in self.links.iter().enumerate() {
             let ok = match l.frame.finger {
                 None => l.frame.index < a.max(1),
-                Some(k) => {
-                    k < fingers.len() && l.frame.index <= fingers[k].joints.len()
-                }
+                Some(k) => k < fingers.len() && l.frame.index <= fingers[k].joints.len(),
             };
             if !ok {
                 return Err(Error::model(
                     format!("links[{i}].frame"),
-                    format!("link \"{}\" rides on a frame the model does not have", l.name),
+                    format!(
+                        "link \"{}\" rides on a frame the model does not have",
+                        l.name
+                    ),
                 ));
             }
             l.offset.transform(&format!("links[{i}].offset"))?;

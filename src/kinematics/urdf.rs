@@ -462,7 +462,10 @@ fn range(j: &J, options: &UrdfOptions) -> Result<(JointKind, f64, f64)> {
         }
         urdf_rs::JointType::Prismatic => {
             if !(j.lower.is_finite() && j.upper.is_finite()) {
-                return Err(Error::urdf(at, "a prismatic joint needs finite <limit> lower and upper"));
+                return Err(Error::urdf(
+                    at,
+                    "a prismatic joint needs finite <limit> lower and upper",
+                ));
             }
             check_limit(&at, j.lower, j.upper)?;
             Ok((JointKind::Prismatic, j.lower * MM, j.upper * MM))
@@ -546,16 +549,14 @@ fn build(robot: Robot, options: &UrdfOptions) -> Result<TreeSpec> {
         match jt.kind {
             urdf_rs::JointType::Floating
             | urdf_rs::JointType::Planar
-            | urdf_rs::JointType::Spherical => {
-                return Err(Error::urdf(
-                    at,
-                    format!(
-                        "{:?} joints are not supported (revolute, continuous, prismatic and fixed are)",
-                        jt.kind
-                    )
-                    .to_lowercase(),
-                ))
-            }
+            | urdf_rs::JointType::Spherical => return Err(Error::urdf(
+                at,
+                format!(
+                    "{:?} joints are not supported (revolute, continuous, prismatic and fixed are)",
+                    jt.kind
+                )
+                .to_lowercase(),
+            )),
             _ => {}
         }
         if let Some(m) = &jt.mimic {
@@ -566,19 +567,14 @@ fn build(robot: Robot, options: &UrdfOptions) -> Result<TreeSpec> {
                 ));
             }
         }
-        if is_moving(&jt.kind)
-            && !(jt.axis.is_finite() && jt.axis.length() > 1e-12)
-        {
+        if is_moving(&jt.kind) && !(jt.axis.is_finite() && jt.axis.length() > 1e-12) {
             return Err(Error::urdf(at, "its axis is zero"));
         }
     }
     // The shared prefix of every chain; its moving joints are the arm.
-    let shared = paths
-        .iter()
-        .skip(1)
-        .fold(paths[0].len(), |n, p| {
-            n.min(p.iter().zip(&paths[0]).take_while(|(a, b)| a == b).count())
-        });
+    let shared = paths.iter().skip(1).fold(paths[0].len(), |n, p| {
+        n.min(p.iter().zip(&paths[0]).take_while(|(a, b)| a == b).count())
+    });
     let moving_shared: Vec<usize> = paths[0][..shared]
         .iter()
         .copied()
@@ -660,7 +656,11 @@ fn build(robot: Robot, options: &UrdfOptions) -> Result<TreeSpec> {
     let names: Vec<String> = arm
         .iter()
         .map(|j: &AxisJointSpec| j.name.clone())
-        .chain(fingers.iter().flat_map(|f| f.joints.iter().map(|j| j.name.clone())))
+        .chain(
+            fingers
+                .iter()
+                .flat_map(|f| f.joints.iter().map(|j| j.name.clone())),
+        )
         .collect();
     let mut spec = TreeSpec {
         name: tree.robot.name.clone(),

@@ -127,12 +127,30 @@ impl Start {
 /// StartConfiguration (Section IV-A): arm joints from point `index` of the Halton sequence
 /// scaled to their ranges, fingers at mid-range. Index 1 is the default start; trial t ≥ 1
 /// (the t-th retrial) starts from point t + 1.
+///
+/// A hand on a fixed base has no arm joints to restart: from index 2 on, its fingers' real
+/// joints (not the virtual contact joints) take point `index − 1` of the Halton sequence over
+/// each finger's own joints instead, so that its retrials try other finger postures.
 #[must_use]
 pub fn start_configuration(model: &HandArm, index: u64) -> Vec<f32> {
     let mut q = model.mid_configuration();
+    let scale = |q: &mut [f32], i: usize, x: f64| {
+        let (lo, hi) = model.limits(i);
+        q[i] = (lo + (hi - lo) * x as f32).clamp(lo, hi);
+    };
     for (j, x) in halton(index, model.arm_dof()).enumerate() {
-        let (lo, hi) = model.limits(j);
-        q[j] = (lo + (hi - lo) * x as f32).clamp(lo, hi);
+        scale(&mut q, j, x);
+    }
+    if model.arm_dof() == 0 && index > 1 {
+        for (k, f) in model.fingers().iter().enumerate() {
+            let start = model.finger_start(k);
+            let real: Vec<usize> = (start..start + f.joints.len())
+                .filter(|&i| !model.is_virtual(i))
+                .collect();
+            for (x, &i) in halton(index - 1, real.len()).zip(&real) {
+                scale(&mut q, i, x);
+            }
+        }
     }
     q
 }

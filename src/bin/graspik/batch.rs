@@ -13,8 +13,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::cli::{
-    load_model, load_model_within, output_failure, RobotArgs, pool, read_input, runners, Failure, LimitsArg,
-    SolveOptions, SolverArg,
+    load_model, load_model_within, output_failure, pool, read_input, runners, Failure, LimitsArg,
+    RobotArgs, SolveOptions, SolverArg,
 };
 
 /// `graspik solve`.

@@ -56,7 +56,12 @@ pub struct RobotArgs {
     #[arg(long, value_name = "LINK", requires = "attach")]
     pub at: Option<String>,
     /// The hand root's pose in that link's frame: mm and degrees, URDF's roll-pitch-yaw.
-    #[arg(long, value_name = "X,Y,Z,ROLL,PITCH,YAW", requires = "attach", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "X,Y,Z,ROLL,PITCH,YAW",
+        requires = "attach",
+        allow_hyphen_values = true
+    )]
     pub mount: Option<String>,
     /// The fingertip links, in finger order (default: the leaf links with a joint of their
     /// own).
@@ -380,7 +385,11 @@ fn parse_mount(text: &str) -> Result<([f64; 3], [f64; 3]), String> {
 }
 
 /// Imports a URDF (and a hand mounted on it) as the flags say.
-pub fn import_urdf(path: &std::path::Path, robot: &RobotArgs, max_mb: u64) -> Result<HandArm, String> {
+pub fn import_urdf(
+    path: &std::path::Path,
+    robot: &RobotArgs,
+    max_mb: u64,
+) -> Result<HandArm, String> {
     use graspik::kinematics::urdf::{from_urdf, from_urdf_mounted, Mount, UrdfOptions};
     let options = UrdfOptions {
         tips: robot.tips.iter().map(|t| t.trim().to_string()).collect(),
@@ -406,9 +415,8 @@ pub fn import_urdf(path: &std::path::Path, robot: &RobotArgs, max_mb: u64) -> Re
                 xyz_mm,
                 rpy_deg,
             };
-            from_urdf_mounted(&text, &hand, &mount, &options).map_err(|e| {
-                format!("{} + {}: {e}", path.display(), hand_path.display())
-            })?
+            from_urdf_mounted(&text, &hand, &mount, &options)
+                .map_err(|e| format!("{} + {}: {e}", path.display(), hand_path.display()))?
         }
     };
     if let Some(dir) = &robot.package_dir {
