@@ -1,6 +1,6 @@
 //! Criterion benches (seeded), the fast solver, the paper's method and the damped-least-squares
 //! baseline on the same grasps: one iteration, one solve of a random grasp, one warm-started
-//! path step; and the reach bounds' check.
+//! path step; the reach bounds' check; and the UR5 + Allegro imported from URDF.
 //!
 //! `cargo bench -p graspik-benches`. The solves are timed over a fixed batch of seeded grasps (one
 //! criterion iteration solves the whole batch; time per solve = reported time / batch).
@@ -150,5 +150,56 @@ fn path_step(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, iteration, solve, path_step, bounds);
+/// The UR5 + Allegro from their URDF files: the import (parse, tree, model), and one solve of a
+/// random grasp by each method.
+fn urdf(c: &mut Criterion) {
+    use graspik::kinematics::urdf::{from_urdf_mounted, Mount, UrdfOptions};
+    let arm = include_str!("../robots/ur5/ur5.urdf");
+    let hand = include_str!("../robots/allegro_hand_right/allegro_hand_description_right.urdf");
+    let mount = Mount {
+        link: "ee_link".into(),
+        xyz_mm: [0.0; 3],
+        rpy_deg: [0.0, 90.0, 0.0],
+    };
+    let options = UrdfOptions {
+        continuous_range_deg: 360.0,
+        ..UrdfOptions::default()
+    };
+    let import = || {
+        from_urdf_mounted(arm, hand, &mount, &options)
+            .and_then(|s| s.build())
+            .unwrap()
+    };
+    let mut g = c.benchmark_group("urdf");
+    g.bench_function("import UR5 + Allegro", |b| {
+        b.iter(|| std::hint::black_box(import().dof()))
+    });
+    let model = import();
+    let cases: Vec<Grasp> = experiment::random_grasps(&model, SEED, BATCH)
+        .into_iter()
+        .map(|(_, g)| g)
+        .collect();
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(BATCH as u64));
+    for method in Method::ALL {
+        g.bench_with_input(
+            BenchmarkId::new(format!("solve UR5 + Allegro {}", method.name()), BATCH),
+            &cases,
+            |b, cases| {
+                b.iter(|| {
+                    for grasp in cases {
+                        let s = method
+                            .default_config()
+                            .solve(&model, grasp, Start::Sequence)
+                            .unwrap();
+                        std::hint::black_box(s.found);
+                    }
+                });
+            },
+        );
+    }
+    g.finish();
+}
+
+criterion_group!(benches, iteration, solve, path_step, bounds, urdf);
 criterion_main!(benches);
