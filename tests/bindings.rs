@@ -198,7 +198,7 @@ const ALLEGRO: &str =
 
 fn options(js: &str) -> Option<tsify::Ts<graspik::wasm::UrdfImportOptions>> {
     let v = js_sys::JSON::parse(js).expect("test JSON");
-    Some(wasm_bindgen::JsCast::unchecked_into(v))
+    Some(tsify::Ts::new_unchecked(v))
 }
 
 #[wasm_bindgen_test]

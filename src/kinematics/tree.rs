@@ -326,8 +326,59 @@ pub struct TreeSpec {
     pub links: Vec<LinkSpec>,
 }
 
+/// Objects where the general form documents objects and arrays where it documents arrays, so
+/// that the error names the field (`arm: expected an array, got a number`).
+fn require_shape(v: &serde_json::Value) -> Result<()> {
+    use crate::json::kind;
+    use serde_json::Value;
+    fn object(v: Option<&Value>, at: &str) -> Result<()> {
+        match v {
+            Some(Value::Object(_)) | None => Ok(()),
+            other => Err(Error::model(
+                at,
+                format!("expected an object, got {}", kind(other)),
+            )),
+        }
+    }
+    fn objects<'a>(v: Option<&'a Value>, at: &str) -> Result<&'a [Value]> {
+        match v {
+            Some(Value::Array(items)) => {
+                for (i, x) in items.iter().enumerate() {
+                    object(Some(x), &format!("{at}[{i}]"))?;
+                }
+                Ok(items)
+            }
+            None => Ok(&[]),
+            other => Err(Error::model(
+                at,
+                format!("expected an array, got {}", kind(other)),
+            )),
+        }
+    }
+    let joints = |items: &[Value], at: &str| -> Result<()> {
+        for (i, j) in items.iter().enumerate() {
+            object(j.get("origin"), &format!("{at}[{i}].origin"))?;
+        }
+        Ok(())
+    };
+    object(v.get("base"), "base")?;
+    joints(objects(v.get("arm"), "arm")?, "arm")?;
+    for (k, f) in objects(v.get("fingers"), "fingers")?.iter().enumerate() {
+        let at = format!("fingers[{k}]");
+        object(f.get("mount"), &format!("{at}.mount"))?;
+        object(f.get("end"), &format!("{at}.end"))?;
+        joints(
+            objects(f.get("joints"), &format!("{at}.joints"))?,
+            &format!("{at}.joints"),
+        )?;
+    }
+    objects(v.get("links"), "links")?;
+    Ok(())
+}
+
 /// Parses the general form from a strict JSON value.
 pub(crate) fn from_value(v: serde_json::Value) -> Result<HandArm> {
+    require_shape(&v)?;
     let spec: TreeSpec = serde_json::from_value(v).map_err(|e| Error::Json {
         at: String::new(),
         reason: format!(

@@ -549,14 +549,16 @@ fn build(robot: Robot, options: &UrdfOptions) -> Result<TreeSpec> {
         match jt.kind {
             urdf_rs::JointType::Floating
             | urdf_rs::JointType::Planar
-            | urdf_rs::JointType::Spherical => return Err(Error::urdf(
-                at,
-                format!(
+            | urdf_rs::JointType::Spherical => {
+                return Err(Error::urdf(
+                    at,
+                    format!(
                     "{:?} joints are not supported (revolute, continuous, prismatic and fixed are)",
                     jt.kind
                 )
-                .to_lowercase(),
-            )),
+                    .to_lowercase(),
+                ))
+            }
             _ => {}
         }
         if let Some(m) = &jt.mimic {

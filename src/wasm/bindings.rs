@@ -187,7 +187,71 @@ pub struct AttachOptions {
     pub mount: Option<[f64; 6]>,
 }
 
+/// Every key of a JS object is one of `known`, or the error names the first that is not
+/// (serde-wasm-bindgen reads the fields it knows and would silently skip a misspelt one).
+fn known_keys(v: &JsValue, known: &[&str], at: &str) -> Result<(), JsError> {
+    if !v.is_object() {
+        return Err(JsError::new(&format!("{at}: expected an object")));
+    }
+    let object: &js_sys::Object = v.unchecked_ref();
+    for key in js_sys::Object::keys(object).iter() {
+        let key = key.as_string().unwrap_or_default();
+        if !known.contains(&key.as_str()) {
+            return Err(JsError::new(&format!(
+                "{at}: unknown option \"{key}\" (known: {})",
+                known.join(", ")
+            )));
+        }
+    }
+    Ok(())
+}
+
 impl UrdfImportOptions {
+    /// Reads the options object of `fromUrdf` / `loadUrdf` (`what` names the call in errors).
+    pub(crate) fn from_js(
+        options: Option<Ts<UrdfImportOptions>>,
+        what: &str,
+    ) -> Result<UrdfImportOptions, JsError> {
+        let Some(o) = options else {
+            return Ok(UrdfImportOptions::default());
+        };
+        let at = format!("{what} options");
+        let v = o.js_value();
+        if v.is_undefined() || v.is_null() {
+            return Ok(UrdfImportOptions::default());
+        }
+        known_keys(
+            &v,
+            &[
+                "tips",
+                "root",
+                "continuousRangeDeg",
+                "contactSpheres",
+                "attach",
+            ],
+            &at,
+        )?;
+        let attach = js_sys::Reflect::get(&v, &JsValue::from_str("attach")).unwrap_or_default();
+        if !attach.is_undefined() && !attach.is_null() {
+            known_keys(&attach, &["urdf", "at", "mount"], &format!("{at}.attach"))?;
+            let mount =
+                js_sys::Reflect::get(&attach, &JsValue::from_str("mount")).unwrap_or_default();
+            if !mount.is_undefined() && !mount.is_null() {
+                let ok = js_sys::Array::is_array(&mount)
+                    && js_sys::Array::from(&mount).length() == 6
+                    && js_sys::Array::from(&mount)
+                        .iter()
+                        .all(|x| x.as_f64().is_some_and(f64::is_finite));
+                if !ok {
+                    return Err(JsError::new(&format!(
+                        "{at}.attach.mount: expected 6 finite numbers [x, y, z] mm then roll, pitch, yaw degrees"
+                    )));
+                }
+            }
+        }
+        o.to_rust().map_err(|e| JsError::new(&format!("{at}: {e}")))
+    }
+
     pub(crate) fn import(&self, text: &str) -> Result<HandArm, Error> {
         let options = UrdfOptions {
             tips: self.tips.clone(),
@@ -249,12 +313,7 @@ impl Model {
     /// (`joint "elbow"`, `link "tool0"`).
     #[wasm_bindgen(js_name = fromUrdf)]
     pub fn from_urdf(text: &str, options: Option<Ts<UrdfImportOptions>>) -> Result<Model, JsError> {
-        let options: UrdfImportOptions = match options {
-            Some(o) => o
-                .to_rust()
-                .map_err(|e| JsError::new(&format!("fromUrdf options: {e}")))?,
-            None => UrdfImportOptions::default(),
-        };
+        let options = UrdfImportOptions::from_js(options, "fromUrdf")?;
         Ok(Model {
             inner: Rc::new(options.import(text).map_err(js)?),
         })

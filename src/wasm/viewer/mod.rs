@@ -518,12 +518,7 @@ impl WebDemo {
         text: &str,
         options: Option<Ts<UrdfImportOptions>>,
     ) -> Result<(), JsError> {
-        let options: UrdfImportOptions = match options {
-            Some(o) => o
-                .to_rust()
-                .map_err(|e| JsError::new(&format!("loadUrdf options: {e}")))?,
-            None => UrdfImportOptions::default(),
-        };
+        let options = UrdfImportOptions::from_js(options, "loadUrdf")?;
         let model = options.import(text).map_err(|e| js_err("loadUrdf", e))?;
         self.demo
             .set_model(model, now())
