@@ -55,7 +55,8 @@ pub struct RobotArgs {
     /// The arm link the hand is mounted on.
     #[arg(long, value_name = "LINK", requires = "attach")]
     pub at: Option<String>,
-    /// The hand root's pose in that link's frame: mm and degrees, URDF's roll-pitch-yaw.
+    /// The hand root's pose in that link's frame: mm and degrees, URDF's roll-pitch-yaw
+    /// (identity when absent).
     #[arg(
         long,
         value_name = "X,Y,Z,ROLL,PITCH,YAW",
@@ -391,6 +392,13 @@ pub fn import_urdf(
     max_mb: u64,
 ) -> Result<HandArm, String> {
     use graspik::kinematics::urdf::{from_urdf, from_urdf_mounted, Mount, UrdfOptions};
+    if let Some(r) = robot.continuous_range {
+        if !(r.is_finite() && r > 0.0 && r <= 3600.0) {
+            return Err(format!(
+                "--continuous-range must be in (0°, 3600°], got {r}"
+            ));
+        }
+    }
     let options = UrdfOptions {
         tips: robot.tips.iter().map(|t| t.trim().to_string()).collect(),
         root: robot.root.clone(),
@@ -531,6 +539,9 @@ pub fn main() -> ExitCode {
 /// `graspik model`: the model as JSON on stdout, a summary on stderr.
 fn model(a: &ModelArgs) -> Result<ExitCode, Failure> {
     let m = match &a.urdf {
+        Some(_) if a.model != "rx90-mai" => {
+            return Err("give --urdf or --model, not both".into());
+        }
         Some(path) => import_urdf(path, &a.robot, DEFAULT_MAX_INPUT_MB)?,
         None => load_model(&a.model, &a.robot)?,
     };

@@ -326,7 +326,8 @@ fn random_grasps(
         a.opts.dls_max_iterations
     )?;
     let mut head = header(runners);
-    head.push("paper, Sect. V".into());
+    // The paper's own figures are for its RX90 + MA-I, whatever model runs here.
+    head.push("paper (RX90 + MA-I)".into());
     let mut t = Table::new(head);
     let cells = |f: &dyn Fn(&Summary) -> String, paper: &str| {
         let mut v: Vec<String> = summaries.iter().map(f).collect();
@@ -484,7 +485,8 @@ fn paths(
         steps - 1
     )?;
     let mut head = header(runners);
-    head.push("paper, Sect. V".into());
+    // The paper's own figures are for its RX90 + MA-I, whatever model runs here.
+    head.push("paper (RX90 + MA-I)".into());
     let mut t = Table::new(head);
     let cells = |f: &dyn Fn(usize, &Summary) -> String, paper: &str| {
         let mut v: Vec<String> = summaries.iter().enumerate().map(|(i, s)| f(i, s)).collect();
