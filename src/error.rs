@@ -81,6 +81,7 @@ impl Error {
             reason: reason.into(),
         }
     }
+    #[cfg_attr(not(feature = "urdf"), allow(dead_code))]
     pub(crate) fn urdf(at: impl Into<String>, reason: impl Into<String>) -> Self {
         Error::Urdf {
             at: at.into(),
