@@ -49,6 +49,7 @@ lint() {
     cargo clippy --quiet --all-targets --features cli,render -- -D warnings &&
     cargo clippy --quiet -p graspik-benches --all-targets -- -D warnings &&
     cargo clippy --quiet --lib --target wasm32-unknown-unknown --features viewer -- -D warnings &&
+    cargo clippy --quiet --lib --target wasm32-unknown-unknown --no-default-features --features wasm -- -D warnings &&
     cargo clippy --quiet -p graspik-wasm-bench --target wasm32-unknown-unknown -- -D warnings
 }
 # Plain `cargo test` (the core, the GPU-free demo layer, the layers check), then the CLI's.

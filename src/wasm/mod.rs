@@ -4,10 +4,14 @@
 //! canvas and its events). `wasm-pack build` makes the npm package (`web/pkg.sh`).
 
 pub mod bindings;
+#[cfg(feature = "urdf")]
+pub mod import;
 pub mod options;
 pub mod reports;
 #[cfg(all(feature = "viewer", target_arch = "wasm32"))]
 pub mod viewer;
 
-pub use bindings::{AttachOptions, Model, SolveResult, Stepper, UrdfImportOptions};
+pub use bindings::{Model, SolveResult, Stepper};
+#[cfg(feature = "urdf")]
+pub use import::{AttachOptions, UrdfImportOptions};
 pub use options::{SolveOptions, SolveStatus, SolverMethod};

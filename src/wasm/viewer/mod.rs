@@ -19,7 +19,7 @@ pub use state::{
     SolutionView, TargetView,
 };
 
-use super::bindings::UrdfImportOptions;
+use super::import::UrdfImportOptions;
 use super::options::{SolveOptions, SolverMethod};
 use crate::demo::draw::DrawList;
 use crate::demo::scene::GraspPoint;
