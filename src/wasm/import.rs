@@ -1,6 +1,6 @@
 //! `Model.fromUrdf` (features `wasm` and `urdf`, both in the default package): the URDF import
 //! of the command line, with typed options. Without the `urdf` feature the package is about
-//! a third of the size (`wasm-pack build -- --no-default-features --features wasm`).
+//! half the size (`wasm-pack build -- --no-default-features --features wasm`).
 
 use std::rc::Rc;
 
