@@ -96,16 +96,27 @@ fn solve(c: &mut Criterion) {
     let mut g = c.benchmark_group("solve");
     g.sample_size(10);
     g.throughput(Throughput::Elements(BATCH as u64));
+    solve_each_method(&mut g, "", &model, &cases);
+    g.finish();
+}
+
+/// One bench per method: solving every grasp of `cases` from the default start.
+fn solve_each_method(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    label: &str,
+    model: &graspik::HandArm,
+    cases: &[Grasp],
+) {
     for method in Method::ALL {
         g.bench_with_input(
-            BenchmarkId::new(method.name(), BATCH),
-            &cases,
+            BenchmarkId::new(format!("{label}{}", method.name()), cases.len()),
+            cases,
             |b, cases| {
                 b.iter(|| {
                     for grasp in cases {
                         let s = method
                             .default_config()
-                            .solve(&model, grasp, Start::Sequence)
+                            .solve(model, grasp, Start::Sequence)
                             .unwrap();
                         std::hint::black_box(s.found);
                     }
@@ -113,7 +124,6 @@ fn solve(c: &mut Criterion) {
             },
         );
     }
-    g.finish();
 }
 
 fn path_step(c: &mut Criterion) {
@@ -181,23 +191,7 @@ fn urdf(c: &mut Criterion) {
         .collect();
     g.sample_size(10);
     g.throughput(Throughput::Elements(BATCH as u64));
-    for method in Method::ALL {
-        g.bench_with_input(
-            BenchmarkId::new(format!("solve UR5 + Allegro {}", method.name()), BATCH),
-            &cases,
-            |b, cases| {
-                b.iter(|| {
-                    for grasp in cases {
-                        let s = method
-                            .default_config()
-                            .solve(&model, grasp, Start::Sequence)
-                            .unwrap();
-                        std::hint::black_box(s.found);
-                    }
-                });
-            },
-        );
-    }
+    solve_each_method(&mut g, "solve UR5 + Allegro ", &model, &cases);
     g.finish();
 }
 

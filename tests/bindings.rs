@@ -6,6 +6,19 @@ use graspik::wasm::{Model, SolveOptions, SolveStatus, SolverMethod};
 use wasm_bindgen::JsValue;
 use wasm_bindgen_test::wasm_bindgen_test;
 
+/// The distance (mm) from each fingertip of `joints_deg` to its target, through the JS API.
+fn fingertip_offsets(model: &Model, joints_deg: &[f32], targets: &[f32]) -> Vec<f32> {
+    let back = model.fingertips(joints_deg).unwrap();
+    (0..model.finger_count())
+        .map(|k| {
+            (0..3)
+                .map(|i| (back[12 * k + i] - targets[12 * k + i]).powi(2))
+                .sum::<f32>()
+                .sqrt()
+        })
+        .collect()
+}
+
 fn message(e: wasm_bindgen::JsError) -> String {
     let v: JsValue = e.into();
     js_sys::Error::from(v).message().into()
@@ -21,12 +34,10 @@ fn solve_through_the_js_api_round_trips() {
     let r = model.solve(&targets, &SolveOptions::new(), None).unwrap();
     assert!(r.found());
     // FK of the answer, through the same API, reaches the targets.
-    let back = model.fingertips(&r.joints_deg()).unwrap();
-    for k in 0..4 {
-        let d: f32 = (0..3)
-            .map(|i| (back[12 * k + i] - targets[12 * k + i]).powi(2))
-            .sum::<f32>()
-            .sqrt();
+    for (k, d) in fingertip_offsets(&model, &r.joints_deg(), &targets)
+        .into_iter()
+        .enumerate()
+    {
         assert!(d < 0.5, "finger {k} is {d} mm off");
         assert!((d - r.position_errors_mm()[k]).abs() < 1e-3);
     }
@@ -233,12 +244,10 @@ fn a_urdf_robot_imports_and_solves_through_the_js_api() {
     let targets = model.random_grasps(1, 5.0).unwrap();
     let r = model.solve(&targets, &SolveOptions::new(), None).unwrap();
     assert!(r.found());
-    let back = model.fingertips(&r.joints_deg()).unwrap();
-    for k in 0..4 {
-        let d: f32 = (0..3)
-            .map(|i| (back[12 * k + i] - targets[12 * k + i]).powi(2))
-            .sum::<f32>()
-            .sqrt();
+    for (k, d) in fingertip_offsets(&model, &r.joints_deg(), &targets)
+        .into_iter()
+        .enumerate()
+    {
         assert!(d < 0.6, "finger {k} is {d} mm off");
     }
     // No options: the robot alone, its one leaf link the fingertip.

@@ -25,6 +25,23 @@ pub struct Instance {
     pub color: [f32; 4],
 }
 
+impl Instance {
+    /// The instance with rotation `rot`, per-axis `scale` and origin `pos`.
+    #[must_use]
+    pub fn new(rot: Mat3, scale: Vec3, pos: Vec3, color: [f32; 4]) -> Instance {
+        let c = |v: Vec3| [v.x, v.y, v.z, 0.0];
+        Instance {
+            cols: [
+                c(rot.x_axis * scale.x),
+                c(rot.y_axis * scale.y),
+                c(rot.z_axis * scale.z),
+                [pos.x, pos.y, pos.z, 1.0],
+            ],
+            color,
+        }
+    }
+}
+
 /// A line vertex for the unlit line pipeline (floor grid).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -111,33 +128,13 @@ impl DrawList {
 
     /// Adds an instance of mesh `index` of a [`MeshLibrary`].
     pub fn add_mesh(&mut self, index: usize, rot: Mat3, scale: Vec3, pos: Vec3, color: [f32; 4]) {
-        let c = |v: Vec3| [v.x, v.y, v.z, 0.0];
-        self.meshes.push((
-            index,
-            Instance {
-                cols: [
-                    c(rot.x_axis * scale.x),
-                    c(rot.y_axis * scale.y),
-                    c(rot.z_axis * scale.z),
-                    [pos.x, pos.y, pos.z, 1.0],
-                ],
-                color,
-            },
-        ));
+        self.meshes
+            .push((index, Instance::new(rot, scale, pos, color)));
     }
 
     /// Adds a primitive with rotation `rot`, per-axis `scale` and origin `pos`.
     pub fn add(&mut self, shape: Shape, rot: Mat3, scale: Vec3, pos: Vec3, color: [f32; 4]) {
-        let c = |v: Vec3| [v.x, v.y, v.z, 0.0];
-        self.instances[shape as usize].push(Instance {
-            cols: [
-                c(rot.x_axis * scale.x),
-                c(rot.y_axis * scale.y),
-                c(rot.z_axis * scale.z),
-                [pos.x, pos.y, pos.z, 1.0],
-            ],
-            color,
-        });
+        self.instances[shape as usize].push(Instance::new(rot, scale, pos, color));
     }
 
     /// A cylinder of `radius` from `a` to `b` (skipped when shorter than a micrometre).

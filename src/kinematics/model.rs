@@ -792,49 +792,57 @@ impl JointSpec {
     }
 }
 
+/// The bounds on a model's size: at least one finger and at most [`MAX_FINGERS`], at most
+/// [`MAX_CHAIN_JOINTS`] arm joints (θA included) and joints a finger, at most [`MAX_DOF`] in all.
+pub(crate) fn check_sizes(arm_dof: usize, finger_joints: &[usize]) -> Result<()> {
+    if finger_joints.is_empty() {
+        return Err(Error::model("fingers", "a hand needs at least one finger"));
+    }
+    if finger_joints.len() > MAX_FINGERS {
+        return Err(Error::model(
+            "fingers",
+            format!("at most {MAX_FINGERS} fingers, got {}", finger_joints.len()),
+        ));
+    }
+    if arm_dof > MAX_CHAIN_JOINTS {
+        return Err(Error::model(
+            "arm",
+            format!("at most {MAX_CHAIN_JOINTS} arm joints (θA included), got {arm_dof}"),
+        ));
+    }
+    if let Some(k) = finger_joints.iter().position(|&n| n > MAX_CHAIN_JOINTS) {
+        return Err(Error::model(
+            format!("fingers[{k}].joints"),
+            format!(
+                "at most {MAX_CHAIN_JOINTS} joints a finger, got {}",
+                finger_joints[k]
+            ),
+        ));
+    }
+    let dof = arm_dof + finger_joints.iter().sum::<usize>();
+    if dof > MAX_DOF {
+        return Err(Error::model(
+            "fingers",
+            format!("at most {MAX_DOF} joints in all, got {dof}"),
+        ));
+    }
+    Ok(())
+}
+
 /// The paper's virtual joints: the last three of every finger of a DH model (Section II-B).
 const DH_VIRTUAL_JOINTS: usize = 3;
 
 impl HandArmSpec {
     /// Validates and converts to the solver's model (radians inside).
     pub fn build(&self) -> Result<HandArm> {
-        if self.fingers.is_empty() {
-            return Err(Error::model("fingers", "a hand needs at least one finger"));
-        }
-        if self.fingers.len() > MAX_FINGERS {
-            return Err(Error::model(
-                "fingers",
-                format!("at most {MAX_FINGERS} fingers, got {}", self.fingers.len()),
-            ));
-        }
-        if self.arm.len() + 1 > MAX_CHAIN_JOINTS {
-            return Err(Error::model(
-                "arm",
-                format!(
-                    "at most {} arm joints, got {}",
-                    MAX_CHAIN_JOINTS - 1,
-                    self.arm.len()
-                ),
-            ));
-        }
-        for (k, f) in self.fingers.iter().enumerate() {
-            if f.joints.len() > MAX_CHAIN_JOINTS {
-                return Err(Error::model(
-                    format!("fingers[{k}].joints"),
-                    format!(
-                        "at most {MAX_CHAIN_JOINTS} joints a finger, got {}",
-                        f.joints.len()
-                    ),
-                ));
-            }
-        }
-        let dof = self.arm.len() + 1 + self.fingers.iter().map(|f| f.joints.len()).sum::<usize>();
-        if dof > MAX_DOF {
-            return Err(Error::model(
-                "fingers",
-                format!("at most {MAX_DOF} joints in all, got {dof}"),
-            ));
-        }
+        check_sizes(
+            self.arm.len() + 1,
+            &self
+                .fingers
+                .iter()
+                .map(|f| f.joints.len())
+                .collect::<Vec<_>>(),
+        )?;
         let mut arm = self
             .arm
             .iter()

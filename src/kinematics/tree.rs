@@ -14,8 +14,8 @@ use glam::{DMat3, DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 use super::model::{
-    num, Contact, Finger, HandArm, Joint, JointKind, Link, ModelSpec, Parts, MAX_ANGLE_DEG,
-    MAX_CHAIN_JOINTS, MAX_DOF, MAX_FINGERS, MAX_LENGTH_MM,
+    check_sizes, num, Contact, Finger, HandArm, Joint, JointKind, Link, ModelSpec, Parts,
+    MAX_ANGLE_DEG, MAX_LENGTH_MM,
 };
 use super::pose::Pose;
 use crate::error::{Error, Result};
@@ -450,42 +450,9 @@ impl AxisJointSpec {
 impl TreeSpec {
     /// Validates and converts to the solver's model (radians inside).
     pub fn build(&self) -> Result<HandArm> {
-        if self.fingers.is_empty() {
-            return Err(Error::model("fingers", "a hand needs at least one finger"));
-        }
-        if self.fingers.len() > MAX_FINGERS {
-            return Err(Error::model(
-                "fingers",
-                format!("at most {MAX_FINGERS} fingers, got {}", self.fingers.len()),
-            ));
-        }
-        if self.arm.len() > MAX_CHAIN_JOINTS {
-            return Err(Error::model(
-                "arm",
-                format!(
-                    "at most {MAX_CHAIN_JOINTS} arm joints, got {}",
-                    self.arm.len()
-                ),
-            ));
-        }
-        for (k, f) in self.fingers.iter().enumerate() {
-            if f.joints.len() > MAX_CHAIN_JOINTS {
-                return Err(Error::model(
-                    format!("fingers[{k}].joints"),
-                    format!(
-                        "at most {MAX_CHAIN_JOINTS} joints a finger, got {}",
-                        f.joints.len()
-                    ),
-                ));
-            }
-        }
-        let dof = self.arm.len() + self.fingers.iter().map(|f| f.joints.len()).sum::<usize>();
-        if dof > MAX_DOF {
-            return Err(Error::model(
-                "fingers",
-                format!("at most {MAX_DOF} joints in all, got {dof}"),
-            ));
-        }
+        let finger_joints: Vec<usize> = self.fingers.iter().map(|f| f.joints.len()).collect();
+        check_sizes(self.arm.len(), &finger_joints)?;
+        let dof = self.arm.len() + finger_joints.iter().sum::<usize>();
         if dof == 0 {
             return Err(Error::model("arm", "the model has no joint to move"));
         }
