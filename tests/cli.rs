@@ -44,7 +44,8 @@ fn line_joints(model: &graspik::HandArm, line: &Value) -> Vec<f32> {
         .map(|v| v.as_f64().unwrap() as f32)
         .collect();
     assert_eq!(deg.len(), model.dof(), "{line}");
-    let q = graspik::to_radians(&deg);
+    // Degrees to radians (mm stay mm for a prismatic joint).
+    let q = model.from_units(&deg);
     model.check_joints(&q, 1e-4).unwrap();
     q
 }
@@ -728,16 +729,8 @@ fn urdf_gen_then_solve_round_trips() {
     for (i, (line, grasp)) in got.iter().zip(&grasps).enumerate() {
         assert_eq!(line["found"], true, "grasp {i}: {line}");
         assert_eq!(grasp.targets().len(), 4, "grasp {i}");
-        let deg: Vec<f32> = line["joints"]
-            .as_array()
-            .expect("joints")
-            .iter()
-            .map(|v| v.as_f64().unwrap() as f32)
-            .collect();
-        assert_eq!(deg.len(), 34, "grasp {i}");
-        // Every joint of this model revolves: degrees to radians.
-        let q: Vec<f32> = deg.iter().map(|d| d.to_radians()).collect();
-        model.check_joints(&q, 1e-4).unwrap();
+        let q = line_joints(&model, line);
+        assert_eq!(q.len(), 34, "grasp {i}");
         let tips = model.fingertips(&q);
         for (k, (tip, target)) in tips.iter().zip(grasp.targets()).enumerate() {
             let dp = metric::position_error(tip, target);
