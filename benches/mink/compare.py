@@ -2,10 +2,14 @@
 """graspik against mink (the fastest Python IK peer) on the same seeded grasps, in one run.
 
     python3 benches/mink/compare.py [--n 200] [--seed 1] [--graspik target/release/graspik]
+        [--robot rx90-mai|ur5-allegro]
 
-Installs mink with pip when it is missing. The RX90 + MA-I model is written as MJCF from
-graspik's own JSON model (`graspik model`: DH rows, mm and degrees), one hinge per DH row, and
-the grasps are `graspik gen --n N --seed S` (forward kinematics of random configurations, the
+Installs mink with pip when it is missing. The robot is written as MJCF from graspik's own JSON
+model: for the RX90 + MA-I (`graspik model`: DH rows, mm and degrees) one hinge per DH row; for
+the UR5 + Allegro (`graspik model --urdf …`: general joints, an origin and an axis each) one
+body per joint with the joint's origin and a hinge (or slide) about its axis, the fingertips
+as sites. The MJCF is checked against graspik's forward kinematics before any timing. The
+grasps are `graspik gen --n N --seed S` (forward kinematics of random configurations, the
 paper's Section V protocol; the configurations that made them are not given to either solver).
 
 Both solvers get the same targets and the same success test: the mean fingertip objective
@@ -102,6 +106,66 @@ def mjcf(spec):
     return "".join(out)
 
 
+def rpy_quat(o):
+    """MJCF pos and quat of a general-form origin {xyz: mm, rpy: degrees}."""
+    if not o:
+        return "0 0 0", "1 0 0 0"
+    r, p_, y = (math.radians(v) for v in o.get("rpy", [0, 0, 0]))
+    cy, sy, cp, sp, cr, sr = math.cos(y), math.sin(y), math.cos(p_), math.sin(p_), math.cos(r), math.sin(r)
+    m = np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+    pos = np.array(o.get("xyz", [0, 0, 0]), dtype=float) / 1000.0
+    return " ".join(f"{v:.12g}" for v in pos), quat(m)
+
+
+def mjcf_general(spec):
+    """MJCF of a graspik model in the general form: a body per joint at its origin, a hinge or
+    slide about its axis, each finger's mount and end, the fingertips as sites."""
+    out = ['<mujoco model="graspik"><compiler angle="radian"/><option gravity="0 0 0"/><worldbody>']
+
+    def joint(name, j):
+        kind = j.get("type", "revolute")
+        lo, hi = (math.radians(j["min"]), math.radians(j["max"])) if kind == "revolute" else (j["min"] / 1000.0, j["max"] / 1000.0)
+        axis = " ".join(f"{v:.12g}" for v in j["axis"])
+        mj = "hinge" if kind == "revolute" else "slide"
+        return f'<joint name="{name}" type="{mj}" axis="{axis}" range="{lo:.12g} {hi:.12g}" limited="true"/>'
+
+    pos, q = rpy_quat(spec.get("base"))
+    out.append(f'<body name="base" pos="{pos}" quat="{q}">')
+    depth = 1
+    for j, row in enumerate(spec["arm"]):
+        pos, q = rpy_quat(row.get("origin"))
+        out.append(f'<body name="arm{j}" pos="{pos}" quat="{q}">{joint(f"arm{j}", row)}<geom type="sphere" size="0.01" mass="1"/>')
+        depth += 1
+    for k, f in enumerate(spec["fingers"]):
+        pos, q = rpy_quat(f.get("mount"))
+        out.append(f'<body name="f{k}_mount" pos="{pos}" quat="{q}">')
+        inner = 1
+        for i, row in enumerate(f["joints"]):
+            pos, q = rpy_quat(row.get("origin"))
+            out.append(f'<body name="f{k}_{i}" pos="{pos}" quat="{q}">{joint(f"f{k}_{i}", row)}<geom type="sphere" size="0.005" mass="0.1"/>')
+            inner += 1
+        pos, q = rpy_quat(f.get("end"))
+        out.append(f'<site name="tip{k}" pos="{pos}" quat="{q}"/>')
+        out.append("</body>" * inner)
+    out.append("</body>" * depth)
+    out.append("</worldbody></mujoco>")
+    return "".join(out)
+
+
+ROBOTS = {
+    "rx90-mai": [],
+    "ur5-allegro": [
+        "--urdf", "robots/ur5/ur5.urdf",
+        "--attach", "robots/allegro_hand_right/allegro_hand_description_right.urdf",
+        "--at", "ee_link", "--mount", "0,0,0,0,90,0", "--continuous-range", "360",
+    ],
+}
+
+
 def objective(data, model, targets):
     f = 0.0
     for k, (p_star, r_star) in enumerate(targets):
@@ -117,25 +181,32 @@ def main():
     ap.add_argument("--n", type=int, default=200)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--graspik", default="target/release/graspik")
+    ap.add_argument("--robot", default="rx90-mai", choices=sorted(ROBOTS))
     a = ap.parse_args()
     if a.n < 1:
         sys.exit("--n must be at least 1")
-    spec = json.loads(subprocess.check_output([a.graspik, "model"], stderr=subprocess.DEVNULL))
+    spec = json.loads(subprocess.check_output([a.graspik, "model", *ROBOTS[a.robot]], stderr=subprocess.DEVNULL))
+    general = "wrist" not in spec
     with tempfile.TemporaryDirectory() as tmp:
+        mfile = os.path.join(tmp, "model.json")
+        json.dump(spec, open(mfile, "w"))
         gfile = os.path.join(tmp, "grasps.json")
-        subprocess.check_call([a.graspik, "gen", "--n", str(a.n), "--seed", str(a.seed), "-o", gfile])
+        subprocess.check_call([a.graspik, "gen", "--model", mfile, "--n", str(a.n), "--seed", str(a.seed), "-o", gfile])
         grasps = json.load(open(gfile))["grasps"]
         truth = [g.pop("joints_deg") for g in grasps]  # kept from both solvers; checks the MJCF
         json.dump({"grasps": grasps}, open(gfile, "w"))
-        ours = [json.loads(l) for l in subprocess.check_output([a.graspik, "solve", "--solver", "fast", "--threads", "1", gfile], text=True).splitlines()]
+        ours = [json.loads(l) for l in subprocess.check_output([a.graspik, "solve", "--model", mfile, "--solver", "fast", "--threads", "1", gfile], text=True).splitlines()]
 
-    model = mujoco.MjModel.from_xml_string(mjcf(spec))
+    model = mujoco.MjModel.from_xml_string(mjcf_general(spec) if general else mjcf(spec))
+    # graspik's joint values are degrees, or mm for a prismatic joint; MuJoCo's radians or m.
+    kinds = [j.get("type", "revolute") for j in spec["arm"]] + [j.get("type", "revolute") for f in spec["fingers"] for j in f["joints"]] if general else []
+    to_qpos = lambda q: np.array([v / 1000.0 if k == "prismatic" else math.radians(v) for v, k in zip(q, kinds)]) if general else np.radians(q)
     data = mujoco.MjData(model)
     q_mid = 0.5 * (model.jnt_range[:, 0] + model.jnt_range[:, 1])
     # The MJCF against graspik's FK: at the configuration that made each grasp, MuJoCo's
     # fingertip sites must sit on the grasp's targets.
     for g, q_deg in zip(grasps[:20], truth):
-        data.qpos[:] = np.radians(q_deg)
+        data.qpos[:] = to_qpos(q_deg)
         mujoco.mj_kinematics(model, data)
         t = [(np.array(tp["position"]), np.array(tp["rotation"])) for tp in g["fingertips"]]
         f = objective(data, model, t)
@@ -154,7 +225,7 @@ def main():
             tasks[k].set_target(mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(r), p / 1000.0))
         t0 = time.perf_counter()
         found, its = False, 0
-        arm = len(spec["arm"]) + 1
+        arm = len(spec["arm"]) + (0 if general else 1)
         for trial in range(TRIALS):
             q0 = q_mid.copy()
             if trial > 0:
@@ -178,7 +249,7 @@ def main():
         ("graspik fast (Rust, native)", sum(l["found"] for l in ours), med([l["iterations"] for l in ours]), med(ours_ms), sorted(ours_ms)[int(0.95 * (len(ours_ms) - 1))]),
         (f"mink {version('mink')} (DAQP, restarts)", sum(t["found"] for t in theirs), med([t["iterations"] for t in theirs]), med([t["ms"] for t in theirs]), sorted(t["ms"] for t in theirs)[int(0.95 * (len(theirs) - 1))]),
     ]
-    print(f"{a.n} grasps, seed {a.seed}, success F < {EPS} (L = {L_MM} mm), one thread")
+    print(f"{spec.get('name') or a.robot}: {a.n} grasps, seed {a.seed}, success F < {EPS} (L = {L_MM} mm), one thread")
     print(f"{'solver':32} {'found':>10} {'its median':>11} {'ms median':>10} {'ms p95':>9}")
     for name, found, its, ms, p95 in rows:
         print(f"{name:32} {found:>5}/{a.n:<4} {its:>11} {ms:>10.3f} {p95:>9.2f}")
