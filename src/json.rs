@@ -14,6 +14,43 @@ pub fn parse_strict(text: &str) -> Result<Value> {
     Ok(v.0)
 }
 
+/// `value` as pretty JSON (two-space indent), with every array of plain numbers on one line
+/// (`"xyz": [0.0, 135.85, 0.0]`), which is how people read positions and axes.
+pub fn to_pretty<T: serde::Serialize>(value: &T) -> String {
+    let text = serde_json::to_string_pretty(value).expect("plain data serialises");
+    let lines: Vec<&str> = text.lines().collect();
+    let number = |l: &str| {
+        let t = l.trim().trim_end_matches(',');
+        !t.is_empty() && t.parse::<f64>().is_ok()
+    };
+    let mut out = String::with_capacity(text.len());
+    let mut i = 0;
+    while i < lines.len() {
+        let line = lines[i];
+        if line.ends_with('[') {
+            // The numbers up to the closing bracket, if that is all there is.
+            let end = (i + 1..lines.len()).find(|&j| !number(lines[j]));
+            if let Some(j) = end.filter(|&j| j > i + 1 && lines[j].trim_start().starts_with(']')) {
+                let items: Vec<&str> = lines[i + 1..j]
+                    .iter()
+                    .map(|l| l.trim().trim_end_matches(','))
+                    .collect();
+                out.push_str(line);
+                out.push_str(&items.join(", "));
+                out.push_str(lines[j].trim_start());
+                out.push('\n');
+                i = j + 1;
+                continue;
+            }
+        }
+        out.push_str(line);
+        out.push('\n');
+        i += 1;
+    }
+    out.pop();
+    out
+}
+
 /// What a value is, for error messages: `an object`, `an array of 3`, `"text"`, `12`.
 #[must_use]
 pub fn kind(v: Option<&Value>) -> String {
@@ -88,6 +125,16 @@ impl<'de> Visitor<'de> for StrictVisitor {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn number_arrays_go_on_one_line_and_the_json_reads_back() {
+        let v = serde_json::json!({"a": [1.5, -2, 3e-9], "b": [{"c": [0, 1]}, "x"], "e": [], "n": [[1, 2], [3]]});
+        let text = to_pretty(&v);
+        assert!(text.contains("\"a\": [1.5, -2, 3e-9]"), "{text}");
+        assert!(text.contains("\"c\": [0, 1]"), "{text}");
+        assert!(text.contains("[1, 2]") && text.contains("[3]"), "{text}");
+        assert_eq!(parse_strict(&text).unwrap(), v);
+    }
 
     #[test]
     fn duplicated_keys_are_refused_with_their_place() {

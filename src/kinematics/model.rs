@@ -573,7 +573,7 @@ impl HandArm {
     /// The model as pretty JSON (mm, degrees).
     #[must_use]
     pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(&self.spec).expect("plain data serialises")
+        crate::json::to_pretty(&self.spec)
     }
 
     /// Parses and validates a JSON model (mm, degrees), in DH form (with `"wrist"`) or in the
