@@ -71,7 +71,7 @@ pub struct RobotArgs {
     /// The link the model starts at (default: the URDF's root link).
     #[arg(long, value_name = "LINK")]
     pub root: Option<String>,
-    /// Range of continuous joints: [-DEG, +DEG].
+    /// Range of continuous joints: [-DEG, +DEG] (default 180).
     #[arg(long, value_name = "DEG")]
     pub continuous_range: Option<f64>,
     /// Where `package://NAME/...` mesh paths point: DIR/... (or DIR/NAME/...).
