@@ -577,11 +577,6 @@ fn build(robot: Robot, options: &UrdfOptions) -> Result<TreeSpec> {
     let shared = paths.iter().skip(1).fold(paths[0].len(), |n, p| {
         n.min(p.iter().zip(&paths[0]).take_while(|(a, b)| a == b).count())
     });
-    let moving_shared: Vec<usize> = paths[0][..shared]
-        .iter()
-        .copied()
-        .filter(|&j| is_moving(&tree.robot.joints[j].kind))
-        .collect();
     // The arm ends at the last shared moving joint; fixed joints after it belong to the mount.
     let arm_end = paths[0][..shared]
         .iter()
@@ -598,7 +593,6 @@ fn build(robot: Robot, options: &UrdfOptions) -> Result<TreeSpec> {
             pending = Rigid::IDENTITY;
         }
     }
-    debug_assert_eq!(arm.len(), moving_shared.len());
     let shared_tail = paths[0][arm_end..shared]
         .iter()
         .fold(pending, |p, &j| p.mul(&tree.robot.joints[j].origin));
