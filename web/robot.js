@@ -166,7 +166,9 @@ export function attachRobot($, demo, hooks) {
     api.busy = true;
     try {
       if (name === 'rx90-mai') {
+        // The paper's robot, with its opening scene (the box of the page's first view).
         demo.loadModel(new (await import('./pkg/graspik.js')).Model().toJson());
+        demo.resetScene();
         api.loaded = 'Stäubli RX90 + MA-I';
         hooks.modelChanged();
         describe(api.loaded);

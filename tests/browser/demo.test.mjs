@@ -423,6 +423,13 @@ async function runBackend(browserName, url) {
     const still = await page.evaluate(() => window.graspik.model.dof);
     check(/joint "j"/.test(badErr || '') && /nowhere/.test(badErr || '') && still === 34, `a bad URDF is refused by name ("${(badErr || '').slice(0, 80)}"), the robot stays`);
 
+    // And back to the paper's robot, with its opening scene.
+    await page.selectOption('#robot-example', 'rx90-mai');
+    await page.click('#robot-load-example');
+    const back = await waitFor(page, () => { const s = window.graspik.state(); return !window.graspik.robot.busy && window.graspik.model.dof === 34 && window.graspik.model.armDof === 6 && s.status === 'found' && s.atEnd && !window.graspik.model.tips.some(Boolean); }, null, 60000, 'the RX90 + MA-I example');
+    const backName = await page.evaluate(() => window.graspik.model.name);
+    check(back && /RX90/.test(backName), `the built-in RX90 + MA-I example loads again and its opening grasp is solved (${backName})`);
+
     const panics = logs.filter((l) => /panicked|pageerror/.test(l));
     check(panics.length === 0, `no panics or page errors (${panics.slice(0, 2).join(' | ')})`);
   } catch (e) {
