@@ -51,6 +51,35 @@ pub fn to_pretty<T: serde::Serialize>(value: &T) -> String {
     out
 }
 
+/// `v` is an object or absent, or the model error at `at` says what it is instead.
+pub(crate) fn expect_object(v: Option<&Value>, at: &str) -> Result<()> {
+    match v {
+        Some(Value::Object(_)) | None => Ok(()),
+        other => Err(Error::model(
+            at,
+            format!("expected an object, got {}", kind(other)),
+        )),
+    }
+}
+
+/// `v` is an array of objects or absent (then empty): its items, or the model error at `at`
+/// (or `at[i]`) says what is there instead.
+pub(crate) fn expect_objects<'a>(v: Option<&'a Value>, at: &str) -> Result<&'a [Value]> {
+    match v {
+        Some(Value::Array(items)) => {
+            for (i, x) in items.iter().enumerate() {
+                expect_object(Some(x), &format!("{at}[{i}]"))?;
+            }
+            Ok(items)
+        }
+        None => Ok(&[]),
+        other => Err(Error::model(
+            at,
+            format!("expected an array, got {}", kind(other)),
+        )),
+    }
+}
+
 /// What a value is, for error messages: `an object`, `an array of 3`, `"text"`, `12`.
 #[must_use]
 pub fn kind(v: Option<&Value>) -> String {

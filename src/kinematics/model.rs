@@ -65,6 +65,37 @@ pub enum JointKind {
     Prismatic,
 }
 
+impl JointKind {
+    /// The motion by `q` (radians or mm) along the z axis, then `fixed`: `Rz(q)·fixed` or
+    /// `Tz(q)·fixed`.
+    #[inline]
+    #[must_use]
+    pub fn then(self, q: f32, fixed: &Pose) -> Pose {
+        match self {
+            JointKind::Revolute => Pose::rz_then(q, fixed),
+            JointKind::Prismatic => Pose::tz_then(q, fixed),
+        }
+    }
+
+    /// A value of this kind in the interfaces' units: degrees (revolute) or mm (prismatic).
+    #[must_use]
+    pub fn to_unit(self, v: f32) -> f32 {
+        match self {
+            JointKind::Revolute => v.to_degrees(),
+            JointKind::Prismatic => v,
+        }
+    }
+
+    /// The inverse of [`JointKind::to_unit`].
+    #[must_use]
+    pub fn from_unit(self, v: f32) -> f32 {
+        match self {
+            JointKind::Revolute => v.to_radians(),
+            JointKind::Prismatic => v,
+        }
+    }
+}
+
 /// One link of the forward kinematics in the form of eq. (1): the joint's motion along the z
 /// axis of its frame by `q + offset`, then the constant transform `fixed` to the next frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,10 +115,7 @@ impl Link {
     #[inline]
     #[must_use]
     pub fn transform(&self, q: f32) -> Pose {
-        match self.kind {
-            JointKind::Revolute => Pose::rz_then(q + self.offset, &self.fixed),
-            JointKind::Prismatic => Pose::tz_then(q + self.offset, &self.fixed),
-        }
+        self.kind.then(q + self.offset, &self.fixed)
     }
 }
 
@@ -97,12 +125,10 @@ impl Link {
 pub struct Joint {
     /// Display name, e.g. `θ7` or a URDF joint's name.
     pub name: String,
-    /// Rotation or translation along the z axis of its frame.
-    pub kind: JointKind,
     /// The joint's DH row, for a model given in DH form.
     pub dh: Option<DhRow>,
-    /// The constant part of its link (identity for the last arm joint, whose constant part
-    /// differs per finger: [`Finger::mount`]).
+    /// Its link: how it moves (`link.kind`) and the constant part after it (identity for the
+    /// last arm joint, whose constant part differs per finger: [`Finger::mount`]).
     pub link: Link,
     /// Lower limit (radians or mm).
     pub min: f32,
@@ -270,7 +296,7 @@ impl HandArm {
             .take(a.saturating_sub(1))
             .map(|j| j.link)
             .collect();
-        let wrist_kind = arm.last().map_or(JointKind::Revolute, |j| j.kind);
+        let wrist_kind = arm.last().map_or(JointKind::Revolute, |j| j.link.kind);
         let links_fingers = fingers
             .iter()
             .map(|f| {
@@ -288,7 +314,7 @@ impl HandArm {
         for j in &arm {
             lo.push(j.min);
             hi.push(j.max);
-            kinds.push(j.kind);
+            kinds.push(j.link.kind);
             virtuals.push(j.is_virtual);
         }
         let (mut starts, mut owner) = (Vec::with_capacity(fingers.len()), Vec::new());
@@ -297,7 +323,7 @@ impl HandArm {
             for (j, jt) in f.joints.iter().enumerate() {
                 lo.push(jt.min);
                 hi.push(jt.max);
-                kinds.push(jt.kind);
+                kinds.push(jt.link.kind);
                 virtuals.push(jt.is_virtual);
                 owner.push((k, j));
             }
@@ -415,10 +441,7 @@ impl HandArm {
     pub fn to_units(&self, q: &[f32]) -> Vec<f32> {
         q.iter()
             .zip(&self.kinds)
-            .map(|(&v, k)| match k {
-                JointKind::Revolute => v.to_degrees(),
-                JointKind::Prismatic => v,
-            })
+            .map(|(&v, k)| k.to_unit(v))
             .collect()
     }
 
@@ -428,20 +451,14 @@ impl HandArm {
     pub fn from_units(&self, v: &[f32]) -> Vec<f32> {
         v.iter()
             .enumerate()
-            .map(|(i, &x)| match self.kinds.get(i) {
-                Some(JointKind::Prismatic) => x,
-                _ => x.to_radians(),
-            })
+            .map(|(i, &x)| self.kinds.get(i).map_or(x.to_radians(), |k| k.from_unit(x)))
             .collect()
     }
 
     /// One joint-vector value in the interfaces' units (degrees or mm).
     #[must_use]
     pub fn to_unit(&self, i: usize, v: f32) -> f32 {
-        match self.kinds[i] {
-            JointKind::Revolute => v.to_degrees(),
-            JointKind::Prismatic => v,
-        }
+        self.kinds[i].to_unit(v)
     }
 
     /// The middle of every range: arm and fingers at mid-range.
@@ -523,11 +540,7 @@ impl HandArm {
         if a == 0 {
             return arm[0];
         }
-        let motion = match self.arm[a - 1].kind {
-            JointKind::Revolute => Pose::rz_then(q[a - 1], &Pose::IDENTITY),
-            JointKind::Prismatic => Pose::tz_then(q[a - 1], &Pose::IDENTITY),
-        };
-        arm[a - 1].mul(&motion)
+        arm[a - 1].mul(&self.arm[a - 1].link.kind.then(q[a - 1], &Pose::IDENTITY))
     }
 
     /// Forward kinematics of finger `k`'s frames only, given the arm frames.
@@ -678,43 +691,21 @@ pub struct HandArmSpec {
 /// Objects where the format documents objects (serde alone would read an array by field
 /// order: `"wrist": [90, 100, 5]` as α, a, d).
 fn require_shape(v: &serde_json::Value) -> Result<()> {
-    use crate::json::kind;
-    let object = |v: Option<&serde_json::Value>, at: &str| -> Result<()> {
-        match v {
-            Some(serde_json::Value::Object(_)) | None => Ok(()),
-            other => Err(Error::model(
-                at,
-                format!("expected an object, got {}", kind(other)),
-            )),
-        }
-    };
-    let objects = |v: Option<&serde_json::Value>, at: &str| -> Result<()> {
-        match v {
-            Some(serde_json::Value::Array(items)) => items
-                .iter()
-                .enumerate()
-                .try_for_each(|(i, x)| object(Some(x), &format!("{at}[{i}]"))),
-            None => Ok(()),
-            other => Err(Error::model(
-                at,
-                format!("expected an array, got {}", kind(other)),
-            )),
-        }
-    };
+    use crate::json::{expect_object, expect_objects, kind};
     if !v.is_object() {
         return Err(Error::model(
             "",
             format!("a model is a JSON object, got {}", kind(Some(v))),
         ));
     }
-    objects(v.get("arm"), "arm")?;
-    object(v.get("wrist"), "wrist")?;
-    objects(v.get("fingers"), "fingers")?;
-    if let Some(serde_json::Value::Array(fingers)) = v.get("fingers") {
-        for (k, f) in fingers.iter().enumerate() {
-            object(f.get("wrist"), &format!("fingers[{k}].wrist"))?;
-            objects(f.get("joints"), &format!("fingers[{k}].joints"))?;
-        }
+    expect_objects(v.get("arm"), "arm")?;
+    expect_object(v.get("wrist"), "wrist")?;
+    for (k, f) in expect_objects(v.get("fingers"), "fingers")?
+        .iter()
+        .enumerate()
+    {
+        expect_object(f.get("wrist"), &format!("fingers[{k}].wrist"))?;
+        expect_objects(f.get("joints"), &format!("fingers[{k}].joints"))?;
     }
     Ok(())
 }
@@ -782,7 +773,6 @@ impl JointSpec {
             } else {
                 self.name.clone()
             },
-            kind: JointKind::Revolute,
             dh: Some(dh),
             link: dh.link(),
             min,
@@ -857,7 +847,6 @@ impl HandArmSpec {
             } else {
                 self.wrist.name.clone()
             },
-            kind: JointKind::Revolute,
             dh: None,
             link: Link {
                 kind: JointKind::Revolute,

@@ -90,7 +90,7 @@ fn link_reach(link: &Link, travel: f32) -> f32 {
 }
 
 fn travel(j: &Joint) -> f32 {
-    match j.kind {
+    match j.link.kind {
         JointKind::Revolute => 0.0,
         JointKind::Prismatic => j.min.abs().max(j.max.abs()),
     }

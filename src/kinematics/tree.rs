@@ -329,33 +329,8 @@ pub struct TreeSpec {
 /// Objects where the general form documents objects and arrays where it documents arrays, so
 /// that the error names the field (`arm: expected an array, got a number`).
 fn require_shape(v: &serde_json::Value) -> Result<()> {
-    use crate::json::kind;
-    use serde_json::Value;
-    fn object(v: Option<&Value>, at: &str) -> Result<()> {
-        match v {
-            Some(Value::Object(_)) | None => Ok(()),
-            other => Err(Error::model(
-                at,
-                format!("expected an object, got {}", kind(other)),
-            )),
-        }
-    }
-    fn objects<'a>(v: Option<&'a Value>, at: &str) -> Result<&'a [Value]> {
-        match v {
-            Some(Value::Array(items)) => {
-                for (i, x) in items.iter().enumerate() {
-                    object(Some(x), &format!("{at}[{i}]"))?;
-                }
-                Ok(items)
-            }
-            None => Ok(&[]),
-            other => Err(Error::model(
-                at,
-                format!("expected an array, got {}", kind(other)),
-            )),
-        }
-    }
-    let joints = |items: &[Value], at: &str| -> Result<()> {
+    use crate::json::{expect_object as object, expect_objects as objects};
+    let joints = |items: &[serde_json::Value], at: &str| -> Result<()> {
         for (i, j) in items.iter().enumerate() {
             object(j.get("origin"), &format!("{at}[{i}].origin"))?;
         }
@@ -419,10 +394,7 @@ impl AxisJointSpec {
                 ),
             ));
         }
-        let (min, max) = match self.kind {
-            JointKind::Revolute => (lo.to_radians(), hi.to_radians()),
-            JointKind::Prismatic => (lo, hi),
-        };
+        let (min, max) = (self.kind.from_unit(lo), self.kind.from_unit(hi));
         Ok(Checked {
             joint: Joint {
                 name: if self.name.is_empty() {
@@ -430,7 +402,6 @@ impl AxisJointSpec {
                 } else {
                     self.name.clone()
                 },
-                kind: self.kind,
                 dh: None,
                 link: Link {
                     kind: self.kind,

@@ -18,7 +18,7 @@ use std::collections::{HashMap, HashSet};
 
 use glam::{DMat3, DVec3};
 
-use super::model::JointKind;
+use super::model::{HandArm, JointKind};
 use super::tree::{
     AxisJointSpec, ContactSpec, FrameRef, GeometrySpec, LinkSpec, OriginSpec, Rigid,
     TreeFingerSpec, TreeSpec, VisualSpec,
@@ -70,6 +70,15 @@ pub struct Mount {
 /// last real joint's axis from the finger's outward direction, the second tilts it towards
 /// that axis, the third is the roll about the normal.
 pub const CONTACT_RANGES_DEG: [(f64, f64); 3] = [(-120.0, 120.0), (-90.0, 90.0), (-180.0, 180.0)];
+
+/// The widest range continuous joints may be given, `[−R, +R]` (degrees).
+pub const MAX_CONTINUOUS_RANGE_DEG: f64 = 3600.0;
+
+/// Whether `deg` is a range continuous joints may be given: in (0°, 3600°].
+#[must_use]
+pub fn continuous_range_ok(deg: f64) -> bool {
+    deg.is_finite() && deg > 0.0 && deg <= MAX_CONTINUOUS_RANGE_DEG
+}
 
 /// One joint as the importer sees it (every robot's, the hand's renamed on a clash).
 #[derive(Clone, Debug)]
@@ -440,6 +449,13 @@ pub fn from_urdf_mounted(
     mount: &Mount,
     options: &UrdfOptions,
 ) -> Result<TreeSpec> {
+    let numbers = mount.xyz_mm.iter().chain(&mount.rpy_deg);
+    if let Some(i) = numbers.clone().position(|v| !v.is_finite()) {
+        return Err(Error::params(
+            format!("mount[{i}]"),
+            "the mount's x, y, z, roll, pitch, yaw must be finite",
+        ));
+    }
     build(mounted(robot(arm)?, robot(hand)?, mount)?, options)
 }
 
@@ -492,14 +508,11 @@ fn check_limit(at: &str, lower: f64, upper: f64) -> Result<()> {
 
 /// Builds the model: arm, fingers, contacts, links for display.
 fn build(robot: Robot, options: &UrdfOptions) -> Result<TreeSpec> {
-    if !options.continuous_range_deg.is_finite()
-        || options.continuous_range_deg <= 0.0
-        || options.continuous_range_deg > 3600.0
-    {
+    if !continuous_range_ok(options.continuous_range_deg) {
         return Err(Error::params(
             "continuous_range",
             format!(
-                "the range of continuous joints must be in (0°, 3600°], got {}",
+                "the range of continuous joints must be in (0°, {MAX_CONTINUOUS_RANGE_DEG}°], got {}",
                 options.continuous_range_deg
             ),
         ));
@@ -583,32 +596,14 @@ fn build(robot: Robot, options: &UrdfOptions) -> Result<TreeSpec> {
         .rposition(|&j| is_moving(&tree.robot.joints[j].kind))
         .map_or(0, |i| i + 1);
 
-    let mut arm = Vec::new();
-    let mut pending = Rigid::IDENTITY;
-    for &j in &paths[0][..arm_end] {
-        let jt = &tree.robot.joints[j];
-        pending = pending.mul(&jt.origin);
-        if is_moving(&jt.kind) {
-            arm.push(axis_joint(jt, &pending, options)?);
-            pending = Rigid::IDENTITY;
-        }
-    }
+    let (arm, pending) = moving_joints(&tree, &paths[0][..arm_end], options)?;
     let shared_tail = paths[0][arm_end..shared]
         .iter()
         .fold(pending, |p, &j| p.mul(&tree.robot.joints[j].origin));
 
     let mut fingers = Vec::with_capacity(tips.len());
     for (tip, path) in tips.iter().zip(&paths) {
-        let mut joints = Vec::new();
-        let mut pending = Rigid::IDENTITY;
-        for &j in &path[shared..] {
-            let jt = &tree.robot.joints[j];
-            pending = pending.mul(&jt.origin);
-            if is_moving(&jt.kind) {
-                joints.push(axis_joint(jt, &pending, options)?);
-                pending = Rigid::IDENTITY;
-            }
-        }
+        let (mut joints, pending) = moving_joints(&tree, &path[shared..], options)?;
         // The last moving joint of this chain (the arm's if the finger has none) and the fixed
         // transform from its moving frame to the tip link.
         let last = path
@@ -648,27 +643,40 @@ fn build(robot: Robot, options: &UrdfOptions) -> Result<TreeSpec> {
             contact,
         });
     }
-    // Joint names in the joint vector's order: arm, then each finger.
-    let names: Vec<String> = arm
-        .iter()
-        .map(|j: &AxisJointSpec| j.name.clone())
-        .chain(
-            fingers
-                .iter()
-                .flat_map(|f| f.joints.iter().map(|j| j.name.clone())),
-        )
-        .collect();
     let mut spec = TreeSpec {
         name: tree.robot.name.clone(),
         base: OriginSpec::default(),
         arm,
         fingers,
-        joint_names: names,
+        joint_names: Vec::new(),
         tips: tips.clone(),
         links: Vec::new(),
     };
-    spec.links = display_links(&tree, &root, &paths, shared, &spec)?;
+    // The model once, for what it derives: the joint vector's names and the links' frames.
+    let model = spec.build()?;
+    spec.joint_names = model.joint_names().to_vec();
+    spec.links = display_links(&tree, &root, &paths, shared, &model)?;
     Ok(spec)
+}
+
+/// The moving joints along `path` (joint indices, root first) as general joints, each with the
+/// fixed joints before it folded into its origin, and the fixed transform after the last one.
+fn moving_joints(
+    tree: &Tree,
+    path: &[usize],
+    options: &UrdfOptions,
+) -> Result<(Vec<AxisJointSpec>, Rigid)> {
+    let mut joints = Vec::new();
+    let mut pending = Rigid::IDENTITY;
+    for &j in path {
+        let jt = &tree.robot.joints[j];
+        pending = pending.mul(&jt.origin);
+        if is_moving(&jt.kind) {
+            joints.push(axis_joint(jt, &pending, options)?);
+            pending = Rigid::IDENTITY;
+        }
+    }
+    Ok((joints, pending))
 }
 
 /// A moving URDF joint as a general joint, its origin the fixed chain `origin` before it.
@@ -750,9 +758,8 @@ fn display_links(
     root: &str,
     paths: &[Vec<usize>],
     shared: usize,
-    spec: &TreeSpec,
+    model: &HandArm,
 ) -> Result<Vec<LinkSpec>> {
-    let model = spec.build()?;
     let zero = vec![0.0; model.dof()];
     let frames = model.forward(&zero);
     let a = model.arm_dof();

@@ -125,12 +125,6 @@ impl UrdfImportOptions {
             None => from_urdf(text, &options)?,
             Some(a) => {
                 let m = a.mount.unwrap_or([0.0; 6]);
-                if let Some(i) = m.iter().position(|v| !v.is_finite()) {
-                    return Err(Error::params(
-                        format!("attach.mount[{i}]"),
-                        "the mount's numbers must be finite",
-                    ));
-                }
                 let mount = Mount {
                     link: a.at.clone(),
                     xyz_mm: [m[0], m[1], m[2]],

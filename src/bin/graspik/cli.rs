@@ -391,13 +391,15 @@ pub fn import_urdf(
     robot: &RobotArgs,
     max_mb: u64,
 ) -> Result<HandArm, String> {
-    use graspik::kinematics::urdf::{from_urdf, from_urdf_mounted, Mount, UrdfOptions};
-    if let Some(r) = robot.continuous_range {
-        if !(r.is_finite() && r > 0.0 && r <= 3600.0) {
-            return Err(format!(
-                "--continuous-range must be in (0°, 3600°], got {r}"
-            ));
-        }
+    use graspik::kinematics::urdf::{
+        continuous_range_ok, from_urdf, from_urdf_mounted, Mount, UrdfOptions,
+        MAX_CONTINUOUS_RANGE_DEG,
+    };
+    // Checked here too, so that the message names the flag rather than the file.
+    if let Some(r) = robot.continuous_range.filter(|&r| !continuous_range_ok(r)) {
+        return Err(format!(
+            "--continuous-range must be in (0°, {MAX_CONTINUOUS_RANGE_DEG}°], got {r}"
+        ));
     }
     let options = UrdfOptions {
         tips: robot.tips.iter().map(|t| t.trim().to_string()).collect(),
