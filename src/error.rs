@@ -53,6 +53,14 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
+    /// A scene or a grasped object that cannot be used (a zero normal, a negative radius, an
+    /// unknown shape, ...).
+    Scene {
+        /// Path into the scene, e.g. `obstacles[2].box.size_mm[1]`.
+        at: String,
+        /// What is wrong there.
+        reason: String,
+    },
     /// Solver parameters out of their domain (L ≤ 0, ε ≤ 0, ...).
     Params {
         /// The parameter's name.
@@ -88,6 +96,12 @@ impl Error {
             reason: reason.into(),
         }
     }
+    pub(crate) fn scene(at: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Scene {
+            at: at.into(),
+            reason: reason.into(),
+        }
+    }
     pub(crate) fn params(at: impl Into<String>, reason: impl Into<String>) -> Self {
         Error::Params {
             at: at.into(),
@@ -111,6 +125,7 @@ impl Error {
             | Error::Joints { at, .. }
             | Error::Urdf { at, .. }
             | Error::Mesh { at, .. }
+            | Error::Scene { at, .. }
             | Error::Params { at, .. } => at,
         }
     }
@@ -150,6 +165,10 @@ impl Error {
                 at: join(at),
                 reason,
             },
+            Error::Scene { at, reason } => Error::Scene {
+                at: join(at),
+                reason,
+            },
             Error::Params { at, reason } => Error::Params {
                 at: join(at),
                 reason,
@@ -167,6 +186,7 @@ impl fmt::Display for Error {
             Error::Joints { at, reason } => ("invalid joints", at, reason),
             Error::Urdf { at, reason } => ("invalid URDF", at, reason),
             Error::Mesh { at, reason } => ("invalid mesh", at, reason),
+            Error::Scene { at, reason } => ("invalid scene", at, reason),
             Error::Params { at, reason } => ("invalid parameter", at, reason),
         };
         if at.is_empty() {

@@ -4,6 +4,7 @@
 //! The fingertip frame's z axis is the fingertip sphere's outward normal at the contact, so it
 //! points *into* the object, opposite the object's surface normal (`shared/paper/NOTES.md`).
 
+use crate::collision::Obstacle;
 use crate::error::{Error, Result};
 use crate::kinematics::{orthonormality_error, orthonormalize, HandArm, Pose};
 
@@ -23,6 +24,8 @@ pub const MAX_POSITION_MM: f32 = 1.0e6;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grasp {
     targets: Vec<Pose>,
+    /// The grasped object, which only the fingertip links may touch.
+    object: Option<Obstacle>,
 }
 
 impl Grasp {
@@ -38,7 +41,10 @@ impl Grasp {
         for (k, t) in targets.iter().enumerate() {
             out.push(check_target(t).map_err(|e| e.within(&format!("fingertips[{k}]")))?);
         }
-        Ok(Grasp { targets: out })
+        Ok(Grasp {
+            targets: out,
+            object: None,
+        })
     }
 
     /// The grasp that configuration `q` of `model` realises (forward kinematics).
@@ -46,6 +52,7 @@ impl Grasp {
     pub fn from_configuration(model: &HandArm, q: &[f32]) -> Grasp {
         Grasp {
             targets: model.fingertips(q),
+            object: None,
         }
     }
 
@@ -53,6 +60,20 @@ impl Grasp {
     #[must_use]
     pub fn targets(&self) -> &[Pose] {
         &self.targets
+    }
+
+    /// This grasp with the grasped `object` (checked against every link but the
+    /// fingertips' in a collision-aware solve).
+    #[must_use]
+    pub fn with_object(mut self, object: Option<Obstacle>) -> Grasp {
+        self.object = object;
+        self
+    }
+
+    /// The grasped object, if the grasp carries one.
+    #[must_use]
+    pub fn object(&self) -> Option<&Obstacle> {
+        self.object.as_ref()
     }
 
     /// Checks that the grasp has one target per finger of `model`.

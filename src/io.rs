@@ -8,6 +8,7 @@
 use glam::{Mat3, Vec3};
 use serde::Serialize;
 
+use crate::collision::{Collider, Obstacle};
 use crate::error::{Error, Result};
 use crate::grasp::{Grasp, MAX_POSITION_MM};
 use crate::json::{kind, parse_strict};
@@ -50,7 +51,18 @@ impl From<&Grasp> for GraspSpec {
 /// Parses one grasp `{"fingertips": [...]}`; errors name the field.
 pub fn parse_grasp(text: &str) -> Result<Grasp> {
     let v = parse_strict(text)?;
-    GraspSpec::from_value(&v)?.build()
+    grasp_of_value(&v)
+}
+
+/// One grasp from parsed JSON: its fingertips and, if given, its `"object"` (a sphere, box,
+/// capsule or cylinder, [`Obstacle::from_value`]).
+pub fn grasp_of_value(v: &serde_json::Value) -> Result<Grasp> {
+    let grasp = GraspSpec::from_value(v)?.build()?;
+    let object = match v.get("object") {
+        None | Some(serde_json::Value::Null) => None,
+        Some(o) => Some(Obstacle::from_value(o, "object", false)?),
+    };
+    Ok(grasp.with_object(object))
 }
 
 impl GraspSpec {
@@ -109,11 +121,7 @@ pub fn parse_grasp_file(text: &str) -> Result<Vec<Result<Grasp>>> {
     Ok(grasps
         .iter()
         .enumerate()
-        .map(|(i, v)| {
-            GraspSpec::from_value(v)
-                .and_then(|s| s.build())
-                .map_err(|e| e.within(&format!("grasps[{i}]")))
-        })
+        .map(|(i, v)| grasp_of_value(v).map_err(|e| e.within(&format!("grasps[{i}]"))))
         .collect())
 }
 
@@ -224,6 +232,12 @@ pub enum AnswerLine {
         /// Why an unreachable grasp is (the fingers, the distance and the bound, mm).
         #[serde(skip_serializing_if = "Option::is_none")]
         reason: Option<String>,
+        /// With a scene or object: the smallest signed distance over the checked pairs (mm).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        clearance_mm: Option<f32>,
+        /// With a scene or object: the closest pair, `[link, obstacle or link]`.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        closest: Option<[String; 2]>,
         /// Time of the solve (µs), where measured.
         #[serde(skip_serializing_if = "Option::is_none")]
         micros: Option<u64>,
@@ -258,6 +272,8 @@ impl AnswerLine {
             objective: sol.objective,
             ended: (!sol.found).then(|| sol.ended.name()),
             reason: sol.ended.reason().map(str::to_string),
+            clearance_mm: sol.clearance_mm,
+            closest: sol.closest.clone(),
             micros,
         }
     }
@@ -305,12 +321,25 @@ pub fn solve_grasp(
     start: Start,
     budget: Option<(f64, fn() -> f64)>,
 ) -> Result<Solution> {
+    solve_grasp_in(model, index, grasp, config, start, budget, None)
+}
+
+/// [`solve_grasp`] in a scene: collision-free answers only ([`SolverConfig::solve_in`]).
+pub fn solve_grasp_in(
+    model: &crate::HandArm,
+    index: usize,
+    grasp: Result<Grasp>,
+    config: &SolverConfig,
+    start: Start,
+    budget: Option<(f64, fn() -> f64)>,
+    collider: Option<&std::sync::Arc<Collider>>,
+) -> Result<Solution> {
     grasp.and_then(|g| {
         let deadline = budget
             .map(|(ms, clock)| Deadline::after_ms(ms, clock))
             .transpose()?;
         config
-            .solve_within(model, &g, start, deadline.as_ref())
+            .solve_in(model, &g, start, collider, deadline.as_ref())
             .map_err(|e| e.within(&format!("grasps[{index}]")))
     })
 }
@@ -325,6 +354,7 @@ pub struct SolveEach<'a> {
     budget: Option<(f64, fn() -> f64)>,
     grasps: std::iter::Enumerate<std::vec::IntoIter<Result<Grasp>>>,
     previous: Option<Vec<f32>>,
+    collider: Option<std::sync::Arc<Collider>>,
 }
 
 impl<'a> SolveEach<'a> {
@@ -343,7 +373,15 @@ impl<'a> SolveEach<'a> {
             budget: None,
             grasps: grasps.into_iter().enumerate(),
             previous: None,
+            collider: None,
         }
+    }
+
+    /// Each solve collision-free in `collider`'s scene (with each grasp's object).
+    #[must_use]
+    pub fn in_scene(mut self, collider: Option<std::sync::Arc<Collider>>) -> SolveEach<'a> {
+        self.collider = collider;
+        self
     }
 
     /// Each solve within `budget_ms` of wall-clock time on `clock` (ms); the error names
@@ -364,7 +402,15 @@ impl Iterator for SolveEach<'_> {
             (Some(q), true) => Start::From(q.clone()),
             _ => Start::Sequence,
         };
-        let solved = solve_grasp(self.model, i, grasp, &self.config, start, self.budget);
+        let solved = solve_grasp_in(
+            self.model,
+            i,
+            grasp,
+            &self.config,
+            start,
+            self.budget,
+            self.collider.as_ref(),
+        );
         if let Ok(sol) = &solved {
             self.previous = Some(sol.joints.clone());
         }

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod collision;
 pub mod demo;
 pub mod error;
 pub mod experiment;

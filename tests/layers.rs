@@ -7,8 +7,9 @@
 //! render   (wgpu only)               → demo, kinematics, error
 //! demo     (GPU-free page state)     → solver, grasp, kinematics, error
 //! io, experiment                     → solver, grasp, kinematics, error
-//! solver                             → grasp, kinematics, error
-//! grasp                              → kinematics, error
+//! solver                             → grasp, collision, kinematics, error
+//! grasp                              → collision (the grasped object), kinematics, error
+//! collision (bodies, scenes, parry3d) → kinematics, json, error
 //! kinematics                         → json (strict reading), error
 //! ```
 #![cfg(not(target_arch = "wasm32"))]
@@ -22,15 +23,24 @@ fn allowed(layer: &str) -> &'static [&'static str] {
         "error" => &[],
         "json" => &["error"],
         "kinematics" => &["error", "json"],
-        "grasp" => &["error", "kinematics"],
-        "solver" => &["error", "kinematics", "grasp"],
-        "io" | "experiment" => &["error", "json", "kinematics", "grasp", "solver"],
-        "demo" => &["error", "kinematics", "grasp", "solver"],
+        "collision" => &["error", "json", "kinematics"],
+        "grasp" => &["error", "kinematics", "collision"],
+        "solver" => &["error", "kinematics", "collision", "grasp"],
+        "io" | "experiment" => &[
+            "error",
+            "json",
+            "kinematics",
+            "collision",
+            "grasp",
+            "solver",
+        ],
+        "demo" => &["error", "kinematics", "collision", "grasp", "solver"],
         "render" => &["error", "kinematics", "demo"],
         "wasm" => &[
             "error",
             "json",
             "kinematics",
+            "collision",
             "grasp",
             "solver",
             "io",

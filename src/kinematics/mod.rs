@@ -1,6 +1,7 @@
 //! Kinematics layer: DH rows and general joints, the hand-arm tree, forward kinematics, reach
 //! bounds and the preset.
 
+mod links;
 mod model;
 mod pose;
 mod preset;
@@ -9,6 +10,10 @@ mod tree;
 #[cfg(feature = "urdf")]
 pub mod urdf;
 
+pub use links::{
+    check_link_radius, cover_points, default_links, with_radii, CollisionSpec, ShapeSpec,
+    DEFAULT_LINK_RADIUS_MM,
+};
 pub use model::{
     Contact, DhRow, DhSpec, Finger, FingerSpec, HandArm, HandArmSpec, Joint, JointKind, JointSpec,
     Link, ModelSpec, TreeFrames, WristSpec, MAX_CHAIN_JOINTS, MAX_DOF, MAX_FINGERS,

@@ -686,6 +686,10 @@ pub struct HandArmSpec {
     pub wrist: WristSpec,
     /// The fingers.
     pub fingers: Vec<FingerSpec>,
+    /// The links' collision geometry (frames as in the general form's `links`); none given:
+    /// the collision layer makes capsules along the DH rows ([`super::links::default_links`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub links: Vec<super::tree::LinkSpec>,
 }
 
 /// Objects where the format documents objects (serde alone would read an array by field
@@ -903,6 +907,8 @@ impl HandArmSpec {
                 contact,
             });
         }
+        let sizes: Vec<usize> = fingers.iter().map(|f| f.joints.len()).collect();
+        super::links::check_links(&self.links, &sizes, a)?;
         Ok(HandArm::assemble(Parts {
             name: self.name.clone(),
             base: Pose::IDENTITY,

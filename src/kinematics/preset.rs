@@ -1,7 +1,31 @@
 //! The paper's appendix: the Stäubli RX90 arm and the four-finger MA-I hand, with the
 //! conventions of `shared/paper/NOTES.md` (δ = (0, 0, 0, −33.7°), finger 2's a8 = 0 as printed).
 
+use super::links::{default_links, with_radii, CollisionSpec};
 use super::model::{DhSpec, FingerSpec, HandArm, HandArmSpec, JointSpec, WristSpec};
+
+/// Collision radii (mm) of the RX90 + MA-I's capsules along its DH rows. The lengths are the
+/// appendix's (a2 = 450, d4 = 450, the MA-I's 276 mm wrist-to-finger rows and 76/56/40 mm
+/// phalanges). The radii are our estimate of the outline, rounded up (conservative): the
+/// RX90's upper arm and forearm castings are roughly 160 and 120 mm across, its wrist about
+/// 90 mm; the MA-I's phalanges about 20 mm wide, its fingertip spheres the 15 mm of θ13's row.
+/// They are not taken from a Stäubli or MA-I drawing.
+fn rx90_mai_radius(link: &str) -> Option<f64> {
+    Some(match link {
+        "base" => 110.0,
+        "θ1" => 100.0,
+        "θ2" => 80.0,
+        "θ3" => 70.0,
+        "θ4" => 60.0,
+        "θ5" => 45.0,
+        "θ6" => 40.0,
+        _ => 10.0,
+    })
+}
+
+/// The RX90's base column below the shoulder (frame 0, z up): 420 mm high, the height of the
+/// RX90's shoulder axis above its mounting face, as a capsule of radius 110 mm.
+pub const RX90_SHOULDER_HEIGHT_MM: f64 = 420.0;
 
 /// One appendix column: `(α°, a mm, d mm, min°, max°)`.
 type Column = (f64, f64, f64, f64, f64);
@@ -96,9 +120,28 @@ fn joint(name: String, (alpha, a, d, min, max): Column) -> JointSpec {
     }
 }
 
-/// The RX90 + MA-I as its JSON specification (mm, degrees).
+/// The RX90 + MA-I as its JSON specification (mm, degrees), with its collision capsules.
 #[must_use]
 pub fn rx90_mai_spec() -> HandArmSpec {
+    let mut spec = rx90_mai_tables();
+    let model = spec.build().expect("the appendix tables are a valid model");
+    let mut links = with_radii(default_links(&model, 10.0), rx90_mai_radius);
+    if let Some(base) = links.iter_mut().find(|l| l.name == "base") {
+        // The column from the mounting face up to the shoulder (the base frame is at the
+        // shoulder; its capsule stops one radius short of the face, as the casting's edge).
+        let r = 110.0;
+        base.collision = vec![CollisionSpec::segment(
+            glam::DVec3::new(0.0, 0.0, -RX90_SHOULDER_HEIGHT_MM + r),
+            glam::DVec3::ZERO,
+            r,
+        )];
+    }
+    spec.links = links;
+    spec
+}
+
+/// The appendix's tables alone.
+fn rx90_mai_tables() -> HandArmSpec {
     HandArmSpec {
         name: "Stäubli RX90 + MA-I".into(),
         arm: RX90
@@ -131,6 +174,7 @@ pub fn rx90_mai_spec() -> HandArmSpec {
                     .collect(),
             })
             .collect(),
+        links: Vec::new(),
     }
 }
 

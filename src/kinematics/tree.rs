@@ -13,6 +13,7 @@
 use glam::{DMat3, DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
+use super::links::{check_links, CollisionSpec};
 use super::model::{
     check_sizes, num, Contact, Finger, HandArm, Joint, JointKind, Link, ModelSpec, Parts,
     MAX_ANGLE_DEG, MAX_LENGTH_MM,
@@ -283,8 +284,8 @@ pub struct VisualSpec {
     pub color: Option<[f64; 4]>,
 }
 
-/// A URDF link for display: the frame it rides on, its offset from that frame and its visual
-/// elements. The solver never reads these.
+/// A link: the frame it rides on, its offset from that frame, its visual elements and its
+/// collision geometry. The solvers never read these; the collision layer reads the geometry.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinkSpec {
@@ -298,6 +299,9 @@ pub struct LinkSpec {
     /// Its visual elements.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub visuals: Vec<VisualSpec>,
+    /// Its collision geometry (mm, in the link's frame), for the collision layer.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub collision: Vec<CollisionSpec>,
 }
 
 /// JSON form of a model with general joints (mm, degrees).
@@ -556,22 +560,8 @@ impl TreeSpec {
                 ));
             }
         }
-        for (i, l) in self.links.iter().enumerate() {
-            let ok = match l.frame.finger {
-                None => l.frame.index < a.max(1),
-                Some(k) => k < fingers.len() && l.frame.index <= fingers[k].joints.len(),
-            };
-            if !ok {
-                return Err(Error::model(
-                    format!("links[{i}].frame"),
-                    format!(
-                        "link \"{}\" rides on a frame the model does not have",
-                        l.name
-                    ),
-                ));
-            }
-            l.offset.transform(&format!("links[{i}].offset"))?;
-        }
+        let sizes: Vec<usize> = fingers.iter().map(|f: &Finger| f.joints.len()).collect();
+        check_links(&self.links, &sizes, a)?;
         Ok(HandArm::assemble(Parts {
             name: self.name.clone(),
             base: frame0.to_pose(),

@@ -18,6 +18,9 @@ use std::collections::{HashMap, HashSet};
 
 use glam::{DMat3, DVec3};
 
+use super::links::{
+    check_link_radius, cover_points, CollisionSpec, ShapeSpec, DEFAULT_LINK_RADIUS_MM,
+};
 use super::model::{HandArm, JointKind};
 use super::tree::{
     AxisJointSpec, ContactSpec, FrameRef, GeometrySpec, LinkSpec, OriginSpec, Rigid,
@@ -41,6 +44,14 @@ pub struct UrdfOptions {
     /// Whether a fingertip link's collision sphere makes its target a contact frame on the
     /// sphere (the paper's virtual joints); `false`: always the tip link's frame.
     pub contact_spheres: bool,
+    /// The radius (mm) of the capsules a link without `<collision>` gets, from its frame's
+    /// origin to each child joint's origin ([`DEFAULT_LINK_RADIUS_MM`] by default).
+    pub link_radius_mm: f64,
+    /// The vertices (in the file's units) of the STL files that `<collision>` meshes name, by
+    /// the file name as written in the URDF: each such mesh becomes spheres that cover every
+    /// vertex ([`cover_points`]). A mesh whose file is not here counts as no geometry (the
+    /// link gets the default capsules).
+    pub collision_meshes: HashMap<String, Vec<[f32; 3]>>,
 }
 
 impl Default for UrdfOptions {
@@ -50,6 +61,8 @@ impl Default for UrdfOptions {
             root: None,
             continuous_range_deg: 180.0,
             contact_spheres: true,
+            link_radius_mm: DEFAULT_LINK_RADIUS_MM,
+            collision_meshes: HashMap::new(),
         }
     }
 }
@@ -100,6 +113,9 @@ struct L {
     visuals: Vec<VisualSpec>,
     /// Centre (mm, link frame) and radius (mm) of its first collision sphere.
     sphere: Option<(DVec3, f64)>,
+    /// Its `<collision>` elements as primitives (mm); meshes as they are named.
+    collision: Vec<CollisionSpec>,
+    meshes: Vec<(Rigid, String, DVec3)>,
 }
 
 struct Robot {
@@ -156,6 +172,43 @@ fn parse(text: &str) -> Result<Robot> {
                 }
                 _ => None,
             }),
+            collision: l
+                .collision
+                .iter()
+                .filter_map(|c| {
+                    let origin = OriginSpec::of(&origin_of(&c.origin));
+                    let shape = match &c.geometry {
+                        urdf_rs::Geometry::Box { size } => ShapeSpec::Box {
+                            size: size.0.map(|v| v * MM),
+                        },
+                        urdf_rs::Geometry::Cylinder { radius, length } => ShapeSpec::Cylinder {
+                            radius: radius * MM,
+                            length: length * MM,
+                        },
+                        urdf_rs::Geometry::Capsule { radius, length } => ShapeSpec::Capsule {
+                            radius: radius * MM,
+                            length: length * MM,
+                        },
+                        urdf_rs::Geometry::Sphere { radius } => ShapeSpec::Sphere {
+                            radius: radius * MM,
+                        },
+                        urdf_rs::Geometry::Mesh { .. } => return None,
+                    };
+                    Some(CollisionSpec { origin, shape })
+                })
+                .collect(),
+            meshes: l
+                .collision
+                .iter()
+                .filter_map(|c| match &c.geometry {
+                    urdf_rs::Geometry::Mesh { filename, scale } => Some((
+                        origin_of(&c.origin),
+                        filename.clone(),
+                        scale.map_or(DVec3::splat(MM), |s| DVec3::from(s.0) * MM),
+                    )),
+                    _ => None,
+                })
+                .collect(),
         })
         .collect();
     let joints = robot
@@ -656,6 +709,7 @@ fn build(robot: Robot, options: &UrdfOptions) -> Result<TreeSpec> {
     let model = spec.build()?;
     spec.joint_names = model.joint_names().to_vec();
     spec.links = display_links(&tree, &root, &paths, shared, &model)?;
+    add_collision(&tree, &mut spec.links, options)?;
     Ok(spec)
 }
 
@@ -832,7 +886,71 @@ fn display_links(
             frame: on,
             offset: OriginSpec::of(&frame.inverse().mul(&world)),
             visuals: link.visuals.clone(),
+            collision: Vec::new(),
         });
     }
     Ok(out)
 }
+
+/// The links' collision geometry: their `<collision>` primitives, their collision meshes as
+/// covering spheres, and for a link with neither, capsules of `options.link_radius_mm` from its
+/// origin to each child joint's origin (a sphere at its origin for a leaf). Checked like any
+/// model's (radii positive and finite, the error naming the link).
+fn add_collision(tree: &Tree, links: &mut [LinkSpec], options: &UrdfOptions) -> Result<()> {
+    check_link_radius(options.link_radius_mm)?;
+    for l in links.iter_mut() {
+        let link = &tree.robot.links[tree.link[&l.name]];
+        let mut collision = link.collision.clone();
+        for (origin, file, scale) in &link.meshes {
+            if let Some(vertices) = options.collision_meshes.get(file) {
+                let points: Vec<DVec3> = vertices
+                    .iter()
+                    .map(|v| origin.rot * (DVec3::from(v.map(f64::from)) * *scale) + origin.pos)
+                    .collect();
+                for (centre, radius) in cover_points(&points, COVER_SPHERES) {
+                    collision.push(CollisionSpec {
+                        origin: OriginSpec::of(&Rigid {
+                            rot: DMat3::IDENTITY,
+                            pos: centre,
+                        }),
+                        shape: ShapeSpec::Sphere {
+                            radius: radius.max(1e-3),
+                        },
+                    });
+                }
+            }
+        }
+        if collision.is_empty() {
+            let children: Vec<DVec3> = tree
+                .children
+                .get(&l.name)
+                .into_iter()
+                .flatten()
+                .map(|&j| tree.robot.joints[j].origin.pos)
+                .collect();
+            if children.is_empty() {
+                collision.push(CollisionSpec::segment(
+                    DVec3::ZERO,
+                    DVec3::ZERO,
+                    options.link_radius_mm,
+                ));
+            }
+            for c in children {
+                collision.push(CollisionSpec::segment(
+                    DVec3::ZERO,
+                    c,
+                    options.link_radius_mm,
+                ));
+            }
+        }
+        for (i, c) in collision.iter().enumerate() {
+            c.check(&format!("collision[{i}]"))
+                .map_err(|e| Error::urdf(format!("link \"{}\"", l.name), e.to_string()))?;
+        }
+        l.collision = collision;
+    }
+    Ok(())
+}
+
+/// Spheres per collision mesh.
+const COVER_SPHERES: usize = 6;

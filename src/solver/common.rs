@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::metric;
 use super::sampling::halton;
+use crate::collision::Environment;
 use crate::error::{Error, Result};
 use crate::kinematics::{HandArm, Pose};
 
@@ -206,10 +207,13 @@ pub enum Ending {
     Unreachable(String),
     /// Stopped before the end (a solution asked for while the solver still runs).
     Running,
+    /// The fingertips meet ε but a checked pair of the scene collides (closer than the
+    /// collision tolerance): not found.
+    Collision,
 }
 
 impl Ending {
-    /// `converged`, `iterations`, `time`, `unreachable` or `running`.
+    /// `converged`, `iterations`, `time`, `unreachable`, `running` or `collision`.
     #[must_use]
     pub fn name(&self) -> &'static str {
         match self {
@@ -218,6 +222,7 @@ impl Ending {
             Ending::Time => "time",
             Ending::Unreachable(_) => "unreachable",
             Ending::Running => "running",
+            Ending::Collision => "collision",
         }
     }
 
@@ -249,6 +254,11 @@ pub struct Solution {
     pub objective: f32,
     /// Per-finger errors of `joints`.
     pub fingers: Vec<FingerError>,
+    /// With a scene or object: the smallest signed distance (mm) over the checked pairs at
+    /// `joints` (negative: penetration), by a fresh forward kinematics.
+    pub clearance_mm: Option<f32>,
+    /// With a scene or object: the closest pair, `[link, obstacle or link]`.
+    pub closest: Option<[String; 2]>,
 }
 
 impl Solution {
@@ -280,7 +290,22 @@ impl Solution {
             retrials,
             objective,
             fingers,
+            clearance_mm: None,
+            closest: None,
         }
+    }
+}
+
+/// Judges `sol` against `env` too: its clearance and closest pair by a fresh forward
+/// kinematics of its joints, and not found (`ended: Collision`) when the fingertips met ε but
+/// a checked pair is closer than the tolerance allows.
+pub fn judge_collisions(model: &HandArm, env: &Environment, sol: &mut Solution) {
+    let c = env.clearance(&model.forward(&sol.joints));
+    sol.clearance_mm = c.min_mm.is_finite().then_some(c.min_mm);
+    sol.closest = c.closest;
+    if sol.found && c.min_mm < env.tolerances().required_mm() {
+        sol.found = false;
+        sol.ended = Ending::Collision;
     }
 }
 

@@ -29,6 +29,7 @@ use super::lsq::{
     forward_substitute as forward, ROWS,
 };
 use super::palm::grasp_starts;
+use crate::collision::{Environment, Other, Proximity};
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
 use crate::kinematics::{HandArm, OutOfReach, Pose, ReachBounds, TreeFrames};
@@ -122,7 +123,24 @@ struct Candidate {
     f_ant: Option<f32>,
     age: u32,
     stalled: bool,
+    /// With an environment: the checked pairs within the activation margin at `q`, the sum
+    /// of their squared penalty residuals, the smallest of their distances (mm; infinite when
+    /// none is within the margin) and the score `f + pen/K` that the race ranks by. Without
+    /// one: no pairs, 0, infinite and `f`.
+    prox: Vec<Proximity>,
+    pen: f32,
+    clear: f32,
+    score: f32,
 }
+
+/// The scale (mm) of a collision residual: a pair `d` mm apart inside the activation margin
+/// `m` contributes `((m − d)/COLLISION_SCALE_MM)²`, as a fingertip `L·(m − d)/10` mm off
+/// its target would.
+pub const COLLISION_SCALE_MM: f32 = 10.0;
+/// The activation margin beyond the clearance asked for (mm): pairs closer than
+/// `clearance + COLLISION_BUFFER_MM` are pushed apart, so that a found answer keeps a small
+/// margin from the tolerance.
+pub const COLLISION_BUFFER_MM: f32 = 2.0;
 
 /// Scratch of one LM step, allocated once per solve.
 #[derive(Clone, Debug)]
@@ -147,6 +165,11 @@ struct Workspace {
     q_try: Vec<f32>,
     frames_try: TreeFrames,
     err_try: Vec<f32>,
+    /// Collision residuals of the current step: each row's Jacobian over every joint
+    /// (`n` entries) and its residual.
+    crow: Vec<f32>,
+    ce: Vec<f32>,
+    prox_try: Vec<Proximity>,
 }
 
 #[inline]
@@ -185,11 +208,27 @@ pub struct FastSolver<M: Borrow<HandArm>> {
     best_q: Vec<f32>,
     best_f: f32,
     work: Workspace,
+    /// The scene and object the answer must not collide with.
+    env: Option<Environment>,
 }
 
 impl<M: Borrow<HandArm>> FastSolver<M> {
     /// Prepares a solve of `grasp` with `params` from `start`.
     pub fn new(model: M, grasp: &Grasp, params: FastParams, start: Start) -> Result<Self> {
+        Self::new_in(model, grasp, params, start, None)
+    }
+
+    /// Prepares a collision-aware solve: as [`FastSolver::new`], with the penalty residuals of
+    /// `env`'s pairs within the activation margin added to the least-squares problem, and
+    /// found only when the fingertips meet ε and no checked pair is closer than the
+    /// tolerance ([`crate::collision::CollisionTolerances`]). `None` is [`FastSolver::new`].
+    pub fn new_in(
+        model: M,
+        grasp: &Grasp,
+        params: FastParams,
+        start: Start,
+        env: Option<Environment>,
+    ) -> Result<Self> {
         params.validate()?;
         let m: &HandArm = model.borrow();
         grasp.check_for(m)?;
@@ -216,6 +255,9 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             q_try: vec![0.0; n],
             frames_try: TreeFrames::default(),
             err_try: vec![0.0; rows],
+            crow: Vec::new(),
+            ce: Vec::new(),
+            prox_try: Vec::new(),
         };
         let mut s = FastSolver {
             targets: grasp.targets().to_vec(),
@@ -238,6 +280,7 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             best_f: f32::INFINITY,
             work,
             model,
+            env,
         };
         // A grasp beyond the model's reach bounds is answered at once.
         if let Some(why) = ReachBounds::of(s.model.borrow()).check(&s.targets) {
@@ -338,6 +381,10 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
                 f_ant: None,
                 age: 0,
                 stalled: false,
+                prox: Vec::new(),
+                pen: 0.0,
+                clear: f32::INFINITY,
+                score: 0.0,
             });
         }
         let c = &mut self.candidates[slot];
@@ -356,10 +403,30 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         c.f_ant = None;
         c.age = 0;
         c.stalled = !f.is_finite();
+        c.score = f;
+        if let Some(env) = &self.env {
+            let (pen, clear) = penalty(env, &c.frames, &mut c.prox);
+            c.pen = pen;
+            c.clear = clear;
+            c.score = f + pen / model.finger_count() as f32;
+        }
     }
 
     fn keep_best(&mut self, i: usize) {
         let c = &self.candidates[i];
+        if let Some(env) = &self.env {
+            // Found: the fingertips meet ε and nothing collides; otherwise the best score.
+            let found =
+                c.f < self.params.tolerances.epsilon && c.clear >= env.tolerances().required_mm();
+            if found || c.score < self.best_f {
+                self.best_f = c.score;
+                self.best_q.copy_from_slice(&c.q);
+                if found {
+                    self.status = Status::Found;
+                }
+            }
+            return;
+        }
         if c.f < self.best_f {
             self.best_f = c.f;
             self.best_q.copy_from_slice(&c.q);
@@ -404,6 +471,26 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
                 w.gf[k][ii] = dot(col, &ek);
             }
         }
+        // With an environment, the penalty rows of the pairs within the margin.
+        w.crow.clear();
+        w.ce.clear();
+        if let Some(env) = &self.env {
+            collision_rows(model, env, c, &mut w.crow, &mut w.ce);
+            let rows = w.ce.len();
+            for r in 0..rows {
+                let row = &w.crow[r * n..(r + 1) * n];
+                let e = f64::from(w.ce[r]);
+                for j in 0..a {
+                    w.ga[j] += f64::from(row[j]) * e;
+                }
+                for k in 0..model.finger_count() {
+                    let start = model.finger_start(k);
+                    for (ii, g) in w.gf[k].iter_mut().enumerate() {
+                        *g += f64::from(row[start + ii]) * e;
+                    }
+                }
+            }
+        }
         // Joints at a limit that the descent direction pushes further out are held: their
         // columns are removed for this step.
         for j in 0..a {
@@ -411,6 +498,7 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             if (c.q[j] <= lo && w.ga[j] < 0.0) || (c.q[j] >= hi && w.ga[j] > 0.0) {
                 w.arm.iter_mut().for_each(|cols| cols[j] = [0.0; ROWS]);
                 w.ga[j] = 0.0;
+                w.crow.iter_mut().skip(j).step_by(n).for_each(|v| *v = 0.0);
             }
         }
         for k in 0..model.finger_count() {
@@ -422,6 +510,11 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
                 if (q <= lo && g < 0.0) || (q >= hi && g > 0.0) {
                     w.fingers[k][ii] = [0.0; ROWS];
                     w.gf[k][ii] = 0.0;
+                    w.crow
+                        .iter_mut()
+                        .skip(start + ii)
+                        .step_by(n)
+                        .for_each(|v| *v = 0.0);
                 }
             }
         }
@@ -435,12 +528,27 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         }
         model.forward_into(&w.q_try, &mut w.frames_try);
         let (e2, f) = errors(&w.frames_try, &self.targets, l, self.inv_l2, &mut w.err_try);
-        if e2 < c.e2 {
+        let (pen, clear) = match &self.env {
+            Some(env) => penalty(env, &w.frames_try, &mut w.prox_try),
+            None => (0.0, f32::INFINITY),
+        };
+        let better = match &self.env {
+            None => e2 < c.e2,
+            Some(_) => e2 + pen < c.e2 + c.pen,
+        };
+        if better {
             std::mem::swap(&mut c.q, &mut w.q_try);
             std::mem::swap(&mut c.frames, &mut w.frames_try);
             std::mem::swap(&mut c.err, &mut w.err_try);
             c.e2 = e2;
             c.f = f;
+            c.score = f;
+            if self.env.is_some() {
+                std::mem::swap(&mut c.prox, &mut w.prox_try);
+                c.pen = pen;
+                c.clear = clear;
+                c.score = f + pen / model.finger_count() as f32;
+            }
             c.lambda = (c.lambda / 3.0).max(p.lambda_min);
             true
         } else {
@@ -455,7 +563,7 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         let cands = &self.candidates;
         self.members.retain(|&i| !cands[i].stalled);
         self.members
-            .sort_by(|&x, &y| cands[x].f.total_cmp(&cands[y].f).then(x.cmp(&y)));
+            .sort_by(|&x, &y| cands[x].score.total_cmp(&cands[y].score).then(x.cmp(&y)));
         if self.leading && self.deferred {
             // The warm start's lead is over: the grasp's starts lead next, in the same trial.
             self.deferred = false;
@@ -523,10 +631,23 @@ fn race_start(model: &HandArm, index: u64) -> Vec<f32> {
 /// `w.dq`. Returns false when a block is not positive definite.
 fn solve_step(model: &HandArm, w: &mut Workspace, lambda: f64) -> bool {
     let a = model.arm_dof();
+    let n = model.dof();
+    let rows = w.ce.len();
+    // Σ over the collision rows of J[r][x]·J[r][y] (none without an environment).
+    let extra = |crow: &[f32], x: usize, y: usize| -> f64 {
+        let mut v = 0.0;
+        for r in 0..rows {
+            v += f64::from(crow[r * n + x]) * f64::from(crow[r * n + y]);
+        }
+        v
+    };
     // The arm block, summed over the fingers, damped.
     for ii in 0..a {
         for jj in ii..a {
-            let v: f64 = w.arm.iter().map(|cols| dot(&cols[ii], &cols[jj])).sum();
+            let mut v: f64 = w.arm.iter().map(|cols| dot(&cols[ii], &cols[jj])).sum();
+            if rows > 0 {
+                v += extra(&w.crow, ii, jj);
+            }
             w.s[ii * a + jj] = v;
             w.s[jj * a + ii] = v;
         }
@@ -539,9 +660,13 @@ fn solve_step(model: &HandArm, w: &mut Workspace, lambda: f64) -> bool {
         let cols = &w.fingers[k];
         let nk = cols.len();
         let (d, wk, zk) = (&mut w.d[k], &mut w.w[k], &mut w.z[k]);
+        let fs = model.finger_start(k);
         for ii in 0..nk {
             for jj in ii..nk {
-                let v = dot(&cols[ii], &cols[jj]);
+                let mut v = dot(&cols[ii], &cols[jj]);
+                if rows > 0 {
+                    v += extra(&w.crow, fs + ii, fs + jj);
+                }
                 d[ii * nk + jj] = v;
                 d[jj * nk + ii] = v;
             }
@@ -555,6 +680,9 @@ fn solve_step(model: &HandArm, w: &mut Workspace, lambda: f64) -> bool {
             let col = &mut w.col[..nk];
             for (ii, v) in col.iter_mut().enumerate() {
                 *v = dot(&w.arm[k][aa], &cols[ii]);
+                if rows > 0 {
+                    *v += extra(&w.crow, aa, fs + ii);
+                }
             }
             forward(d, col, nk);
             for ii in 0..nk {
@@ -627,11 +755,11 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
             }
             if c.age % 10 == 0 {
                 if let Some(fa) = c.f_ant {
-                    if (fa - c.f) / c.f < delta {
+                    if (fa - c.score) / c.score < delta {
                         c.stalled = true;
                     }
                 }
-                c.f_ant = Some(c.f);
+                c.f_ant = Some(c.score);
             }
         }
         // F < ε makes it the best seen (nothing before was below ε) and the answer.
@@ -693,6 +821,9 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
         if let Some(why) = &self.unreachable {
             s.ended = Ending::Unreachable(why.to_string());
         }
+        if let Some(env) = &self.env {
+            super::common::judge_collisions(self.model.borrow(), env, &mut s);
+        }
         s
     }
 }
@@ -705,4 +836,64 @@ pub fn solve_fast(
     start: Start,
 ) -> Result<Solution> {
     Ok(FastSolver::new(model, grasp, params, start)?.run())
+}
+
+/// The penalty of the pairs within the activation margin at `frames` (refreshing `prox`):
+/// `(Σ r², the smallest distance)` with `r = (m − d)/COLLISION_SCALE_MM`, `m` the clearance
+/// asked for plus [`COLLISION_BUFFER_MM`].
+fn penalty(env: &Environment, frames: &TreeFrames, prox: &mut Vec<Proximity>) -> (f32, f32) {
+    let m = env.tolerances().clearance_mm + COLLISION_BUFFER_MM;
+    env.proximities(frames, m, prox);
+    let mut pen = 0.0;
+    let mut clear = f32::INFINITY;
+    for p in prox.iter() {
+        let r = (m - p.distance) / COLLISION_SCALE_MM;
+        pen += r * r;
+        clear = clear.min(p.distance);
+    }
+    (pen, clear)
+}
+
+/// The Jacobian rows (over every joint) and residuals of candidate `c`'s pairs within the
+/// margin: `J = (−n·∂p/∂q + n·∂p'/∂q)/COLLISION_SCALE_MM` for the closest points `p` on the
+/// body and `p'` on the other side (when it is a body too), `r = (m − d)/COLLISION_SCALE_MM`.
+fn collision_rows(
+    model: &HandArm,
+    env: &Environment,
+    c: &Candidate,
+    crow: &mut Vec<f32>,
+    ce: &mut Vec<f32>,
+) {
+    let n = model.dof();
+    let m = env.tolerances().clearance_mm + COLLISION_BUFFER_MM;
+    let bodies = &env.collider().robot().bodies;
+    for p in &c.prox {
+        let on = bodies[p.body].frame;
+        let other = match p.other {
+            Other::Body(j) => Some(bodies[j].frame),
+            _ => None,
+        };
+        let base = crow.len();
+        crow.resize(base + n, 0.0);
+        for i in 0..n {
+            let mut v = -p
+                .normal
+                .dot(crate::collision::RobotGeometry::point_velocity(
+                    model, &c.frames, &on, i, p.point,
+                ));
+            if let Some(of) = &other {
+                v += p
+                    .normal
+                    .dot(crate::collision::RobotGeometry::point_velocity(
+                        model,
+                        &c.frames,
+                        of,
+                        i,
+                        p.other_point,
+                    ));
+            }
+            crow[base + i] = v / COLLISION_SCALE_MM;
+        }
+        ce.push((m - p.distance) / COLLISION_SCALE_MM);
+    }
 }

@@ -22,9 +22,9 @@ use std::borrow::Borrow;
 #[cfg(not(target_arch = "wasm32"))]
 pub use common::system_clock_ms;
 pub use common::{
-    finger_errors, start_configuration, Deadline, Ending, FingerError, IkSolver, Solution, Start,
-    Status, Tolerances, DEADLINE_STRIDE, MAX_BUDGET_MS, MAX_DELTA, MAX_EPSILON, MAX_ITERATIONS,
-    MAX_WEIGHT_L_MM,
+    finger_errors, judge_collisions, start_configuration, Deadline, Ending, FingerError, IkSolver,
+    Solution, Start, Status, Tolerances, DEADLINE_STRIDE, MAX_BUDGET_MS, MAX_DELTA, MAX_EPSILON,
+    MAX_ITERATIONS, MAX_WEIGHT_L_MM,
 };
 pub use dls::{solve_dls, DlsParams, DlsSolver};
 pub use fast::{solve_fast, FastParams, FastSolver};
@@ -33,6 +33,7 @@ pub use palm::grasp_starts;
 pub use paper::{move_joint, solve, JointMove, PaperSolver, Params, StepReport};
 pub use retrials::DecrementCheck;
 
+use crate::collision::{Collider, Environment};
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
 use crate::kinematics::HandArm;
@@ -187,6 +188,53 @@ impl SolverConfig {
         })
     }
 
+    /// A solver of `grasp` from `start` that must not collide in `collider`'s scene (with
+    /// the grasp's object, if it carries one). The fast solver avoids the collisions (penalty
+    /// residuals); the paper's method and DLS run as published and their answer is judged
+    /// ([`judge_collisions`]). `None`: [`SolverConfig::solver`].
+    pub fn solver_in<'m, M: Borrow<HandArm> + Clone + 'm>(
+        &self,
+        model: M,
+        grasp: &Grasp,
+        start: Start,
+        collider: Option<&std::sync::Arc<Collider>>,
+    ) -> Result<Box<dyn IkSolver + 'm>> {
+        let Some(collider) = collider else {
+            return self.solver(model, grasp, start);
+        };
+        let env = Environment::new(collider.clone(), grasp.object().cloned());
+        Ok(match self {
+            SolverConfig::Fast(f) => {
+                Box::new(FastSolver::new_in(model, grasp, *f, start, Some(env))?)
+            }
+            other => {
+                let inner = other.solver(model.clone(), grasp, start)?;
+                Box::new(Judged {
+                    inner,
+                    model: Box::new(model),
+                    env,
+                })
+            }
+        })
+    }
+
+    /// [`SolverConfig::solve_within`] in `collider`'s scene ([`SolverConfig::solver_in`]).
+    pub fn solve_in(
+        &self,
+        model: &HandArm,
+        grasp: &Grasp,
+        start: Start,
+        collider: Option<&std::sync::Arc<Collider>>,
+        deadline: Option<&Deadline>,
+    ) -> Result<Solution> {
+        match collider {
+            None => self.solve_within(model, grasp, start, deadline),
+            Some(_) => Ok(self
+                .solver_in(model, grasp, start, collider)?
+                .run_until(deadline)),
+        }
+    }
+
     /// Solves `grasp` from `start` to the end, or until `deadline` (then `ended: Time`).
     pub fn solve_within(
         &self,
@@ -208,5 +256,39 @@ impl SolverConfig {
             SolverConfig::Dls(d) => solve_dls(model, grasp, *d, start),
             SolverConfig::Fast(f) => solve_fast(model, grasp, *f, start),
         }
+    }
+}
+
+/// A solver run as it is, its answer judged against an environment (the paper's method and
+/// DLS with a scene).
+struct Judged<'m> {
+    inner: Box<dyn IkSolver + 'm>,
+    model: Box<dyn Borrow<HandArm> + 'm>,
+    env: Environment,
+}
+
+impl IkSolver for Judged<'_> {
+    fn step(&mut self) -> Status {
+        self.inner.step()
+    }
+    fn status(&self) -> Status {
+        self.inner.status()
+    }
+    fn iterations(&self) -> u32 {
+        self.inner.iterations()
+    }
+    fn retrials(&self) -> u32 {
+        self.inner.retrials()
+    }
+    fn joints(&self) -> &[f32] {
+        self.inner.joints()
+    }
+    fn objective(&self) -> f32 {
+        self.inner.objective()
+    }
+    fn solution(&self) -> Solution {
+        let mut s = self.inner.solution();
+        judge_collisions((*self.model).borrow(), &self.env, &mut s);
+        s
     }
 }

@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use clap::Args;
 use graspik::experiment;
-use graspik::io::{parse_grasp_file, solve_grasp, AnswerLine, GraspSpec, SolveEach};
+use graspik::io::{parse_grasp_file, solve_grasp_in, AnswerLine, GraspSpec, SolveEach};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -46,6 +46,7 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, Failure> {
     }
     let model = load_model_within(&a.opts.model, &a.opts.robot, a.opts.max_input_mb)?;
     let runner = runners(&a.opts, a.solver, a.limits)?[0];
+    let collider = a.opts.scene.collider(&model, a.opts.max_input_mb)?;
     let text = read_input(&a.grasps, a.opts.max_input_mb)?;
     let grasps = parse_grasp_file(&text).map_err(|e| format!("{}: {e}", a.grasps.display()))?;
     let stdout = std::io::stdout();
@@ -64,7 +65,8 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, Failure> {
     };
     if a.opts.threads == 1 {
         // One after the other, each line written as soon as it is solved.
-        let mut each = SolveEach::new(&model, grasps, runner.config, a.warm_start);
+        let mut each =
+            SolveEach::new(&model, grasps, runner.config, a.warm_start).in_scene(collider.clone());
         if let Some((ms, clock)) = budget {
             each = each.within(ms, clock).map_err(|e| e.to_string())?;
         }
@@ -87,7 +89,15 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, Failure> {
                 .map(|(i, g)| {
                     let t = Instant::now();
                     let start = graspik::Start::Sequence;
-                    let r = solve_grasp(&model, i, g, &runner.config, start, budget);
+                    let r = solve_grasp_in(
+                        &model,
+                        i,
+                        g,
+                        &runner.config,
+                        start,
+                        budget,
+                        collider.as_ref(),
+                    );
                     (r, t.elapsed().as_micros() as u64)
                 })
                 .collect()
@@ -164,4 +174,121 @@ pub fn gen(a: &GenArgs) -> Result<ExitCode, Failure> {
     out.write_all(b"  ]\n}\n").map_err(fail)?;
     out.flush().map_err(fail)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// `graspik check`.
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// Answer lines (JSON Lines, one per grasp, each with `"joints"` in degrees or mm, the
+    /// model's joint-vector layout), as `graspik solve` writes them.
+    #[arg(value_name = "ANSWERS.jsonl")]
+    answers: PathBuf,
+    /// The grasp file the answers belong to (their targets and objects).
+    #[arg(value_name = "GRASPS.json")]
+    grasps: PathBuf,
+    /// The model: `rx90-mai`, a model JSON file or a `.urdf`.
+    #[arg(long, default_value = "rx90-mai")]
+    model: String,
+    #[command(flatten)]
+    robot: RobotArgs,
+    #[command(flatten)]
+    scene: crate::cli::SceneArgs,
+    /// The largest input file read (MiB).
+    #[arg(long, default_value_t = crate::cli::DEFAULT_MAX_INPUT_MB)]
+    max_input_mb: u64,
+}
+
+/// One line of `graspik check`.
+#[derive(Serialize)]
+struct CheckLine {
+    /// Whether the fingertips meet ε (the paper's L and ε) and nothing collides.
+    found: bool,
+    /// Mean fingertip objective F of the joints.
+    objective: f32,
+    /// Smallest signed distance over the checked pairs (mm).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    clearance_mm: Option<f32>,
+    /// The closest pair.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    closest: Option<[String; 2]>,
+    /// What ended it: `collision` when the fingertips meet ε but a pair collides.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ended: Option<&'static str>,
+}
+
+/// `graspik check`: each answer's joints judged by forward kinematics against its grasp and,
+/// with `--scene` or the grasps' objects, for collisions. Exit 1 when a line cannot be read.
+pub fn check(a: &CheckArgs) -> Result<ExitCode, Failure> {
+    let model = load_model(&a.model, &a.robot)?;
+    let collider = match a.scene.collider(&model, a.max_input_mb)? {
+        Some(c) => c,
+        None => std::sync::Arc::new(
+            graspik::collision::Collider::new(
+                &model,
+                graspik::collision::Scene::default(),
+                graspik::collision::CollisionTolerances {
+                    penetration_mm: a.scene.penetration_mm,
+                    clearance_mm: a.scene.clearance_mm,
+                },
+            )
+            .map_err(|e| e.to_string())?,
+        ),
+    };
+    let grasps = parse_grasp_file(&read_input(&a.grasps, a.max_input_mb)?)
+        .map_err(|e| format!("{}: {e}", a.grasps.display()))?;
+    let answers = read_input(&a.answers, a.max_input_mb)?;
+    let tolerances = graspik::Tolerances::default();
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    let mut bad = 0usize;
+    for (i, line) in answers.lines().filter(|l| !l.trim().is_empty()).enumerate() {
+        let judged = (|| -> Result<CheckLine, String> {
+            let v = graspik::json::parse_strict(line).map_err(|e| e.to_string())?;
+            let joints: Vec<f32> = v
+                .get("joints")
+                .and_then(|j| j.as_array())
+                .ok_or("no \"joints\" array")?
+                .iter()
+                .enumerate()
+                .map(|(j, x)| {
+                    x.as_f64()
+                        .map(|x| x as f32)
+                        .ok_or(format!("joints[{j}] is not a number"))
+                })
+                .collect::<Result<_, _>>()?;
+            let q = model.from_units(&joints);
+            model.check_joints(&q, 1e-4).map_err(|e| e.to_string())?;
+            let grasp = match grasps.get(i) {
+                Some(Ok(g)) => g.clone(),
+                Some(Err(e)) => return Err(format!("its grasp: {e}")),
+                None => return Err(format!("the grasp file has {} grasps", grasps.len())),
+            };
+            grasp.check_for(&model).map_err(|e| e.to_string())?;
+            let mut sol = graspik::Solution::judge(&model, grasp.targets(), q, 0, 0, &tolerances);
+            let env =
+                graspik::collision::Environment::new(collider.clone(), grasp.object().cloned());
+            graspik::solver::judge_collisions(&model, &env, &mut sol);
+            Ok(CheckLine {
+                found: sol.found,
+                objective: sol.objective,
+                clearance_mm: sol.clearance_mm,
+                closest: sol.closest,
+                ended: (sol.ended == graspik::solver::Ending::Collision).then_some("collision"),
+            })
+        })();
+        let text = match judged {
+            Ok(l) => serde_json::to_string(&l).map_err(|e| e.to_string())?,
+            Err(e) => {
+                bad += 1;
+                eprintln!("answer {i}: {e}");
+                serde_json::json!({"found": false, "error": {"at": format!("answers[{i}]"), "message": e}}).to_string()
+            }
+        };
+        writeln!(out, "{text}").map_err(|e| output_failure("stdout", &e))?;
+    }
+    Ok(if bad == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
 }

@@ -2,8 +2,10 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use graspik::collision::{Collider, CollisionTolerances, Scene};
 use graspik::solver::{DlsParams, FastParams};
 use graspik::{HandArm, LimitMode, Method, Params, SolverConfig, Tolerances};
 
@@ -30,6 +32,9 @@ enum Command {
     Bench(validate::BenchArgs),
     /// Print a model as JSON (mm, degrees), validated: a template for your own hand-arm tree.
     Model(ModelArgs),
+    /// The clearance of given configurations (answer lines, e.g. from another solver) in a
+    /// scene: one JSON line per answer.
+    Check(batch::CheckArgs),
 }
 
 /// `graspik model`.
@@ -81,6 +86,10 @@ pub struct RobotArgs {
     /// contact joints).
     #[arg(long)]
     pub tip_frames: bool,
+    /// The radius (mm) of the capsules a link without `<collision>` gets, from its origin to
+    /// each child joint's origin (default 45).
+    #[arg(long, value_name = "MM")]
+    pub link_radius: Option<f64>,
 }
 
 impl RobotArgs {
@@ -97,6 +106,8 @@ impl RobotArgs {
             Some("--package-dir")
         } else if self.tip_frames {
             Some("--tip-frames")
+        } else if self.link_radius.is_some() {
+            Some("--link-radius")
         } else {
             None
         }
@@ -182,6 +193,45 @@ pub struct SolveOptions {
     /// The largest input file read (MiB).
     #[arg(long, default_value_t = DEFAULT_MAX_INPUT_MB, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub max_input_mb: u64,
+    #[command(flatten)]
+    pub scene: SceneArgs,
+}
+
+/// The scene a solve must stay clear of.
+#[derive(Args, Debug, Clone, Default)]
+pub struct SceneArgs {
+    /// A scene file (`{"obstacles": [...], "allow": [[link, obstacle], ...]}`, mm, degrees):
+    /// answers are found only when no checked pair (the robot against the obstacles, the
+    /// grasps' objects and itself) penetrates by more than --penetration-mm.
+    #[arg(long, value_name = "SCENE.json")]
+    pub scene: Option<PathBuf>,
+    /// The penetration tolerated by a collision-free answer (mm).
+    #[arg(long, value_name = "MM", default_value_t = 1.0)]
+    pub penetration_mm: f32,
+    /// The clearance asked of a collision-free answer (mm).
+    #[arg(long, value_name = "MM", default_value_t = 0.0)]
+    pub clearance_mm: f32,
+}
+
+impl SceneArgs {
+    /// The collider of `model` in the scene, if one is given.
+    pub fn collider(&self, model: &HandArm, max_mb: u64) -> Result<Option<Arc<Collider>>, String> {
+        let tolerances = CollisionTolerances {
+            penetration_mm: self.penetration_mm,
+            clearance_mm: self.clearance_mm,
+        };
+        tolerances
+            .validate()
+            .map_err(|e| format!("{e} (--penetration-mm, --clearance-mm)"))?;
+        let Some(path) = &self.scene else {
+            return Ok(None);
+        };
+        let text = read_input(path, max_mb).map_err(|e| format!("scene: {e}"))?;
+        let scene = Scene::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        let c = Collider::new(model, scene, tolerances)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(Some(Arc::new(c)))
+    }
 }
 
 /// One solver configuration of a run: a method and its parameters, and the time budget.
@@ -406,6 +456,10 @@ pub fn import_urdf(
         root: robot.root.clone(),
         continuous_range_deg: robot.continuous_range.unwrap_or(180.0),
         contact_spheres: !robot.tip_frames,
+        link_radius_mm: robot
+            .link_radius
+            .unwrap_or(graspik::kinematics::DEFAULT_LINK_RADIUS_MM),
+        ..UrdfOptions::default()
     };
     let text = read_input(path, max_mb).map_err(|e| format!("URDF: {e}"))?;
     let mut spec = match &robot.attach {
@@ -519,6 +573,7 @@ pub fn main() -> ExitCode {
         Command::Gen(a) => batch::gen(&a),
         Command::Bench(a) => validate::bench(&a),
         Command::Model(a) => model(&a),
+        Command::Check(a) => batch::check(&a),
     };
     // What is still buffered must reach its reader too.
     let flushed = {
