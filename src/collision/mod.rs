@@ -19,7 +19,8 @@ mod scene;
 mod shape;
 
 pub use query::{
-    Clearance, Collider, CollisionTolerances, Environment, Other, Proximity, MAX_COLLISION_MM,
+    signed_distance, Clearance, Collider, CollisionTolerances, Environment, Other, Proximity,
+    MAX_COLLISION_MM,
 };
 pub use robot::{Body, RobotGeometry};
 pub use scene::{Obstacle, Scene, MAX_OBSTACLES, MAX_SCENE_MM};

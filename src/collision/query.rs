@@ -341,11 +341,16 @@ fn contact(pa: &Pose, a: &Solid, pb: &Pose, b: &Solid, margin: f32) -> Option<Pr
     } else {
         f32::MAX
     };
+    // parry3d 0.31 answers (convex, half-space) as if the half-space were mirrored through
+    // the convex shape's frame (tests/collision.rs found it); (half-space, convex) is right,
+    // so a half-space always goes first.
+    let flip = matches!(b.primitive, Primitive::Halfspace);
+    let (p1, s1, p2, s2) = if flip { (pb, b, pa, a) } else { (pa, a, pb, b) };
     let c = parry3d::query::contact(
-        &to_parry(pa),
-        a.shape.as_ref(),
-        &to_parry(pb),
-        b.shape.as_ref(),
+        &to_parry(p1),
+        s1.shape.as_ref(),
+        &to_parry(p2),
+        s2.shape.as_ref(),
         prediction,
     )
     .ok()
@@ -353,16 +358,20 @@ fn contact(pa: &Pose, a: &Solid, pb: &Pose, b: &Solid, margin: f32) -> Option<Pr
     if !(c.dist < margin) {
         return None;
     }
+    let (point, other_point, normal) = if flip {
+        (c.point2, c.point1, c.normal2)
+    } else {
+        (c.point1, c.point2, c.normal1)
+    };
     Some(Proximity {
         body: 0,
         other: Other::Object,
         distance: c.dist,
-        point: from_parry(c.point1),
-        other_point: from_parry(c.point2),
-        normal: from_parry(c.normal1),
+        point: from_parry(point),
+        other_point: from_parry(other_point),
+        normal: from_parry(normal),
     })
 }
-
 fn near_fixed(
     body: &Body,
     frames: &TreeFrames,
@@ -422,4 +431,11 @@ pub(crate) fn body_distance(a: &Body, fa: &TreeFrames, b: &Body, fb: &TreeFrames
         }
     }
     best
+}
+
+/// The signed distance (mm) between two solids placed in the world by their `local` poses:
+/// negative when they penetrate (minus the depth).
+#[must_use]
+pub fn signed_distance(a: &Solid, b: &Solid) -> f32 {
+    contact(&a.local, a, &b.local, b, f32::INFINITY).map_or(f32::INFINITY, |p| p.distance)
 }
