@@ -341,6 +341,9 @@ fn contact(pa: &Pose, a: &Solid, pb: &Pose, b: &Solid, margin: f32) -> Option<Pr
     } else {
         f32::MAX
     };
+    if let Some(p) = closed_form(pa, a, pb, b) {
+        return (p.distance < margin).then_some(p);
+    }
     // parry3d 0.31 answers (convex, half-space) as if the half-space were mirrored through
     // the convex shape's frame (tests/collision.rs found it); (half-space, convex) is right,
     // so a half-space always goes first.
@@ -438,4 +441,84 @@ pub(crate) fn body_distance(a: &Body, fa: &TreeFrames, b: &Body, fb: &TreeFrames
 #[must_use]
 pub fn signed_distance(a: &Solid, b: &Solid) -> f32 {
     contact(&a.local, a, &b.local, b, f32::INFINITY).map_or(f32::INFINITY, |p| p.distance)
+}
+
+/// A sphere's or a capsule's segment in the world: its ends and radius.
+fn segment_of(p: &Pose, prim: &Primitive) -> Option<(Vec3, Vec3, f32)> {
+    match *prim {
+        Primitive::Sphere(r) => Some((p.pos, p.pos, r)),
+        Primitive::Capsule(r, h) => {
+            let z = p.rot.z_axis * h;
+            Some((p.pos - z, p.pos + z, r))
+        }
+        _ => None,
+    }
+}
+
+/// The closest points of segments `[p1, q1]` and `[p2, q2]` (Ericson, *Real-Time Collision
+/// Detection*, 5.1.9): `(c1, c2)`.
+fn closest_on_segments(p1: Vec3, q1: Vec3, p2: Vec3, q2: Vec3) -> (Vec3, Vec3) {
+    let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
+    let (a, e, f) = (d1.dot(d1), d2.dot(d2), d2.dot(r));
+    let eps = 1e-12;
+    let (s, t) = if a <= eps && e <= eps {
+        (0.0, 0.0)
+    } else if a <= eps {
+        (0.0, (f / e).clamp(0.0, 1.0))
+    } else {
+        let c = d1.dot(r);
+        if e <= eps {
+            ((-c / a).clamp(0.0, 1.0), 0.0)
+        } else {
+            let b = d1.dot(d2);
+            let denom = a * e - b * b;
+            let mut s = if denom > eps {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t = (b * s + f) / e;
+            if t < 0.0 {
+                t = 0.0;
+                s = (-c / a).clamp(0.0, 1.0);
+            } else if t > 1.0 {
+                t = 1.0;
+                s = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            (s, t)
+        }
+    };
+    (p1 + d1 * s, p2 + d2 * t)
+}
+
+/// The contact of spheres and capsules with each other or with a half-space in closed form
+/// (they are most of a robot's geometry; parry3d's general GJK is slower for them). `None`
+/// for the other pairs.
+fn closed_form(pa: &Pose, a: &Solid, pb: &Pose, b: &Solid) -> Option<Proximity> {
+    let (a0, a1, ra) = segment_of(pa, &a.primitive)?;
+    let proximity = |distance: f32, point: Vec3, other_point: Vec3, normal: Vec3| Proximity {
+        body: 0,
+        other: Other::Object,
+        distance,
+        point,
+        other_point,
+        normal,
+    };
+    if let Primitive::Halfspace = b.primitive {
+        let n = pb.rot.z_axis;
+        let (h0, h1) = (n.dot(a0 - pb.pos), n.dot(a1 - pb.pos));
+        let (x, h) = if h1 < h0 { (a1, h1) } else { (a0, h0) };
+        return Some(proximity(h - ra, x - n * ra, x - n * h, -n));
+    }
+    let (b0, b1, rb) = segment_of(pb, &b.primitive)?;
+    let (c1, c2) = closest_on_segments(a0, a1, b0, b1);
+    let d = c2 - c1;
+    let len = d.length();
+    let normal = if len > 1e-9 {
+        d / len
+    } else {
+        // Axes crossing: any direction across the first segment.
+        (a1 - a0).any_orthonormal_vector()
+    };
+    Some(proximity(len - ra - rb, c1 + normal * ra, c2 - normal * rb, normal))
 }

@@ -151,7 +151,8 @@ pub(crate) fn check_links(
             return Err(Error::model(
                 format!("links[{i}].frame"),
                 format!(
-                    "link \"{}\" rides on a frame the model does not have",
+                    "link \"{}\" rides on a frame the model does not have (after editing \
+                     the joints, remove \"links\" to get capsules along the new ones)",
                     l.name
                 ),
             ));

@@ -19,7 +19,7 @@ pub use model::{
     Link, ModelSpec, TreeFrames, WristSpec, MAX_CHAIN_JOINTS, MAX_DOF, MAX_FINGERS,
 };
 pub use pose::{orthonormality_error, orthonormalize, Pose};
-pub use preset::{rx90_mai, rx90_mai_spec};
+pub use preset::{rx90_mai, rx90_mai_spec, RX90_SHOULDER_HEIGHT_MM};
 pub use reach::{OutOfReach, ReachBounds};
 pub use tree::{
     align_z, AxisJointSpec, ContactSpec, FrameRef, GeometrySpec, LinkSpec, OriginSpec, Rigid,

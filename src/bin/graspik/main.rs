@@ -4,6 +4,9 @@
 //! graspik validate [--n 1000] [--seed S] [--limits exact|paper|both] [--solver paper|dls|both] [--json OUT]
 //! graspik validate --paths        # warm-started smooth paths
 //! graspik validate --unreachable  # grasps no configuration reaches
+//! graspik validate --boxes 1000   # box grasps on a table, collision-aware
+//! graspik solve --scene S.json GRASPS.json   # collision-free answers only
+//! graspik check --scene S.json ANSWERS.jsonl GRASPS.json   # clearance of given answers
 //! graspik gen [--n 10] [--seed S] [--out FILE]
 //! graspik solve [--model rx90-mai|MODEL.json] [--warm-start] [--limits exact|paper] GRASPS.json
 //! graspik bench [--n 20] [--seed S] [--solver paper|dls|both]
@@ -18,6 +21,8 @@ fn main() {}
 
 #[cfg(not(target_arch = "wasm32"))]
 mod batch;
+#[cfg(not(target_arch = "wasm32"))]
+mod boxes;
 #[cfg(not(target_arch = "wasm32"))]
 mod cli;
 #[cfg(not(target_arch = "wasm32"))]

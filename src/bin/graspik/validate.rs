@@ -64,6 +64,14 @@ pub struct ValidateArgs {
     /// Unreachable grasps of each kind (a fingertip moved away; the whole grasp out of reach).
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     unreachable_n: u32,
+    /// Run the box experiment: N seeded box grasps on a table, each method without and with
+    /// the scene (collision-free success, how many kinematic answers collide, time).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    boxes: Option<u32>,
+    /// The table's height for --boxes (mm; default: the RX90's mounting face, 420 mm below
+    /// its shoulder, or z = 0 for other models).
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    table_z: Option<f32>,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -230,6 +238,28 @@ pub fn run(a: &ValidateArgs) -> Result<ExitCode, Failure> {
         .into());
     }
     let pool = pool(a.opts.threads)?;
+    if let Some(n) = a.boxes {
+        let table_z = a
+            .table_z
+            .unwrap_or_else(|| crate::boxes::default_table_z(&a.opts.model));
+        if !(table_z.is_finite() && table_z.abs() <= 1e6) {
+            return Err(format!("--table-z must be a number of mm within ±1e6, got {table_z}").into());
+        }
+        let tolerances = graspik::collision::CollisionTolerances {
+            penetration_mm: a.opts.scene.penetration_mm,
+            clearance_mm: a.opts.scene.clearance_mm,
+        };
+        return crate::boxes::run(
+            &model,
+            &runners,
+            &pool,
+            n,
+            a.seed,
+            table_z,
+            tolerances,
+            pool.current_num_threads(),
+        );
+    }
     let mut experiments = Vec::new();
     let mut ok = true;
     let random = !(a.paths || a.unreachable);

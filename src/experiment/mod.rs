@@ -9,6 +9,9 @@ use crate::grasp::Grasp;
 use crate::kinematics::{orthonormalize, HandArm, Pose};
 use crate::solver::sampling::SplitMix64;
 
+mod boxes;
+pub use boxes::{box_grasps, table_scene, BoxGrasp, BOX_SOURCE_CLEARANCE_MM};
+
 /// Uniform random joint values inside the limits (radians).
 #[must_use]
 pub fn random_configuration(model: &HandArm, rng: &mut SplitMix64) -> Vec<f32> {

@@ -1,0 +1,146 @@
+//! Box grasps on a table: the collision-aware test set. Each grasp is made around a seeded
+//! random configuration that is itself clear of the table and of itself, so that the grasp
+//! is near something the robot can do: a box standing on the table between the thumb (the
+//! last finger) and the other fingers, the thumb's target on one vertical face and the other
+//! fingers' on the opposite one, each fingertip's z axis pointing into the box.
+
+use std::sync::Arc;
+
+use glam::{Mat3, Vec3};
+use serde_json::json;
+
+use super::{random_configuration, virtual_joints_to_mid};
+use crate::collision::{Collider, Environment, Obstacle, Scene};
+use crate::grasp::Grasp;
+use crate::kinematics::{FrameRef, HandArm, Pose};
+use crate::solver::sampling::SplitMix64;
+
+/// How far the configuration a box grasp is made around stays from the table and from
+/// itself (mm).
+pub const BOX_SOURCE_CLEARANCE_MM: f32 = 5.0;
+
+/// Margin of the box around the fingertips across the faces and above them (mm).
+const BOX_MARGIN_MM: f32 = 15.0;
+
+/// One box grasp: the grasp (its object the box) and the configuration it was made around
+/// (radians), which is *not* an answer (its fingertips are not on the faces).
+#[derive(Clone, Debug)]
+pub struct BoxGrasp {
+    /// The targets and the box.
+    pub grasp: Grasp,
+    /// The configuration the box was placed around.
+    pub source: Vec<f32>,
+}
+
+/// The table: the half-space below `table_z` (mm), the robot's base links (those riding on
+/// the base frame, which cannot move) allowed to touch it.
+#[must_use]
+pub fn table_scene(model: &HandArm, table_z: f32) -> Scene {
+    let geometry = crate::collision::RobotGeometry::of(model);
+    let base = FrameRef {
+        finger: None,
+        index: 0,
+    };
+    let allow: Vec<_> = geometry
+        .bodies
+        .iter()
+        .filter(|b| b.frame == base)
+        .map(|b| json!([b.link, "table"]))
+        .collect();
+    Scene::from_value(&json!({
+        "obstacles": [{"name": "table", "halfspace": {"normal": [0, 0, 1], "offset_mm": table_z}}],
+        "allow": allow,
+    }))
+    .expect("a table scene is valid")
+}
+
+/// `n` box grasps drawn with `seed` in `collider`'s scene (a table at `table_z`, mm): see the
+/// module. Gives fewer when a model has under two fingers or when 2,000·n draws did not
+/// give n.
+#[must_use]
+pub fn box_grasps(
+    model: &HandArm,
+    collider: &Arc<Collider>,
+    table_z: f32,
+    seed: u64,
+    n: usize,
+) -> Vec<BoxGrasp> {
+    let mut rng = SplitMix64::new(seed);
+    let env = Environment::new(collider.clone(), None);
+    let k = model.finger_count();
+    let mut out = Vec::with_capacity(n);
+    if k < 2 {
+        return out;
+    }
+    for _ in 0..2000 * n {
+        if out.len() == n {
+            break;
+        }
+        let mut q = random_configuration(model, &mut rng);
+        virtual_joints_to_mid(model, &mut q);
+        if env.clearance(&model.forward(&q)).min_mm < BOX_SOURCE_CLEARANCE_MM {
+            continue;
+        }
+        if let Some(grasp) = box_around(model, &q, table_z) {
+            out.push(BoxGrasp { grasp, source: q });
+        }
+    }
+    out
+}
+
+/// The box grasp around configuration `q`, if its fingertips allow one (the thumb at least
+/// 20 mm across from the others, every fingertip 20 mm above the table and facing its face
+/// within 45°).
+fn box_around(model: &HandArm, q: &[f32], table_z: f32) -> Option<Grasp> {
+    let tips = model.fingertips(q);
+    let k = tips.len();
+    let thumb = tips[k - 1].pos;
+    let mean = tips[..k - 1].iter().map(|t| t.pos).sum::<Vec3>() / (k - 1) as f32;
+    let across = mean - thumb;
+    let flat = Vec3::new(across.x, across.y, 0.0);
+    if flat.length() < 20.0 || tips.iter().any(|t| t.pos.z < table_z + 20.0) {
+        return None;
+    }
+    let x = flat.normalize();
+    let y = Vec3::Z.cross(x);
+    // The fingertips already face the box's faces within 45° (the targets' normals are then
+    // turned onto the faces): a posture the hand can bend to.
+    let facing = |i: usize, n: Vec3| tips[i].rot.z_axis.dot(n) >= std::f32::consts::FRAC_1_SQRT_2;
+    if !facing(k - 1, x) || !(0..k - 1).all(|i| facing(i, -x)) {
+        return None;
+    }
+    let (s_thumb, s_others) = (thumb.dot(x), mean.dot(x));
+    let ys: Vec<f32> = tips.iter().map(|t| t.pos.dot(y)).collect();
+    let (y_lo, y_hi) = ys
+        .iter()
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let z_hi = tips.iter().map(|t| t.pos.z).fold(f32::NEG_INFINITY, f32::max) + BOX_MARGIN_MM;
+    let size = [
+        s_others - s_thumb,
+        y_hi - y_lo + 2.0 * BOX_MARGIN_MM,
+        z_hi - table_z,
+    ];
+    let centre = x * (0.5 * (s_thumb + s_others)) + y * (0.5 * (y_lo + y_hi)) + Vec3::Z * (0.5 * (table_z + z_hi));
+    let yaw = x.y.atan2(x.x).to_degrees();
+    let object = Obstacle::from_value(
+        &json!({"name": "box", "box": {
+            "size_mm": size, "xyz_mm": centre.to_array(), "rpy_deg": [0.0, 0.0, yaw]}}),
+        "object",
+        false,
+    )
+    .ok()?;
+    // Each target on its face, its z axis into the box, its x axis up.
+    let frame = |z: Vec3| Mat3::from_cols(Vec3::Z, z.cross(Vec3::Z), z);
+    let targets: Vec<Pose> = tips
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            if i == k - 1 {
+                Pose::new(frame(x), t.pos + x * (s_thumb - t.pos.dot(x)))
+            } else {
+                Pose::new(frame(-x), t.pos + x * (s_others - t.pos.dot(x)))
+            }
+        })
+        .collect();
+    Some(Grasp::new(targets).ok()?.with_object(Some(object)))
+}
