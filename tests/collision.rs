@@ -1,5 +1,6 @@
-//! The collision layer against independent computations: parry3d's signed distances against
-//! closed forms on random poses, covering spheres against every STL vertex, the checked pairs
+//! The collision layer against independent computations: its signed distances (closed forms
+//! for spheres, capsules, boxes and half-spaces; parry3d for the rest) against dense sampling
+//! and against parry3d's GJK/EPA on random poses, covering spheres against every STL vertex, the checked pairs
 //! (allowed ones skipped, only those), self-collision of crossed fingers, and found answers in
 //! a scene re-judged by an independent distance check (segment sampling, not parry).
 #![cfg(not(target_arch = "wasm32"))]
@@ -80,7 +81,7 @@ fn independent(pa: &Pose, a: &Primitive, pb: &Pose, b: &Primitive) -> f32 {
 }
 
 #[test]
-fn distances_match_closed_forms_on_random_poses() {
+fn sphere_capsule_and_halfspace_distances_match_sampling_and_parry() {
     let mut rng = SplitMix64::new(7);
     let env_of = |o: Obstacle| o;
     for trial in 0..300 {
@@ -101,39 +102,74 @@ fn distances_match_closed_forms_on_random_poses() {
             &Solid::new(b.clone(), pb),
         );
         assert!(
-            (got - expected).abs() < 0.05 + 2e-3 * expected.abs(),
-            "trial {trial}: {a:?} vs {b:?}: parry {got} mm, closed form {expected} mm"
+            (got - expected).abs() < 0.05,
+            "trial {trial}: {a:?} vs {b:?}: graspik {got} mm, segment sampling {expected} mm"
         );
+        let parry = parry_distance(&pa, &a, &pb, &b);
+        agrees_with_parry(got, parry, &format!("trial {trial}: {a:?} vs {b:?}"));
     }
     let _ = env_of;
 }
 
+/// parry3d's signed distance of two placed primitives (a half-space first: parry 0.31
+/// mirrors the other order), as a second, independent implementation.
+fn parry_distance(pa: &Pose, a: &Primitive, pb: &Pose, b: &Primitive) -> f32 {
+    let pose = |p: &Pose| {
+        let q = glam::Quat::from_mat3(&p.rot);
+        parry3d::math::Pose::from_parts(
+            parry3d::math::Vector::new(p.pos.x, p.pos.y, p.pos.z),
+            parry3d::math::Rot3::from_xyzw(q.x, q.y, q.z, q.w),
+        )
+    };
+    let (p1, s1, p2, s2) = if matches!(b, Primitive::Halfspace) { (pb, b, pa, a) } else { (pa, a, pb, b) };
+    parry3d::query::contact(&pose(p1), s1.shape().as_ref(), &pose(p2), s2.shape().as_ref(), f32::MAX)
+        .unwrap()
+        .unwrap()
+        .dist
+}
+
+/// Apart or touching, the distance is the same whoever computes it. Penetrating, graspik
+/// measures the depth of the deepest point of one solid inside the other (as the grasp
+/// datasets measure penetration), parry3d the translation that separates them, which is never
+/// smaller: the two agree for shallow contacts and graspik's depth never exceeds parry's.
+fn agrees_with_parry(got: f32, parry: f32, what: &str) {
+    let tol = 0.05 + 2e-3 * parry.abs();
+    if got > -0.5 {
+        assert!((got - parry).abs() < tol, "{what}: graspik {got} mm, parry {parry} mm");
+    } else {
+        assert!(got > parry - tol, "{what}: graspik {got} mm deeper than parry's {parry} mm");
+    }
+}
+
 #[test]
-fn box_distances_match_a_brute_force_over_its_surface() {
+fn box_distances_match_a_brute_force_and_parry() {
     let mut rng = SplitMix64::new(11);
-    for trial in 0..100 {
-        let half = Vec3::new(
-            rng.range(5.0, 80.0),
-            rng.range(5.0, 80.0),
-            rng.range(5.0, 80.0),
-        );
+    for trial in 0..200 {
+        let half = Vec3::new(rng.range(5.0, 80.0), rng.range(5.0, 80.0), rng.range(5.0, 80.0));
         let pose = Pose::new(rng_rot(&mut rng), rng_vec(&mut rng, 100.0));
-        let centre = rng_vec(&mut rng, 250.0);
         let r = rng.range(1.0, 30.0);
-        // Point-to-box distance in the box's frame, exact (outside) or minus the depth (inside).
-        let local = pose.inverse().transform_point(centre);
-        let q = local.abs() - half;
-        let outside = q.max(Vec3::ZERO).length();
-        let inside = q.max_element().min(0.0);
-        let expected = outside + inside - r;
+        let h = if trial % 2 == 0 { 0.0 } else { rng.range(1.0, 100.0) };
+        let prim = if h == 0.0 { Primitive::Sphere(r) } else { Primitive::Capsule(r, h) };
+        let at = Pose::new(rng_rot(&mut rng), rng_vec(&mut rng, 250.0));
+        // Brute force: the segment sampled densely, each point's exact distance to the box
+        // (outside) or minus its depth (inside).
+        let (a0, a1) = segment(&at, h);
+        let mut expected = f32::INFINITY;
+        for i in 0..=4000 {
+            let local = pose.inverse().transform_point(a0.lerp(a1, i as f32 / 4000.0));
+            let q = local.abs() - half;
+            expected = expected.min(q.max(Vec3::ZERO).length() + q.max_element().min(0.0) - r);
+        }
         let got = graspik::collision::signed_distance(
-            &Solid::new(Primitive::Sphere(r), Pose::new(Mat3::IDENTITY, centre)),
+            &Solid::new(prim.clone(), at),
             &Solid::new(Primitive::Box(half), pose),
         );
         assert!(
             (got - expected).abs() < 0.05,
-            "trial {trial}: sphere r {r} at {centre} vs box {half}: parry {got}, exact {expected}"
+            "trial {trial}: {prim:?} vs box {half}: graspik {got}, brute force {expected}"
         );
+        let parry = parry_distance(&at, &prim, &pose, &Primitive::Box(half));
+        agrees_with_parry(got, parry, &format!("trial {trial}: {prim:?} vs box {half}"));
     }
 }
 

@@ -504,6 +504,9 @@ fn closed_form(pa: &Pose, a: &Solid, pb: &Pose, b: &Solid) -> Option<Proximity> 
         other_point,
         normal,
     };
+    if let Primitive::Box(h) = b.primitive {
+        return Some(segment_box(pa, a0, a1, ra, pb, h, &proximity));
+    }
     if let Primitive::Halfspace = b.primitive {
         let n = pb.rot.z_axis;
         let (h0, h1) = (n.dot(a0 - pb.pos), n.dot(a1 - pb.pos));
@@ -521,4 +524,77 @@ fn closed_form(pa: &Pose, a: &Solid, pb: &Pose, b: &Solid) -> Option<Proximity> 
         (a1 - a0).any_orthonormal_vector()
     };
     Some(proximity(len - ra - rb, c1 + normal * ra, c2 - normal * rb, normal))
+}
+
+/// Signed distance from `p` to the box of half-extents `h` centred at the origin (its own
+/// frame), with the closest point on its surface and the outward normal there.
+fn box_sdf(p: Vec3, h: Vec3) -> (f32, Vec3, Vec3) {
+    let q = p.abs() - h;
+    if q.max_element() > 0.0 {
+        let c = p.clamp(-h, h);
+        let d = p - c;
+        let len = d.length();
+        (len, c, if len > 0.0 { d / len } else { Vec3::X })
+    } else {
+        let i = if q.x >= q.y && q.x >= q.z {
+            0
+        } else if q.y >= q.z {
+            1
+        } else {
+            2
+        };
+        let mut c = p;
+        let sign = if p[i] < 0.0 { -1.0 } else { 1.0 };
+        c[i] = sign * h[i];
+        let mut n = Vec3::ZERO;
+        n[i] = sign;
+        (q[i], c, n)
+    }
+}
+
+/// A sphere's or capsule's segment `[a0, a1]` of radius `r` against a box (half-extents `h`)
+/// at `pb`: the signed distance function of a convex box is convex along the segment, so a
+/// golden-section search finds its minimum (to 10⁻⁸ of the segment's length).
+fn segment_box(
+    _pa: &Pose,
+    a0: Vec3,
+    a1: Vec3,
+    r: f32,
+    pb: &Pose,
+    h: Vec3,
+    proximity: &dyn Fn(f32, Vec3, Vec3, Vec3) -> Proximity,
+) -> Proximity {
+    let inv = pb.inverse();
+    let (l0, l1) = (inv.transform_point(a0), inv.transform_point(a1));
+    let f = |t: f32| box_sdf(l0.lerp(l1, t), h).0;
+    let (mut lo, mut hi) = (0.0f32, 1.0f32);
+    if (l1 - l0).length_squared() > 0.0 {
+        let g = 0.618_034_f32;
+        let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        let (mut f1, mut f2) = (f(x1), f(x2));
+        for _ in 0..40 {
+            if f1 <= f2 {
+                hi = x2;
+                x2 = x1;
+                f2 = f1;
+                x1 = hi - g * (hi - lo);
+                f1 = f(x1);
+            } else {
+                lo = x1;
+                x1 = x2;
+                f1 = f2;
+                x2 = lo + g * (hi - lo);
+                f2 = f(x2);
+            }
+        }
+    }
+    // The best of the bracket's middle and the two ends (the minimum may sit at an end).
+    let t = [0.5 * (lo + hi), 0.0, 1.0]
+        .into_iter()
+        .min_by(|x, y| f(*x).total_cmp(&f(*y)))
+        .expect("three candidates");
+    let x = l0.lerp(l1, t);
+    let (d, c, n) = box_sdf(x, h);
+    let (xw, cw, nw) = (pb.transform_point(x), pb.transform_point(c), pb.rot * n);
+    proximity(d - r, xw - nw * r, cw, -nw)
 }
