@@ -168,8 +168,8 @@ fn urdf(c: &mut Criterion) {
     let hand = include_str!("../robots/allegro_hand_right/allegro_hand_description_right.urdf");
     let mount = Mount {
         link: "ee_link".into(),
-        xyz_mm: [0.0; 3],
-        rpy_deg: [0.0, 90.0, 0.0],
+        xyz_mm: [0.0, 0.0, 95.0],
+        rpy_deg: [0.0, 0.0, 0.0],
     };
     let options = UrdfOptions {
         continuous_range_deg: 360.0,

@@ -74,7 +74,7 @@ const robots = new URL('../robots/', import.meta.url);
 const urdf = (f) => readFileSync(new URL(f, robots), 'utf8');
 const ur5 = Model.fromUrdf(urdf('ur5/ur5.urdf'), {
   continuousRangeDeg: 360,
-  attach: { urdf: urdf('allegro_hand_right/allegro_hand_description_right.urdf'), at: 'ee_link', mount: [0, 0, 0, 0, 90, 0] },
+  attach: { urdf: urdf('allegro_hand_right/allegro_hand_description_right.urdf'), at: 'ee_link', mount: [0, 0, 95, 0, 0, 0] },
 });
 console.log(`${ur5.name}: ${ur5.armDof} arm joints, ${ur5.fingerCount} fingers (${ur5.tipLinks().join(', ')}), ${ur5.dof} joints`);
 const grasp = ur5.randomGrasps(1, 7);

@@ -33,7 +33,7 @@ export async function demo(): Promise<number> {
 export function importRobot(armUrdf: string, handUrdf: string): Model {
   const options: UrdfImportOptions = {
     continuousRangeDeg: 360,
-    attach: { urdf: handUrdf, at: 'ee_link', mount: [0, 0, 0, 0, 90, 0] },
+    attach: { urdf: handUrdf, at: 'ee_link', mount: [0, 0, 95, 0, 0, 0] },
   };
   const robot = Model.fromUrdf(armUrdf, options);
   const tips: string[] = robot.tipLinks();

@@ -18,7 +18,7 @@ const robot = (f) => readFileSync(path.resolve('robots', f), 'utf8');
 const model = which === 'ur5-allegro'
   ? wasm.Model.fromUrdf(robot('ur5/ur5.urdf'), {
     continuousRangeDeg: 360,
-    attach: { urdf: robot('allegro_hand_right/allegro_hand_description_right.urdf'), at: 'ee_link', mount: [0, 0, 0, 0, 90, 0] },
+    attach: { urdf: robot('allegro_hand_right/allegro_hand_description_right.urdf'), at: 'ee_link', mount: [0, 0, 95, 0, 0, 0] },
   })
   : new wasm.Model();
 const ours = model.solveGraspFile(readFileSync(grasps, 'utf8'), options, warm !== 'cold');

@@ -25,7 +25,7 @@ for run in "fast exact" "paper exact" "paper paper" "dls exact"; do
   done
 done
 urdf=(--model robots/ur5/ur5.urdf --attach robots/allegro_hand_right/allegro_hand_description_right.urdf
-  --at ee_link --mount 0,0,0,0,90,0 --continuous-range 360)
+  --at ee_link --mount 0,0,95,0,0,0 --continuous-range 360)
 "$cli" gen "${urdf[@]}" --n "$N" --seed 43 -o "$work/ua-grasps.json"
 for method in fast paper dls; do
   for warm in "" --warm-start; do

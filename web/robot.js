@@ -11,7 +11,7 @@ const EXAMPLES = {
     hand: 'robots/allegro_hand_right/allegro_hand_description_right.urdf',
     meshDir: 'robots/allegro_hand_right/meshes/',
     // Fingers along the flange's tool axis (x of ee_link).
-    attach: { at: 'ee_link', mount: [0, 0, 0, 0, 90, 0] },
+    attach: { at: 'ee_link', mount: [0, 0, 95, 0, 0, 0] },
     continuousRangeDeg: 360,
   },
 };

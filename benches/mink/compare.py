@@ -161,7 +161,7 @@ ROBOTS = {
     "ur5-allegro": [
         "--urdf", "robots/ur5/ur5.urdf",
         "--attach", "robots/allegro_hand_right/allegro_hand_description_right.urdf",
-        "--at", "ee_link", "--mount", "0,0,0,0,90,0", "--continuous-range", "360",
+        "--at", "ee_link", "--mount", "0,0,95,0,0,0", "--continuous-range", "360",
     ],
 }
 

@@ -920,6 +920,10 @@ fn add_collision(tree: &Tree, links: &mut [LinkSpec], options: &UrdfOptions) -> 
                 }
             }
         }
+        // A bare root frame (URDF's `world`: no geometry, no visual) is no body.
+        if collision.is_empty() && l.visuals.is_empty() && !tree.parent.contains_key(&l.name) {
+            continue;
+        }
         if collision.is_empty() {
             let children: Vec<DVec3> = tree
                 .children
