@@ -31,7 +31,9 @@ fn solve_through_the_js_api_round_trips() {
     let q = model.mid_configuration_deg();
     let targets = model.fingertips(&q).unwrap();
     assert_eq!(targets.len(), 48);
-    let r = model.solve(&targets, &SolveOptions::new(), None).unwrap();
+    let r = model
+        .solve(&targets, &SolveOptions::new(), None, None)
+        .unwrap();
     assert!(r.found());
     // FK of the answer, through the same API, reaches the targets.
     for (k, d) in fingertip_offsets(&model, &r.joints_deg(), &targets)
@@ -49,7 +51,7 @@ fn stepping_through_the_js_api_matches_solve() {
     let targets = model.fingertips(&model.mid_configuration_deg()).unwrap();
     let mut paper = SolveOptions::new();
     paper.set_method(SolverMethod::Paper).unwrap();
-    let whole = model.solve(&targets, &paper, None).unwrap();
+    let whole = model.solve(&targets, &paper, None, None).unwrap();
     let mut s = model.stepper(&targets, &paper, None).unwrap();
     assert!(s.last_step().unwrap().is_none(), "no step before the first");
     while s.step(7) == SolveStatus::Running {}
@@ -89,7 +91,7 @@ fn every_method_steps_through_the_same_api() {
     let mut o = SolveOptions::new();
     o.set_method(SolverMethod::Dls).unwrap();
     assert_eq!(o.max_iterations(), 7000, "DLS's own default budget");
-    let whole = model.solve(&targets, &o, None).unwrap();
+    let whole = model.solve(&targets, &o, None, None).unwrap();
     let mut s = model.stepper(&targets, &o, None).unwrap();
     while s.step(3) == SolveStatus::Running {}
     assert_eq!(s.iterations(), whole.iterations());
@@ -106,12 +108,12 @@ fn the_fast_solver_is_the_default_and_says_unreachable_at_once() {
     let mut targets = model.fingertips(&model.mid_configuration_deg()).unwrap();
     let o = SolveOptions::new();
     assert_eq!(o.method(), SolverMethod::Fast);
-    let r = model.solve(&targets, &o, None).unwrap();
+    let r = model.solve(&targets, &o, None, None).unwrap();
     assert!(r.found());
     assert_eq!(r.ended(), "converged");
     // Fingertip 3 five metres out: beyond the reach bounds, answered before any iteration.
     targets[24] += 5000.0;
-    let r = model.solve(&targets, &o, None).unwrap();
+    let r = model.solve(&targets, &o, None, None).unwrap();
     assert!(!r.found());
     assert_eq!((r.iterations(), r.ended().as_str()), (0, "unreachable"));
     let why = r.reason().unwrap();
@@ -159,27 +161,32 @@ fn bad_input_is_an_error_not_a_panic() {
     let targets = model.fingertips(&model.mid_configuration_deg()).unwrap();
     let e = message(
         model
-            .solve(&targets[..40], &SolveOptions::new(), None)
+            .solve(&targets[..40], &SolveOptions::new(), None, None)
             .err()
             .unwrap(),
     );
     assert!(e.contains("targets") && e.contains("48"), "{e}");
     let mut nan = targets.clone();
     nan[13] = f32::NAN;
-    let e = message(model.solve(&nan, &SolveOptions::new(), None).err().unwrap());
+    let e = message(
+        model
+            .solve(&nan, &SolveOptions::new(), None, None)
+            .err()
+            .unwrap(),
+    );
     assert!(e.contains("fingertips[1].position"), "{e}");
     let mut skew = targets.clone();
     skew[3] = 2.0;
     let e = message(
         model
-            .solve(&skew, &SolveOptions::new(), None)
+            .solve(&skew, &SolveOptions::new(), None, None)
             .err()
             .unwrap(),
     );
     assert!(e.contains("fingertips[0].rotation"), "{e}");
     let e = message(
         model
-            .solve(&targets, &SolveOptions::new(), Some(vec![0.0; 3]))
+            .solve(&targets, &SolveOptions::new(), Some(vec![0.0; 3]), None)
             .err()
             .unwrap(),
     );
@@ -242,7 +249,9 @@ fn a_urdf_robot_imports_and_solves_through_the_js_api() {
         .iter()
         .any(|n| n == "link_3.0_tip/contact_roll"));
     let targets = model.random_grasps(1, 5.0).unwrap();
-    let r = model.solve(&targets, &SolveOptions::new(), None).unwrap();
+    let r = model
+        .solve(&targets, &SolveOptions::new(), None, None)
+        .unwrap();
     assert!(r.found());
     for (k, d) in fingertip_offsets(&model, &r.joints_deg(), &targets)
         .into_iter()
@@ -289,4 +298,49 @@ fn bad_urdf_input_is_an_error_naming_the_element() {
             .expect("an error"),
     );
     assert!(m.contains("mount"), "{m}");
+}
+
+/// A scene and an object through the JS API: typed objects in, clearance and closest pair out,
+/// found only when clear; a wrong scene throws an error naming the field.
+#[wasm_bindgen_test]
+fn scenes_and_objects_through_the_js_api() {
+    let model = Model::new();
+    let q = model.mid_configuration_deg();
+    let targets = model.fingertips(&q).unwrap();
+    let mut o = SolveOptions::new();
+    let scene = js_sys::JSON::parse(
+        r#"{"obstacles": [{"name": "table", "halfspace": {"normal": [0, 0, 1], "offset_mm": -420}}],
+            "allow": [["base", "table"]]}"#,
+    )
+    .unwrap();
+    o.set_scene(scene).unwrap();
+    let r = model.solve(&targets, &o, None, None).unwrap();
+    let clearance = r.clearance_mm().expect("a clearance with a scene");
+    assert_eq!(r.found(), r.objective() < 1e-5 && clearance >= -1.0);
+    if !r.found() {
+        assert!(["collision", "iterations", "time"].contains(&r.ended().as_str()));
+    }
+    assert_eq!(r.closest().unwrap().len(), 2);
+    // An object through the palm: the mid configuration's own fingertips, with a box around
+    // the whole hand, cannot be taken.
+    let object = js_sys::JSON::parse(&format!(
+        r#"{{"name": "block", "box": {{"size_mm": [2000, 2000, 2000], "xyz_mm": [{}, {}, {}]}}}}"#,
+        targets[0], targets[1], targets[2]
+    ))
+    .unwrap();
+    let plain = SolveOptions::new();
+    let r = model.solve(&targets, &plain, None, Some(object)).unwrap();
+    assert!(!r.found());
+    assert!(r.clearance_mm().unwrap() < -1.0);
+    // Without either, nothing about collisions.
+    let r = model.solve(&targets, &plain, None, None).unwrap();
+    assert!(r.clearance_mm().is_none() && r.closest().is_none());
+    let bad = js_sys::JSON::parse(r#"{"obstacles": [{"name": "x", "sphere": {"radius_mm": -1}}]}"#)
+        .unwrap();
+    let e = message(o.set_scene(bad).err().unwrap());
+    assert!(e.contains("obstacles[0].sphere.radius_mm"), "{e}");
+    let e = message(o.set_scene(JsValue::from(5)).err().unwrap());
+    assert!(e.contains("scene"), "{e}");
+    let e = message(o.set_penetration_mm(-1.0).err().unwrap());
+    assert!(e.contains("penetrationMm"), "{e}");
 }

@@ -121,11 +121,21 @@ fn parry_distance(pa: &Pose, a: &Primitive, pb: &Pose, b: &Primitive) -> f32 {
             parry3d::math::Rot3::from_xyzw(q.x, q.y, q.z, q.w),
         )
     };
-    let (p1, s1, p2, s2) = if matches!(b, Primitive::Halfspace) { (pb, b, pa, a) } else { (pa, a, pb, b) };
-    parry3d::query::contact(&pose(p1), s1.shape().as_ref(), &pose(p2), s2.shape().as_ref(), f32::MAX)
-        .unwrap()
-        .unwrap()
-        .dist
+    let (p1, s1, p2, s2) = if matches!(b, Primitive::Halfspace) {
+        (pb, b, pa, a)
+    } else {
+        (pa, a, pb, b)
+    };
+    parry3d::query::contact(
+        &pose(p1),
+        s1.shape().as_ref(),
+        &pose(p2),
+        s2.shape().as_ref(),
+        f32::MAX,
+    )
+    .unwrap()
+    .unwrap()
+    .dist
 }
 
 /// Apart or touching, the distance is the same whoever computes it. Penetrating, graspik
@@ -135,9 +145,15 @@ fn parry_distance(pa: &Pose, a: &Primitive, pb: &Pose, b: &Primitive) -> f32 {
 fn agrees_with_parry(got: f32, parry: f32, what: &str) {
     let tol = 0.05 + 2e-3 * parry.abs();
     if got > -0.5 {
-        assert!((got - parry).abs() < tol, "{what}: graspik {got} mm, parry {parry} mm");
+        assert!(
+            (got - parry).abs() < tol,
+            "{what}: graspik {got} mm, parry {parry} mm"
+        );
     } else {
-        assert!(got > parry - tol, "{what}: graspik {got} mm deeper than parry's {parry} mm");
+        assert!(
+            got > parry - tol,
+            "{what}: graspik {got} mm deeper than parry's {parry} mm"
+        );
     }
 }
 
@@ -145,18 +161,32 @@ fn agrees_with_parry(got: f32, parry: f32, what: &str) {
 fn box_distances_match_a_brute_force_and_parry() {
     let mut rng = SplitMix64::new(11);
     for trial in 0..200 {
-        let half = Vec3::new(rng.range(5.0, 80.0), rng.range(5.0, 80.0), rng.range(5.0, 80.0));
+        let half = Vec3::new(
+            rng.range(5.0, 80.0),
+            rng.range(5.0, 80.0),
+            rng.range(5.0, 80.0),
+        );
         let pose = Pose::new(rng_rot(&mut rng), rng_vec(&mut rng, 100.0));
         let r = rng.range(1.0, 30.0);
-        let h = if trial % 2 == 0 { 0.0 } else { rng.range(1.0, 100.0) };
-        let prim = if h == 0.0 { Primitive::Sphere(r) } else { Primitive::Capsule(r, h) };
+        let h = if trial % 2 == 0 {
+            0.0
+        } else {
+            rng.range(1.0, 100.0)
+        };
+        let prim = if h == 0.0 {
+            Primitive::Sphere(r)
+        } else {
+            Primitive::Capsule(r, h)
+        };
         let at = Pose::new(rng_rot(&mut rng), rng_vec(&mut rng, 250.0));
         // Brute force: the segment sampled densely, each point's exact distance to the box
         // (outside) or minus its depth (inside).
         let (a0, a1) = segment(&at, h);
         let mut expected = f32::INFINITY;
         for i in 0..=4000 {
-            let local = pose.inverse().transform_point(a0.lerp(a1, i as f32 / 4000.0));
+            let local = pose
+                .inverse()
+                .transform_point(a0.lerp(a1, i as f32 / 4000.0));
             let q = local.abs() - half;
             expected = expected.min(q.max(Vec3::ZERO).length() + q.max_element().min(0.0) - r);
         }
@@ -169,7 +199,11 @@ fn box_distances_match_a_brute_force_and_parry() {
             "trial {trial}: {prim:?} vs box {half}: graspik {got}, brute force {expected}"
         );
         let parry = parry_distance(&at, &prim, &pose, &Primitive::Box(half));
-        agrees_with_parry(got, parry, &format!("trial {trial}: {prim:?} vs box {half}"));
+        agrees_with_parry(
+            got,
+            parry,
+            &format!("trial {trial}: {prim:?} vs box {half}"),
+        );
     }
 }
 

@@ -523,7 +523,12 @@ fn closed_form(pa: &Pose, a: &Solid, pb: &Pose, b: &Solid) -> Option<Proximity> 
         // Axes crossing: any direction across the first segment.
         (a1 - a0).any_orthonormal_vector()
     };
-    Some(proximity(len - ra - rb, c1 + normal * ra, c2 - normal * rb, normal))
+    Some(proximity(
+        len - ra - rb,
+        c1 + normal * ra,
+        c2 - normal * rb,
+        normal,
+    ))
 }
 
 /// Signed distance from `p` to the box of half-extents `h` centred at the origin (its own

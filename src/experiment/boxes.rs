@@ -113,14 +113,22 @@ fn box_around(model: &HandArm, q: &[f32], table_z: f32) -> Option<Grasp> {
     let ys: Vec<f32> = tips.iter().map(|t| t.pos.dot(y)).collect();
     let (y_lo, y_hi) = ys
         .iter()
-        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-    let z_hi = tips.iter().map(|t| t.pos.z).fold(f32::NEG_INFINITY, f32::max) + BOX_MARGIN_MM;
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let z_hi = tips
+        .iter()
+        .map(|t| t.pos.z)
+        .fold(f32::NEG_INFINITY, f32::max)
+        + BOX_MARGIN_MM;
     let size = [
         s_others - s_thumb,
         y_hi - y_lo + 2.0 * BOX_MARGIN_MM,
         z_hi - table_z,
     ];
-    let centre = x * (0.5 * (s_thumb + s_others)) + y * (0.5 * (y_lo + y_hi)) + Vec3::Z * (0.5 * (table_z + z_hi));
+    let centre = x * (0.5 * (s_thumb + s_others))
+        + y * (0.5 * (y_lo + y_hi))
+        + Vec3::Z * (0.5 * (table_z + z_hi));
     let yaw = x.y.atan2(x.x).to_degrees();
     let object = Obstacle::from_value(
         &json!({"name": "box", "box": {

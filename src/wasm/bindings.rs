@@ -15,6 +15,7 @@
 //! ```
 
 use std::rc::Rc;
+use std::sync::Arc;
 
 use glam::{Mat3, Vec3};
 use tsify::{Ts, Tsify};
@@ -24,6 +25,7 @@ use super::options::{SolveOptions, SolveStatus};
 use super::reports::{
     step_view, FingerErrorView, FingerErrors, GraspAnswer, GraspAnswers, StepView,
 };
+use crate::collision::{Collider, CollisionTolerances, Obstacle, Scene};
 use crate::io::{parse_grasp_file, AnswerLine, SolveEach};
 use crate::kinematics::{Contact, HandArm, JointKind, Pose};
 use crate::solver::{IkSolver, PaperSolver, Solution, SolverConfig, Start, Status};
@@ -73,6 +75,23 @@ fn grasp_from_flat(model: &HandArm, flat: &[f32]) -> Result<Grasp, Error> {
     Grasp::new(targets)
 }
 
+/// A grasped object from JavaScript (`undefined` or `null`: none); the error names `object`.
+fn object_of(v: Option<JsValue>) -> Result<Option<Obstacle>, JsError> {
+    let Some(v) = v.filter(|v| !v.is_undefined() && !v.is_null()) else {
+        return Ok(None);
+    };
+    if !v.is_object() {
+        return Err(JsError::new(
+            "invalid grasp at object: expected an object {name, box: {...}}, or undefined",
+        ));
+    }
+    let value: serde_json::Value = serde_wasm_bindgen::from_value(v)
+        .map_err(|e| JsError::new(&format!("invalid grasp at object: {e}")))?;
+    Ok(Some(
+        Obstacle::from_value(&value, "object", false).map_err(js)?,
+    ))
+}
+
 fn joints_from_deg(model: &HandArm, deg: &[f32], at: &str) -> Result<Vec<f32>, Error> {
     let q = model.from_units(deg);
     model.check_joints(&q, 1e-5).map_err(|e| e.within(at))?;
@@ -118,7 +137,8 @@ impl SolveResult {
     pub fn objective(&self) -> f32 {
         self.sol.objective
     }
-    /// What ended the solve: `"converged"`, `"iterations"`, `"time"` or `"unreachable"`.
+    /// What ended the solve: `"converged"`, `"iterations"`, `"time"`, `"unreachable"` or
+    /// `"collision"` (the fingertips met ε but a checked pair collides).
     #[wasm_bindgen(getter)]
     pub fn ended(&self) -> String {
         self.sol.ended.name().to_string()
@@ -143,6 +163,17 @@ impl SolveResult {
     pub fn angle_errors_deg(&self) -> Vec<f32> {
         self.sol.fingers.iter().map(|f| f.angle_deg).collect()
     }
+    /// With a scene or an object: the smallest signed distance over the checked pairs (mm;
+    /// negative when they penetrate).
+    #[wasm_bindgen(getter, js_name = clearanceMm)]
+    pub fn clearance_mm(&self) -> Option<f32> {
+        self.sol.clearance_mm
+    }
+    /// With a scene or an object: the closest pair, `[link, obstacle or link]`.
+    #[wasm_bindgen(getter)]
+    pub fn closest(&self) -> Option<Vec<String>> {
+        self.sol.closest.as_ref().map(|c| c.to_vec())
+    }
     /// Per-finger errors as objects.
     pub fn fingers(&self) -> Result<Ts<FingerErrors>, JsError> {
         Ok(FingerErrors(self.sol.fingers.iter().map(FingerErrorView::from).collect()).into_ts()?)
@@ -153,6 +184,58 @@ impl SolveResult {
 #[wasm_bindgen]
 pub struct Model {
     pub(crate) inner: Rc<HandArm>,
+    /// The collider of the last scene solved in (built once per scene and tolerances).
+    collider: std::cell::RefCell<Option<ColliderCache>>,
+}
+
+/// A scene's collider for this model, and what it was built from.
+struct ColliderCache {
+    scene: Rc<Scene>,
+    tolerances: CollisionTolerances,
+    collider: Arc<Collider>,
+}
+
+impl Model {
+    /// A model around `inner`.
+    pub(crate) fn wrap(inner: HandArm) -> Model {
+        Model {
+            inner: Rc::new(inner),
+            collider: std::cell::RefCell::new(None),
+        }
+    }
+
+    /// The collider of `options`' scene, if it has one (cached while the scene and the
+    /// tolerances stay the same).
+    fn collider(
+        &self,
+        options: &SolveOptions,
+        object: bool,
+    ) -> Result<Option<Arc<Collider>>, Error> {
+        let (scene, tolerances) = match options.collision_scene() {
+            Some((s, t)) => (s.clone(), t),
+            None if object => (
+                Rc::new(Scene::default()),
+                CollisionTolerances {
+                    penetration_mm: options.penetration_mm(),
+                    clearance_mm: options.clearance_mm(),
+                },
+            ),
+            None => return Ok(None),
+        };
+        let mut cache = self.collider.borrow_mut();
+        if let Some(c) = cache.as_ref() {
+            if (Rc::ptr_eq(&c.scene, &scene) || *c.scene == *scene) && c.tolerances == tolerances {
+                return Ok(Some(c.collider.clone()));
+            }
+        }
+        let collider = Arc::new(Collider::new(&self.inner, (*scene).clone(), tolerances)?);
+        *cache = Some(ColliderCache {
+            scene,
+            tolerances,
+            collider: collider.clone(),
+        });
+        Ok(Some(collider))
+    }
 }
 
 #[wasm_bindgen]
@@ -160,17 +243,13 @@ impl Model {
     /// The Stäubli RX90 + MA-I of the paper's appendix.
     #[wasm_bindgen(constructor)]
     pub fn new() -> Model {
-        Model {
-            inner: Rc::new(crate::rx90_mai()),
-        }
+        Model::wrap(crate::rx90_mai())
     }
 
     /// Loads a JSON model file (mm, degrees); the error names the field.
     #[wasm_bindgen(js_name = fromJson)]
     pub fn from_json(text: &str) -> Result<Model, JsError> {
-        Ok(Model {
-            inner: Rc::new(HandArm::from_json(text).map_err(js)?),
-        })
+        Ok(Model::wrap(HandArm::from_json(text).map_err(js)?))
     }
 
     /// The fingertip links of an imported model, in finger order (empty strings for a model
@@ -295,17 +374,29 @@ impl Model {
     }
 
     /// Solves a grasp given as flat fingertip targets (12 floats a finger, the layout of
-    /// [`Model::fingertips`]), from the start sequence or warm-started from `warmStartDeg`.
+    /// [`Model::fingertips`]), from the start sequence or warm-started from `warmStartDeg`;
+    /// with `object` (the grasped object: a sphere, box, capsule or cylinder, as in a grasp
+    /// file) or `options.scene`, collision-free answers only.
     pub fn solve(
         &self,
         targets: &[f32],
         options: &SolveOptions,
         warm_start_deg: Option<Vec<f32>>,
+        #[wasm_bindgen(unchecked_param_type = "ObstacleSpec | null")] object: Option<JsValue>,
     ) -> Result<SolveResult, JsError> {
         let (grasp, start) = self.request(targets, warm_start_deg).map_err(js)?;
+        let object = object_of(object)?;
+        let collider = self.collider(options, object.is_some()).map_err(js)?;
+        let grasp = grasp.with_object(object);
         let sol = options
             .config()
-            .solve_within(&self.inner, &grasp, start, options.deadline().as_ref())
+            .solve_in(
+                &self.inner,
+                &grasp,
+                start,
+                collider.as_ref(),
+                options.deadline().as_ref(),
+            )
             .map_err(js)?;
         Ok(SolveResult::new(&self.inner, sol))
     }
@@ -323,7 +414,12 @@ impl Model {
         warm_start: bool,
     ) -> Result<Ts<GraspAnswers>, JsError> {
         let grasps = parse_grasp_file(text).map_err(js)?;
-        let mut each = SolveEach::new(&self.inner, grasps, options.config(), warm_start);
+        let objects = grasps
+            .iter()
+            .any(|g| g.as_ref().is_ok_and(|g| g.object().is_some()));
+        let collider = self.collider(options, objects).map_err(js)?;
+        let mut each =
+            SolveEach::new(&self.inner, grasps, options.config(), warm_start).in_scene(collider);
         if let Some((ms, clock)) = options.budget() {
             each = each.within(ms, clock).map_err(js)?;
         }

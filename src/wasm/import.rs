@@ -2,8 +2,6 @@
 //! of the command line, with typed options. Without the `urdf` feature the package is about
 //! half the size (`wasm-pack build -- --no-default-features --features wasm`).
 
-use std::rc::Rc;
-
 use tsify::{Ts, Tsify};
 use wasm_bindgen::prelude::*;
 
@@ -120,6 +118,7 @@ impl UrdfImportOptions {
             root: self.root.clone(),
             continuous_range_deg: self.continuous_range_deg.unwrap_or(180.0),
             contact_spheres: self.contact_spheres.unwrap_or(true),
+            ..UrdfOptions::default()
         };
         let spec = match &self.attach {
             None => from_urdf(text, &options)?,
@@ -148,8 +147,6 @@ impl Model {
     #[wasm_bindgen(js_name = fromUrdf)]
     pub fn from_urdf(text: &str, options: Option<Ts<UrdfImportOptions>>) -> Result<Model, JsError> {
         let options = UrdfImportOptions::from_js(options, "fromUrdf")?;
-        Ok(Model {
-            inner: Rc::new(options.import(text).map_err(js)?),
-        })
+        Ok(Model::wrap(options.import(text).map_err(js)?))
     }
 }

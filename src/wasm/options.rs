@@ -5,6 +5,7 @@ use serde::Serialize;
 use tsify::Tsify;
 use wasm_bindgen::prelude::*;
 
+use crate::collision::{CollisionTolerances, Scene};
 use crate::solver::{self, LimitMode, SolverConfig, Status, Tolerances};
 
 pub use names::{SolveStatus, SolverMethod};
@@ -76,7 +77,7 @@ impl From<SolverMethod> for solver::Method {
 /// δ = 0.01, each method's own I_max (10,000 fast, 25,000 paper, 7,000 DLS), no time budget,
 /// exact joint limits. One type for `Model` and `Demo`.
 #[wasm_bindgen]
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SolveOptions {
     method: solver::Method,
     tolerances: Tolerances,
@@ -85,7 +86,31 @@ pub struct SolveOptions {
     /// Wall-clock budget of a solve (ms); `None` = none.
     budget_ms: Option<f64>,
     limits: LimitMode,
+    /// The scene answers must stay clear of, with its tolerances; `None` = none.
+    scene: Option<std::rc::Rc<Scene>>,
+    collision: CollisionTolerances,
 }
+
+#[wasm_bindgen(typescript_custom_section)]
+const SCENE_TS: &'static str = r#"
+/** A point or vector (mm). */
+export type Xyz = [number, number, number];
+/** An obstacle or a grasped object (mm, degrees): a name and exactly one shape. */
+export interface ObstacleSpec {
+  name: string;
+  sphere?: { radius_mm: number; xyz_mm?: Xyz };
+  box?: { size_mm: Xyz; xyz_mm?: Xyz; rpy_deg?: Xyz };
+  capsule?: { radius_mm: number; from_mm: Xyz; to_mm: Xyz };
+  cylinder?: { radius_mm: number; length_mm: number; xyz_mm?: Xyz; rpy_deg?: Xyz };
+  /** Obstacles only: the solid side opposite the normal (normal · x ≤ offset_mm). */
+  halfspace?: { normal: Xyz; offset_mm?: number };
+}
+/** A scene: obstacles and the (link, obstacle) or (link, link) pairs never checked. */
+export interface SceneSpec {
+  obstacles: ObstacleSpec[];
+  allow?: [string, string][];
+}
+"#;
 
 /// The page's clock (ms), for time budgets.
 fn js_clock() -> f64 {
@@ -122,6 +147,8 @@ impl SolveOptions {
             max_iterations: None,
             budget_ms: None,
             limits: LimitMode::Exact,
+            scene: None,
+            collision: CollisionTolerances::default(),
         }
     }
     /// Which solver.
@@ -241,11 +268,79 @@ impl SolveOptions {
     /// A copy, to change without touching this one.
     #[wasm_bindgen(js_name = clone)]
     pub fn duplicate(&self) -> SolveOptions {
-        *self
+        self.clone()
+    }
+
+    /// The scene answers must stay clear of (`{obstacles: [...], allow: [[link, obstacle],
+    /// ...]}`, mm and degrees, the format of `graspik solve --scene`), or `undefined`. With a
+    /// scene (or a grasp's object) a result is found only when no checked pair penetrates by
+    /// more than `penetrationMm`. A scene that is wrong throws an `Error` naming the field.
+    #[wasm_bindgen(getter, unchecked_return_type = "SceneSpec | undefined")]
+    pub fn scene(&self) -> JsValue {
+        match &self.scene {
+            None => JsValue::UNDEFINED,
+            Some(s) => js_sys::JSON::parse(&s.to_json()).unwrap_or(JsValue::UNDEFINED),
+        }
+    }
+
+    /// See the getter.
+    #[wasm_bindgen(setter)]
+    pub fn set_scene(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "SceneSpec | undefined | null")] v: JsValue,
+    ) -> Result<(), JsError> {
+        if v.is_undefined() || v.is_null() {
+            self.scene = None;
+            return Ok(());
+        }
+        if !v.is_object() {
+            return Err(JsError::new(
+                "invalid option scene: expected an object {obstacles: [...]}, or undefined",
+            ));
+        }
+        let value: serde_json::Value = serde_wasm_bindgen::from_value(v)
+            .map_err(|e| JsError::new(&format!("invalid option scene: {e}")))?;
+        let scene = Scene::from_value(&value).map_err(|e| JsError::new(&e.to_string()))?;
+        self.scene = Some(std::rc::Rc::new(scene));
+        Ok(())
+    }
+
+    /// The penetration a collision-free answer may have (mm, in [0, 1000]; default 1).
+    #[wasm_bindgen(getter, js_name = penetrationMm)]
+    pub fn penetration_mm(&self) -> f32 {
+        self.collision.penetration_mm
+    }
+
+    /// See the getter.
+    #[wasm_bindgen(setter, js_name = penetrationMm)]
+    pub fn set_penetration_mm(&mut self, v: f64) -> Result<(), JsError> {
+        self.collision.penetration_mm =
+            option_number("penetrationMm", v, 0.0, false, 1000.0, " of mm")?;
+        Ok(())
+    }
+
+    /// The clearance asked of a collision-free answer (mm, in [0, 1000]; default 0).
+    #[wasm_bindgen(getter, js_name = clearanceMm)]
+    pub fn clearance_mm(&self) -> f32 {
+        self.collision.clearance_mm
+    }
+
+    /// See the getter.
+    #[wasm_bindgen(setter, js_name = clearanceMm)]
+    pub fn set_clearance_mm(&mut self, v: f64) -> Result<(), JsError> {
+        self.collision.clearance_mm =
+            option_number("clearanceMm", v, 0.0, false, 1000.0, " of mm")?;
+        Ok(())
     }
 }
 
 impl SolveOptions {
+    /// The scene and the collision tolerances, if a scene is set.
+    #[must_use]
+    pub fn collision_scene(&self) -> Option<(&std::rc::Rc<Scene>, CollisionTolerances)> {
+        self.scene.as_ref().map(|s| (s, self.collision))
+    }
+
     /// The method and its parameters.
     #[must_use]
     pub fn config(&self) -> SolverConfig {
@@ -299,6 +394,8 @@ impl SolveOptions {
             max_iterations: Some(params.tolerances.max_iterations),
             budget_ms: None,
             limits: params.limits,
+            scene: None,
+            collision: CollisionTolerances::default(),
         }
     }
 

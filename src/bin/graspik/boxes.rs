@@ -84,7 +84,9 @@ pub fn run(
     let collider = Arc::new(Collider::new(model, scene, tolerances).map_err(|e| e.to_string())?);
     let made = box_grasps(model, &collider, table_z, seed, n as usize);
     if made.is_empty() {
-        return Err("no box grasp could be made for this model (it needs two fingers or more)".into());
+        return Err(
+            "no box grasp could be made for this model (it needs two fingers or more)".into(),
+        );
     }
     let grasps: Vec<graspik::Grasp> = made.into_iter().map(|b| b.grasp).collect();
     let count = grasps.len();
@@ -136,7 +138,11 @@ pub fn run(
         let free = found.iter().filter(|f| **f).count();
         let ms: Vec<f64> = aware.micros.iter().map(|u| u / 1e3).collect();
         let d = Dist::of(&ms);
-        let iters: Vec<f64> = aware.solutions.iter().map(|s| f64::from(s.iterations)).collect();
+        let iters: Vec<f64> = aware
+            .solutions
+            .iter()
+            .map(|s| f64::from(s.iterations))
+            .collect();
         let penetrating = aware
             .solutions
             .iter()
@@ -155,7 +161,11 @@ pub fn run(
     }
     let reach = reference.iter().filter(|r| **r).count();
     for (m, found) in aware_found.iter().enumerate() {
-        let both = found.iter().zip(&reference).filter(|(f, r)| **f && **r).count();
+        let both = found
+            .iter()
+            .zip(&reference)
+            .filter(|(f, r)| **f && **r)
+            .count();
         rows[3][m] = format!(
             "{both}/{reach} ({:.1}%)",
             100.0 * both as f64 / reach.max(1) as f64

@@ -243,7 +243,9 @@ pub fn run(a: &ValidateArgs) -> Result<ExitCode, Failure> {
             .table_z
             .unwrap_or_else(|| crate::boxes::default_table_z(&a.opts.model));
         if !(table_z.is_finite() && table_z.abs() <= 1e6) {
-            return Err(format!("--table-z must be a number of mm within ±1e6, got {table_z}").into());
+            return Err(
+                format!("--table-z must be a number of mm within ±1e6, got {table_z}").into(),
+            );
         }
         let tolerances = graspik::collision::CollisionTolerances {
             penetration_mm: a.opts.scene.penetration_mm,
