@@ -37,7 +37,7 @@ core_deps() {
   [ -z "$extra" ] || { echo "the library's own dependencies include: $extra"; return 1; }
   # The solver core without the default URDF import: exactly these four.
   core=$(cargo tree -e normal -p graspik --no-default-features --depth 1 --prefix none | tail -n +2 | cut -d' ' -f1 | sort -u | tr '\n' ' ')
-  [ "$core" = "glam libm serde serde_json " ] || { echo "the solver core depends on: $core"; return 1; }
+  [ "$core" = "glam libm parry3d serde serde_json " ] || { echo "the solver core depends on: $core"; return 1; }
   cargo check --quiet --no-default-features --lib || return 1
   echo "core dependencies: $core(+ urdf-rs for the default URDF import)"
 }

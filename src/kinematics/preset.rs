@@ -23,8 +23,9 @@ fn rx90_mai_radius(link: &str) -> Option<f64> {
     })
 }
 
-/// The RX90's base column below the shoulder (frame 0, z up): 420 mm high, the height of the
-/// RX90's shoulder axis above its mounting face, as a capsule of radius 110 mm.
+/// The RX90's base column below the shoulder (frame 0, z up): 420 mm high, our estimate of the
+/// height of the RX90's shoulder axis above its mounting face (the paper's DH table puts the
+/// base frame at the shoulder and gives none), as a capsule of radius 110 mm.
 pub const RX90_SHOULDER_HEIGHT_MM: f64 = 420.0;
 
 /// One appendix column: `(α°, a mm, d mm, min°, max°)`.
