@@ -1,4 +1,4 @@
-// node tests/determinism.mjs PKG GRASPS.json paper|dls exact|paper cold|--warm-start NATIVE.jsonl [ur5-allegro]
+// node tests/determinism.mjs PKG GRASPS.json paper|dls exact|paper cold|--warm-start NATIVE.jsonl [ur5-allegro|rx90-mai [SCENE.json]]
 // Solves GRASPS.json with the npm package PKG (wasm-pack --target web, loaded with initSync)
 // and compares each answer with the native CLI's line, field by field (all but the timing),
 // exactly: the solver must be bit-for-bit the same on both targets. Numbers are compared as
@@ -7,12 +7,14 @@ import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { pathToFileURL } from 'node:url';
 
-const [pkg, grasps, method, limits, warm, nativeFile, which] = process.argv.slice(2);
+const [pkg, grasps, method, limits, warm, nativeFile, which, sceneFile] = process.argv.slice(2);
 const wasm = await import(pathToFileURL(path.resolve(pkg, 'graspik.js')).href);
 wasm.initSync({ module: readFileSync(path.resolve(pkg, 'graspik_bg.wasm')) });
 const options = new wasm.SolveOptions();
 options.method = method;
 options.paperClamp = limits === 'paper';
+if (sceneFile) options.scene = JSON.parse(readFileSync(sceneFile, 'utf8'));
+if (process.env.IMAX) options.maxIterations = Number(process.env.IMAX);
 // The RX90 + MA-I, or the UR5 + Allegro imported from its URDF files as the native side does.
 const robot = (f) => readFileSync(path.resolve('robots', f), 'utf8');
 const model = which === 'ur5-allegro'
@@ -30,13 +32,17 @@ if (ours.length !== theirs.length) {
 }
 ours.forEach((w, i) => {
   const n = theirs[i];
-  for (const key of ['found', 'iterations', 'retrials', 'objective']) {
-    const same = typeof w[key] === 'number' ? Math.fround(w[key]) === Math.fround(n[key]) : w[key] === n[key];
-    if (!same) { bad++; console.error(`grasp ${i} ${key}: wasm ${w[key]} native ${n[key]}`); }
+  const theirsOf = { clearanceMm: n.clearance_mm, closest: n.closest && n.closest.join('|'), ended: n.ended };
+  const oursOf = { clearanceMm: w.clearanceMm ?? undefined, closest: w.closest ? w.closest.join('|') : undefined, ended: w.ended ?? undefined };
+  for (const key of ['found', 'iterations', 'retrials', 'objective', 'clearanceMm', 'closest', 'ended']) {
+    const a = key in oursOf ? oursOf[key] : w[key];
+    const b = key in theirsOf ? theirsOf[key] : n[key];
+    const same = typeof a === 'number' ? Math.fround(a) === Math.fround(b) : a === b;
+    if (!same) { bad++; console.error(`grasp ${i} ${key}: wasm ${a} native ${b}`); }
   }
   const wj = w.jointsDeg, nj = n.joints;
   if (wj.length !== nj.length || wj.some((v, j) => Math.fround(v) !== Math.fround(nj[j]))) { bad++; console.error(`grasp ${i}: joints differ`); }
 });
 const found = ours.filter((r) => r.found).length;
-console.log(`determinism ${which || 'rx90-mai'} ${method}/${limits} ${warm}: ${ours.length} grasps (${found} found), ${bad ? bad + ' differences' : 'identical native and wasm'}`);
+console.log(`determinism ${which || 'rx90-mai'}${sceneFile ? ' in a scene' : ''} ${method}/${limits} ${warm}: ${ours.length} grasps (${found} found), ${bad ? bad + ' differences' : 'identical native and wasm'}`);
 process.exit(bad ? 1 : 0);

@@ -58,11 +58,17 @@ pub struct GraspAnswer {
     pub retrials: u32,
     /// Mean objective F (`null` for an error).
     pub objective: Option<f32>,
-    /// What ended a solve that found nothing: `"iterations"`, `"time"` or `"unreachable"`.
-    #[tsify(type = "\"iterations\" | \"time\" | \"unreachable\" | null")]
+    /// What ended a solve that found nothing: `"iterations"`, `"time"`, `"unreachable"` or
+    /// `"collision"`.
+    #[tsify(type = "\"iterations\" | \"time\" | \"unreachable\" | \"collision\" | null")]
     pub ended: Option<&'static str>,
     /// Why the grasp is unreachable (fingers, distance and bound in mm), when it is.
     pub reason: Option<String>,
+    /// With a scene or object: the smallest signed distance over the checked pairs (mm).
+    pub clearance_mm: Option<f32>,
+    /// With a scene or object: the closest pair, `[link, obstacle or link]`.
+    #[tsify(type = "[string, string] | null")]
+    pub closest: Option<[String; 2]>,
     /// What was wrong, for a grasp that could not be read or solved.
     pub error: Option<AnswerErrorView>,
 }
@@ -79,6 +85,8 @@ impl From<AnswerLine> for GraspAnswer {
                 objective,
                 ended,
                 reason,
+                clearance_mm,
+                closest,
                 ..
             } => GraspAnswer {
                 found,
@@ -88,6 +96,8 @@ impl From<AnswerLine> for GraspAnswer {
                 objective: Some(objective),
                 ended,
                 reason,
+                clearance_mm,
+                closest,
                 error: None,
             },
             AnswerLine::Failed { error, .. } => GraspAnswer {
@@ -98,6 +108,8 @@ impl From<AnswerLine> for GraspAnswer {
                 objective: None,
                 ended: None,
                 reason: None,
+                clearance_mm: None,
+                closest: None,
                 error: Some(AnswerErrorView {
                     at: error.at,
                     message: error.message,
