@@ -296,9 +296,9 @@ fn crossed_fingers_collide_with_each_other() {
     let mut crossed = 0;
     for _ in 0..4000 {
         let mut q = mid.clone();
-        for i in model.arm_dof()..model.dof() {
+        for (i, v) in q.iter_mut().enumerate().skip(model.arm_dof()) {
             let (lo, hi) = model.limits(i);
-            q[i] = rng.range(lo, hi);
+            *v = rng.range(lo, hi);
         }
         let ind = independent_clearance(&collider, &model, &q);
         if ind > -2.0 {

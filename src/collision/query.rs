@@ -358,7 +358,7 @@ fn contact(pa: &Pose, a: &Solid, pb: &Pose, b: &Solid, margin: f32) -> Option<Pr
     )
     .ok()
     .flatten()?;
-    if !(c.dist < margin) {
+    if c.dist >= margin || c.dist.is_nan() {
         return None;
     }
     let (point, other_point, normal) = if flip {

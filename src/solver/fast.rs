@@ -480,8 +480,8 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             for r in 0..rows {
                 let row = &w.crow[r * n..(r + 1) * n];
                 let e = f64::from(w.ce[r]);
-                for j in 0..a {
-                    w.ga[j] += f64::from(row[j]) * e;
+                for (g, v) in w.ga.iter_mut().zip(&row[..a]) {
+                    *g += f64::from(*v) * e;
                 }
                 for k in 0..model.finger_count() {
                     let start = model.finger_start(k);
