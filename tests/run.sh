@@ -53,7 +53,7 @@ lint() {
     cargo clippy --quiet -p graspik-wasm-bench --target wasm32-unknown-unknown -- -D warnings
 }
 # Plain `cargo test` (the core, the GPU-free demo layer, the layers check), then the CLI's.
-native() { cargo test --quiet && cargo test --quiet --features cli --test cli --test hostile; }
+native() { cargo test --quiet && cargo test --quiet --features cli --test cli --test hostile --test scene_cli; }
 wasm() { wasm-pack test --node -- --features wasm; }
 determinism() { bash tests/determinism.sh; }
 # A short run of every fuzz target (cargo-fuzz, nightly), from the corpora in fuzz/corpus:

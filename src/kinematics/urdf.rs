@@ -958,3 +958,18 @@ fn add_collision(tree: &Tree, links: &mut [LinkSpec], options: &UrdfOptions) -> 
 
 /// Spheres per collision mesh.
 const COVER_SPHERES: usize = 6;
+
+/// The file names (as written) of the `<collision>` meshes of a URDF, in order, each once: what
+/// [`UrdfOptions::collision_meshes`] may be given the vertices of.
+pub fn collision_mesh_files(text: &str) -> Result<Vec<String>> {
+    let robot = parse(text)?;
+    let mut out: Vec<String> = Vec::new();
+    for l in &robot.links {
+        for (_, file, _) in &l.meshes {
+            if !out.contains(file) {
+                out.push(file.clone());
+            }
+        }
+    }
+    Ok(out)
+}

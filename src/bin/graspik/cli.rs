@@ -462,6 +462,28 @@ pub fn import_urdf(
         ..UrdfOptions::default()
     };
     let text = read_input(path, max_mb).map_err(|e| format!("URDF: {e}"))?;
+    let mut options = options;
+    let hand_text = match &robot.attach {
+        Some(h) => Some((h, read_input(h, max_mb).map_err(|e| format!("hand URDF: {e}"))?)),
+        None => None,
+    };
+    // The STL files of `<collision>` meshes, for their covering spheres.
+    for (file_path, urdf_text) in std::iter::once((path, &text))
+        .chain(hand_text.as_ref().map(|(p, t)| (p.as_path(), t)))
+    {
+        let files = graspik::kinematics::urdf::collision_mesh_files(urdf_text)
+            .map_err(|e| format!("{}: {e}", file_path.display()))?;
+        for file in files {
+            match collision_mesh(&file, file_path, robot.package_dir.as_deref(), max_mb) {
+                Ok(vertices) => {
+                    options.collision_meshes.insert(file, vertices);
+                }
+                Err(why) => eprintln!(
+                    "note: collision mesh {file}: {why}; its link gets capsules (--link-radius) instead"
+                ),
+            }
+        }
+    }
     let mut spec = match &robot.attach {
         None => from_urdf(&text, &options).map_err(|e| format!("{}: {e}", path.display()))?,
         Some(hand_path) => {
@@ -473,13 +495,13 @@ pub fn import_urdf(
                 Some(m) => parse_mount(m)?,
                 None => ([0.0; 3], [0.0; 3]),
             };
-            let hand = read_input(hand_path, max_mb).map_err(|e| format!("hand URDF: {e}"))?;
+            let hand = &hand_text.as_ref().expect("read above").1;
             let mount = Mount {
                 link: at,
                 xyz_mm,
                 rpy_deg,
             };
-            from_urdf_mounted(&text, &hand, &mount, &options)
+            from_urdf_mounted(&text, hand, &mount, &options)
                 .map_err(|e| format!("{} + {}: {e}", path.display(), hand_path.display()))?
         }
     };
@@ -487,6 +509,43 @@ pub fn import_urdf(
         resolve_meshes(&mut spec, dir);
     }
     spec.build().map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The vertices of collision mesh `file` (as the URDF at `urdf` names it: relative to its
+/// folder, absolute, or `package://NAME/rest` under `--package-dir`), read as STL.
+fn collision_mesh(
+    file: &str,
+    urdf: &std::path::Path,
+    package_dir: Option<&std::path::Path>,
+    max_mb: u64,
+) -> Result<Vec<[f32; 3]>, String> {
+    let here = urdf.parent().unwrap_or(std::path::Path::new("."));
+    let candidates: Vec<PathBuf> = match file.strip_prefix("package://") {
+        Some(rest) => {
+            let (package, inner) = rest.split_once('/').unwrap_or(("", rest));
+            match package_dir {
+                Some(dir) => vec![dir.join(inner), dir.join(package).join(inner)],
+                None => return Err("a package:// path needs --package-dir".into()),
+            }
+        }
+        None => {
+            let plain = file.strip_prefix("file://").unwrap_or(file);
+            vec![here.join(plain)]
+        }
+    };
+    let found = candidates
+        .iter()
+        .find(|p| p.is_file())
+        .ok_or_else(|| format!("not found (looked for {})", candidates[0].display()))?;
+    let limit = max_mb.saturating_mul(1 << 20);
+    let size = std::fs::metadata(found).map_err(|e| e.to_string())?.len();
+    if size > limit {
+        return Err(format!("{} is {size} bytes, over --max-input-mb", found.display()));
+    }
+    let bytes = std::fs::read(found).map_err(|e| format!("cannot read {}: {e}", found.display()))?;
+    let mesh = graspik::demo::meshes::parse_stl(&found.display().to_string(), &bytes)
+        .map_err(|e| e.to_string())?;
+    Ok(mesh.positions)
 }
 
 /// Rewrites `package://NAME/rest` mesh names to `DIR/rest` (or `DIR/NAME/rest`, whichever
