@@ -105,7 +105,7 @@ fn bad_scenes_and_tolerances_are_named() {
     }
     let f = scratch("ok-scene.json");
     std::fs::write(&f, TABLE).unwrap();
-    let out = graspik(&["solve", "--scene", f.to_str().unwrap(), "--penetration-mm", "-1", grasps.to_str().unwrap()]);
+    let out = graspik(&["solve", "--scene", f.to_str().unwrap(), "--penetration-mm=-1", grasps.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("penetration_mm"));
     // A grasp's object that is wrong is that grasp's error, the others still solved.

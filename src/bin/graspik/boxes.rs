@@ -114,7 +114,7 @@ pub fn run(
             .map(|r| r.config.method().name().to_string())
             .collect(),
     );
-    let mut rows: Vec<Vec<String>> = vec![Vec::new(); 9];
+    let mut rows: Vec<Vec<String>> = vec![Vec::new(); 10];
     let mut aware_found: Vec<Vec<bool>> = Vec::new();
     for runner in runners {
         let plain = solve_all(pool, model, &grasps, runner, None)?;
@@ -157,6 +157,8 @@ pub fn run(
         rows[6].push(format!("{:.3}", d.p95));
         rows[7].push(format!("{:.0}", Dist::of(&iters).mean));
         rows[8].push(format!("{:.0}", free as f64 / aware.wall_s));
+        let plain_ms: Vec<f64> = plain.micros.iter().map(|u| u / 1e3).collect();
+        rows[9].push(format!("{:.3}", Dist::of(&plain_ms).median));
         aware_found.push(found);
     }
     let reach = reference.iter().filter(|r| **r).count();
@@ -181,6 +183,7 @@ pub fn run(
         "p95 ms per solve",
         "mean iterations",
         &format!("collision-free grasps/s ({threads} thr.)"),
+        "median ms without the scene",
     ];
     for (name, cells) in names.iter().zip(rows) {
         table.row(name, cells);
