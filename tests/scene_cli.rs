@@ -36,34 +36,79 @@ fn solve_in_a_scene_answers_only_clear_grasps_and_check_agrees() {
     let grasps = scratch("grasps.json");
     let scene = scratch("scene.json");
     std::fs::write(&scene, TABLE).unwrap();
-    let out = graspik(&["gen", "--n", "16", "--seed", "9", "-o", grasps.to_str().unwrap()]);
+    let out = graspik(&[
+        "gen",
+        "--n",
+        "16",
+        "--seed",
+        "9",
+        "-o",
+        grasps.to_str().unwrap(),
+    ]);
     assert!(out.status.success());
     let model = graspik::rx90_mai();
     let file = graspik::io::parse_grasp_file(&std::fs::read_to_string(&grasps).unwrap()).unwrap();
     let scene_arg = scene.to_str().unwrap();
     for solver in ["fast", "paper", "dls"] {
         let out = graspik(&[
-            "solve", "--scene", scene_arg, "--solver", solver, "--max-iterations", "4000",
-            "--dls-max-iterations", "3000", grasps.to_str().unwrap(),
+            "solve",
+            "--scene",
+            scene_arg,
+            "--solver",
+            solver,
+            "--max-iterations",
+            "4000",
+            "--dls-max-iterations",
+            "3000",
+            grasps.to_str().unwrap(),
         ]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let answers = lines(&out);
         assert_eq!(answers.len(), 16);
         let answers_file = scratch(&format!("answers-{solver}.jsonl"));
         std::fs::write(&answers_file, &out.stdout).unwrap();
-        let checked = graspik(&["check", "--scene", scene_arg, answers_file.to_str().unwrap(), grasps.to_str().unwrap()]);
-        assert!(checked.status.success(), "{}", String::from_utf8_lossy(&checked.stderr));
+        let checked = graspik(&[
+            "check",
+            "--scene",
+            scene_arg,
+            answers_file.to_str().unwrap(),
+            grasps.to_str().unwrap(),
+        ]);
+        assert!(
+            checked.status.success(),
+            "{}",
+            String::from_utf8_lossy(&checked.stderr)
+        );
         let checked = lines(&checked);
         for (i, (a, c)) in answers.iter().zip(&checked).enumerate() {
-            let clearance = a["clearance_mm"].as_f64().expect("a clearance with a scene");
+            let clearance = a["clearance_mm"]
+                .as_f64()
+                .expect("a clearance with a scene");
             assert_eq!(a["closest"].as_array().map(Vec::len), Some(2));
             // The same judgement by the check command, from the printed joints.
-            assert!((clearance - c["clearance_mm"].as_f64().unwrap()).abs() < 0.05, "{solver} {i}: {a} vs {c}");
-            let deg: Vec<f32> = a["joints"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap() as f32).collect();
+            assert!(
+                (clearance - c["clearance_mm"].as_f64().unwrap()).abs() < 0.05,
+                "{solver} {i}: {a} vs {c}"
+            );
+            let deg: Vec<f32> = a["joints"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap() as f32)
+                .collect();
             let q = model.from_units(&deg);
             let tips = model.fingertips(&q);
             let target = file[i].as_ref().unwrap().targets();
-            let f: f32 = tips.iter().zip(target).map(|(t, g)| metric::objective(t, g, 1.0 / 6400.0)).sum::<f32>() / 4.0;
+            let f: f32 = tips
+                .iter()
+                .zip(target)
+                .map(|(t, g)| metric::objective(t, g, 1.0 / 6400.0))
+                .sum::<f32>()
+                / 4.0;
             if a["found"] == true {
                 assert!(clearance >= -1.0, "{solver} {i}: found but {clearance} mm");
                 assert!(f < 1.1e-5, "{solver} {i}: found with F = {f}");
@@ -77,50 +122,104 @@ fn solve_in_a_scene_answers_only_clear_grasps_and_check_agrees() {
 
 #[test]
 fn validate_boxes_reports_collision_free_success() {
-    let out = graspik(&["validate", "--boxes", "3", "--solver", "fast", "--fast-max-iterations", "500"]);
+    let out = graspik(&[
+        "validate",
+        "--boxes",
+        "3",
+        "--solver",
+        "fast",
+        "--fast-max-iterations",
+        "500",
+    ]);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
-    for row in ["found without the scene", "of those, colliding", "found collision-free", "found but penetrating", "median ms per solve"] {
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for row in [
+        "found without the scene",
+        "of those, colliding",
+        "found collision-free",
+        "found but penetrating",
+        "median ms per solve",
+    ] {
         assert!(text.contains(row), "{row}: {text}");
     }
-    let penetrating = text.lines().find(|l| l.contains("found but penetrating")).unwrap();
+    let penetrating = text
+        .lines()
+        .find(|l| l.contains("found but penetrating"))
+        .unwrap();
     assert!(penetrating.trim_end().ends_with(" 0"), "{penetrating}");
 }
 
 #[test]
 fn bad_scenes_and_tolerances_are_named() {
     let grasps = scratch("g1.json");
-    assert!(graspik(&["gen", "--n", "1", "-o", grasps.to_str().unwrap()]).status.success());
+    assert!(
+        graspik(&["gen", "--n", "1", "-o", grasps.to_str().unwrap()])
+            .status
+            .success()
+    );
     for (scene, expect) in [
-        (r#"{"obstacles": [{"name": "t", "halfspace": {"normal": [0, 0, 0]}}]}"#, "obstacles[0].halfspace.normal"),
-        (r#"{"obstacles": [], "allow": [["nothing", "table"]]}"#, "allow[0]"),
+        (
+            r#"{"obstacles": [{"name": "t", "halfspace": {"normal": [0, 0, 0]}}]}"#,
+            "obstacles[0].halfspace.normal",
+        ),
+        (
+            r#"{"obstacles": [], "allow": [["nothing", "table"]]}"#,
+            "allow[0]",
+        ),
         ("[1, 2]", "a scene is a JSON object"),
     ] {
         let f = scratch("bad-scene.json");
         std::fs::write(&f, scene).unwrap();
-        let out = graspik(&["solve", "--scene", f.to_str().unwrap(), grasps.to_str().unwrap()]);
+        let out = graspik(&[
+            "solve",
+            "--scene",
+            f.to_str().unwrap(),
+            grasps.to_str().unwrap(),
+        ]);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{scene}: {err}");
-        assert!(err.contains(expect) && !err.contains("panicked"), "{scene}: {err}");
+        assert!(
+            err.contains(expect) && !err.contains("panicked"),
+            "{scene}: {err}"
+        );
     }
     let f = scratch("ok-scene.json");
     std::fs::write(&f, TABLE).unwrap();
-    let out = graspik(&["solve", "--scene", f.to_str().unwrap(), "--penetration-mm=-1", grasps.to_str().unwrap()]);
+    let out = graspik(&[
+        "solve",
+        "--scene",
+        f.to_str().unwrap(),
+        "--penetration-mm=-1",
+        grasps.to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("penetration_mm"));
     // A grasp's object that is wrong is that grasp's error, the others still solved.
-    let text = r#"{"grasps": [{"fingertips": [], "object": {"name": "b", "box": {"size_mm": [1, 1]}}}]}"#;
+    let text =
+        r#"{"grasps": [{"fingertips": [], "object": {"name": "b", "box": {"size_mm": [1, 1]}}}]}"#;
     let g = scratch("bad-object.json");
     std::fs::write(&g, text).unwrap();
     let out = graspik(&["solve", g.to_str().unwrap()]);
     let l = lines(&out);
     assert_eq!(l[0]["found"], false);
-    assert!(l[0]["error"]["at"].as_str().unwrap().starts_with("grasps[0]"), "{}", l[0]);
+    assert!(
+        l[0]["error"]["at"]
+            .as_str()
+            .unwrap()
+            .starts_with("grasps[0]"),
+        "{}",
+        l[0]
+    );
 }
 
 #[test]
 fn collision_meshes_become_spheres_covering_every_vertex() {
-    let stl = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("robots/allegro_hand_right/meshes/link_1.0.STL");
+    let stl = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("robots/allegro_hand_right/meshes/link_1.0.STL");
     let dir = scratch("mesh-robot");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::copy(&stl, dir.join("finger.stl")).unwrap();
@@ -135,9 +234,18 @@ fn collision_meshes_become_spheres_covering_every_vertex() {
     let path = dir.join("robot.urdf");
     std::fs::write(&path, urdf("finger.stl")).unwrap();
     let out = graspik(&["model", "--urdf", path.to_str().unwrap(), "--tip-frames"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let json: Value = serde_json::from_slice(&out.stdout).unwrap();
-    let tip = json["links"].as_array().unwrap().iter().find(|l| l["name"] == "tip").unwrap();
+    let tip = json["links"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["name"] == "tip")
+        .unwrap();
     let spheres: Vec<(glam::DVec3, f64)> = tip["collision"]
         .as_array()
         .unwrap()
@@ -145,16 +253,24 @@ fn collision_meshes_become_spheres_covering_every_vertex() {
         .map(|c| {
             let xyz = c["origin"]["xyz"].as_array().unwrap();
             let v = |i: usize| xyz[i].as_f64().unwrap();
-            (glam::DVec3::new(v(0), v(1), v(2)), c["shape"]["sphere"]["radius"].as_f64().expect("spheres"))
+            (
+                glam::DVec3::new(v(0), v(1), v(2)),
+                c["shape"]["sphere"]["radius"].as_f64().expect("spheres"),
+            )
         })
         .collect();
     assert!(!spheres.is_empty() && spheres.len() <= 6, "{tip}");
     // Every vertex, placed as the URDF places the mesh (mm), is inside one of the spheres.
-    let mesh = graspik::demo::meshes::parse_stl("finger.stl", &std::fs::read(&stl).unwrap()).unwrap();
+    let mesh =
+        graspik::demo::meshes::parse_stl("finger.stl", &std::fs::read(&stl).unwrap()).unwrap();
     let rot = glam::DMat3::from_rotation_z(1.5707963);
     for p in &mesh.positions {
-        let v = rot * (glam::DVec3::from(p.map(f64::from)) * 1000.0) + glam::DVec3::new(10.0, 0.0, 20.0);
-        assert!(spheres.iter().any(|(c, r)| (v - *c).length() <= *r + 1e-3), "vertex {v} uncovered");
+        let v = rot * (glam::DVec3::from(p.map(f64::from)) * 1000.0)
+            + glam::DVec3::new(10.0, 0.0, 20.0);
+        assert!(
+            spheres.iter().any(|(c, r)| (v - *c).length() <= *r + 1e-3),
+            "vertex {v} uncovered"
+        );
     }
     // A mesh that is not there: said on stderr, the link gets a capsule instead.
     std::fs::write(&path, urdf("missing.stl")).unwrap();
@@ -162,6 +278,14 @@ fn collision_meshes_become_spheres_covering_every_vertex() {
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("collision mesh missing.stl"));
     let json: Value = serde_json::from_slice(&out.stdout).unwrap();
-    let tip = json["links"].as_array().unwrap().iter().find(|l| l["name"] == "tip").unwrap();
-    assert!(tip["collision"][0]["shape"].get("sphere").is_some() || tip["collision"][0]["shape"].get("capsule").is_some());
+    let tip = json["links"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["name"] == "tip")
+        .unwrap();
+    assert!(
+        tip["collision"][0]["shape"].get("sphere").is_some()
+            || tip["collision"][0]["shape"].get("capsule").is_some()
+    );
 }

@@ -322,6 +322,9 @@ fn frame_pose(frames: &TreeFrames, body: &Body) -> Pose {
 fn far_ball(centre: Vec3, r: f32, pb: &Pose, b: &Solid, margin: f32) -> bool {
     match b.primitive {
         Primitive::Halfspace => pb.rot.z_axis.dot(centre - pb.pos) - r > margin,
+        // A box's bounding sphere is loose (a flat box is mostly far from its corners): the
+        // ball's centre's exact distance to it.
+        Primitive::Box(h) => box_sdf(pb.inverse().transform_point(centre), h).0 - r > margin,
         _ => (centre - pb.pos).length() - r - b.primitive.bound() > margin,
     }
 }
@@ -559,7 +562,7 @@ fn box_sdf(p: Vec3, h: Vec3) -> (f32, Vec3, Vec3) {
 
 /// A sphere's or capsule's segment `[a0, a1]` of radius `r` against a box (half-extents `h`)
 /// at `pb`: the signed distance function of a convex box is convex along the segment, so a
-/// golden-section search finds its minimum (to 10⁻⁸ of the segment's length).
+/// golden-section search finds its minimum (to 10⁻⁵ of the segment's length, 28 steps).
 fn segment_box(
     _pa: &Pose,
     a0: Vec3,
@@ -577,7 +580,7 @@ fn segment_box(
         let g = 0.618_034_f32;
         let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
         let (mut f1, mut f2) = (f(x1), f(x2));
-        for _ in 0..40 {
+        for _ in 0..28 {
             if f1 <= f2 {
                 hi = x2;
                 x2 = x1;

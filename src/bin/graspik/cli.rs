@@ -464,12 +464,15 @@ pub fn import_urdf(
     let text = read_input(path, max_mb).map_err(|e| format!("URDF: {e}"))?;
     let mut options = options;
     let hand_text = match &robot.attach {
-        Some(h) => Some((h, read_input(h, max_mb).map_err(|e| format!("hand URDF: {e}"))?)),
+        Some(h) => Some((
+            h,
+            read_input(h, max_mb).map_err(|e| format!("hand URDF: {e}"))?,
+        )),
         None => None,
     };
     // The STL files of `<collision>` meshes, for their covering spheres.
-    for (file_path, urdf_text) in std::iter::once((path, &text))
-        .chain(hand_text.as_ref().map(|(p, t)| (p.as_path(), t)))
+    for (file_path, urdf_text) in
+        std::iter::once((path, &text)).chain(hand_text.as_ref().map(|(p, t)| (p.as_path(), t)))
     {
         let files = graspik::kinematics::urdf::collision_mesh_files(urdf_text)
             .map_err(|e| format!("{}: {e}", file_path.display()))?;
@@ -540,9 +543,13 @@ fn collision_mesh(
     let limit = max_mb.saturating_mul(1 << 20);
     let size = std::fs::metadata(found).map_err(|e| e.to_string())?.len();
     if size > limit {
-        return Err(format!("{} is {size} bytes, over --max-input-mb", found.display()));
+        return Err(format!(
+            "{} is {size} bytes, over --max-input-mb",
+            found.display()
+        ));
     }
-    let bytes = std::fs::read(found).map_err(|e| format!("cannot read {}: {e}", found.display()))?;
+    let bytes =
+        std::fs::read(found).map_err(|e| format!("cannot read {}: {e}", found.display()))?;
     let mesh = graspik::demo::meshes::parse_stl(&found.display().to_string(), &bytes)
         .map_err(|e| e.to_string())?;
     Ok(mesh.positions)
