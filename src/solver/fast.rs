@@ -23,13 +23,12 @@ use std::borrow::Borrow;
 
 use serde::{Deserialize, Serialize};
 
+use super::arrowhead::{dot, solve_step, Workspace};
 use super::common::{start_configuration, Ending, IkSolver, Solution, Start, Status, Tolerances};
-use super::lsq::{
-    backward_substitute as backward, check_damping, cholesky_factor, cholesky_solve, errors,
-    forward_substitute as forward, ROWS,
-};
+use super::lsq::{check_damping, errors, ROWS};
 use super::palm::grasp_starts;
-use crate::collision::{Environment, Other, Proximity};
+use super::penalty::{collision_rows, penalty};
+use crate::collision::{Environment, Proximity};
 use crate::error::{Error, Result};
 use crate::grasp::Grasp;
 use crate::kinematics::{HandArm, OutOfReach, Pose, ReachBounds, TreeFrames};
@@ -131,50 +130,6 @@ struct Candidate {
     pen: f32,
     clear: f32,
     score: f32,
-}
-
-/// The scale (mm) of a collision residual: a pair `d` mm apart inside the activation margin
-/// `m` contributes `((m − d)/COLLISION_SCALE_MM)²`, as a fingertip `L·(m − d)/10` mm off
-/// its target would.
-pub const COLLISION_SCALE_MM: f32 = 10.0;
-/// The activation margin beyond the clearance asked for (mm): pairs closer than
-/// `clearance + COLLISION_BUFFER_MM` are pushed apart, so that a found answer keeps a small
-/// margin from the tolerance.
-pub const COLLISION_BUFFER_MM: f32 = 2.0;
-
-/// Scratch of one LM step, allocated once per solve.
-#[derive(Clone, Debug)]
-struct Workspace {
-    /// Jacobian columns, 6 rows each: `arm[k][j]` how arm joint j moves fingertip k,
-    /// `fingers[k][i]` how finger k's joint i moves its fingertip.
-    arm: Vec<Vec<[f32; ROWS]>>,
-    fingers: Vec<Vec<[f32; ROWS]>>,
-    /// Right-hand side Jᵀe: the arm's part (then the Schur right-hand side), each finger's.
-    ga: Vec<f64>,
-    gf: Vec<Vec<f64>>,
-    /// A × A: the arm block, then the Schur complement.
-    s: Vec<f64>,
-    /// Per finger: the Cholesky factor L_k of its block D_k (n_k × n_k), W_k = L_k⁻¹ B_kᵀ
-    /// (n_k × A) and z_k = L_k⁻¹ g_k.
-    d: Vec<Vec<f64>>,
-    w: Vec<Vec<f64>>,
-    z: Vec<Vec<f64>>,
-    rhs: Vec<f64>,
-    col: Vec<f64>,
-    dq: Vec<f64>,
-    q_try: Vec<f32>,
-    frames_try: TreeFrames,
-    err_try: Vec<f32>,
-    /// Collision residuals of the current step: each row's Jacobian over every joint
-    /// (`n` entries) and its residual.
-    crow: Vec<f32>,
-    ce: Vec<f32>,
-    prox_try: Vec<Proximity>,
-}
-
-#[inline]
-fn dot(x: &[f32; ROWS], y: &[f32; ROWS]) -> f64 {
-    f64::from(x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3] + x[4] * y[4] + x[5] * y[5])
 }
 
 /// The state of one solve of the fast solver.
@@ -475,7 +430,7 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         w.crow.clear();
         w.ce.clear();
         if let Some(env) = &self.env {
-            collision_rows(model, env, c, &mut w.crow, &mut w.ce);
+            collision_rows(model, env, &c.frames, &c.prox, &mut w.crow, &mut w.ce);
             let rows = w.ce.len();
             for r in 0..rows {
                 let row = &w.crow[r * n..(r + 1) * n];
@@ -626,110 +581,6 @@ fn race_start(model: &HandArm, index: u64) -> Vec<f32> {
     q
 }
 
-/// Assembles the damped normal equations from the Jacobian's columns in `w` and solves them
-/// through the arrowhead (each finger's block eliminated, then the arm's A × A system) into
-/// `w.dq`. Returns false when a block is not positive definite.
-fn solve_step(model: &HandArm, w: &mut Workspace, lambda: f64) -> bool {
-    let a = model.arm_dof();
-    let n = model.dof();
-    let rows = w.ce.len();
-    // Σ over the collision rows of J[r][x]·J[r][y] (none without an environment).
-    let extra = |crow: &[f32], x: usize, y: usize| -> f64 {
-        let mut v = 0.0;
-        for r in 0..rows {
-            v += f64::from(crow[r * n + x]) * f64::from(crow[r * n + y]);
-        }
-        v
-    };
-    // The arm block, summed over the fingers, damped.
-    for ii in 0..a {
-        for jj in ii..a {
-            let mut v: f64 = w.arm.iter().map(|cols| dot(&cols[ii], &cols[jj])).sum();
-            if rows > 0 {
-                v += extra(&w.crow, ii, jj);
-            }
-            w.s[ii * a + jj] = v;
-            w.s[jj * a + ii] = v;
-        }
-        w.s[ii * a + ii] += lambda;
-    }
-    w.rhs.copy_from_slice(&w.ga);
-    // Each finger's block eliminated: S −= B D⁻¹ Bᵀ = WᵀW, rhs −= B D⁻¹ g = Wᵀz, with
-    // D = L Lᵀ, W = L⁻¹ Bᵀ, z = L⁻¹ g.
-    for k in 0..model.finger_count() {
-        let cols = &w.fingers[k];
-        let nk = cols.len();
-        let (d, wk, zk) = (&mut w.d[k], &mut w.w[k], &mut w.z[k]);
-        let fs = model.finger_start(k);
-        for ii in 0..nk {
-            for jj in ii..nk {
-                let mut v = dot(&cols[ii], &cols[jj]);
-                if rows > 0 {
-                    v += extra(&w.crow, fs + ii, fs + jj);
-                }
-                d[ii * nk + jj] = v;
-                d[jj * nk + ii] = v;
-            }
-            d[ii * nk + ii] += lambda;
-        }
-        if !cholesky_factor(d, nk) {
-            return false;
-        }
-        // W column by column (each column is one arm joint's coupling).
-        for aa in 0..a {
-            let col = &mut w.col[..nk];
-            for (ii, v) in col.iter_mut().enumerate() {
-                *v = dot(&w.arm[k][aa], &cols[ii]);
-                if rows > 0 {
-                    *v += extra(&w.crow, aa, fs + ii);
-                }
-            }
-            forward(d, col, nk);
-            for ii in 0..nk {
-                wk[ii * a + aa] = col[ii];
-            }
-        }
-        zk.copy_from_slice(&w.gf[k]);
-        forward(d, zk, nk);
-        for ii in 0..a {
-            for jj in ii..a {
-                let mut v = 0.0;
-                for t in 0..nk {
-                    v += wk[t * a + ii] * wk[t * a + jj];
-                }
-                w.s[ii * a + jj] -= v;
-                if jj != ii {
-                    w.s[jj * a + ii] -= v;
-                }
-            }
-            let mut v = 0.0;
-            for t in 0..nk {
-                v += wk[t * a + ii] * zk[t];
-            }
-            w.rhs[ii] -= v;
-        }
-    }
-    if !cholesky_solve(&mut w.s, &w.rhs, &mut w.dq[..a], a) {
-        return false;
-    }
-    // Back to each finger: Lᵀ Δq_k = z − W Δq_arm.
-    let (dq_arm, dq_fingers) = w.dq.split_at_mut(a);
-    for k in 0..model.finger_count() {
-        let start = model.finger_start(k) - a;
-        let nk = w.z[k].len();
-        let out = &mut dq_fingers[start..start + nk];
-        for (ii, v) in out.iter_mut().enumerate() {
-            let mut x = w.z[k][ii];
-            for (aa, dqa) in dq_arm.iter().enumerate() {
-                x -= w.w[k][ii * a + aa] * dqa;
-            }
-            *v = x;
-        }
-        backward(&w.d[k], out, nk);
-    }
-    true
-}
-
 impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
     /// One LM iteration of the start whose turn it is in the race.
     fn step(&mut self) -> Status {
@@ -836,64 +687,4 @@ pub fn solve_fast(
     start: Start,
 ) -> Result<Solution> {
     Ok(FastSolver::new(model, grasp, params, start)?.run())
-}
-
-/// The penalty of the pairs within the activation margin at `frames` (refreshing `prox`):
-/// `(Σ r², the smallest distance)` with `r = (m − d)/COLLISION_SCALE_MM`, `m` the clearance
-/// asked for plus [`COLLISION_BUFFER_MM`].
-fn penalty(env: &Environment, frames: &TreeFrames, prox: &mut Vec<Proximity>) -> (f32, f32) {
-    let m = env.tolerances().clearance_mm + COLLISION_BUFFER_MM;
-    env.proximities(frames, m, prox);
-    let mut pen = 0.0;
-    let mut clear = f32::INFINITY;
-    for p in prox.iter() {
-        let r = (m - p.distance) / COLLISION_SCALE_MM;
-        pen += r * r;
-        clear = clear.min(p.distance);
-    }
-    (pen, clear)
-}
-
-/// The Jacobian rows (over every joint) and residuals of candidate `c`'s pairs within the
-/// margin: `J = (−n·∂p/∂q + n·∂p'/∂q)/COLLISION_SCALE_MM` for the closest points `p` on the
-/// body and `p'` on the other side (when it is a body too), `r = (m − d)/COLLISION_SCALE_MM`.
-fn collision_rows(
-    model: &HandArm,
-    env: &Environment,
-    c: &Candidate,
-    crow: &mut Vec<f32>,
-    ce: &mut Vec<f32>,
-) {
-    let n = model.dof();
-    let m = env.tolerances().clearance_mm + COLLISION_BUFFER_MM;
-    let bodies = &env.collider().robot().bodies;
-    for p in &c.prox {
-        let on = bodies[p.body].frame;
-        let other = match p.other {
-            Other::Body(j) => Some(bodies[j].frame),
-            _ => None,
-        };
-        let base = crow.len();
-        crow.resize(base + n, 0.0);
-        for i in 0..n {
-            let mut v = -p
-                .normal
-                .dot(crate::collision::RobotGeometry::point_velocity(
-                    model, &c.frames, &on, i, p.point,
-                ));
-            if let Some(of) = &other {
-                v += p
-                    .normal
-                    .dot(crate::collision::RobotGeometry::point_velocity(
-                        model,
-                        &c.frames,
-                        of,
-                        i,
-                        p.other_point,
-                    ));
-            }
-            crow[base + i] = v / COLLISION_SCALE_MM;
-        }
-        ce.push((m - p.distance) / COLLISION_SCALE_MM);
-    }
 }

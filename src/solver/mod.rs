@@ -6,6 +6,7 @@
 //! best configuration seen) and one success test, a fresh forward kinematics of the answer
 //! ([`Solution::judge`]). [`SolverConfig`] picks a method and carries its parameters.
 
+mod arrowhead;
 mod common;
 pub mod dls;
 pub mod fast;
@@ -14,6 +15,7 @@ pub mod metric;
 mod objective;
 mod palm;
 pub mod paper;
+mod penalty;
 mod retrials;
 pub mod sampling;
 
@@ -31,6 +33,7 @@ pub use fast::{solve_fast, FastParams, FastSolver};
 pub use objective::{Curve, Fingertip, Harmonic, LimitMode};
 pub use palm::grasp_starts;
 pub use paper::{move_joint, solve, JointMove, PaperSolver, Params, StepReport};
+pub use penalty::{COLLISION_BUFFER_MM, COLLISION_SCALE_MM};
 pub use retrials::DecrementCheck;
 
 use crate::collision::{Collider, Environment};

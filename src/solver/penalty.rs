@@ -1,0 +1,76 @@
+//! The fast solver's collision residuals: a one-sided penalty for every checked pair within an
+//! activation margin, as PyRoki and DexGraspNet do, with its Jacobian row from the closest
+//! points (the distances themselves are the collision layer's).
+
+use crate::collision::{Environment, Other, Proximity, RobotGeometry};
+use crate::kinematics::{HandArm, TreeFrames};
+
+/// The scale (mm) of a collision residual: a pair `d` mm apart inside the activation margin
+/// `m` contributes `((m − d)/COLLISION_SCALE_MM)²`, as a fingertip `L·(m − d)/10` mm off
+/// its target would.
+pub const COLLISION_SCALE_MM: f32 = 10.0;
+/// The activation margin beyond the clearance asked for (mm): pairs closer than
+/// `clearance + COLLISION_BUFFER_MM` are pushed apart, so that a found answer keeps a small
+/// margin from the tolerance.
+pub const COLLISION_BUFFER_MM: f32 = 2.0;
+
+/// The penalty of the pairs within the activation margin at `frames` (refreshing `prox`):
+/// `(Σ r², the smallest distance)` with `r = (m − d)/COLLISION_SCALE_MM`, `m` the clearance
+/// asked for plus [`COLLISION_BUFFER_MM`].
+pub(crate) fn penalty(
+    env: &Environment,
+    frames: &TreeFrames,
+    prox: &mut Vec<Proximity>,
+) -> (f32, f32) {
+    let m = env.tolerances().clearance_mm + COLLISION_BUFFER_MM;
+    env.proximities(frames, m, prox);
+    let mut pen = 0.0;
+    let mut clear = f32::INFINITY;
+    for p in prox.iter() {
+        let r = (m - p.distance) / COLLISION_SCALE_MM;
+        pen += r * r;
+        clear = clear.min(p.distance);
+    }
+    (pen, clear)
+}
+
+/// The Jacobian rows (over every joint) and residuals of candidate `c`'s pairs within the
+/// margin: `J = (−n·∂p/∂q + n·∂p'/∂q)/COLLISION_SCALE_MM` for the closest points `p` on the
+/// body and `p'` on the other side (when it is a body too), `r = (m − d)/COLLISION_SCALE_MM`.
+pub(crate) fn collision_rows(
+    model: &HandArm,
+    env: &Environment,
+    frames: &TreeFrames,
+    prox: &[Proximity],
+    crow: &mut Vec<f32>,
+    ce: &mut Vec<f32>,
+) {
+    let n = model.dof();
+    let m = env.tolerances().clearance_mm + COLLISION_BUFFER_MM;
+    let bodies = &env.collider().robot().bodies;
+    for p in prox {
+        let on = bodies[p.body].frame;
+        let other = match p.other {
+            Other::Body(j) => Some(bodies[j].frame),
+            _ => None,
+        };
+        let base = crow.len();
+        crow.resize(base + n, 0.0);
+        for i in 0..n {
+            let mut v = -p.normal.dot(RobotGeometry::point_velocity(
+                model, frames, &on, i, p.point,
+            ));
+            if let Some(of) = &other {
+                v += p.normal.dot(RobotGeometry::point_velocity(
+                    model,
+                    frames,
+                    of,
+                    i,
+                    p.other_point,
+                ));
+            }
+            crow[base + i] = v / COLLISION_SCALE_MM;
+        }
+        ce.push((m - p.distance) / COLLISION_SCALE_MM);
+    }
+}
