@@ -30,6 +30,9 @@ pub struct FingertipSpec {
 pub struct GraspSpec {
     /// One target per finger, in finger order.
     pub fingertips: Vec<FingertipSpec>,
+    /// The grasped object as given (mm, degrees), if any ([`Obstacle::from_value`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub object: Option<serde_json::Value>,
 }
 
 impl From<&Grasp> for GraspSpec {
@@ -44,6 +47,7 @@ impl From<&Grasp> for GraspSpec {
                     rotation: t.rotation_rows().map(|r| r.map(f64::from)),
                 })
                 .collect(),
+            object: g.object().map(|o| o.spec.clone()),
         }
     }
 }
@@ -170,7 +174,10 @@ impl GraspSpec {
                 Ok(FingertipSpec { position, rotation })
             })
             .collect::<Result<Vec<_>>>()?;
-        Ok(GraspSpec { fingertips })
+        Ok(GraspSpec {
+            fingertips,
+            object: v.get("object").filter(|o| !o.is_null()).cloned(),
+        })
     }
 }
 

@@ -62,7 +62,7 @@ determinism() { bash tests/determinism.sh; }
 # test run leaves the committed corpora as they are.
 fuzz() {
   local t scratch
-  for t in model_json grasp_file solve urdf; do
+  for t in model_json grasp_file solve urdf scene; do
     scratch=$(mktemp -d)
     (cd fuzz && cargo +nightly fuzz run "$t" "$scratch" "corpus/$t" -- -runs="${FUZZ_RUNS:-20000}" \
       -max_total_time=120 -timeout=10 -rss_limit_mb=2048 2>&1 | tail -n 3) || { rm -rf "$scratch"; return 1; }
