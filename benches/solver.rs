@@ -1,6 +1,8 @@
 //! Criterion benches (seeded), the fast solver, the paper's method and the damped-least-squares
 //! baseline on the same grasps: one iteration, one solve of a random grasp, one warm-started
-//! path step; the reach bounds' check; and the UR5 + Allegro imported from URDF.
+//! path step; the reach bounds' check; the UR5 + Allegro imported from URDF; and collisions (one
+//! distance evaluation, collision-aware solves of box grasps on a table, warm path steps in a
+//! scene).
 //!
 //! `cargo bench -p graspik-benches`. The solves are timed over a fixed batch of seeded grasps (one
 //! criterion iteration solves the whole batch; time per solve = reported time / batch).
@@ -195,5 +197,74 @@ fn urdf(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, iteration, solve, path_step, bounds, urdf);
+criterion_group!(benches, iteration, solve, path_step, bounds, urdf, collisions);
 criterion_main!(benches);
+
+fn collisions(c: &mut Criterion) {
+    use graspik::collision::{Collider, CollisionTolerances, Environment};
+    use std::sync::Arc;
+    let model = rx90_mai();
+    let table_z = -graspik::kinematics::RX90_SHOULDER_HEIGHT_MM as f32;
+    let scene = experiment::table_scene(&model, table_z);
+    let collider = Arc::new(Collider::new(&model, scene, CollisionTolerances::default()).unwrap());
+    let boxes: Vec<Grasp> = experiment::box_grasps(&model, &collider, table_z, SEED, BATCH)
+        .into_iter()
+        .map(|b| b.grasp)
+        .collect();
+    let mut g = c.benchmark_group("collisions");
+    // One evaluation of every checked pair within the margin (table, box, self) at the
+    // configuration a box grasp was made around.
+    let env = Environment::new(collider.clone(), boxes[0].object().cloned());
+    let frames = model.forward(&model.mid_configuration());
+    let mut prox = Vec::new();
+    g.bench_function("proximities", |b| {
+        b.iter(|| {
+            env.proximities(&frames, 2.0, &mut prox);
+            std::hint::black_box(prox.len());
+        });
+    });
+    let fast = Method::Fast.default_config();
+    g.throughput(Throughput::Elements(BATCH as u64));
+    g.bench_function(BenchmarkId::new("fast_box_grasps", BATCH), |b| {
+        b.iter(|| {
+            for grasp in &boxes {
+                let s = fast
+                    .solve_in(&model, grasp, Start::Sequence, Some(&collider), None)
+                    .unwrap();
+                std::hint::black_box(s.found);
+            }
+        });
+    });
+    // Warm path steps in the table scene (the path of `path_step`).
+    let path = experiment::smooth_paths(&model, SEED, 1, 100, 30f32.to_radians()).remove(0);
+    let grasps: Vec<Grasp> = path
+        .iter()
+        .map(|q| Grasp::from_configuration(&model, q))
+        .collect();
+    let mut answers = Vec::with_capacity(grasps.len());
+    let mut start = Start::Sequence;
+    for grasp in &grasps {
+        let s = fast
+            .solve_in(&model, grasp, start, Some(&collider), None)
+            .unwrap();
+        start = Start::From(s.joints.clone());
+        answers.push(s.joints);
+    }
+    g.bench_function(BenchmarkId::new("fast_path_step_in_scene", BATCH), |b| {
+        b.iter(|| {
+            for i in 40..40 + BATCH {
+                let s = fast
+                    .solve_in(
+                        &model,
+                        &grasps[i + 1],
+                        Start::From(answers[i].clone()),
+                        Some(&collider),
+                        None,
+                    )
+                    .unwrap();
+                std::hint::black_box(s.iterations);
+            }
+        });
+    });
+    g.finish();
+}

@@ -32,6 +32,23 @@ for (const method of ['fast', 'paper', 'dls']) {
   if (!r.found || worst > 1) process.exit(1);
 }
 
+// Collisions: the RX90 on a table, and a box in the way of the palm. Found now means on target
+// and nothing through the table, the box or the hand itself (at most 1 mm).
+{
+  const options = new SolveOptions();
+  options.scene = {
+    obstacles: [{ name: 'table', halfspace: { normal: [0, 0, 1], offset_mm: -420 } }],
+    allow: [['base', 'table']],
+  };
+  const r = model.solve(targets, options);
+  console.log(`in a scene: found ${r.found}, clearance ${r.clearanceMm.toFixed(1)} mm (${r.closest.join(' – ')})`);
+  if (r.found && r.clearanceMm < -1) process.exit(1);
+  const block = { name: 'block', box: { size_mm: [2000, 2000, 2000], xyz_mm: [targets[0], targets[1], targets[2]] } };
+  const no = model.solve(targets, new SolveOptions(), undefined, block);
+  console.log(`through a block: found ${no.found}, ended by ${no.ended}, clearance ${no.clearanceMm.toFixed(0)} mm`);
+  if (no.found) process.exit(1);
+}
+
 // The paper's method, a few iterations at a time, as the demo animates it.
 const paper = new SolveOptions();
 paper.method = 'paper';

@@ -1,6 +1,6 @@
 // The graspik npm package from TypeScript: this file is type-checked against the package's
 // generated .d.ts by tests/run.sh (`tsc --noEmit`), so the types a web developer sees stay true.
-import init, { Model, SolveOptions, type GraspAnswer, type SolveStatus, type StepView, type UrdfImportOptions } from 'graspik';
+import init, { Model, SolveOptions, type GraspAnswer, type ObstacleSpec, type SceneSpec, type SolveStatus, type StepView, type UrdfImportOptions } from 'graspik';
 
 export async function demo(): Promise<number> {
   await init(); // fetches graspik_bg.wasm next to graspik.js
@@ -23,6 +23,13 @@ export async function demo(): Promise<number> {
   const moved: string = last?.arm ? `${last.arm.name}: ${last.arm.fromDeg}° → ${last.arm.toDeg}°` : 'nothing';
   const check: boolean | undefined = last?.check?.retrial;
 
+  const scene: SceneSpec = { obstacles: [{ name: 'table', halfspace: { normal: [0, 0, 1], offset_mm: -420 } }], allow: [['base', 'table']] };
+  options.scene = scene;
+  const object: ObstacleSpec = { name: 'box', box: { size_mm: [60, 80, 120], xyz_mm: [500, 0, 100] } };
+  const inScene = model.solve(targets, options, undefined, object);
+  const clearance: number | undefined = inScene.clearanceMm;
+  const closest: string[] | undefined = inScene.closest;
+  console.log(inScene.ended === 'collision', clearance, closest);
   const answers: GraspAnswer[] = model.solveGraspFile('{"grasps": []}', options, true);
   const errors: string[] = answers.flatMap((a) => (a.error ? [a.error.at] : []));
   console.log(result.found, worstMm, why, moved, check, errors.length);

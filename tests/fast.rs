@@ -112,7 +112,6 @@ fn models() -> Vec<HandArm> {
             }
         }
         spec.fingers.truncate(4 - m);
-        spec.links.clear(); // the preset's capsules follow its own rows
         out.push(spec.build().unwrap());
     }
     out

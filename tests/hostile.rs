@@ -211,8 +211,6 @@ fn a_one_finger_model_gets_honest_unreachable_grasps() {
     let mut model: Value = serde_json::from_slice(&run(&["model"]).stdout).unwrap();
     let one = model["fingers"][0].clone();
     model["fingers"] = Value::Array(vec![one]);
-    // The preset's collision links name the fingers removed: capsules along the rows instead.
-    model.as_object_mut().unwrap().remove("links");
     let f = scratch("one-finger.json");
     std::fs::write(&f, model.to_string()).unwrap();
     let out = run(&[

@@ -319,7 +319,6 @@ fn a_model_loaded_from_json_renders_too() {
     let mut spec = graspik::kinematics::rx90_mai_spec();
     spec.name = "three-finger test hand".into();
     spec.fingers.truncate(3);
-    spec.links.clear(); // capsules along the edited rows
     spec.arm[1].a = 600.0;
     for f in &mut spec.fingers {
         for j in &mut f.joints {

@@ -40,9 +40,6 @@ fn model() -> impl Strategy<Value = HandArmSpec> {
                 }
             }
             spec.fingers.truncate(fingers);
-            // The collision links of the fingers kept go along (their capsules round-trip too).
-            spec.links
-                .retain(|l| l.frame.finger.is_none_or(|k| k < fingers));
             spec
         })
 }

@@ -223,10 +223,11 @@ fn collision_meshes_become_spheres_covering_every_vertex() {
     let dir = scratch("mesh-robot");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::copy(&stl, dir.join("finger.stl")).unwrap();
+    let yaw = std::f64::consts::FRAC_PI_2;
     let urdf = |mesh: &str| {
         format!(
             r#"<robot name="m"><link name="base"/>
-            <link name="tip"><collision><origin xyz="0.01 0 0.02" rpy="0 0 1.5707963"/><geometry><mesh filename="{mesh}" scale="1 1 1"/></geometry></collision></link>
+            <link name="tip"><collision><origin xyz="0.01 0 0.02" rpy="0 0 {yaw}"/><geometry><mesh filename="{mesh}" scale="1 1 1"/></geometry></collision></link>
             <joint name="j" type="revolute"><parent link="base"/><child link="tip"/><axis xyz="0 0 1"/>
             <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#
         )
@@ -263,7 +264,7 @@ fn collision_meshes_become_spheres_covering_every_vertex() {
     // Every vertex, placed as the URDF places the mesh (mm), is inside one of the spheres.
     let mesh =
         graspik::demo::meshes::parse_stl("finger.stl", &std::fs::read(&stl).unwrap()).unwrap();
-    let rot = glam::DMat3::from_rotation_z(1.5707963);
+    let rot = glam::DMat3::from_rotation_z(std::f64::consts::FRAC_PI_2);
     for p in &mesh.positions {
         let v = rot * (glam::DVec3::from(p.map(f64::from)) * 1000.0)
             + glam::DVec3::new(10.0, 0.0, 20.0);

@@ -81,12 +81,18 @@ impl RobotGeometry {
             ModelSpec::Dh(s) => &s.links,
             ModelSpec::Tree(s) => &s.links,
         };
-        let fallback;
+        let derived;
         let links = if links.iter().any(|l| !l.collision.is_empty()) {
             links
         } else {
-            fallback = default_links(model, DEFAULT_LINK_RADIUS_MM);
-            &fallback
+            derived = match model.to_spec() {
+                ModelSpec::Dh(s) => match &s.collision {
+                    Some(c) => c.links(model),
+                    None => default_links(model, DEFAULT_LINK_RADIUS_MM),
+                },
+                ModelSpec::Tree(_) => default_links(model, DEFAULT_LINK_RADIUS_MM),
+            };
+            &derived
         };
         let mut bodies: Vec<Body> = links
             .iter()

@@ -621,7 +621,6 @@ mod tests {
         let mut spec = crate::kinematics::rx90_mai_spec();
         spec.fingers.truncate(3);
         spec.arm[1].a = 600.0;
-        spec.links.clear(); // capsules along the edited rows
         let json = serde_json::to_string(&spec).expect("json");
         let mut d = Demo::preset(&clock);
         d.load_model(&json, 0.0).expect("loads");

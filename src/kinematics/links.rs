@@ -194,35 +194,51 @@ pub(crate) fn frame_of(frames: &super::model::TreeFrames, f: &FrameRef) -> super
 /// ([`HandArm::joint_names`]).
 #[must_use]
 pub fn default_links(model: &HandArm, radius: f64) -> Vec<LinkSpec> {
+    default_links_with(model, &|_| radius, None)
+}
+
+/// [`default_links`] with a radius per link, by the name of the joint that moves it (its own
+/// name in its finger: `θ7`, not `finger 1 θ7`; `base` for the base), and, with `base_height`
+/// (mm), the base as a column of the base's radius from that far below the first joint's
+/// frame up to it.
+#[must_use]
+pub fn default_links_with(
+    model: &HandArm,
+    radius_of: &dyn Fn(&str) -> f64,
+    base_height: Option<f64>,
+) -> Vec<LinkSpec> {
     let zero = vec![0.0; model.dof()];
     let frames = model.forward(&zero);
     let a = model.arm_dof();
     let world = |f: &FrameRef| Rigid::from_pose(&frame_of(&frames, f));
     let mut out = Vec::new();
     // A link riding on `on`, made of the polyline `points` (world frame, at q = 0).
-    let mut push =
-        |name: String, on: FrameRef, points: &[Vec<DVec3>], extra: Vec<CollisionSpec>| {
-            let inv = world(&on).inverse();
-            let mut collision: Vec<CollisionSpec> = Vec::new();
-            for line in points {
-                let local: Vec<DVec3> = line.iter().map(|p| inv.rot * *p + inv.pos).collect();
-                for w in local.windows(2) {
-                    if (w[1] - w[0]).length() > 1e-6 || line.len() == 2 && collision.is_empty() {
-                        collision.push(CollisionSpec::segment(w[0], w[1], radius));
-                    }
+    let mut push = |name: String,
+                    radius: f64,
+                    on: FrameRef,
+                    points: &[Vec<DVec3>],
+                    extra: Vec<CollisionSpec>| {
+        let inv = world(&on).inverse();
+        let mut collision: Vec<CollisionSpec> = Vec::new();
+        for line in points {
+            let local: Vec<DVec3> = line.iter().map(|p| inv.rot * *p + inv.pos).collect();
+            for w in local.windows(2) {
+                if (w[1] - w[0]).length() > 1e-6 || line.len() == 2 && collision.is_empty() {
+                    collision.push(CollisionSpec::segment(w[0], w[1], radius));
                 }
             }
-            collision.extend(extra);
-            if !collision.is_empty() {
-                out.push(LinkSpec {
-                    name,
-                    frame: on,
-                    offset: OriginSpec::default(),
-                    visuals: Vec::new(),
-                    collision,
-                });
-            }
-        };
+        }
+        collision.extend(extra);
+        if !collision.is_empty() {
+            out.push(LinkSpec {
+                name,
+                frame: on,
+                offset: OriginSpec::default(),
+                visuals: Vec::new(),
+                collision,
+            });
+        }
+    };
     // The points along a joint's constant part `fixed` from the moving frame `moving` (world):
     // for a DH row origin → Tz(d) → Tz(d)·Tx(a); otherwise origin → the next frame.
     let along = |moving: &Rigid, dh: Option<&super::model::DhRow>, next: &Rigid| -> Vec<DVec3> {
@@ -249,6 +265,7 @@ pub fn default_links(model: &HandArm, radius: f64) -> Vec<LinkSpec> {
     // The base: a sphere at the first joint's frame (nothing in the model says more).
     push(
         "base".into(),
+        radius_of("base"),
         arm_frame(0),
         &[vec![world(&arm_frame(0)).pos, world(&arm_frame(0)).pos]],
         Vec::new(),
@@ -266,6 +283,7 @@ pub fn default_links(model: &HandArm, radius: f64) -> Vec<LinkSpec> {
             let next = world(&arm_frame(j + 1));
             push(
                 model.joint_names()[j].clone(),
+                radius_of(&joint.name),
                 arm_frame(j + 1),
                 &[along(&moving, joint.dh.as_ref(), &next)],
                 Vec::new(),
@@ -294,6 +312,7 @@ pub fn default_links(model: &HandArm, radius: f64) -> Vec<LinkSpec> {
                 .collect();
             push(
                 model.joint_names()[j].clone(),
+                radius_of(&joint.name),
                 finger_frame(0, 0),
                 &lines,
                 Vec::new(),
@@ -325,32 +344,85 @@ pub fn default_links(model: &HandArm, radius: f64) -> Vec<LinkSpec> {
             }
             push(
                 model.joint_names()[model.finger_start(k) + i].clone(),
+                radius_of(&joint.name),
                 finger_frame(k, i + 1),
                 &[along(&moving, joint.dh.as_ref(), &next)],
                 extra,
             );
         }
     }
+    if let (Some(h), Some(base)) = (base_height, out.iter_mut().find(|l| l.name == "base")) {
+        let r = radius_of("base");
+        base.collision = vec![CollisionSpec::segment(
+            DVec3::new(0.0, 0.0, (r - h).min(0.0)),
+            DVec3::ZERO,
+            r,
+        )];
+    }
     out
 }
 
-/// Radii (mm) for [`default_links`] by link, for the links of a preset: `radius(name)`.
-#[must_use]
-pub fn with_radii(mut links: Vec<LinkSpec>, radius: impl Fn(&str) -> Option<f64>) -> Vec<LinkSpec> {
-    for l in &mut links {
-        if let Some(r) = radius(&l.name) {
-            for c in &mut l.collision {
-                match &mut c.shape {
-                    ShapeSpec::Capsule { radius, .. } => *radius = r,
-                    ShapeSpec::Sphere { radius } if c.origin.is_identity() && l.name == "base" => {
-                        *radius = r
-                    }
-                    _ => {}
-                }
+/// The collision description of a DH model: capsules along its rows, of `radius_mm` or of the
+/// radius given for the joint that moves the link (by its own name, `θ7` for every finger's
+/// θ7; `base` for the base), and the base as a column `base_height_mm` high below the first
+/// joint's frame. Derived from the rows when the model is built, so it follows every edit of
+/// them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DhCollisionSpec {
+    /// The radius of every link not named in `radii_mm` (mm).
+    #[serde(default = "default_radius")]
+    pub radius_mm: f64,
+    /// Radii by joint name (mm).
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub radii_mm: std::collections::BTreeMap<String, f64>,
+    /// The height of the base column below the first joint's frame (mm).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_height_mm: Option<f64>,
+}
+
+fn default_radius() -> f64 {
+    DEFAULT_LINK_RADIUS_MM
+}
+
+impl DhCollisionSpec {
+    /// Checks every number (radii in (0, 10⁵] mm, the base height in [0, 10⁵] mm); errors at
+    /// `collision.…`.
+    pub fn check(&self) -> Result<()> {
+        let radius = |v: f64, at: &str| -> Result<()> {
+            if v.is_finite() && v > 0.0 && v <= MAX_SHAPE_MM {
+                Ok(())
+            } else {
+                Err(Error::model(
+                    at,
+                    format!("a radius must be a number of mm in (0, {MAX_SHAPE_MM:.0e}], got {v}"),
+                ))
+            }
+        };
+        radius(self.radius_mm, "collision.radius_mm")?;
+        for (name, v) in &self.radii_mm {
+            radius(*v, &format!("collision.radii_mm.{name}"))?;
+        }
+        if let Some(h) = self.base_height_mm {
+            if !(h.is_finite() && (0.0..=MAX_SHAPE_MM).contains(&h)) {
+                return Err(Error::model(
+                    "collision.base_height_mm",
+                    format!("must be a number of mm in [0, {MAX_SHAPE_MM:.0e}], got {h}"),
+                ));
             }
         }
+        Ok(())
     }
-    links
+
+    /// The links it describes for `model`.
+    #[must_use]
+    pub fn links(&self, model: &HandArm) -> Vec<LinkSpec> {
+        default_links_with(
+            model,
+            &|name| self.radii_mm.get(name).copied().unwrap_or(self.radius_mm),
+            self.base_height_mm,
+        )
+    }
 }
 
 /// Checks that a length is a number of mm within the model's bounds (for `--link-radius`).

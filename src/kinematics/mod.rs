@@ -11,8 +11,8 @@ mod tree;
 pub mod urdf;
 
 pub use links::{
-    check_link_radius, cover_points, default_links, with_radii, CollisionSpec, ShapeSpec,
-    DEFAULT_LINK_RADIUS_MM,
+    check_link_radius, cover_points, default_links, default_links_with, CollisionSpec,
+    DhCollisionSpec, ShapeSpec, DEFAULT_LINK_RADIUS_MM,
 };
 pub use model::{
     Contact, DhRow, DhSpec, Finger, FingerSpec, HandArm, HandArmSpec, Joint, JointKind, JointSpec,

@@ -690,6 +690,10 @@ pub struct HandArmSpec {
     /// the collision layer makes capsules along the DH rows ([`super::links::default_links`]).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub links: Vec<super::tree::LinkSpec>,
+    /// The collision description along the rows (radii per joint, the base column), used
+    /// when `links` gives no geometry.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub collision: Option<super::links::DhCollisionSpec>,
 }
 
 /// Objects where the format documents objects (serde alone would read an array by field
@@ -909,6 +913,9 @@ impl HandArmSpec {
         }
         let sizes: Vec<usize> = fingers.iter().map(|f| f.joints.len()).collect();
         super::links::check_links(&self.links, &sizes, a)?;
+        if let Some(c) = &self.collision {
+            c.check()?;
+        }
         Ok(HandArm::assemble(Parts {
             name: self.name.clone(),
             base: Pose::IDENTITY,

@@ -1,7 +1,7 @@
 //! The paper's appendix: the Stäubli RX90 arm and the four-finger MA-I hand, with the
 //! conventions of `shared/paper/NOTES.md` (δ = (0, 0, 0, −33.7°), finger 2's a8 = 0 as printed).
 
-use super::links::{default_links, with_radii, CollisionSpec};
+use super::links::DhCollisionSpec;
 use super::model::{DhSpec, FingerSpec, HandArm, HandArmSpec, JointSpec, WristSpec};
 
 /// Collision radii (mm) of the RX90 + MA-I's capsules along its DH rows. The lengths are the
@@ -19,7 +19,7 @@ fn rx90_mai_radius(link: &str) -> Option<f64> {
         "θ4" => 60.0,
         "θ5" => 45.0,
         "θ6" => 40.0,
-        _ => 10.0,
+        _ => return None,
     })
 }
 
@@ -121,23 +121,20 @@ fn joint(name: String, (alpha, a, d, min, max): Column) -> JointSpec {
     }
 }
 
-/// The RX90 + MA-I as its JSON specification (mm, degrees), with its collision capsules.
+/// The RX90 + MA-I as its JSON specification (mm, degrees), with its collision description
+/// (capsules along the rows, [`rx90_mai_radius`]'s radii, the base column).
 #[must_use]
 pub fn rx90_mai_spec() -> HandArmSpec {
     let mut spec = rx90_mai_tables();
-    let model = spec.build().expect("the appendix tables are a valid model");
-    let mut links = with_radii(default_links(&model, 10.0), rx90_mai_radius);
-    if let Some(base) = links.iter_mut().find(|l| l.name == "base") {
-        // The column from the mounting face up to the shoulder (the base frame is at the
-        // shoulder; its capsule stops one radius short of the face, as the casting's edge).
-        let r = 110.0;
-        base.collision = vec![CollisionSpec::segment(
-            glam::DVec3::new(0.0, 0.0, -RX90_SHOULDER_HEIGHT_MM + r),
-            glam::DVec3::ZERO,
-            r,
-        )];
-    }
-    spec.links = links;
+    let names = ["base", "θ1", "θ2", "θ3", "θ4", "θ5", "θ6"];
+    spec.collision = Some(DhCollisionSpec {
+        radius_mm: 10.0,
+        radii_mm: names
+            .iter()
+            .filter_map(|n| Some((n.to_string(), rx90_mai_radius(n)?)))
+            .collect(),
+        base_height_mm: Some(RX90_SHOULDER_HEIGHT_MM),
+    });
     spec
 }
 
@@ -176,6 +173,7 @@ fn rx90_mai_tables() -> HandArmSpec {
             })
             .collect(),
         links: Vec::new(),
+        collision: None,
     }
 }
 

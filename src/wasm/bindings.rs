@@ -382,7 +382,9 @@ impl Model {
         targets: &[f32],
         options: &SolveOptions,
         warm_start_deg: Option<Vec<f32>>,
-        #[wasm_bindgen(unchecked_param_type = "ObstacleSpec | null")] object: Option<JsValue>,
+        #[wasm_bindgen(unchecked_optional_param_type = "ObstacleSpec | null")] object: Option<
+            JsValue,
+        >,
     ) -> Result<SolveResult, JsError> {
         let (grasp, start) = self.request(targets, warm_start_deg).map_err(js)?;
         let object = object_of(object)?;
