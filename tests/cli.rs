@@ -4,31 +4,19 @@
 //! by index and field while the others are still solved, and bad arguments give clear errors.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use graspik::io::parse_grasp_file;
 use graspik::solver::metric;
 use graspik::Grasp;
 use serde_json::Value;
 
-fn graspik(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_graspik"))
-        .args(args)
-        .output()
-        .expect("the graspik binary runs")
-}
+#[path = "support/cli.rs"]
+mod cli_support;
+use cli_support::{graspik, lines, scratch_in};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn lines(out: &Output) -> Vec<Value> {
-    String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON: {l}: {e}")))
-        .collect()
+    scratch_in("cli", name)
 }
 
 fn stderr(out: &Output) -> String {

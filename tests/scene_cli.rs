@@ -3,29 +3,17 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use graspik::solver::metric;
 use serde_json::Value;
 
-fn graspik(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_graspik"))
-        .args(args)
-        .output()
-        .expect("the graspik binary runs")
-}
+#[path = "support/cli.rs"]
+mod cli_support;
+use cli_support::{graspik, lines, scratch_in};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("scene_cli");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn lines(out: &Output) -> Vec<Value> {
-    String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON: {l}: {e}")))
-        .collect()
+    scratch_in("scene_cli", name)
 }
 
 const TABLE: &str = r#"{"obstacles": [{"name": "table", "halfspace": {"normal": [0, 0, 1], "offset_mm": -420}},

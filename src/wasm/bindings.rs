@@ -381,6 +381,7 @@ impl Model {
         &self,
         targets: &[f32],
         options: &SolveOptions,
+        #[wasm_bindgen(unchecked_optional_param_type = "Float32Array | null")]
         warm_start_deg: Option<Vec<f32>>,
         #[wasm_bindgen(unchecked_optional_param_type = "ObstacleSpec | null")] object: Option<
             JsValue,
