@@ -3,7 +3,6 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use std::path::PathBuf;
-use std::process::Output;
 
 use graspik::solver::metric;
 use serde_json::Value;
