@@ -235,8 +235,17 @@ fn collisions(c: &mut Criterion) {
             }
         });
     });
-    // Warm path steps in the table scene (the path of `path_step`).
-    let path = experiment::smooth_paths(&model, SEED, 1, 100, 30f32.to_radians()).remove(0);
+    // Warm path steps in the table scene: the first seeded path whose every configuration is
+    // itself clear of the scene by 5 mm (a path through the table has no collision-free
+    // answers to step along).
+    let clear = Environment::new(collider.clone(), None);
+    let path = experiment::smooth_paths(&model, SEED, 200, 100, 30f32.to_radians())
+        .into_iter()
+        .find(|p| {
+            p.iter()
+                .all(|q| clear.clearance(&model.forward(q)).min_mm > 5.0)
+        })
+        .expect("a clear path among 200");
     let grasps: Vec<Grasp> = path
         .iter()
         .map(|q| Grasp::from_configuration(&model, q))
