@@ -277,3 +277,41 @@ fn collision_meshes_become_spheres_covering_every_vertex() {
             || tip["collision"][0]["shape"].get("capsule").is_some()
     );
 }
+
+#[test]
+fn a_grasps_object_is_checked_without_a_scene() {
+    // The mid configuration's own fingertips, and an object around the whole hand: on target,
+    // but through the object, so not found; without the object, found.
+    let model = graspik::rx90_mai();
+    let g = graspik::Grasp::from_configuration(&model, &model.mid_configuration());
+    let spec = serde_json::to_value(graspik::io::GraspSpec::from(&g)).unwrap();
+    let p = g.targets()[0].pos;
+    let mut with = spec.clone();
+    with["object"] = serde_json::json!({"name": "block", "box": {"size_mm": [2000, 2000, 2000], "xyz_mm": [p.x, p.y, p.z]}});
+    let file = scratch("object-only.json");
+    std::fs::write(
+        &file,
+        serde_json::json!({"grasps": [spec, with]}).to_string(),
+    )
+    .unwrap();
+    let out = graspik(&[
+        "solve",
+        "--fast-max-iterations",
+        "300",
+        file.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let l = lines(&out);
+    assert_eq!(l[0]["found"], true);
+    assert!(
+        l[0].get("clearance_mm").is_some(),
+        "with an object in the file, every answer is judged: {}",
+        l[0]
+    );
+    assert_eq!(l[1]["found"], false);
+    assert!(l[1]["clearance_mm"].as_f64().unwrap() < -1.0, "{}", l[1]);
+}
