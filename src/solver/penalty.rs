@@ -6,9 +6,11 @@ use crate::collision::{Environment, Other, Proximity, RobotGeometry};
 use crate::kinematics::{HandArm, TreeFrames};
 
 /// The scale (mm) of a collision residual: a pair `d` mm apart inside the activation margin
-/// `m` contributes `((m − d)/COLLISION_SCALE_MM)²`, as a fingertip `L·(m − d)/10` mm off
-/// its target would.
-pub const COLLISION_SCALE_MM: f32 = 10.0;
+/// `m` contributes `((m − d)/COLLISION_SCALE_MM)²`, as a fingertip `L·(m − d)/20` mm off its
+/// target would. Chosen on `validate --boxes 30`: 4, 10, 20 and 40 mm found the same or
+/// fewer grasps collision-free (20, 22, 22, 22 of 30) with medians of 3.7, 2.7, 1.0 and
+/// 1.2 ms.
+pub const COLLISION_SCALE_MM: f32 = 20.0;
 /// The activation margin beyond the clearance asked for (mm): pairs closer than
 /// `clearance + COLLISION_BUFFER_MM` are pushed apart, so that a found answer keeps a small
 /// margin from the tolerance.
