@@ -340,13 +340,7 @@ fn crossed_fingers_collide_with_each_other() {
 fn independent_clearance(collider: &Collider, model: &HandArm, q: &[f32]) -> f32 {
     let frames = model.forward(q);
     let bodies = &collider.robot().bodies;
-    let frame = |i: usize| {
-        let f = bodies[i].frame;
-        match f.finger {
-            None => frames.arm[f.index],
-            Some(k) => frames.fingers[k][f.index],
-        }
-    };
+    let frame = |i: usize| *frames.frame(&bodies[i].frame);
     let mut best = f32::INFINITY;
     for &(b, o) in collider.obstacle_pairs() {
         let ob = &collider.scene().obstacles[o].solid;

@@ -307,14 +307,7 @@ impl Environment {
 
 /// A body's solid `s` in the world at `frames`.
 fn placed(body: &Body, frames: &TreeFrames, s: &Solid) -> Pose {
-    frame_pose(frames, body).mul(&s.local)
-}
-
-fn frame_pose(frames: &TreeFrames, body: &Body) -> Pose {
-    match body.frame.finger {
-        None => frames.arm[body.frame.index],
-        Some(k) => frames.fingers[k][body.frame.index],
-    }
+    frames.frame(&body.frame).mul(&s.local)
 }
 
 /// Whether a ball of radius `r` about `centre` is surely farther than `margin` from solid `b`
@@ -385,7 +378,7 @@ fn near_fixed(
     margin: f32,
     mut push: impl FnMut(Proximity),
 ) {
-    let frame = frame_pose(frames, body);
+    let frame = *frames.frame(&body.frame);
     if far_ball(frame.pos, body.bound, &fixed.local, fixed, margin) {
         return;
     }
@@ -407,7 +400,7 @@ fn near_bodies(
     margin: f32,
     mut push: impl FnMut(Proximity),
 ) {
-    let (fa, fb) = (frame_pose(frames, a), frame_pose(frames, b));
+    let (fa, fb) = (frames.frame(&a.frame), frames.frame(&b.frame));
     if (fa.pos - fb.pos).length() - a.bound - b.bound > margin {
         return;
     }
@@ -508,7 +501,7 @@ fn closed_form(pa: &Pose, a: &Solid, pb: &Pose, b: &Solid) -> Option<Proximity> 
         normal,
     };
     if let Primitive::Box(h) = b.primitive {
-        return Some(segment_box(pa, a0, a1, ra, pb, h, &proximity));
+        return Some(segment_box(a0, a1, ra, pb, h, &proximity));
     }
     if let Primitive::Halfspace = b.primitive {
         let n = pb.rot.z_axis;
@@ -564,7 +557,6 @@ fn box_sdf(p: Vec3, h: Vec3) -> (f32, Vec3, Vec3) {
 /// at `pb`: the signed distance function of a convex box is convex along the segment, so a
 /// golden-section search finds its minimum (to 10⁻⁵ of the segment's length, 28 steps).
 fn segment_box(
-    _pa: &Pose,
     a0: Vec3,
     a1: Vec3,
     r: f32,

@@ -177,14 +177,6 @@ pub(crate) fn check_links(
     Ok(())
 }
 
-/// Frame `f` of `frames`.
-pub(crate) fn frame_of(frames: &super::model::TreeFrames, f: &FrameRef) -> super::pose::Pose {
-    match f.finger {
-        None => frames.arm[f.index],
-        Some(k) => frames.fingers[k][f.index],
-    }
-}
-
 /// The links of a model with no link list (a DH model's JSON, or a general one without
 /// `links`): one link per real joint, riding rigidly on the frame after its motion, made of
 /// capsules of radius `radius` along the joint's constant transform (for a DH row, along `d`
@@ -210,7 +202,7 @@ pub fn default_links_with(
     let zero = vec![0.0; model.dof()];
     let frames = model.forward(&zero);
     let a = model.arm_dof();
-    let world = |f: &FrameRef| Rigid::from_pose(&frame_of(&frames, f));
+    let world = |f: &FrameRef| Rigid::from_pose(frames.frame(f));
     let mut out = Vec::new();
     // A link riding on `on`, made of the polyline `points` (world frame, at q = 0).
     let mut push = |name: String,

@@ -258,6 +258,15 @@ pub struct TreeFrames {
 }
 
 impl TreeFrames {
+    /// Frame `f`: `arm[index]`, or `fingers[finger][index]`.
+    #[must_use]
+    pub fn frame(&self, f: &super::tree::FrameRef) -> &Pose {
+        match f.finger {
+            None => &self.arm[f.index],
+            Some(k) => &self.fingers[k][f.index],
+        }
+    }
+
     /// The fingertip frame of finger `k`.
     #[must_use]
     pub fn tip(&self, k: usize) -> &Pose {

@@ -46,30 +46,16 @@ pub fn solve(a: &SolveArgs) -> Result<ExitCode, Failure> {
     }
     let model = load_model_within(&a.opts.model, &a.opts.robot, a.opts.max_input_mb)?;
     let runner = runners(&a.opts, a.solver, a.limits)?[0];
-    let mut collider = a.opts.scene.collider(&model, a.opts.max_input_mb)?;
     let text = read_input(&a.grasps, a.opts.max_input_mb)?;
     let grasps = parse_grasp_file(&text).map_err(|e| format!("{}: {e}", a.grasps.display()))?;
     // Grasps that carry their object are checked against it even without --scene.
-    if collider.is_none()
-        && grasps
-            .iter()
-            .any(|g| g.as_ref().is_ok_and(|g| g.object().is_some()))
-    {
-        let tolerances = graspik::collision::CollisionTolerances {
-            penetration_mm: a.opts.scene.penetration_mm,
-            clearance_mm: a.opts.scene.clearance_mm,
-        };
-        tolerances
-            .validate()
-            .map_err(|e| format!("{e} (--penetration-mm, --clearance-mm)"))?;
-        let c = graspik::collision::Collider::new(
-            &model,
-            graspik::collision::Scene::default(),
-            tolerances,
-        )
-        .map_err(|e| e.to_string())?;
-        collider = Some(std::sync::Arc::new(c));
-    }
+    let objects = grasps
+        .iter()
+        .any(|g| g.as_ref().is_ok_and(|g| g.object().is_some()));
+    let collider = a
+        .opts
+        .scene
+        .collider(&model, a.opts.max_input_mb, objects)?;
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let mut bad = 0usize;
@@ -241,20 +227,10 @@ struct CheckLine {
 /// with `--scene` or the grasps' objects, for collisions. Exit 1 when a line cannot be read.
 pub fn check(a: &CheckArgs) -> Result<ExitCode, Failure> {
     let model = load_model(&a.model, &a.robot)?;
-    let collider = match a.scene.collider(&model, a.max_input_mb)? {
-        Some(c) => c,
-        None => std::sync::Arc::new(
-            graspik::collision::Collider::new(
-                &model,
-                graspik::collision::Scene::default(),
-                graspik::collision::CollisionTolerances {
-                    penetration_mm: a.scene.penetration_mm,
-                    clearance_mm: a.scene.clearance_mm,
-                },
-            )
-            .map_err(|e| e.to_string())?,
-        ),
-    };
+    let collider = a
+        .scene
+        .collider(&model, a.max_input_mb, true)?
+        .expect("a collider when always asked");
     let grasps = parse_grasp_file(&read_input(&a.grasps, a.max_input_mb)?)
         .map_err(|e| format!("{}: {e}", a.grasps.display()))?;
     let answers = read_input(&a.answers, a.max_input_mb)?;

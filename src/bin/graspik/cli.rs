@@ -214,8 +214,14 @@ pub struct SceneArgs {
 }
 
 impl SceneArgs {
-    /// The collider of `model` in the scene, if one is given.
-    pub fn collider(&self, model: &HandArm, max_mb: u64) -> Result<Option<Arc<Collider>>, String> {
+    /// The collider of `model` in the scene, if one is given; without one, a collider of
+    /// an empty scene (self-collision and grasps' objects) when `always`.
+    pub fn collider(
+        &self,
+        model: &HandArm,
+        max_mb: u64,
+        always: bool,
+    ) -> Result<Option<Arc<Collider>>, String> {
         let tolerances = CollisionTolerances {
             penetration_mm: self.penetration_mm,
             clearance_mm: self.clearance_mm,
@@ -224,7 +230,12 @@ impl SceneArgs {
             .validate()
             .map_err(|e| format!("{e} (--penetration-mm, --clearance-mm)"))?;
         let Some(path) = &self.scene else {
-            return Ok(None);
+            if !always {
+                return Ok(None);
+            }
+            let c =
+                Collider::new(model, Scene::default(), tolerances).map_err(|e| e.to_string())?;
+            return Ok(Some(Arc::new(c)));
         };
         let text = read_input(path, max_mb).map_err(|e| format!("scene: {e}"))?;
         let scene = Scene::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?;
