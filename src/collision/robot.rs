@@ -85,12 +85,9 @@ impl RobotGeometry {
         let links = if links.iter().any(|l| !l.collision.is_empty()) {
             links
         } else {
-            derived = match model.to_spec() {
-                ModelSpec::Dh(s) => match &s.collision {
-                    Some(c) => c.links(model),
-                    None => default_links(model, DEFAULT_LINK_RADIUS_MM),
-                },
-                ModelSpec::Tree(_) => default_links(model, DEFAULT_LINK_RADIUS_MM),
+            derived = match model.to_spec().dh().and_then(|s| s.collision.as_ref()) {
+                Some(c) => c.links(model),
+                None => default_links(model, DEFAULT_LINK_RADIUS_MM),
             };
             &derived
         };
