@@ -68,6 +68,42 @@ export function createPanel($, demo, { showTransient, onModel }) {
     guard(() => demo.setObjectPose(o.center[0] + 900, o.center[1], o.center[2] + 500, o.yaw, o.pitch, o.roll));
   });
 
+  // ---- collisions ----
+  $('collisions').addEventListener('change', () => guard(() => demo.setCollisions($('collisions').checked)));
+  $('show-geometry').addEventListener('change', () => guard(() => demo.setShowGeometry($('show-geometry').checked)));
+  const obst = $('obstacle');
+  obst.addEventListener('change', () => guard(() => demo.moveObstacle(Number(obst.x.value), Number(obst.y.value))));
+  const fillObstacle = (c) => {
+    if (obst.contains(document.activeElement)) return;
+    obst.x.value = c.obstacle.center[0].toFixed(0); obst.y.value = c.obstacle.center[1].toFixed(0);
+  };
+
+  function refreshCollisions(s) {
+    const c = s.collision;
+    $('collisions').checked = c.enabled;
+    $('show-geometry').checked = c.showGeometry;
+    fillObstacle(c);
+    const el = $('collision-status');
+    const at = s.atEnd ? 'The answer shown' : `The configuration shown (iteration ${s.shownIteration})`;
+    if (c.clearanceMm === null || c.closest === null) {
+      el.textContent = `${at}: no pair of the robot and the scene is checked.`;
+      el.className = 'caption';
+      return;
+    }
+    const [a, b] = c.closest;
+    const d = c.clearanceMm;
+    if (c.colliding.length > 0) {
+      el.className = 'caption bad';
+      el.textContent = `${at} collides: ${a} is ${(-d).toFixed(1)} mm into ${b} (deepest pair; ` +
+        `${c.colliding.length} link${c.colliding.length === 1 ? '' : 's'} past the allowed ${c.penetrationMm} mm, in red: ` +
+        `${c.colliding.join(', ')}).` + (c.enabled ? '' : ' Collisions are off: the solver ignored them.');
+    } else {
+      el.className = 'caption good';
+      el.textContent = `${at} is clear: closest pair ${a} – ${b}, ` +
+        (d >= 0 ? `${d.toFixed(1)} mm apart.` : `${(-d).toFixed(1)} mm into each other (within the allowed ${c.penetrationMm} mm).`);
+    }
+  }
+
   // ---- model ----
   const modelChanged = () => {
     model = demo.modelInfo();
@@ -133,7 +169,9 @@ export function createPanel($, demo, { showTransient, onModel }) {
     const replay = !s.atEnd && s.status !== 'running' ? ` · replaying iteration ${s.shownIteration}` : '';
     if (s.status === 'found') {
       pill.textContent = 'converged';
-      st.innerHTML = `Converged: F = ${fmt.f(s.solution.objective)} &lt; ε` +
+      const clear = s.solution.clearanceMm === null ? ' · collisions not checked'
+        : ` · collision-free (clearance ${s.solution.clearanceMm.toFixed(1)} mm)`;
+      st.innerHTML = `Converged: F = ${fmt.f(s.solution.objective)} &lt; ε${clear}` +
         `<span class="detail">${s.method === 'paper' ? "the paper's method" : s.method === 'fast' ? 'the fast solver' : 'DLS'}, ` +
         `${s.kind === 'warm' ? 'warm start' : 'from scratch'} · ${s.solution.iterations} iterations, ` +
         `${s.solution.retrials} retrials · ${secs(s.computeMs)} of solver time${replay}</span>`;
@@ -141,6 +179,13 @@ export function createPanel($, demo, { showTransient, onModel }) {
       pill.textContent = 'still working';
       st.innerHTML = `Still working… iteration ${s.iterations} of at most ${s.options.maxIterations}` +
         `<span class="detail">F = ${fmt.f(s.objective)} · ${s.retrials} retrials so far</span>`;
+    } else if (s.solution.ended === 'collision') {
+      pill.textContent = 'collides';
+      const [l, o] = s.solution.closest || ['a link', 'something'];
+      st.innerHTML = `Not found: the answer meets ε but collides, ${l} ${(-s.solution.clearanceMm).toFixed(1)} mm into ${o}.` +
+        `<span class="detail">${s.method === 'paper' ? "the paper's method" : s.method === 'fast' ? 'the fast solver' : 'DLS'} ` +
+        `${s.method === 'fast' ? 'avoided collisions as it solved but found no clear answer' : 'does not avoid collisions: its answer was checked after it converged'} · ` +
+        `${s.solution.iterations} iterations, ${secs(s.computeMs)}${replay}</span>`;
     } else if (s.solution.ended === 'unreachable') {
       pill.textContent = 'unreachable';
       st.innerHTML = `Unreachable: ${s.solution.reason}.` +
@@ -220,6 +265,7 @@ export function createPanel($, demo, { showTransient, onModel }) {
       refreshErrors(s);
       refreshPlots(s, force);
       refreshJoints(s);
+      refreshCollisions(s);
       fillObject(s.object);
       if (!form.contains(document.activeElement)) {
         fillOptions(s.options);

@@ -284,6 +284,8 @@ pub struct Highlight {
     pub selected: Option<usize>,
     /// The grasp point under the pointer.
     pub hovered: Option<usize>,
+    /// Leave the robot out (the collision geometry is drawn instead).
+    pub hide_robot: bool,
 }
 
 /// The fingertip sphere of finger `k`: centre and radius. When the fingertip is a contact on a
@@ -600,12 +602,14 @@ pub fn build_frame(
         1500.0_f32.max(-style.floor_z * 3.5),
         100.0,
     );
-    let before = list.meshes.len();
-    add_links(list, model, frames, meshes);
-    if list.meshes.len() > before {
-        add_robot(list, model, frames, &style.beside_meshes(), highlight);
-    } else {
-        add_robot(list, model, frames, style, highlight);
+    if !highlight.hide_robot {
+        let before = list.meshes.len();
+        add_links(list, model, frames, meshes);
+        if list.meshes.len() > before {
+            add_robot(list, model, frames, &style.beside_meshes(), highlight);
+        } else {
+            add_robot(list, model, frames, style, highlight);
+        }
     }
     if let Some(s) = scene {
         add_scene(list, s, highlight.selected, highlight.hovered);

@@ -22,6 +22,8 @@ pub(super) enum Gesture {
     Move(Vec3),
     /// Turning the object.
     Turn,
+    /// Moving the obstacle on the table: the grabbed point's offset from its centre.
+    Obstacle(Vec3),
 }
 
 impl Demo {
@@ -36,7 +38,7 @@ impl Demo {
         self.camera.project(self.scene.object.world_point(&q))
     }
 
-    fn pick_point(&self, px: Vec2) -> Option<usize> {
+    pub(super) fn pick_point(&self, px: Vec2) -> Option<usize> {
         let ray = self.camera.ray(px);
         let box_t = self
             .scene
@@ -68,6 +70,8 @@ impl Demo {
             Gesture::Pan
         } else if let Some(k) = self.pick_point(px) {
             Gesture::Point(k)
+        } else if let Some(offset) = self.pick_obstacle(px) {
+            Gesture::Obstacle(offset)
         } else if let Some(hit) = self.scene.object.intersect(&self.camera.ray(px)) {
             if shift {
                 Gesture::Turn
@@ -99,7 +103,9 @@ impl Demo {
                 }
                 return if h.is_some() {
                     "grab"
-                } else if self.scene.object.intersect(&self.camera.ray(px)).is_some() {
+                } else if self.pick_obstacle(px).is_some()
+                    || self.scene.object.intersect(&self.camera.ray(px)).is_some()
+                {
                     "move"
                 } else {
                     "default"
@@ -129,6 +135,25 @@ impl Demo {
                 }
                 return "grabbing";
             }
+            Gesture::Obstacle(offset) => {
+                // On the horizontal plane through the grabbed point: it slides on the table.
+                let ray = self.camera.ray(px);
+                let z = self.world.obstacle.center.z + offset.z;
+                if ray.dir.z.abs() > 1e-4 {
+                    let t = (z - ray.origin.z) / ray.dir.z;
+                    if t > 0.0 {
+                        let c = ray.at(t) - offset;
+                        if self.world.move_obstacle(&self.model, c.x, c.y).is_ok() {
+                            self.drag_dirty = self.world.collisions;
+                            if self.world.collisions {
+                                let _ = self.solve(RunKind::Warm, now);
+                            }
+                        }
+                    }
+                }
+                self.dirty = true;
+                return "grabbing";
+            }
             Gesture::Turn => {
                 self.pose.yaw = wrap_deg(self.pose.yaw + delta.x * 0.4);
                 self.pose.pitch = (self.pose.pitch + delta.y * 0.4).clamp(-89.0, 89.0);
@@ -146,7 +171,7 @@ impl Demo {
     pub fn pointer_up(&mut self, now: f64) {
         let was_edit = matches!(
             self.gesture,
-            Gesture::Point(_) | Gesture::Move(_) | Gesture::Turn
+            Gesture::Point(_) | Gesture::Move(_) | Gesture::Turn | Gesture::Obstacle(_)
         );
         self.gesture = Gesture::None;
         if was_edit && self.drag_dirty {
@@ -160,6 +185,19 @@ impl Demo {
         }
         self.drag_dirty = false;
         self.dirty = true;
+    }
+
+    /// The obstacle under `px` when it is in front of the box: the hit's offset from its
+    /// centre.
+    pub(super) fn pick_obstacle(&self, px: Vec2) -> Option<Vec3> {
+        let ray = self.camera.ray(px);
+        let hit = self.world.obstacle.intersect(&ray)?;
+        let box_t = self
+            .scene
+            .object
+            .intersect(&ray)
+            .map_or(f32::INFINITY, |h| h.t);
+        (hit.t < box_t).then(|| ray.at(hit.t) - self.world.obstacle.center)
     }
 
     /// Whether a drag is in progress.

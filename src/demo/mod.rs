@@ -11,23 +11,27 @@ use serde::Serialize;
 
 pub mod camera;
 pub mod draw;
+pub mod geometry;
 mod gestures;
 pub mod meshes;
 mod playback;
 pub mod recording;
 pub mod scene;
+pub mod world;
 
 use camera::OrbitCamera;
 use draw::{build_frame, fingertip_sphere, DrawList, Highlight, RobotStyle};
 use gestures::Gesture;
 use recording::Recording;
-use scene::{scene_for, GraspPoint, GraspScene};
+use scene::{GraspPoint, GraspScene};
+use world::{Contacts, World};
 
 pub use gestures::PICK_RADIUS_PX;
 pub use recording::RECORD_CAP;
 
+use crate::collision::Environment;
 use crate::kinematics::{HandArm, TreeFrames};
-use crate::solver::{finger_errors, FingerError, IkSolver, PaperSolver};
+use crate::solver::{finger_errors, judge_collisions, FingerError, IkSolver, PaperSolver};
 use crate::{Error, Method, Params, Result, Solution, Start, Status};
 
 /// Why a solve was started.
@@ -104,6 +108,8 @@ pub struct Run {
     pub finished_at: Option<f64>,
     /// The answer, once finished.
     pub solution: Option<Solution>,
+    /// The collision environment the run avoids or is judged in (`None`: collisions off).
+    pub env: Option<Environment>,
 }
 
 /// One method's convergence on a grasp ([`Demo::compare`]).
@@ -148,6 +154,12 @@ pub struct Demo {
     style: RobotStyle,
     /// The scene being grasped.
     pub scene: GraspScene,
+    /// The table, the obstacle and whether solves avoid collisions.
+    pub world: World,
+    /// What the configuration last built collides with.
+    contacts: Contacts,
+    /// Why the opening scene of an imported robot may collide (none clear was found).
+    pub opening_note: Option<String>,
     pose: ObjectPose,
     /// The camera.
     pub camera: OrbitCamera,
@@ -205,6 +217,30 @@ impl Demo {
         d
     }
 
+    /// A demo of `model` grasping `scene`, solved from scratch with the paper's method (the
+    /// page's opening), collisions on. An error when the scene's points do not match the
+    /// model's fingers.
+    pub fn open(model: HandArm, scene: GraspScene, clock: &dyn Fn() -> f64) -> Result<Demo> {
+        if scene.points.len() != model.finger_count() {
+            return Err(Error::grasp(
+                "points",
+                format!(
+                    "{} grasp points for {} fingers",
+                    scene.points.len(),
+                    model.finger_count()
+                ),
+            ));
+        }
+        let t0 = clock();
+        let mut d = Demo::with(Rc::new(model), scene, t0, Start::Sequence)?;
+        d.finish_now(t0);
+        let t1 = clock();
+        d.run.compute_ms = t1 - t0;
+        d.run.finished_at = Some(t1);
+        d.cursor = (d.run.recording.len() - 1) as f64;
+        Ok(d)
+    }
+
     /// A demo of `model` with `scene` (one grasp point per finger), solve started from scratch.
     ///
     /// # Panics
@@ -222,7 +258,8 @@ impl Demo {
         } else {
             drag_method
         };
-        let run = Demo::start_run(&model, &scene, (first, params), start, kind, now)?;
+        let world = World::around(&model, &scene, style.floor_z)?;
+        let run = Demo::start_run(&model, &scene, &world, (first, params), start, kind, now)?;
         let (yaw, pitch, roll) = euler_zyx(scene.object.rot);
         let pose = ObjectPose {
             center: scene.object.center.to_array(),
@@ -244,6 +281,9 @@ impl Demo {
             model,
             style,
             scene,
+            world,
+            contacts: Contacts::default(),
+            opening_note: None,
             pose,
             camera,
             params,
@@ -275,12 +315,17 @@ impl Demo {
     /// stay.
     pub fn set_model(&mut self, model: HandArm, now: f64) -> Result<()> {
         let model = Rc::new(model);
-        let scene = scene_for(&model);
-        let start = Start::From(model.mid_configuration());
-        let mut d = Demo::with(model, scene, now, start)?;
+        let opening = world::opening_scene(&model, RobotStyle::for_model(&model).floor_z);
+        let mut d = Demo::with(model, opening.scene, now, Start::From(opening.start))?;
+        d.opening_note = opening.note;
         d.camera.viewport = self.camera.viewport;
         d.speed = self.speed;
         d.meshes = std::mem::take(&mut self.meshes);
+        d.world.show_geometry = self.world.show_geometry;
+        if !self.world.collisions {
+            d.world.collisions = false;
+            d.solve(RunKind::Warm, now)?;
+        }
         *self = d;
         Ok(())
     }
@@ -300,16 +345,23 @@ impl Demo {
     }
 
     /// A run of `method` (the paper's with `params`; the others with their defaults and the
-    /// same L, ε and δ).
+    /// same L, ε and δ), avoiding or judged by `world`'s collisions when they are on.
     fn start_run(
         model: &Rc<HandArm>,
         scene: &GraspScene,
+        world: &World,
         (method, params): (Method, Params),
         start: Start,
         kind: RunKind,
         now: f64,
     ) -> Result<Run> {
-        let grasp = scene.grasp()?;
+        let env = match world.collisions {
+            true => Some(world.environment(scene)?),
+            false => None,
+        };
+        let grasp = scene
+            .grasp()?
+            .with_object(env.as_ref().and_then(|e| e.object().cloned()));
         let (solver, mut recording) = match method {
             Method::Paper => (
                 RunSolver::Paper(Box::new(PaperSolver::new(
@@ -323,14 +375,19 @@ impl Demo {
             other => {
                 let config = other.like(&params);
                 (
-                    RunSolver::Other(config.solver(Rc::clone(model), &grasp, start)?),
+                    RunSolver::Other(config.solver_in(
+                        Rc::clone(model),
+                        &grasp,
+                        start,
+                        world.solve_collider(),
+                    )?),
                     Recording::without_moves(model.dof()),
                 )
             }
         };
         recording.push(0, solver.joints(), solver.objective(), &[]);
         let done = solver.status() != Status::Running;
-        let solution = done.then(|| solver.solution());
+        let solution = done.then(|| judged(model, env.as_ref(), solver.solution()));
         Ok(Run {
             method,
             targets: grasp.targets().to_vec(),
@@ -341,6 +398,7 @@ impl Demo {
             started_at: now,
             finished_at: done.then_some(now),
             solution,
+            env,
         })
     }
 
@@ -384,9 +442,11 @@ impl Demo {
 
     /// Replaces the run with a new one of `method` from `start`, played from its beginning.
     fn restart(&mut self, method: Method, start: Start, kind: RunKind, now: f64) -> Result<()> {
+        self.world.follow(&self.model, &self.scene)?;
         self.run = Demo::start_run(
             &self.model,
             &self.scene,
+            &self.world,
             (method, self.params),
             start,
             kind,
@@ -432,6 +492,7 @@ impl Demo {
                 _ => None,
             },
             hovered: self.hovered,
+            hide_robot: self.world.show_geometry,
         };
         build_frame(
             list,
@@ -441,6 +502,18 @@ impl Demo {
             &self.meshes,
             Some(&self.scene),
             &highlight,
+        );
+        self.contacts = match self.world.environment(&self.scene) {
+            Ok(env) => World::contacts(&env, &self.frames),
+            Err(_) => Contacts::default(),
+        };
+        geometry::add_world(list, &self.world);
+        geometry::add_collision_geometry(
+            list,
+            self.world.collider().robot(),
+            &self.frames,
+            &self.contacts,
+            self.world.show_geometry,
         );
         self.dirty = false;
     }
@@ -490,12 +563,19 @@ impl Demo {
         self.solve(RunKind::Warm, now)
     }
 
-    /// Restores the opening scene of the preset (same model) and solves from scratch.
+    /// Restores the opening scene (the preset's, or the one made for an imported robot) and
+    /// solves it: from scratch with the paper's method for the preset, warm from the
+    /// configuration the box was placed around otherwise.
     pub fn reset_scene(&mut self, now: f64) -> Result<()> {
-        self.scene = if self.model.to_spec() == crate::rx90_mai().to_spec() {
-            GraspScene::rx90_mai_default()
+        let preset = self.model.to_spec() == crate::rx90_mai().to_spec();
+        let start = if preset {
+            self.scene = GraspScene::rx90_mai_default();
+            None
         } else {
-            scene_for(&self.model)
+            let opening = world::opening_scene(&self.model, self.style.floor_z);
+            self.scene = opening.scene;
+            self.opening_note = opening.note;
+            Some(opening.start)
         };
         let (yaw, pitch, roll) = euler_zyx(self.scene.object.rot);
         self.pose = ObjectPose {
@@ -504,11 +584,13 @@ impl Demo {
             pitch,
             roll,
         };
-        if self.model.to_spec() == crate::rx90_mai().to_spec() {
-            self.solve(RunKind::Scratch, now)
-        } else {
-            let start = Start::From(self.model.mid_configuration());
-            self.restart(self.drag_method, start, RunKind::Warm, now)
+        let mut world = World::around(&self.model, &self.scene, self.style.floor_z)?;
+        world.collisions = self.world.collisions;
+        world.show_geometry = self.world.show_geometry;
+        self.world = world;
+        match start {
+            None => self.solve(RunKind::Scratch, now),
+            Some(q) => self.restart(self.drag_method, Start::From(q), RunKind::Warm, now),
         }
     }
 
@@ -563,6 +645,43 @@ impl Demo {
     pub fn frames(&self) -> &TreeFrames {
         &self.frames
     }
+
+    /// What the configuration last built collides with.
+    #[must_use]
+    pub fn contacts(&self) -> &Contacts {
+        &self.contacts
+    }
+
+    /// Turns collision-aware solving on or off and solves the grasp shown again, warm.
+    pub fn set_collisions(&mut self, on: bool, now: f64) -> Result<()> {
+        self.world.collisions = on;
+        self.solve(RunKind::Warm, now)
+    }
+
+    /// Draws the collision geometry instead of the robot's links, or not.
+    pub fn set_show_geometry(&mut self, on: bool) {
+        self.world.show_geometry = on;
+        self.dirty = true;
+    }
+
+    /// Moves the obstacle to `(x, y)` on the table (mm); with collisions on, solves again.
+    pub fn move_obstacle(&mut self, x: f32, y: f32, now: f64) -> Result<()> {
+        self.world.move_obstacle(&self.model, x, y)?;
+        self.dirty = true;
+        if self.world.collisions {
+            self.solve(RunKind::Warm, now)?;
+        }
+        Ok(())
+    }
+}
+
+/// `sol` judged for collisions in `env` (the solvers that avoid them have already; judging
+/// again gives the same).
+fn judged(model: &HandArm, env: Option<&Environment>, mut sol: Solution) -> Solution {
+    if let Some(env) = env {
+        judge_collisions(model, env, &mut sol);
+    }
+    sol
 }
 
 /// Z–Y–X Euler angles (degrees) of a rotation: `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
@@ -641,9 +760,22 @@ mod tests {
         d.camera.viewport = Vec2::new(1000.0, 700.0);
         d.budget_ms = f64::INFINITY;
         let o = d.scene.object;
-        // A spot on the box's front, away from the grasp points.
-        let spot = o.center + o.rot * Vec3::new(0.0, -o.half.y, -o.half.z * 0.5);
-        let px = d.camera.project(spot).expect("visible");
+        // A spot on a visible face of the box, away from the grasp points and the obstacle.
+        let spot_on = |d: &Demo| {
+            let o = d.scene.object;
+            (0..6u8).find_map(|face| {
+                let p = GraspPoint {
+                    face,
+                    uv: d.scene.object.face_half(face) * 0.4,
+                };
+                let w = o.world_point(&p);
+                let px = d.camera.project(w)?;
+                let hit = o.intersect(&d.camera.ray(px))?;
+                let free = d.pick_point(px).is_none() && d.pick_obstacle(px).is_none();
+                (free && hit.point.face == face).then_some((w - o.center, px))
+            })
+        };
+        let (offset, px) = spot_on(&d).expect("a free spot on the box is visible");
         let n_before = d.scene.object.center;
         d.pointer_down(px, 0, false);
         d.pointer_move(px + Vec2::new(40.0, 0.0), 0.0);
@@ -657,9 +789,7 @@ mod tests {
             "re-solving for the new targets"
         );
         let yaw = d.object_pose().yaw;
-        let px = d
-            .camera
-            .project(d.scene.object.center + o.rot * Vec3::new(0.0, -o.half.y, -o.half.z * 0.5));
+        let px = d.camera.project(d.scene.object.center + offset);
         d.pointer_down(px.expect("visible"), 0, true);
         d.pointer_move(px.expect("visible") + Vec2::new(25.0, 0.0), 0.0);
         d.pointer_up(0.0);

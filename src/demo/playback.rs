@@ -47,7 +47,8 @@ impl Demo {
     pub(super) fn finish(&mut self, now: f64) {
         if self.run.finished_at.is_none() && self.run.solver.status() != Status::Running {
             self.run.finished_at = Some(now);
-            self.run.solution = Some(self.run.solver.solution());
+            let sol = self.run.solver.solution();
+            self.run.solution = Some(super::judged(&self.model, self.run.env.as_ref(), sol));
             self.dirty = true;
         }
     }
@@ -76,7 +77,7 @@ impl Demo {
         let live = self.speed.is_infinite()
             || matches!(
                 self.gesture,
-                Gesture::Point(_) | Gesture::Move(_) | Gesture::Turn
+                Gesture::Point(_) | Gesture::Move(_) | Gesture::Turn | Gesture::Obstacle(_)
             );
         let before = self.cursor;
         if live {

@@ -202,9 +202,10 @@ impl GraspScene {
         Grasp::new(self.targets())
     }
 
-    /// The opening scene of the RX90 + MA-I demo: a 230 × 116 × 70 mm box lying flat in front of
-    /// the robot, fingers 1–3 on its top face, finger 4 (the thumb) underneath. Checked reachable
-    /// by `tests/render.rs` (a solve from scratch finds it).
+    /// The opening scene of the RX90 + MA-I demo: a 230 × 116 × 70 mm box standing on its long
+    /// side in front of the robot, fingers 1–3 on one large face, finger 4 (the thumb) on the
+    /// other. `tests/opening_scene.rs` checks that the paper's method grasps it from scratch
+    /// without collisions (the table under it, the obstacle beside it).
     #[must_use]
     pub fn rx90_mai_default() -> GraspScene {
         DEFAULT_SCENE.clone_scene()
@@ -214,6 +215,7 @@ impl GraspScene {
 struct SceneConst {
     center: [f32; 3],
     yaw_deg: f32,
+    roll_deg: f32,
     half: [f32; 3],
     points: [(u8, [f32; 2]); 4],
 }
@@ -223,7 +225,8 @@ impl SceneConst {
         GraspScene {
             object: BoxObject {
                 center: Vec3::from(self.center),
-                rot: Mat3::from_rotation_z(self.yaw_deg.to_radians()),
+                rot: Mat3::from_rotation_z(self.yaw_deg.to_radians())
+                    * Mat3::from_rotation_x(self.roll_deg.to_radians()),
                 half: Vec3::from(self.half),
             },
             points: self
@@ -238,11 +241,13 @@ impl SceneConst {
     }
 }
 
-/// Found by a search over hand postures (fingers 1–3 on the top face, the thumb underneath), then
-/// snapped upright; `tests/render.rs` checks that a solve from scratch reaches it.
+/// Found by a search over hand postures (fingers 1–3 on the top face, the thumb underneath),
+/// snapped upright, then turned onto its side so that it can stand on a table (the turns tried:
+/// `tests/opening_scene.rs`, ignored test).
 const DEFAULT_SCENE: SceneConst = SceneConst {
     center: [660.0, 88.0, 285.0],
     yaw_deg: -75.6,
+    roll_deg: -90.0,
     half: [115.0, 58.0, 35.0],
     points: [
         (4, [-86.3, 29.0]),
@@ -252,15 +257,14 @@ const DEFAULT_SCENE: SceneConst = SceneConst {
     ],
 };
 
-/// A scene for any model, reachable by construction as far as positions go: the grasp points
-/// are the fingertips of the mid configuration, each on the face of an axis-aligned box whose
-/// outward normal is closest to that fingertip's (−z); the box's planes pass through them. Only
-/// the normals differ from the mid configuration's, which a warm start from it then fixes when
-/// the fingertips' spheres allow.
+/// A scene for any model around configuration `q`, reachable by construction as far as
+/// positions go: the grasp points are the fingertips of `q`, each on the face of an
+/// axis-aligned box whose outward normal is closest to that fingertip's (−z); the box's planes
+/// pass through them. Only the normals differ from `q`'s, which a warm start from it then
+/// fixes when the fingertips' spheres allow.
 #[must_use]
-pub fn scene_for(model: &HandArm) -> GraspScene {
-    let q = model.mid_configuration();
-    let tips = model.fingertips(&q);
+pub fn scene_at(model: &HandArm, q: &[f32]) -> GraspScene {
+    let tips = model.fingertips(q);
     let faces: Vec<u8> = tips
         .iter()
         .map(|t| {

@@ -10,14 +10,17 @@ use glam::{Mat3, Vec3};
 use serde_json::json;
 
 use super::{random_configuration, virtual_joints_to_mid};
-use crate::collision::{Collider, Environment, Obstacle, Scene};
+use crate::collision::{Collider, Environment, Obstacle, Other, Scene};
 use crate::grasp::Grasp;
 use crate::kinematics::{FrameRef, HandArm, Pose};
 use crate::solver::sampling::SplitMix64;
 
-/// How far the configuration a box grasp is made around stays from the table and from
-/// itself (mm).
+/// How far the configuration a box grasp is made around stays from the table (mm); its
+/// links only need to be apart from each other.
 pub const BOX_SOURCE_CLEARANCE_MM: f32 = 5.0;
+
+/// How many times the fingers' joints are drawn again for one draw of the arm's.
+const FINGER_DRAWS: usize = 20;
 
 /// Margin of the box around the fingertips across the faces and above them (mm).
 const BOX_MARGIN_MM: f32 = 15.0;
@@ -72,20 +75,71 @@ pub fn box_grasps(
     if k < 2 {
         return out;
     }
-    for _ in 0..2000 * n {
+    let mut near = Vec::new();
+    let arm = model.arm_dof();
+    'draws: for _ in 0..2000 * n {
         if out.len() == n {
             break;
         }
         let mut q = random_configuration(model, &mut rng);
         virtual_joints_to_mid(model, &mut q);
-        if env.clearance(&model.forward(&q)).min_mm < BOX_SOURCE_CLEARANCE_MM {
-            continue;
-        }
-        if let Some(grasp) = box_around(model, &q, table_z) {
-            out.push(BoxGrasp { grasp, source: q });
+        // The arm first, then the fingers: a pair that involves the arm alone (against the
+        // table or itself) draws everything again; otherwise only the fingers' joints are
+        // drawn again, up to FINGER_DRAWS times. Rejecting whole configurations
+        // would almost never give a clear one on a hand of many links (the Allegro's 30).
+        for _ in 0..FINGER_DRAWS {
+            env.proximities(&model.forward(&q), BOX_SOURCE_CLEARANCE_MM, &mut near);
+            // Links of one robot may sit closer than that by design (the UR5's wrist links'
+            // capsules are always within 5 mm of each other): only overlaps count there.
+            near.retain(|p| !matches!(p.other, Other::Body(_)) || p.distance < 0.0);
+            if near.is_empty() {
+                if let Some(grasp) = box_around(model, &q, table_z) {
+                    // Only the fingertips may be inside the box: a phalanx or the palm
+                    // through it would make a grasp no posture near this one takes.
+                    let with_box = Environment::new(collider.clone(), grasp.object().cloned());
+                    with_box.proximities(&model.forward(&q), 0.0, &mut near);
+                    if !near.iter().any(|p| p.other == Other::Object) {
+                        out.push(BoxGrasp { grasp, source: q });
+                    }
+                }
+                continue 'draws;
+            }
+            let bodies = &env.collider().robot().bodies;
+            let on_arm = |b: usize| bodies[b].frame.finger.is_none();
+            let arm_only = near.iter().any(|p| {
+                on_arm(p.body)
+                    && match p.other {
+                        Other::Body(o) => on_arm(o),
+                        Other::Obstacle(_) | Other::Object => true,
+                    }
+            });
+            if arm_only {
+                continue 'draws;
+            }
+            for (i, v) in q.iter_mut().enumerate().skip(arm) {
+                let (lo, hi) = model.limits(i);
+                *v = rng.range(lo, hi);
+            }
+            virtual_joints_to_mid(model, &mut q);
         }
     }
     out
+}
+
+/// The direction across the box, from the thumb (the last fingertip) to the others' mean,
+/// level; `None` when they are within 20 mm of each other across.
+fn across(tips: &[Pose]) -> Option<Vec3> {
+    let k = tips.len();
+    let thumb = tips[k - 1].pos;
+    let mean = tips[..k - 1].iter().map(|t| t.pos).sum::<Vec3>() / (k - 1) as f32;
+    let a = mean - thumb;
+    let flat = Vec3::new(a.x, a.y, 0.0);
+    (flat.length() >= 20.0).then(|| flat.normalize())
+}
+
+/// Whether a fingertip frame's z axis is within 45° of `n`.
+fn facing(tip: &Pose, n: Vec3) -> bool {
+    tip.rot.z_axis.dot(n) >= std::f32::consts::FRAC_1_SQRT_2
 }
 
 /// The box grasp around configuration `q`, if its fingertips allow one (the thumb at least
@@ -94,21 +148,18 @@ pub fn box_grasps(
 fn box_around(model: &HandArm, q: &[f32], table_z: f32) -> Option<Grasp> {
     let tips = model.fingertips(q);
     let k = tips.len();
-    let thumb = tips[k - 1].pos;
-    let mean = tips[..k - 1].iter().map(|t| t.pos).sum::<Vec3>() / (k - 1) as f32;
-    let across = mean - thumb;
-    let flat = Vec3::new(across.x, across.y, 0.0);
-    if flat.length() < 20.0 || tips.iter().any(|t| t.pos.z < table_z + 20.0) {
+    let x = across(&tips)?;
+    if tips.iter().any(|t| t.pos.z < table_z + 20.0) {
         return None;
     }
-    let x = flat.normalize();
     let y = Vec3::Z.cross(x);
     // The fingertips already face the box's faces within 45° (the targets' normals are then
     // turned onto the faces): a posture the hand can bend to.
-    let facing = |i: usize, n: Vec3| tips[i].rot.z_axis.dot(n) >= std::f32::consts::FRAC_1_SQRT_2;
-    if !facing(k - 1, x) || !(0..k - 1).all(|i| facing(i, -x)) {
+    if !facing(&tips[k - 1], x) || !(0..k - 1).all(|i| facing(&tips[i], -x)) {
         return None;
     }
+    let thumb = tips[k - 1].pos;
+    let mean = tips[..k - 1].iter().map(|t| t.pos).sum::<Vec3>() / (k - 1) as f32;
     let (s_thumb, s_others) = (thumb.dot(x), mean.dot(x));
     let ys: Vec<f32> = tips.iter().map(|t| t.pos.dot(y)).collect();
     let (y_lo, y_hi) = ys

@@ -84,9 +84,13 @@ pub fn run(
     let collider = Arc::new(Collider::new(model, scene, tolerances).map_err(|e| e.to_string())?);
     let made = box_grasps(model, &collider, table_z, seed, n as usize);
     if made.is_empty() {
-        return Err(
-            "no box grasp could be made for this model (it needs two fingers or more)".into(),
-        );
+        return Err(format!(
+            "no box grasp could be made for this model in {} draws: it needs two fingers or more, \
+             and a drawn configuration clear of the table at z = {table_z} mm whose thumb (the last \
+             finger) and other fingers face each other across a box only their fingertips touch",
+            2000 * u64::from(n)
+        )
+        .into());
     }
     let grasps: Vec<graspik::Grasp> = made.into_iter().map(|b| b.grasp).collect();
     let count = grasps.len();

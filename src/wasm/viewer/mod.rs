@@ -493,6 +493,28 @@ impl WebDemo {
             .map_err(|e| js_err("solveWarm", e))
     }
 
+    /// Turns collision-aware solving on or off (the grasp shown is solved again, warm).
+    #[wasm_bindgen(js_name = setCollisions)]
+    pub fn set_collisions(&mut self, on: bool) -> Result<(), JsError> {
+        self.demo
+            .set_collisions(on, now())
+            .map_err(|e| js_err("setCollisions", e))
+    }
+
+    /// Draws the collision geometry instead of the robot's links, or not.
+    #[wasm_bindgen(js_name = setShowGeometry)]
+    pub fn set_show_geometry(&mut self, on: bool) {
+        self.demo.set_show_geometry(on);
+    }
+
+    /// Moves the obstacle to (`x`, `y`) mm on the table; with collisions on, solves again.
+    #[wasm_bindgen(js_name = moveObstacle)]
+    pub fn move_obstacle(&mut self, x: f32, y: f32) -> Result<(), JsError> {
+        self.demo
+            .move_obstacle(x, y, now())
+            .map_err(|e| js_err("moveObstacle", e))
+    }
+
     /// Back to the opening scene, solved from scratch.
     #[wasm_bindgen(js_name = resetScene)]
     pub fn reset_scene(&mut self) -> Result<(), JsError> {

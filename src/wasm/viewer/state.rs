@@ -77,6 +77,48 @@ pub struct SolutionView {
     pub retrials: u32,
     /// Per-finger errors of the answer.
     pub fingers: Vec<FingerErrorView>,
+    /// The answer's clearance (mm) when collisions were checked, `null` otherwise.
+    pub clearance_mm: Option<f32>,
+    /// The link and the obstacle, object or link of the answer's closest pair.
+    pub closest: Option<[String; 2]>,
+}
+
+/// A box of the scene (the table, the obstacle): centre and half sizes (mm).
+#[derive(Clone, Copy, Debug, Serialize, Tsify)]
+#[serde(rename_all = "camelCase")]
+pub struct BoxView {
+    /// Centre (mm).
+    pub center: [f32; 3],
+    /// Half sizes (mm).
+    pub half: [f32; 3],
+}
+
+/// Collisions of the configuration shown, and the scene around the grasp.
+#[derive(Clone, Debug, Serialize, Tsify)]
+#[serde(rename_all = "camelCase")]
+#[tsify(missing_as_null)]
+pub struct CollisionView {
+    /// Whether solves avoid collisions (the fast solver) or are judged by them.
+    pub enabled: bool,
+    /// Whether the collision geometry is drawn instead of the links.
+    pub show_geometry: bool,
+    /// The smallest signed distance of the configuration shown over every checked pair
+    /// (mm; negative = penetrating), `null` when nothing is checked.
+    pub clearance_mm: Option<f32>,
+    /// The two names of that pair.
+    pub closest: Option<[String; 2]>,
+    /// Links closer to something than the allowed penetration (drawn red).
+    pub colliding: Vec<String>,
+    /// The allowed penetration (mm): a link is in collision past it.
+    pub penetration_mm: f32,
+    /// The table the box stands on.
+    pub table: BoxView,
+    /// The obstacle.
+    pub obstacle: BoxView,
+    /// Where the obstacle's top centre shows on the canvas (CSS px).
+    pub obstacle_screen: Option<[f32; 2]>,
+    /// Why an imported robot's opening grasp may collide (no clear box was found for it).
+    pub note: Option<String>,
 }
 
 /// Everything the panel shows, and what the tests read (`window.graspik.state()`).
@@ -143,6 +185,8 @@ pub struct DemoState {
     pub moves: Vec<MoveView>,
     /// Per-finger errors of the configuration shown.
     pub errors: Vec<FingerErrorView>,
+    /// Collisions of the configuration shown and the scene around the grasp.
+    pub collision: CollisionView,
     /// The grasp points.
     pub targets: Vec<TargetView>,
     /// The fingertips of the configuration shown.
@@ -313,7 +357,32 @@ impl WebDemo {
             fingers: s.fingers.iter().map(FingerErrorView::from).collect(),
             ended: s.ended.name(),
             reason: s.ended.reason().map(str::to_string),
+            clearance_mm: s.clearance_mm,
+            closest: s.closest.clone(),
         });
+        let contacts = d.contacts();
+        let world = &d.world;
+        let box_view = |b: &crate::demo::scene::BoxObject| BoxView {
+            center: b.center.to_array(),
+            half: b.half.to_array(),
+        };
+        let collision = CollisionView {
+            enabled: world.collisions,
+            show_geometry: world.show_geometry,
+            clearance_mm: contacts
+                .clearance_mm
+                .is_finite()
+                .then_some(contacts.clearance_mm),
+            closest: contacts.closest.clone(),
+            colliding: contacts.colliding_links.clone(),
+            penetration_mm: world.collider().tolerances().penetration_mm,
+            table: box_view(&world.table),
+            obstacle: box_view(&world.obstacle),
+            obstacle_screen: screen(
+                cam.project(world.obstacle.center + glam::Vec3::Z * world.obstacle.half.z),
+            ),
+            note: d.opening_note.clone(),
+        };
         let t = now();
         let pose = d.object_pose();
         let state = DemoState {
@@ -347,6 +416,7 @@ impl WebDemo {
             joints_deg: d.model().to_units(&d.shown_joints()),
             moves,
             errors: d.shown_errors().iter().map(FingerErrorView::from).collect(),
+            collision,
             targets,
             tips,
             arm_screen,
