@@ -17,7 +17,7 @@ fn turns_of_the_flat_box() {
     let model = graspik::rx90_mai();
     let mut base = GraspScene::rx90_mai_default();
     // Back to the flat box (the opening scene is it turned by −90° about its long axis).
-    base.object.rot = base.object.rot * Mat3::from_rotation_x(90f32.to_radians());
+    base.object.rot *= Mat3::from_rotation_x(90f32.to_radians());
     for roll in [90.0f32, -90.0] {
         for dyaw in [0.0f32, 15.0, -15.0, 30.0, -30.0, 180.0] {
             for dz in [0.0f32, -60.0, 60.0] {

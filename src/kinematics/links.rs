@@ -4,135 +4,13 @@
 //! solvers never read them.
 
 use glam::{DMat3, DVec3};
-use serde::{Deserialize, Serialize};
 
-use super::model::{num, HandArm, MAX_LENGTH_MM};
-use super::tree::{align_z, FrameRef, LinkSpec, OriginSpec, Rigid};
+use super::limits::MAX_LENGTH_MM;
+use super::model::HandArm;
+use super::spec::{
+    CollisionSpec, DhCollisionSpec, FrameRef, LinkSpec, OriginSpec, Rigid, ShapeSpec, MAX_SHAPE_MM,
+};
 use crate::error::{Error, Result};
-
-/// The default radius (mm) of the capsule a link without collision geometry gets: about the
-/// half-width of a 100 mm industrial arm link (a UR5's upper arm is 90–120 mm wide).
-pub const DEFAULT_LINK_RADIUS_MM: f64 = 45.0;
-
-/// The largest radius or edge accepted (mm).
-pub const MAX_SHAPE_MM: f64 = 1.0e5;
-
-/// A collision primitive (mm), centred on its element's origin; a cylinder's and a capsule's
-/// axis is z. A capsule's `length` is that of its segment (the caps add `radius` at each end).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case", deny_unknown_fields)]
-pub enum ShapeSpec {
-    /// A sphere.
-    Sphere {
-        /// Radius (mm).
-        radius: f64,
-    },
-    /// A box of these edge lengths.
-    Box {
-        /// Edge lengths (mm).
-        size: [f64; 3],
-    },
-    /// A cylinder along z.
-    Cylinder {
-        /// Radius (mm).
-        radius: f64,
-        /// Length (mm).
-        length: f64,
-    },
-    /// A capsule along z: a segment of this length swept by a sphere of this radius.
-    Capsule {
-        /// Radius (mm).
-        radius: f64,
-        /// Length of the segment (mm).
-        length: f64,
-    },
-}
-
-impl ShapeSpec {
-    /// Checks every size: finite, radii and edges in (0, 10⁵] mm, lengths in [0, 10⁵] mm
-    /// (a cylinder's in (0, 10⁵]). The error names the field under `at`.
-    pub fn check(&self, at: &str) -> Result<()> {
-        let positive = |v: f64, field: &str| -> Result<()> {
-            num(v, &format!("{at}.{field}"), MAX_SHAPE_MM)?;
-            if v > 0.0 {
-                Ok(())
-            } else {
-                Err(Error::model(
-                    format!("{at}.{field}"),
-                    format!("must be a positive number of mm, got {v}"),
-                ))
-            }
-        };
-        match self {
-            ShapeSpec::Sphere { radius } => positive(*radius, "sphere.radius"),
-            ShapeSpec::Box { size } => {
-                for (i, v) in size.iter().enumerate() {
-                    positive(*v, &format!("box.size[{i}]"))?;
-                }
-                Ok(())
-            }
-            ShapeSpec::Cylinder { radius, length } => {
-                positive(*radius, "cylinder.radius")?;
-                positive(*length, "cylinder.length")
-            }
-            ShapeSpec::Capsule { radius, length } => {
-                positive(*radius, "capsule.radius")?;
-                num(*length, &format!("{at}.capsule.length"), MAX_SHAPE_MM)?;
-                if *length < 0.0 {
-                    return Err(Error::model(
-                        format!("{at}.capsule.length"),
-                        format!("must be a number of mm ≥ 0, got {length}"),
-                    ));
-                }
-                Ok(())
-            }
-        }
-    }
-}
-
-/// One collision element of a link: a primitive placed in the link's frame.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CollisionSpec {
-    /// Placement in the link's frame.
-    #[serde(default, skip_serializing_if = "OriginSpec::is_identity")]
-    pub origin: OriginSpec,
-    /// Its shape.
-    pub shape: ShapeSpec,
-}
-
-impl CollisionSpec {
-    /// A capsule of radius `radius` (mm) from `from` to `to` (mm, the link's frame); a sphere
-    /// where the two points meet.
-    #[must_use]
-    pub fn segment(from: DVec3, to: DVec3, radius: f64) -> CollisionSpec {
-        let d = to - from;
-        let length = d.length();
-        if length < 1e-6 {
-            return CollisionSpec {
-                origin: OriginSpec::of(&Rigid {
-                    rot: DMat3::IDENTITY,
-                    pos: from,
-                }),
-                shape: ShapeSpec::Sphere { radius },
-            };
-        }
-        let place = Rigid {
-            rot: align_z(d / length),
-            pos: 0.5 * (from + to),
-        };
-        CollisionSpec {
-            origin: OriginSpec::of(&place),
-            shape: ShapeSpec::Capsule { radius, length },
-        }
-    }
-
-    /// Checks the placement and the shape; errors under `at`.
-    pub fn check(&self, at: &str) -> Result<()> {
-        self.origin.transform(&format!("{at}.origin"))?;
-        self.shape.check(at)
-    }
-}
 
 /// Checks a link list against a model: every link rides on a frame the model has, offsets and
 /// collision elements are valid. Errors name `links[i]`.
@@ -354,58 +232,7 @@ pub fn default_links_with(
     out
 }
 
-/// The collision description of a DH model: capsules along its rows, of `radius_mm` or of the
-/// radius given for the joint that moves the link (by its own name, `θ7` for every finger's
-/// θ7; `base` for the base), and the base as a column `base_height_mm` high below the first
-/// joint's frame. Derived from the rows when the model is built, so it follows every edit of
-/// them.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DhCollisionSpec {
-    /// The radius of every link not named in `radii_mm` (mm).
-    #[serde(default = "default_radius")]
-    pub radius_mm: f64,
-    /// Radii by joint name (mm).
-    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
-    pub radii_mm: std::collections::BTreeMap<String, f64>,
-    /// The height of the base column below the first joint's frame (mm).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub base_height_mm: Option<f64>,
-}
-
-fn default_radius() -> f64 {
-    DEFAULT_LINK_RADIUS_MM
-}
-
 impl DhCollisionSpec {
-    /// Checks every number (radii in (0, 10⁵] mm, the base height in [0, 10⁵] mm); errors at
-    /// `collision.…`.
-    pub fn check(&self) -> Result<()> {
-        let radius = |v: f64, at: &str| -> Result<()> {
-            if v.is_finite() && v > 0.0 && v <= MAX_SHAPE_MM {
-                Ok(())
-            } else {
-                Err(Error::model(
-                    at,
-                    format!("a radius must be a number of mm in (0, {MAX_SHAPE_MM:.0e}], got {v}"),
-                ))
-            }
-        };
-        radius(self.radius_mm, "collision.radius_mm")?;
-        for (name, v) in &self.radii_mm {
-            radius(*v, &format!("collision.radii_mm.{name}"))?;
-        }
-        if let Some(h) = self.base_height_mm {
-            if !(h.is_finite() && (0.0..=MAX_SHAPE_MM).contains(&h)) {
-                return Err(Error::model(
-                    "collision.base_height_mm",
-                    format!("must be a number of mm in [0, {MAX_SHAPE_MM:.0e}], got {h}"),
-                ));
-            }
-        }
-        Ok(())
-    }
-
     /// The links it describes for `model`.
     #[must_use]
     pub fn links(&self, model: &HandArm) -> Vec<LinkSpec> {

@@ -5,17 +5,17 @@
 //! (prismatic) the z axis of the joint's frame, then a constant transform to the next joint's
 //! frame. A DH row is that with the constant part `Tz(d)·Tx(a)·Rx(α)`; a URDF joint (origin,
 //! then a motion about an arbitrary axis) is brought to it by choosing each joint's frame with
-//! z along its axis ([`super::tree`]). The solver only ever sees joint frames whose z axis is
+//! z along its axis (`tree.rs`). The solver only ever sees joint frames whose z axis is
 //! the joint's axis.
 //!
 //! Internally lengths are millimetres and angles radians (`f32`). The JSON forms
-//! ([`HandArmSpec`], DH; [`TreeSpec`], general) use millimetres and degrees.
+//! ([`super::HandArmSpec`], DH; [`super::TreeSpec`], general; `spec.rs`) use millimetres and
+//! degrees; `tree.rs` builds this model from either.
 
 use glam::Vec3;
-use serde::{Deserialize, Serialize};
 
 use super::pose::Pose;
-use super::tree::TreeSpec;
+use super::spec::{FrameRef, JointKind, ModelSpec};
 use crate::error::{Error, Result};
 
 /// One Denavit–Hartenberg row, eq. (1): `T = Rz(θ + θ₀)·Tz(d)·Tx(a)·Rx(α)`.
@@ -45,53 +45,11 @@ impl DhRow {
         self.link().transform(theta)
     }
 
-    fn link(&self) -> Link {
+    pub(super) fn link(&self) -> Link {
         Link {
             kind: JointKind::Revolute,
             offset: self.theta_offset,
             fixed: self.fixed(),
-        }
-    }
-}
-
-/// How a joint moves along the z axis of its frame.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum JointKind {
-    /// A rotation about the axis (radians inside, degrees in JSON).
-    #[default]
-    Revolute,
-    /// A translation along the axis (mm).
-    Prismatic,
-}
-
-impl JointKind {
-    /// The motion by `q` (radians or mm) along the z axis, then `fixed`: `Rz(q)·fixed` or
-    /// `Tz(q)·fixed`.
-    #[inline]
-    #[must_use]
-    pub fn then(self, q: f32, fixed: &Pose) -> Pose {
-        match self {
-            JointKind::Revolute => Pose::rz_then(q, fixed),
-            JointKind::Prismatic => Pose::tz_then(q, fixed),
-        }
-    }
-
-    /// A value of this kind in the interfaces' units: degrees (revolute) or mm (prismatic).
-    #[must_use]
-    pub fn to_unit(self, v: f32) -> f32 {
-        match self {
-            JointKind::Revolute => v.to_degrees(),
-            JointKind::Prismatic => v,
-        }
-    }
-
-    /// The inverse of [`JointKind::to_unit`].
-    #[must_use]
-    pub fn from_unit(self, v: f32) -> f32 {
-        match self {
-            JointKind::Revolute => v.to_radians(),
-            JointKind::Prismatic => v,
         }
     }
 }
@@ -183,36 +141,6 @@ pub struct Finger {
     pub contact: Contact,
 }
 
-/// The JSON form a model was read from.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(untagged)]
-pub enum ModelSpec {
-    /// Denavit–Hartenberg rows, the paper's appendix form.
-    Dh(HandArmSpec),
-    /// General joints (origin, axis), the form URDF imports give.
-    Tree(TreeSpec),
-}
-
-impl ModelSpec {
-    /// The DH form, if the model was given in it.
-    #[must_use]
-    pub fn dh(&self) -> Option<&HandArmSpec> {
-        match self {
-            ModelSpec::Dh(s) => Some(s),
-            ModelSpec::Tree(_) => None,
-        }
-    }
-
-    /// The general form, if the model was given in it.
-    #[must_use]
-    pub fn tree(&self) -> Option<&TreeSpec> {
-        match self {
-            ModelSpec::Dh(_) => None,
-            ModelSpec::Tree(s) => Some(s),
-        }
-    }
-}
-
 /// The whole tree: the arm joints θ1 … θA (θA one physical joint carrying every finger
 /// through its own constant transform) and the fingers.
 ///
@@ -260,7 +188,7 @@ pub struct TreeFrames {
 impl TreeFrames {
     /// Frame `f`: `arm[index]`, or `fingers[finger][index]`.
     #[must_use]
-    pub fn frame(&self, f: &super::tree::FrameRef) -> &Pose {
+    pub fn frame(&self, f: &FrameRef) -> &Pose {
         match f.finger {
             None => &self.arm[f.index],
             Some(k) => &self.fingers[k][f.index],
@@ -596,342 +524,5 @@ impl HandArm {
     #[must_use]
     pub fn to_json(&self) -> String {
         crate::json::to_pretty(&self.spec)
-    }
-
-    /// Parses and validates a JSON model (mm, degrees), in DH form (with `"wrist"`) or in the
-    /// general form (joints with `"origin"` and `"axis"`, as `graspik model --urdf` writes).
-    /// Errors name the field: a duplicated key, an array where an object is documented, a
-    /// value out of range.
-    pub fn from_json(text: &str) -> Result<HandArm> {
-        let v = crate::json::parse_strict(text)?;
-        if v.get("wrist").is_none() && v.is_object() {
-            return super::tree::from_value(v);
-        }
-        require_shape(&v)?;
-        let spec: HandArmSpec = serde_json::from_value(v).map_err(|e| Error::Json {
-            at: String::new(),
-            reason: e.to_string(),
-        })?;
-        spec.build()
-    }
-}
-
-/// JSON form of a DH row (degrees, mm).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DhSpec {
-    /// α (degrees).
-    pub alpha: f64,
-    /// a (mm).
-    pub a: f64,
-    /// d (mm).
-    pub d: f64,
-    /// θ offset (degrees), 0 when absent.
-    #[serde(default)]
-    pub theta: f64,
-}
-
-/// JSON form of a joint: DH row and range (degrees).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct JointSpec {
-    /// Display name.
-    #[serde(default)]
-    pub name: String,
-    /// α (degrees).
-    pub alpha: f64,
-    /// a (mm).
-    pub a: f64,
-    /// d (mm).
-    pub d: f64,
-    /// θ offset (degrees), 0 when absent.
-    #[serde(default)]
-    pub theta: f64,
-    /// Lower limit (degrees).
-    pub min: f64,
-    /// Upper limit (degrees).
-    pub max: f64,
-}
-
-/// JSON form of the last arm joint: only its range (finger 1's convention) and name.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WristSpec {
-    /// Display name.
-    #[serde(default)]
-    pub name: String,
-    /// Lower limit (degrees).
-    pub min: f64,
-    /// Upper limit (degrees).
-    pub max: f64,
-}
-
-/// JSON form of a finger.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FingerSpec {
-    /// Display name.
-    #[serde(default)]
-    pub name: String,
-    /// This finger's DH row for the last arm joint.
-    pub wrist: DhSpec,
-    /// δk of eq. (16) (degrees).
-    #[serde(default)]
-    pub wrist_offset: f64,
-    /// The finger's joints; the last frame is the fingertip frame.
-    pub joints: Vec<JointSpec>,
-}
-
-/// JSON form of a hand-arm model (mm, degrees).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HandArmSpec {
-    /// Display name.
-    #[serde(default)]
-    pub name: String,
-    /// Shared arm joints θ1 … θ(A−1).
-    pub arm: Vec<JointSpec>,
-    /// The last arm joint θA (its DH rows are in the fingers).
-    pub wrist: WristSpec,
-    /// The fingers.
-    pub fingers: Vec<FingerSpec>,
-    /// The links' collision geometry (frames as in the general form's `links`); none given:
-    /// the collision layer makes capsules along the DH rows ([`super::links::default_links`]).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub links: Vec<super::tree::LinkSpec>,
-    /// The collision description along the rows (radii per joint, the base column), used
-    /// when `links` gives no geometry.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub collision: Option<super::links::DhCollisionSpec>,
-}
-
-/// Objects where the format documents objects (serde alone would read an array by field
-/// order: `"wrist": [90, 100, 5]` as α, a, d).
-fn require_shape(v: &serde_json::Value) -> Result<()> {
-    use crate::json::{expect_object, expect_objects, kind};
-    if !v.is_object() {
-        return Err(Error::model(
-            "",
-            format!("a model is a JSON object, got {}", kind(Some(v))),
-        ));
-    }
-    expect_objects(v.get("arm"), "arm")?;
-    expect_object(v.get("wrist"), "wrist")?;
-    for (k, f) in expect_objects(v.get("fingers"), "fingers")?
-        .iter()
-        .enumerate()
-    {
-        expect_object(f.get("wrist"), &format!("fingers[{k}].wrist"))?;
-        expect_objects(f.get("joints"), &format!("fingers[{k}].joints"))?;
-    }
-    Ok(())
-}
-
-/// The most joints a model may have in all, and per chain: bounds on the work of one
-/// iteration (DLS solves a dof × dof system).
-pub const MAX_DOF: usize = 256;
-/// See [`MAX_DOF`].
-pub const MAX_FINGERS: usize = 32;
-/// See [`MAX_DOF`].
-pub const MAX_CHAIN_JOINTS: usize = 64;
-
-pub(crate) const MAX_LENGTH_MM: f64 = 1.0e6;
-pub(crate) const MAX_ANGLE_DEG: f64 = 7200.0;
-
-pub(crate) fn num(v: f64, at: &str, limit: f64) -> Result<f32> {
-    if !v.is_finite() {
-        return Err(Error::model(at, format!("{v} is not a finite number")));
-    }
-    if v.abs() > limit {
-        return Err(Error::model(
-            at,
-            format!("{v} is out of the accepted range ±{limit}"),
-        ));
-    }
-    Ok(v as f32)
-}
-
-fn range(min: f64, max: f64, at: &str) -> Result<(f32, f32)> {
-    let lo = num(min, &format!("{at}.min"), MAX_ANGLE_DEG)?;
-    let hi = num(max, &format!("{at}.max"), MAX_ANGLE_DEG)?;
-    if min > max {
-        return Err(Error::model(
-            format!("{at}.min"),
-            format!("min {min}° is greater than max {max}°"),
-        ));
-    }
-    Ok((lo.to_radians(), hi.to_radians()))
-}
-
-impl DhSpec {
-    fn build(&self, at: &str) -> Result<DhRow> {
-        Ok(DhRow {
-            alpha: num(self.alpha, &format!("{at}.alpha"), MAX_ANGLE_DEG)?.to_radians(),
-            a: num(self.a, &format!("{at}.a"), MAX_LENGTH_MM)?,
-            d: num(self.d, &format!("{at}.d"), MAX_LENGTH_MM)?,
-            theta_offset: num(self.theta, &format!("{at}.theta"), MAX_ANGLE_DEG)?.to_radians(),
-        })
-    }
-}
-
-impl JointSpec {
-    fn build(&self, at: &str, default_name: String) -> Result<Joint> {
-        let (min, max) = range(self.min, self.max, at)?;
-        let dh = DhSpec {
-            alpha: self.alpha,
-            a: self.a,
-            d: self.d,
-            theta: self.theta,
-        }
-        .build(at)?;
-        Ok(Joint {
-            name: if self.name.is_empty() {
-                default_name
-            } else {
-                self.name.clone()
-            },
-            dh: Some(dh),
-            link: dh.link(),
-            min,
-            max,
-            is_virtual: false,
-        })
-    }
-}
-
-/// The bounds on a model's size: at least one finger and at most [`MAX_FINGERS`], at most
-/// [`MAX_CHAIN_JOINTS`] arm joints (θA included) and joints a finger, at most [`MAX_DOF`] in all.
-pub(crate) fn check_sizes(arm_dof: usize, finger_joints: &[usize]) -> Result<()> {
-    if finger_joints.is_empty() {
-        return Err(Error::model("fingers", "a hand needs at least one finger"));
-    }
-    if finger_joints.len() > MAX_FINGERS {
-        return Err(Error::model(
-            "fingers",
-            format!("at most {MAX_FINGERS} fingers, got {}", finger_joints.len()),
-        ));
-    }
-    if arm_dof > MAX_CHAIN_JOINTS {
-        return Err(Error::model(
-            "arm",
-            format!("at most {MAX_CHAIN_JOINTS} arm joints (θA included), got {arm_dof}"),
-        ));
-    }
-    if let Some(k) = finger_joints.iter().position(|&n| n > MAX_CHAIN_JOINTS) {
-        return Err(Error::model(
-            format!("fingers[{k}].joints"),
-            format!(
-                "at most {MAX_CHAIN_JOINTS} joints a finger, got {}",
-                finger_joints[k]
-            ),
-        ));
-    }
-    let dof = arm_dof + finger_joints.iter().sum::<usize>();
-    if dof > MAX_DOF {
-        return Err(Error::model(
-            "fingers",
-            format!("at most {MAX_DOF} joints in all, got {dof}"),
-        ));
-    }
-    Ok(())
-}
-
-/// The paper's virtual joints: the last three of every finger of a DH model (Section II-B).
-const DH_VIRTUAL_JOINTS: usize = 3;
-
-impl HandArmSpec {
-    /// Validates and converts to the solver's model (radians inside).
-    pub fn build(&self) -> Result<HandArm> {
-        check_sizes(
-            self.arm.len() + 1,
-            &self
-                .fingers
-                .iter()
-                .map(|f| f.joints.len())
-                .collect::<Vec<_>>(),
-        )?;
-        let mut arm = self
-            .arm
-            .iter()
-            .enumerate()
-            .map(|(j, s)| s.build(&format!("arm[{j}]"), format!("θ{}", j + 1)))
-            .collect::<Result<Vec<_>>>()?;
-        let (wrist_min, wrist_max) = range(self.wrist.min, self.wrist.max, "wrist")?;
-        let a = arm.len() + 1;
-        arm.push(Joint {
-            name: if self.wrist.name.is_empty() {
-                format!("θ{a}")
-            } else {
-                self.wrist.name.clone()
-            },
-            dh: None,
-            link: Link {
-                kind: JointKind::Revolute,
-                offset: 0.0,
-                fixed: Pose::IDENTITY,
-            },
-            min: wrist_min,
-            max: wrist_max,
-            is_virtual: false,
-        });
-        let mut names: Vec<String> = arm.iter().map(|j| j.name.clone()).collect();
-        let mut fingers = Vec::with_capacity(self.fingers.len());
-        for (k, f) in self.fingers.iter().enumerate() {
-            let at = format!("fingers[{k}]");
-            if f.joints.is_empty() {
-                return Err(Error::model(
-                    format!("{at}.joints"),
-                    "a finger needs at least one joint (its last frame is the fingertip)",
-                ));
-            }
-            let n = f.joints.len();
-            let joints = f
-                .joints
-                .iter()
-                .enumerate()
-                .map(|(j, s)| {
-                    let mut joint =
-                        s.build(&format!("{at}.joints[{j}]"), format!("θ{}", a + j + 1))?;
-                    joint.is_virtual = j + DH_VIRTUAL_JOINTS >= n;
-                    Ok(joint)
-                })
-                .collect::<Result<Vec<_>>>()?;
-            let wrist = f.wrist.build(&format!("{at}.wrist"))?;
-            let name = if f.name.is_empty() {
-                format!("finger {}", k + 1)
-            } else {
-                f.name.clone()
-            };
-            names.extend(joints.iter().map(|j| format!("{name} {}", j.name)));
-            let last = joints.last().and_then(|j| j.dh).expect("checked above");
-            let contact = if n >= DH_VIRTUAL_JOINTS && last.a == 0.0 && last.d > 0.0 {
-                Contact::Sphere { radius: last.d }
-            } else {
-                Contact::TipFrame
-            };
-            fingers.push(Finger {
-                name,
-                mount: wrist.fixed(),
-                mount_offset: wrist.theta_offset,
-                wrist_offset: num(f.wrist_offset, &format!("{at}.wrist_offset"), MAX_ANGLE_DEG)?
-                    .to_radians(),
-                joints,
-                tip: String::new(),
-                contact,
-            });
-        }
-        let sizes: Vec<usize> = fingers.iter().map(|f| f.joints.len()).collect();
-        super::links::check_links(&self.links, &sizes, a)?;
-        if let Some(c) = &self.collision {
-            c.check()?;
-        }
-        Ok(HandArm::assemble(Parts {
-            name: self.name.clone(),
-            base: Pose::IDENTITY,
-            arm,
-            fingers,
-            names,
-            spec: ModelSpec::Dh(self.clone()),
-        }))
     }
 }

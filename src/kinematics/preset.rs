@@ -1,8 +1,8 @@
 //! The paper's appendix: the Stäubli RX90 arm and the four-finger MA-I hand, with the
 //! conventions of `shared/paper/NOTES.md` (δ = (0, 0, 0, −33.7°), finger 2's a8 = 0 as printed).
 
-use super::links::DhCollisionSpec;
-use super::model::{DhSpec, FingerSpec, HandArm, HandArmSpec, JointSpec, WristSpec};
+use super::model::HandArm;
+use super::spec::{DhCollisionSpec, DhSpec, FingerSpec, HandArmSpec, JointSpec, WristSpec};
 
 /// Collision radii (mm) of the RX90 + MA-I's capsules along its DH rows. The lengths are the
 /// appendix's (a2 = 450, d4 = 450, the MA-I's 276 mm wrist-to-finger rows and 76/56/40 mm

@@ -16,8 +16,9 @@
 
 use glam::Vec3;
 
-use super::model::{HandArm, Joint, JointKind, Link};
+use super::model::{HandArm, Joint, Link};
 use super::pose::Pose;
+use super::spec::JointKind;
 
 /// Slack for rounding when comparing a distance with a bound: relative and absolute (mm).
 const SLACK_REL: f32 = 1e-5;

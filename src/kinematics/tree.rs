@@ -1,7 +1,7 @@
-//! The general JSON form of a model ([`TreeSpec`]): joints as URDF writes them (an origin,
-//! then a rotation about or a translation along an arbitrary axis), a base pose, each finger's
-//! mount and end transforms, and what its fingertip frame is. `graspik model --urdf` writes it;
-//! [`HandArm::from_json`] reads it.
+//! Reading and checking the JSON forms of a model (`spec.rs`) into a [`HandArm`]:
+//! [`HandArm::from_json`], [`HandArmSpec::build`] (the DH form) and [`TreeSpec::build`] (the
+//! general form: joints as URDF writes them, an origin, then a rotation about or a translation
+//! along an arbitrary axis; `graspik model --urdf` writes it).
 //!
 //! Building a [`HandArm`] brings every joint to the form of eq. (1). A URDF joint is
 //! `O·R(a, q)` with `R(a, q) = C·Rz(q)·Cᵀ` for any rotation `C` taking z to the axis `a`, so a
@@ -10,325 +10,17 @@
 //! axis, each motion followed by a constant transform. Translations (prismatic joints) regroup
 //! the same way with `Tz(q)`. The products are taken in `f64` and rounded once.
 
-use glam::{DMat3, DQuat, DVec3};
-use serde::{Deserialize, Serialize};
+use glam::DVec3;
 
-use super::links::{check_links, CollisionSpec};
-use super::model::{
-    check_sizes, num, Contact, Finger, HandArm, Joint, JointKind, Link, ModelSpec, Parts,
-    MAX_ANGLE_DEG, MAX_LENGTH_MM,
-};
+use super::limits::{check_sizes, num, range, MAX_ANGLE_DEG, MAX_LENGTH_MM};
+use super::links::check_links;
+use super::model::{Contact, DhRow, Finger, HandArm, Joint, Link, Parts};
 use super::pose::Pose;
+use super::spec::{
+    align_z, AxisJointSpec, ContactSpec, DhSpec, HandArmSpec, JointKind, JointSpec, ModelSpec,
+    Rigid, TreeSpec,
+};
 use crate::error::{Error, Result};
-
-/// A constant transform as URDF writes it: translation `xyz` (mm), then the rotation of
-/// fixed-axis roll, pitch, yaw `rpy` (degrees): `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct OriginSpec {
-    /// Translation (mm).
-    #[serde(default)]
-    pub xyz: [f64; 3],
-    /// Roll, pitch, yaw (degrees).
-    #[serde(default)]
-    pub rpy: [f64; 3],
-}
-
-impl OriginSpec {
-    /// No translation, no rotation.
-    #[must_use]
-    pub fn is_identity(&self) -> bool {
-        self.xyz == [0.0; 3] && self.rpy == [0.0; 3]
-    }
-
-    /// The transform, checked: finite, lengths within ±1e6 mm, angles within ±7200°.
-    pub fn transform(&self, at: &str) -> Result<Rigid> {
-        for (i, v) in self.xyz.iter().enumerate() {
-            num(*v, &format!("{at}.xyz[{i}]"), MAX_LENGTH_MM)?;
-        }
-        for (i, v) in self.rpy.iter().enumerate() {
-            num(*v, &format!("{at}.rpy[{i}]"), MAX_ANGLE_DEG)?;
-        }
-        Ok(Rigid::from_xyz_rpy(
-            DVec3::from(self.xyz),
-            DVec3::from(self.rpy.map(f64::to_radians)),
-        ))
-    }
-
-    /// The origin of a rigid transform (mm, degrees).
-    #[must_use]
-    pub fn of(t: &Rigid) -> OriginSpec {
-        let m = t.rot;
-        // R = Rz(y)·Ry(p)·Rx(r): R20 = −sin p, R21 = cos p sin r, R22 = cos p cos r,
-        // R10 = sin y cos p, R00 = cos y cos p.
-        let pitch = (-m.x_axis.z).clamp(-1.0, 1.0).asin();
-        let (roll, yaw) = if m.x_axis.z.abs() < 1.0 - 1e-12 {
-            (m.y_axis.z.atan2(m.z_axis.z), m.x_axis.y.atan2(m.x_axis.x))
-        } else {
-            // Gimbal lock: only roll − yaw (or roll + yaw) is defined; put it all in roll.
-            ((-m.z_axis.y).atan2(m.y_axis.y), 0.0)
-        };
-        let clean = |v: f64| if v.abs() < 1e-12 { 0.0 } else { v };
-        OriginSpec {
-            xyz: t.pos.to_array().map(clean),
-            rpy: [roll, pitch, yaw].map(|a| clean(a.to_degrees())),
-        }
-    }
-}
-
-/// A rigid transform in `f64` (mm), for building models.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Rigid {
-    /// Rotation.
-    pub rot: DMat3,
-    /// Translation (mm).
-    pub pos: DVec3,
-}
-
-impl Rigid {
-    /// The identity.
-    pub const IDENTITY: Rigid = Rigid {
-        rot: DMat3::IDENTITY,
-        pos: DVec3::ZERO,
-    };
-
-    /// A rotation only.
-    #[must_use]
-    pub fn rotation(rot: DMat3) -> Rigid {
-        Rigid {
-            rot,
-            pos: DVec3::ZERO,
-        }
-    }
-
-    /// URDF's origin: translation `xyz`, rotation `Rz(yaw)·Ry(pitch)·Rx(roll)` (radians).
-    #[must_use]
-    pub fn from_xyz_rpy(xyz: DVec3, rpy: DVec3) -> Rigid {
-        Rigid {
-            rot: DMat3::from_rotation_z(rpy.z)
-                * DMat3::from_rotation_y(rpy.y)
-                * DMat3::from_rotation_x(rpy.x),
-            pos: xyz,
-        }
-    }
-
-    /// `self · rhs`.
-    #[must_use]
-    pub fn mul(&self, rhs: &Rigid) -> Rigid {
-        Rigid {
-            rot: self.rot * rhs.rot,
-            pos: self.rot * rhs.pos + self.pos,
-        }
-    }
-
-    /// The inverse.
-    #[must_use]
-    pub fn inverse(&self) -> Rigid {
-        let rt = self.rot.transpose();
-        Rigid {
-            rot: rt,
-            pos: -(rt * self.pos),
-        }
-    }
-
-    /// Rounded to the solver's `f32` pose.
-    #[must_use]
-    pub fn to_pose(&self) -> Pose {
-        Pose::new(self.rot.as_mat3(), self.pos.as_vec3())
-    }
-
-    /// From an `f32` pose.
-    #[must_use]
-    pub fn from_pose(p: &Pose) -> Rigid {
-        Rigid {
-            rot: p.rot.as_dmat3(),
-            pos: p.pos.as_dvec3(),
-        }
-    }
-}
-
-/// A rotation taking z to the unit vector `axis`: the identity for z itself, so that joints
-/// about z keep their frame.
-#[must_use]
-pub fn align_z(axis: DVec3) -> DMat3 {
-    if axis == DVec3::Z {
-        DMat3::IDENTITY
-    } else {
-        DMat3::from_quat(DQuat::from_rotation_arc(DVec3::Z, axis))
-    }
-}
-
-fn is_false(b: &bool) -> bool {
-    !*b
-}
-
-/// A joint in the general form: origin (from the previous joint's moving frame, or the chain's
-/// start), then a rotation about (revolute) or translation along (prismatic) `axis`, given in
-/// the frame after the origin. The range is in degrees (revolute) or mm (prismatic).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AxisJointSpec {
-    /// Name (a URDF joint's name; unique in the model).
-    #[serde(default)]
-    pub name: String,
-    /// `"revolute"` (default) or `"prismatic"`.
-    #[serde(rename = "type", default)]
-    pub kind: JointKind,
-    /// Constant transform before the motion.
-    #[serde(default, skip_serializing_if = "OriginSpec::is_identity")]
-    pub origin: OriginSpec,
-    /// The axis (any non-zero vector; normalised).
-    pub axis: [f64; 3],
-    /// Lower limit (degrees or mm).
-    pub min: f64,
-    /// Upper limit (degrees or mm).
-    pub max: f64,
-    /// A virtual joint of a fingertip contact (not a motor).
-    #[serde(default, rename = "virtual", skip_serializing_if = "is_false")]
-    pub is_virtual: bool,
-}
-
-/// What a finger's fingertip frame is.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case", deny_unknown_fields)]
-pub enum ContactSpec {
-    /// The tip link's frame itself.
-    #[default]
-    TipFrame,
-    /// A contact frame on the tip link's collision sphere: the finger's last three joints are
-    /// the virtual contact joints and its `end` is the sphere's radius along z.
-    Sphere {
-        /// Radius (mm).
-        radius: f64,
-    },
-}
-
-/// A finger in the general form.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TreeFingerSpec {
-    /// Display name.
-    #[serde(default)]
-    pub name: String,
-    /// The URDF link of the fingertip.
-    #[serde(default, skip_serializing_if = "String::is_empty")]
-    pub tip: String,
-    /// Constant transform from the last arm joint's moving frame (the base frame if the arm has
-    /// no joints) to the start of the finger's first joint.
-    #[serde(default, skip_serializing_if = "OriginSpec::is_identity")]
-    pub mount: OriginSpec,
-    /// The finger's joints.
-    pub joints: Vec<AxisJointSpec>,
-    /// Constant transform from the last joint's moving frame to the fingertip frame.
-    #[serde(default, skip_serializing_if = "OriginSpec::is_identity")]
-    pub end: OriginSpec,
-    /// What the fingertip frame is.
-    #[serde(default)]
-    pub contact: ContactSpec,
-}
-
-/// Which frame of [`crate::kinematics::TreeFrames`] a link rides on: `arm[index]` or, with
-/// `finger`, `fingers[finger][index]`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FrameRef {
-    /// The finger, or none for an arm frame.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub finger: Option<usize>,
-    /// The frame's index in its chain.
-    pub index: usize,
-}
-
-/// The shape of a visual element (mm).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case", deny_unknown_fields)]
-pub enum GeometrySpec {
-    /// A mesh file (STL), by the name the URDF gives (`package://…` or relative) and a scale
-    /// to mm (1000 for a mesh in metres).
-    Mesh {
-        /// The file name as written in the URDF.
-        file: String,
-        /// Scale from the file's units to mm, per axis.
-        scale: [f64; 3],
-    },
-    /// A box of this size.
-    Box {
-        /// Edge lengths (mm).
-        size: [f64; 3],
-    },
-    /// A cylinder along z.
-    Cylinder {
-        /// Radius (mm).
-        radius: f64,
-        /// Length (mm).
-        length: f64,
-    },
-    /// A sphere.
-    Sphere {
-        /// Radius (mm).
-        radius: f64,
-    },
-}
-
-/// One visual element of a link.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct VisualSpec {
-    /// Placement in the link's frame.
-    #[serde(default, skip_serializing_if = "OriginSpec::is_identity")]
-    pub origin: OriginSpec,
-    /// Its shape.
-    pub geometry: GeometrySpec,
-    /// Colour (linear RGBA in 0..1), when the URDF gives one.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub color: Option<[f64; 4]>,
-}
-
-/// A link: the frame it rides on, its offset from that frame, its visual elements and its
-/// collision geometry. The solvers never read these; the collision layer reads the geometry.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LinkSpec {
-    /// The link's name.
-    pub name: String,
-    /// The frame it rides on.
-    pub frame: FrameRef,
-    /// Its frame relative to that one.
-    #[serde(default, skip_serializing_if = "OriginSpec::is_identity")]
-    pub offset: OriginSpec,
-    /// Its visual elements.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub visuals: Vec<VisualSpec>,
-    /// Its collision geometry (mm, in the link's frame), for the collision layer.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub collision: Vec<CollisionSpec>,
-}
-
-/// JSON form of a model with general joints (mm, degrees).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TreeSpec {
-    /// Display name.
-    #[serde(default)]
-    pub name: String,
-    /// Where the chain starts in the base frame.
-    #[serde(default, skip_serializing_if = "OriginSpec::is_identity")]
-    pub base: OriginSpec,
-    /// The arm joints every fingertip shares, θ1 … θA (may be empty: a hand on a fixed base).
-    pub arm: Vec<AxisJointSpec>,
-    /// The fingers.
-    pub fingers: Vec<TreeFingerSpec>,
-    /// Every joint's name in the order of the solver's joint vector (written for readers;
-    /// checked against the joints when read).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub joint_names: Vec<String>,
-    /// The fingertip links in finger order (written for readers; checked when read).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub tips: Vec<String>,
-    /// The links, for display.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub links: Vec<LinkSpec>,
-}
 
 /// Objects where the general form documents objects and arrays where it documents arrays, so
 /// that the error names the field (`arm: expected an array, got a number`).
@@ -569,6 +261,183 @@ impl TreeSpec {
             fingers,
             names,
             spec: ModelSpec::Tree(self.clone()),
+        }))
+    }
+}
+
+impl HandArm {
+    /// Parses and validates a JSON model (mm, degrees), in DH form (with `"wrist"`) or in the
+    /// general form (joints with `"origin"` and `"axis"`, as `graspik model --urdf` writes).
+    /// Errors name the field: a duplicated key, an array where an object is documented, a
+    /// value out of range.
+    pub fn from_json(text: &str) -> Result<HandArm> {
+        let v = crate::json::parse_strict(text)?;
+        if v.get("wrist").is_none() && v.is_object() {
+            return from_value(v);
+        }
+        require_dh_shape(&v)?;
+        let spec: HandArmSpec = serde_json::from_value(v).map_err(|e| Error::Json {
+            at: String::new(),
+            reason: e.to_string(),
+        })?;
+        spec.build()
+    }
+}
+
+/// Objects where the format documents objects (serde alone would read an array by field
+/// order: `"wrist": [90, 100, 5]` as α, a, d).
+fn require_dh_shape(v: &serde_json::Value) -> Result<()> {
+    use crate::json::{expect_object, expect_objects, kind};
+    if !v.is_object() {
+        return Err(Error::model(
+            "",
+            format!("a model is a JSON object, got {}", kind(Some(v))),
+        ));
+    }
+    expect_objects(v.get("arm"), "arm")?;
+    expect_object(v.get("wrist"), "wrist")?;
+    for (k, f) in expect_objects(v.get("fingers"), "fingers")?
+        .iter()
+        .enumerate()
+    {
+        expect_object(f.get("wrist"), &format!("fingers[{k}].wrist"))?;
+        expect_objects(f.get("joints"), &format!("fingers[{k}].joints"))?;
+    }
+    Ok(())
+}
+
+impl DhSpec {
+    fn build(&self, at: &str) -> Result<DhRow> {
+        Ok(DhRow {
+            alpha: num(self.alpha, &format!("{at}.alpha"), MAX_ANGLE_DEG)?.to_radians(),
+            a: num(self.a, &format!("{at}.a"), MAX_LENGTH_MM)?,
+            d: num(self.d, &format!("{at}.d"), MAX_LENGTH_MM)?,
+            theta_offset: num(self.theta, &format!("{at}.theta"), MAX_ANGLE_DEG)?.to_radians(),
+        })
+    }
+}
+
+impl JointSpec {
+    fn build(&self, at: &str, default_name: String) -> Result<Joint> {
+        let (min, max) = range(self.min, self.max, at)?;
+        let dh = DhSpec {
+            alpha: self.alpha,
+            a: self.a,
+            d: self.d,
+            theta: self.theta,
+        }
+        .build(at)?;
+        Ok(Joint {
+            name: if self.name.is_empty() {
+                default_name
+            } else {
+                self.name.clone()
+            },
+            dh: Some(dh),
+            link: dh.link(),
+            min,
+            max,
+            is_virtual: false,
+        })
+    }
+}
+
+/// The paper's virtual joints: the last three of every finger of a DH model (Section II-B).
+const DH_VIRTUAL_JOINTS: usize = 3;
+
+impl HandArmSpec {
+    /// Validates and converts to the solver's model (radians inside).
+    pub fn build(&self) -> Result<HandArm> {
+        check_sizes(
+            self.arm.len() + 1,
+            &self
+                .fingers
+                .iter()
+                .map(|f| f.joints.len())
+                .collect::<Vec<_>>(),
+        )?;
+        let mut arm = self
+            .arm
+            .iter()
+            .enumerate()
+            .map(|(j, s)| s.build(&format!("arm[{j}]"), format!("θ{}", j + 1)))
+            .collect::<Result<Vec<_>>>()?;
+        let (wrist_min, wrist_max) = range(self.wrist.min, self.wrist.max, "wrist")?;
+        let a = arm.len() + 1;
+        arm.push(Joint {
+            name: if self.wrist.name.is_empty() {
+                format!("θ{a}")
+            } else {
+                self.wrist.name.clone()
+            },
+            dh: None,
+            link: Link {
+                kind: JointKind::Revolute,
+                offset: 0.0,
+                fixed: Pose::IDENTITY,
+            },
+            min: wrist_min,
+            max: wrist_max,
+            is_virtual: false,
+        });
+        let mut names: Vec<String> = arm.iter().map(|j| j.name.clone()).collect();
+        let mut fingers = Vec::with_capacity(self.fingers.len());
+        for (k, f) in self.fingers.iter().enumerate() {
+            let at = format!("fingers[{k}]");
+            if f.joints.is_empty() {
+                return Err(Error::model(
+                    format!("{at}.joints"),
+                    "a finger needs at least one joint (its last frame is the fingertip)",
+                ));
+            }
+            let n = f.joints.len();
+            let joints = f
+                .joints
+                .iter()
+                .enumerate()
+                .map(|(j, s)| {
+                    let mut joint =
+                        s.build(&format!("{at}.joints[{j}]"), format!("θ{}", a + j + 1))?;
+                    joint.is_virtual = j + DH_VIRTUAL_JOINTS >= n;
+                    Ok(joint)
+                })
+                .collect::<Result<Vec<_>>>()?;
+            let wrist = f.wrist.build(&format!("{at}.wrist"))?;
+            let name = if f.name.is_empty() {
+                format!("finger {}", k + 1)
+            } else {
+                f.name.clone()
+            };
+            names.extend(joints.iter().map(|j| format!("{name} {}", j.name)));
+            let last = joints.last().and_then(|j| j.dh).expect("checked above");
+            let contact = if n >= DH_VIRTUAL_JOINTS && last.a == 0.0 && last.d > 0.0 {
+                Contact::Sphere { radius: last.d }
+            } else {
+                Contact::TipFrame
+            };
+            fingers.push(Finger {
+                name,
+                mount: wrist.fixed(),
+                mount_offset: wrist.theta_offset,
+                wrist_offset: num(f.wrist_offset, &format!("{at}.wrist_offset"), MAX_ANGLE_DEG)?
+                    .to_radians(),
+                joints,
+                tip: String::new(),
+                contact,
+            });
+        }
+        let sizes: Vec<usize> = fingers.iter().map(|f| f.joints.len()).collect();
+        super::links::check_links(&self.links, &sizes, a)?;
+        if let Some(c) = &self.collision {
+            c.check()?;
+        }
+        Ok(HandArm::assemble(Parts {
+            name: self.name.clone(),
+            base: Pose::IDENTITY,
+            arm,
+            fingers,
+            names,
+            spec: ModelSpec::Dh(self.clone()),
         }))
     }
 }

@@ -208,6 +208,91 @@ async function runBackend(browserName, url) {
     r.warmSolve = { iterations: s.solution.iterations, retrials: s.solution.retrials, computeMs: s.computeMs };
     writeFileSync(join(outDir, `${browserName}-after-drag.png`), await page.screenshot());
 
+    // ---- collisions: the table and the obstacle drawn, red links, the toggles, the obstacle drag ----
+    // Red pixels of the canvas (the collision colour #ff2d2d, lit): none of the page's other
+    // colours has both green and blue this low with red this high.
+    const redPixels = (image) => {
+      let n = 0;
+      for (let y = Math.round(box.y); y < Math.round(box.y + box.height); y++) {
+        for (let x = Math.round(box.x); x < Math.round(box.x + box.width); x++) {
+          const i = (y * image.width + x) * 4;
+          if (image.data[i] > 150 && image.data[i + 1] < 60 && image.data[i + 2] < 60) n++;
+        }
+      }
+      return n;
+    };
+    const settle = (what) => waitFor(page, () => { const s = window.graspik.state(); return s.status !== 'running' && s.atEnd; }, null, 60000, what);
+    await page.click('#reset');
+    await settle('the opening scene again');
+    s = await page.evaluate(() => window.graspik.state());
+    check(s.collision.enabled && s.status === 'found' && s.solution.clearanceMm >= 0 && s.collision.colliding.length === 0,
+      `the opening grasp is collision-free: clearance ${s.solution.clearanceMm && s.solution.clearanceMm.toFixed(1)} mm (closest ${s.solution.closest && s.solution.closest.join(' – ')})`);
+    const t = s.collision.table;
+    // The preset box stands on its long side: its local y axis is vertical.
+    const boxBottom = s.object.center[2] - s.half[1];
+    check(Math.abs(t.center[2] + t.half[2] - boxBottom) < 0.5, `the box stands on the table (table top ${(t.center[2] + t.half[2]).toFixed(1)} mm, box bottom ${boxBottom.toFixed(1)} mm)`);
+    const imgOn0 = decodePng(await page.screenshot());
+    const os = s.collision.obstacleScreen;
+    check(os && differsNear(imgOn0, box.x + os[0], box.y + os[1] + 6, 3, bg, 40), 'the obstacle is drawn where the page projects its top');
+    const caption0 = await page.textContent('#collision-status');
+    check(/is clear: closest pair/.test(caption0), `the collisions card: "${caption0.slice(0, 90)}"`);
+    const red0 = redPixels(imgOn0);
+    // Collisions off, finger 1's point round the corner onto the box's end face (−x).
+    await page.click('#collisions');
+    await settle('the solve with collisions off');
+    await page.evaluate(() => window.graspik.demo.setPoint(0, 1, 0, 0));
+    await settle('finger 1 on the end face, collisions off');
+    await page.waitForTimeout(300);
+    s = await page.evaluate(() => window.graspik.state());
+    const shotOff = await page.screenshot();
+    writeFileSync(join(outDir, `${browserName}-collisions-off.png`), shotOff);
+    const redOff = redPixels(decodePng(shotOff));
+    const captionOff = await page.textContent('#collision-status');
+    check(!s.collision.enabled && s.solution.found && s.solution.clearanceMm === null && s.collision.colliding.length > 0,
+      `collisions off: found kinematically, and ${s.collision.colliding.length} links collide (${s.collision.colliding.slice(0, 3).join(', ')}…), clearance ${s.collision.clearanceMm.toFixed(1)} mm`);
+    check(redOff > red0 + 150, `collisions off: the colliding links are drawn red (${redOff} red pixels, ${red0} before)`);
+    check(/collides: .* mm into .*Collisions are off/.test(captionOff), `the card says so: "${captionOff.slice(0, 100)}…"`);
+    // Collisions on: the same move from the opening answer is solved clear.
+    await page.click('#collisions');
+    await page.click('#reset');
+    await settle('the opening scene, collisions on');
+    await page.evaluate(() => window.graspik.demo.setPoint(0, 1, 0, 0));
+    await settle('finger 1 on the end face, collisions on');
+    await page.waitForTimeout(300);
+    s = await page.evaluate(() => window.graspik.state());
+    const shotOn = await page.screenshot();
+    writeFileSync(join(outDir, `${browserName}-collisions-on.png`), shotOn);
+    const redOn = redPixels(decodePng(shotOn));
+    check(s.collision.enabled && s.status === 'found' && s.solution.clearanceMm >= -1 && s.collision.colliding.length === 0,
+      `collisions on: found and clear (clearance ${s.solution.clearanceMm && s.solution.clearanceMm.toFixed(1)} mm, ${s.solution.iterations} iterations)`);
+    check(redOn < red0 + 50, `collisions on: no red link (${redOn} red pixels)`);
+    // The geometry toggle draws the collision solids instead of the links.
+    await page.click('#show-geometry');
+    await page.waitForTimeout(300);
+    const shotGeoPng = await page.screenshot();
+    writeFileSync(join(outDir, `${browserName}-collision-geometry.png`), shotGeoPng);
+    const shotGeo = decodePng(shotGeoPng);
+    const imgOn = decodePng(shotOn);
+    let changedGeo = 0;
+    for (let i = 0; i < shotGeo.data.length; i += 4 * 37) if (Math.abs(shotGeo.data[i] - imgOn.data[i]) > 30) changedGeo++;
+    check((await page.evaluate(() => window.graspik.state().collision.showGeometry)) && changedGeo > 50, `the geometry toggle changes the picture (${changedGeo} sampled pixels)`);
+    await page.click('#show-geometry');
+    // Dragging the obstacle moves it on the table (same height) and re-solves.
+    s = await page.evaluate(() => window.graspik.state());
+    const ob0 = s.collision.obstacle.center;
+    const op = s.collision.obstacleScreen;
+    await page.mouse.move(box.x + op[0], box.y + op[1] + 8);
+    await page.mouse.down();
+    for (let i = 1; i <= 8; i++) { await page.mouse.move(box.x + op[0] + 6 * i, box.y + op[1] + 8 + 3 * i); await page.waitForTimeout(30); }
+    await page.mouse.up();
+    await settle('the solve after the obstacle drag');
+    s = await page.evaluate(() => window.graspik.state());
+    const ob1 = s.collision.obstacle.center;
+    check(Math.hypot(ob1[0] - ob0[0], ob1[1] - ob0[1]) > 10 && Math.abs(ob1[2] - ob0[2]) < 1e-3,
+      `the obstacle dragged ${Math.hypot(ob1[0] - ob0[0], ob1[1] - ob0[1]).toFixed(0)} mm along the table`);
+    await page.click('#reset');
+    await settle('the opening scene after the collision checks');
+
     // ---- the options form: a bad value is an error naming the option, nothing else changes ----
     const optsBefore = (await page.evaluate(() => window.graspik.state())).options;
     // 2·10⁸ passes the form's own checks (min 1, step 1) and is over graspik's limit of 10⁸.
@@ -316,7 +401,7 @@ async function runBackend(browserName, url) {
     const arm3 = robotAt(s, JSON.parse(await page.evaluate(() => window.graspik.demo.modelJson())), img3);
     const rows = await page.locator('#joints tbody tr:not(.group)').count();
     check(s.targets.length === 3 && s.tips.length === 3 && rows === 27, `a three-finger model loads (${s.targets.length} targets, ${rows} joint rows)`);
-    check(s.status === 'found', `its opening grasp (fingertips of the mid configuration on a box) is solved: ${s.status}, ${s.iterations} iterations`);
+    check(s.status === 'found', `its opening grasp (a box made around a clear configuration) is solved: ${s.status}, ${s.iterations} iterations`);
     check(arm3.pts >= 4 && arm3.hit === arm3.pts, `and renders: robot pixels at ${arm3.hit} of ${arm3.pts} independently placed arm points`);
 
     // ---- UR5 + Allegro from its URDF files: picked without meshes, then STLs dropped ----
@@ -329,7 +414,7 @@ async function runBackend(browserName, url) {
     await page.selectOption('#robot-import select[name=arm]', 'ur5.urdf');
     await page.selectOption('#robot-import select[name=hand]', 'allegro_hand_description_right.urdf');
     await page.fill('#robot-import input[name=at]', 'ee_link');
-    await page.fill('#robot-import input[name=mount]', '0,0,0,0,90,0');
+    await page.fill('#robot-import input[name=mount]', '0,0,95,0,0,0');
     await page.fill('#robot-import input[name=range]', '360');
     await page.click('#robot-import-button');
     const imported = await waitFor(page, () => { const s = window.graspik.state(); return s.targets.length === 4 && s.status !== 'running' && s.atEnd && window.graspik.model.dof === 34; }, null, 60000, 'the UR5 + Allegro solve');
@@ -385,7 +470,8 @@ async function runBackend(browserName, url) {
     const changed = cents.filter((c) => { const a = pix(imgSticks, c.px), b = pix(imgU, c.px); return Math.abs(a[0] - b[0]) + Math.abs(a[1] - b[1]) + Math.abs(a[2] - b[2]) > 40; });
     check(sameView && changed.length * 2 > cents.length, `the dropped meshes are drawn: the picture changed at ${changed.length} of ${cents.length} mesh centroids (same view and joints: ${sameView})`);
     // The tips on their targets, then a drag and a re-converge.
-    check(s.status === 'found' && s.solution.found, `its opening grasp is solved: ${s.status}, ${s.solution && s.solution.iterations} iterations`);
+    check(s.status === 'found' && s.solution.found && s.collision.note === null && s.collision.colliding.length === 0,
+      `its opening grasp is solved without collisions: ${s.status}, ${s.solution && s.solution.iterations} iterations, clearance ${s.solution && s.solution.clearanceMm} mm${s.collision.note ? ` (${s.collision.note})` : ''}`);
     const kU = 0;
     const beforeU = s.targets[kU];
     const fromU = await page.evaluate((kk) => window.graspik.pointScreen(kk, 0, 0), kU);

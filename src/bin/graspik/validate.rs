@@ -1,4 +1,4 @@
-//! `graspik validate` (the paper's Section V) and `graspik bench`.
+//! `graspik validate` (the paper's Section V).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use rayon::ThreadPool;
 
 /// The most grasps one `validate` or `bench` run holds records of (about 100 MB of them).
-const MAX_GRASPS: i64 = 1_000_000;
+pub(crate) const MAX_GRASPS: i64 = 1_000_000;
 /// The most path steps one `validate --paths` run holds records of.
 const MAX_PATH_STEPS: u64 = 10_000_000;
 
@@ -678,56 +678,4 @@ fn unreachable(
         summaries,
         records: per.into_iter().flatten().collect(),
     })
-}
-
-/// `graspik bench`.
-#[derive(Args, Debug)]
-pub struct BenchArgs {
-    /// Number of seeded random grasps.
-    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=MAX_GRASPS))]
-    n: u32,
-    /// Seed (the same grasps as `validate --seed` and the wasm bench).
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// Which solvers.
-    #[arg(long, value_enum, default_value = "both")]
-    solver: SolverArg,
-    /// Limit mode of the paper's method.
-    #[arg(long, value_enum, default_value = "exact")]
-    limits: LimitsArg,
-    #[command(flatten)]
-    opts: SolveOptions,
-}
-
-/// `graspik bench`: one JSON line per solver, `{"solver", "n", "seed", "found", "iterations",
-/// "ms_per_solve"}`; the same work as `bench_solves` in the wasm build.
-pub fn bench(a: &BenchArgs) -> Result<ExitCode, Failure> {
-    let model = load_model_within(&a.opts.model, &a.opts.robot, a.opts.max_input_mb)?;
-    let runners = runners(&a.opts, a.solver, a.limits)?;
-    let cases = experiment::random_grasps(&model, a.seed, a.n as usize);
-    for runner in &runners {
-        let t = Instant::now();
-        let (mut found, mut iterations) = (0u32, 0u64);
-        for (_, g) in &cases {
-            let sol = runner
-                .solve(&model, g, Start::Sequence)
-                .map_err(|e| e.to_string())?;
-            found += u32::from(sol.found);
-            iterations += u64::from(sol.iterations);
-        }
-        let ms = t.elapsed().as_secs_f64() * 1e3 / f64::from(a.n);
-        crate::outln!(
-            "{}",
-            serde_json::json!({
-                "solver": runner.method().name(),
-                "limits": runner.limits(),
-                "n": a.n,
-                "seed": a.seed,
-                "found": found,
-                "iterations": iterations,
-                "ms_per_solve": ms,
-            })
-        )?;
-    }
-    Ok(ExitCode::SUCCESS)
 }

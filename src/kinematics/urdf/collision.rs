@@ -3,10 +3,11 @@
 
 use glam::{DMat3, DVec3};
 
-use super::{parse, Tree, UrdfOptions};
+use super::read::parse;
+use super::{Tree, UrdfOptions};
 use crate::error::{Error, Result};
-use crate::kinematics::links::{check_link_radius, cover_points, CollisionSpec, ShapeSpec};
-use crate::kinematics::tree::{LinkSpec, OriginSpec, Rigid};
+use crate::kinematics::links::{check_link_radius, cover_points};
+use crate::kinematics::spec::{CollisionSpec, LinkSpec, OriginSpec, Rigid, ShapeSpec};
 
 /// The links' collision geometry: their `<collision>` primitives, their collision meshes as
 /// covering spheres, and for a link with neither, capsules of `options.link_radius_mm` from its

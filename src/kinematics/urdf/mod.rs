@@ -18,19 +18,17 @@ use std::collections::{HashMap, HashSet};
 
 use glam::{DMat3, DVec3};
 
-use super::links::{CollisionSpec, ShapeSpec, DEFAULT_LINK_RADIUS_MM};
-use super::model::{HandArm, JointKind};
-use super::tree::{
-    AxisJointSpec, ContactSpec, FrameRef, GeometrySpec, LinkSpec, OriginSpec, Rigid,
-    TreeFingerSpec, TreeSpec, VisualSpec,
+use super::model::HandArm;
+use super::spec::{
+    AxisJointSpec, ContactSpec, FrameRef, JointKind, LinkSpec, OriginSpec, Rigid, TreeFingerSpec,
+    TreeSpec, DEFAULT_LINK_RADIUS_MM,
 };
 use crate::error::{Error, Result};
 
 mod collision;
+mod read;
 pub use collision::collision_mesh_files;
-
-/// Metres to millimetres.
-const MM: f64 = 1000.0;
+use read::{is_moving, joint_at, link_at, parse, range, Robot, J};
 
 /// How to read a URDF.
 #[derive(Clone, Debug, PartialEq)]
@@ -92,183 +90,6 @@ pub const MAX_CONTINUOUS_RANGE_DEG: f64 = 3600.0;
 #[must_use]
 pub fn continuous_range_ok(deg: f64) -> bool {
     deg.is_finite() && deg > 0.0 && deg <= MAX_CONTINUOUS_RANGE_DEG
-}
-
-/// One joint as the importer sees it (every robot's, the hand's renamed on a clash).
-#[derive(Clone, Debug)]
-struct J {
-    name: String,
-    kind: urdf_rs::JointType,
-    parent: String,
-    child: String,
-    origin: Rigid,
-    axis: DVec3,
-    lower: f64,
-    upper: f64,
-    mimic: Option<String>,
-}
-
-#[derive(Clone, Debug)]
-struct L {
-    name: String,
-    visuals: Vec<VisualSpec>,
-    /// Centre (mm, link frame) and radius (mm) of its first collision sphere.
-    sphere: Option<(DVec3, f64)>,
-    /// Its `<collision>` elements as primitives (mm); meshes as they are named.
-    collision: Vec<CollisionSpec>,
-    meshes: Vec<(Rigid, String, DVec3)>,
-}
-
-struct Robot {
-    name: String,
-    links: Vec<L>,
-    joints: Vec<J>,
-}
-
-fn origin_of(p: &urdf_rs::Pose) -> Rigid {
-    Rigid::from_xyz_rpy(DVec3::from(*p.xyz) * MM, DVec3::from(*p.rpy))
-}
-
-fn parse(text: &str) -> Result<Robot> {
-    let robot = urdf_rs::read_from_string(text)
-        .map_err(|e| Error::urdf("robot", format!("cannot read the URDF: {e}")))?;
-    // Named colours: the robot's materials and those defined inside a link's visual, which
-    // later visuals may name alone (`<material name="black"/>`).
-    let inline = robot
-        .links
-        .iter()
-        .flat_map(|l| l.visual.iter().filter_map(|v| v.material.as_ref()));
-    let colors: HashMap<&str, [f64; 4]> = robot
-        .materials
-        .iter()
-        .chain(inline)
-        .filter_map(|m| Some((m.name.as_str(), m.color.as_ref()?.rgba.0)))
-        .collect();
-    let links = robot
-        .links
-        .iter()
-        .map(|l| L {
-            name: l.name.clone(),
-            visuals: l
-                .visual
-                .iter()
-                .filter_map(|v| {
-                    let geometry = geometry(&v.geometry)?;
-                    let color = v.material.as_ref().and_then(|m| {
-                        m.color
-                            .as_ref()
-                            .map(|c| c.rgba.0)
-                            .or_else(|| colors.get(m.name.as_str()).copied())
-                    });
-                    Some(VisualSpec {
-                        origin: OriginSpec::of(&origin_of(&v.origin)),
-                        geometry,
-                        color,
-                    })
-                })
-                .collect(),
-            sphere: l.collision.iter().find_map(|c| match c.geometry {
-                urdf_rs::Geometry::Sphere { radius } => {
-                    Some((DVec3::from(*c.origin.xyz) * MM, radius * MM))
-                }
-                _ => None,
-            }),
-            collision: l
-                .collision
-                .iter()
-                .filter_map(|c| {
-                    let origin = OriginSpec::of(&origin_of(&c.origin));
-                    let shape = match &c.geometry {
-                        urdf_rs::Geometry::Box { size } => ShapeSpec::Box {
-                            size: size.0.map(|v| v * MM),
-                        },
-                        urdf_rs::Geometry::Cylinder { radius, length } => ShapeSpec::Cylinder {
-                            radius: radius * MM,
-                            length: length * MM,
-                        },
-                        urdf_rs::Geometry::Capsule { radius, length } => ShapeSpec::Capsule {
-                            radius: radius * MM,
-                            length: length * MM,
-                        },
-                        urdf_rs::Geometry::Sphere { radius } => ShapeSpec::Sphere {
-                            radius: radius * MM,
-                        },
-                        urdf_rs::Geometry::Mesh { .. } => return None,
-                    };
-                    Some(CollisionSpec { origin, shape })
-                })
-                .collect(),
-            meshes: l
-                .collision
-                .iter()
-                .filter_map(|c| match &c.geometry {
-                    urdf_rs::Geometry::Mesh { filename, scale } => Some((
-                        origin_of(&c.origin),
-                        filename.clone(),
-                        scale.map_or(DVec3::splat(MM), |s| DVec3::from(s.0) * MM),
-                    )),
-                    _ => None,
-                })
-                .collect(),
-        })
-        .collect();
-    let joints = robot
-        .joints
-        .iter()
-        .map(|j| J {
-            name: j.name.clone(),
-            kind: j.joint_type.clone(),
-            parent: j.parent.link.clone(),
-            child: j.child.link.clone(),
-            origin: origin_of(&j.origin),
-            axis: DVec3::from(*j.axis.xyz),
-            lower: j.limit.lower,
-            upper: j.limit.upper,
-            mimic: j.mimic.as_ref().map(|m| m.joint.clone()),
-        })
-        .collect();
-    Ok(Robot {
-        name: robot.name,
-        links,
-        joints,
-    })
-}
-
-fn geometry(g: &urdf_rs::Geometry) -> Option<GeometrySpec> {
-    Some(match g {
-        urdf_rs::Geometry::Mesh { filename, scale } => GeometrySpec::Mesh {
-            file: filename.clone(),
-            scale: scale.map_or([MM; 3], |s| s.0.map(|v| v * MM)),
-        },
-        urdf_rs::Geometry::Box { size } => GeometrySpec::Box {
-            size: size.0.map(|v| v * MM),
-        },
-        urdf_rs::Geometry::Cylinder { radius, length } => GeometrySpec::Cylinder {
-            radius: radius * MM,
-            length: length * MM,
-        },
-        urdf_rs::Geometry::Sphere { radius } => GeometrySpec::Sphere {
-            radius: radius * MM,
-        },
-        urdf_rs::Geometry::Capsule { .. } => return None,
-    })
-}
-
-fn joint_at(name: &str) -> String {
-    format!("joint \"{name}\"")
-}
-
-fn link_at(name: &str) -> String {
-    format!("link \"{name}\"")
-}
-
-fn is_moving(kind: &urdf_rs::JointType) -> bool {
-    matches!(
-        kind,
-        urdf_rs::JointType::Revolute
-            | urdf_rs::JointType::Continuous
-            | urdf_rs::JointType::Prismatic
-    )
 }
 
 /// The checked tree: every link's parent joint, the links' children.
@@ -513,53 +334,6 @@ pub fn from_urdf_mounted(
     build(mounted(robot(arm)?, robot(hand)?, mount)?, options)
 }
 
-/// The range of a moving joint (degrees or mm).
-fn range(j: &J, options: &UrdfOptions) -> Result<(JointKind, f64, f64)> {
-    let at = joint_at(&j.name);
-    let r = options.continuous_range_deg;
-    match j.kind {
-        urdf_rs::JointType::Continuous => Ok((JointKind::Revolute, -r, r)),
-        urdf_rs::JointType::Revolute => {
-            if j.lower.is_infinite() || j.upper.is_infinite() {
-                return Ok((JointKind::Revolute, -r, r));
-            }
-            check_limit(&at, j.lower, j.upper)?;
-            Ok((
-                JointKind::Revolute,
-                j.lower.to_degrees(),
-                j.upper.to_degrees(),
-            ))
-        }
-        urdf_rs::JointType::Prismatic => {
-            if !(j.lower.is_finite() && j.upper.is_finite()) {
-                return Err(Error::urdf(
-                    at,
-                    "a prismatic joint needs finite <limit> lower and upper",
-                ));
-            }
-            check_limit(&at, j.lower, j.upper)?;
-            Ok((JointKind::Prismatic, j.lower * MM, j.upper * MM))
-        }
-        _ => unreachable!("only moving joints have a range"),
-    }
-}
-
-fn check_limit(at: &str, lower: f64, upper: f64) -> Result<()> {
-    if !(lower.is_finite() && upper.is_finite()) || lower > upper {
-        return Err(Error::urdf(
-            at,
-            format!("its <limit> lower {lower} is not ≤ upper {upper}"),
-        ));
-    }
-    if lower == upper {
-        return Err(Error::urdf(
-            at,
-            format!("its <limit> gives no range (lower = upper = {lower}; a missing <limit> reads as 0)"),
-        ));
-    }
-    Ok(())
-}
-
 /// Builds the model: arm, fingers, contacts, links for display.
 fn build(robot: Robot, options: &UrdfOptions) -> Result<TreeSpec> {
     if !continuous_range_ok(options.continuous_range_deg) {
@@ -736,7 +510,7 @@ fn moving_joints(
 
 /// A moving URDF joint as a general joint, its origin the fixed chain `origin` before it.
 fn axis_joint(j: &J, origin: &Rigid, options: &UrdfOptions) -> Result<AxisJointSpec> {
-    let (kind, min, max) = range(j, options)?;
+    let (kind, min, max) = range(j, options.continuous_range_deg)?;
     Ok(AxisJointSpec {
         name: j.name.clone(),
         kind,

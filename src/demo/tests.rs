@@ -1,0 +1,193 @@
+//! The demo layer's tests: the page's state machine driven as the pointer and the panel
+//! would, natively.
+
+use super::scene::face_normal;
+use super::*;
+
+fn clock() -> f64 {
+    0.0
+}
+
+#[test]
+fn opening_scene_is_solved_and_a_drag_re_converges() {
+    let mut d = Demo::preset(&clock);
+    let s = d.run().solution.clone().expect("finished");
+    assert!(s.found, "opening grasp found");
+    assert!(d.at_end());
+    d.camera.viewport = Vec2::new(1000.0, 700.0);
+    let k = 1;
+    let from = d.point_screen(k, Vec2::ZERO).expect("visible");
+    let to = d.point_screen(k, Vec2::new(20.0, 10.0)).expect("visible");
+    let before = d.scene.object.world_point(&d.scene.points[k]);
+    d.pointer_down(from, 0, false);
+    assert!(d.dragging());
+    for i in 1..=5 {
+        let p = from + (to - from) * (i as f32 / 5.0);
+        d.pointer_move(p, 0.0);
+        d.tick(16.0, &clock);
+    }
+    d.pointer_up(0.0);
+    // Clock never advances: the budget check never stops a step loop early; one tick runs
+    // the solve to the end.
+    d.budget_ms = f64::INFINITY;
+    d.tick(16.0, &clock);
+    let after = d.scene.object.world_point(&d.scene.points[k]);
+    assert!(
+        (after - before).length() > 10.0,
+        "target moved {before} → {after}"
+    );
+    let sol = d.run().solution.clone().expect("finished");
+    assert!(sol.found, "re-converged: F = {}", sol.objective);
+    assert!(sol.fingers[k].position_mm < 1.0);
+}
+
+#[test]
+fn a_loaded_model_gets_a_reachable_scene() {
+    let mut spec = crate::kinematics::rx90_mai_spec();
+    spec.fingers.truncate(3);
+    spec.arm[1].a = 600.0;
+    let json = serde_json::to_string(&spec).expect("json");
+    let mut d = Demo::preset(&clock);
+    d.load_model(&json, 0.0).expect("loads");
+    assert_eq!(d.scene.points.len(), 3);
+    d.budget_ms = f64::INFINITY;
+    d.tick(16.0, &clock);
+    let s = d.run().solution.clone().expect("finished");
+    assert!(
+        s.found,
+        "F = {} after {} iterations",
+        s.objective, s.iterations
+    );
+}
+
+#[test]
+fn dragging_the_box_moves_it_and_turning_turns_it() {
+    let mut d = Demo::preset(&clock);
+    d.camera.viewport = Vec2::new(1000.0, 700.0);
+    d.budget_ms = f64::INFINITY;
+    // A spot on a visible face of the box, away from the grasp points and the obstacle.
+    let spot_on = |d: &Demo| {
+        let o = d.scene.object;
+        (0..6u8).find_map(|face| {
+            let p = GraspPoint {
+                face,
+                uv: d.scene.object.face_half(face) * 0.4,
+            };
+            let w = o.world_point(&p);
+            let px = d.camera.project(w)?;
+            let hit = o.intersect(&d.camera.ray(px))?;
+            let free = d.pick_point(px).is_none() && d.pick_obstacle(px).is_none();
+            (free && hit.point.face == face).then_some((w - o.center, px))
+        })
+    };
+    let (offset, px) = spot_on(&d).expect("a free spot on the box is visible");
+    let n_before = d.scene.object.center;
+    d.pointer_down(px, 0, false);
+    d.pointer_move(px + Vec2::new(40.0, 0.0), 0.0);
+    d.pointer_up(0.0);
+    let moved = d.scene.object.center - n_before;
+    assert!(moved.length() > 5.0, "moved by {moved}");
+    let t = d.scene.targets();
+    assert_eq!(
+        &d.run().targets,
+        t.as_slice(),
+        "re-solving for the new targets"
+    );
+    let yaw = d.object_pose().yaw;
+    let px = d.camera.project(d.scene.object.center + offset);
+    d.pointer_down(px.expect("visible"), 0, true);
+    d.pointer_move(px.expect("visible") + Vec2::new(25.0, 0.0), 0.0);
+    d.pointer_up(0.0);
+    assert!((d.object_pose().yaw - yaw).abs() > 5.0);
+    d.tick(16.0, &clock);
+    assert!(d.run().solution.is_some());
+}
+
+#[test]
+fn a_grasp_point_dragged_over_an_edge_takes_the_new_face_and_its_normal() {
+    let mut d = Demo::preset(&clock);
+    d.camera.viewport = Vec2::new(1000.0, 700.0);
+    let o = d.scene.object;
+    let k = 0;
+    let from_face = d.scene.points[k].face;
+    // A visible side face: the ray through its centre enters the box through it.
+    let (face, px) = (0..6u8)
+        .filter(|&f| f != from_face)
+        .find_map(|f| {
+            let p = GraspPoint {
+                face: f,
+                uv: Vec2::ZERO,
+            };
+            let px = d.camera.project(o.world_point(&p))?;
+            let hit = o.intersect(&d.camera.ray(px))?;
+            (hit.point.face == f).then_some((f, px))
+        })
+        .expect("some other face is visible");
+    let start = d.point_screen(k, Vec2::ZERO).expect("visible");
+    d.pointer_down(start, 0, false);
+    d.pointer_move(start + (px - start) * 0.5, 0.0);
+    d.pointer_move(px, 0.0);
+    d.pointer_up(0.0);
+    let p = d.scene.points[k];
+    assert_eq!(p.face, face, "the point is on the face under the pointer");
+    let t = d.scene.object.target_frame(&p);
+    let n = d.scene.object.rot * face_normal(face);
+    assert!(
+        (t.z_axis() + n).length() < 1e-5,
+        "target z is into the new face"
+    );
+    assert_eq!(d.run().targets[k], t, "the solver aims at the new target");
+}
+
+#[test]
+fn the_methods_are_compared_on_the_grasp_shown() {
+    let d = Demo::preset(&clock);
+    let curves = d.compare(&clock).unwrap();
+    let names: Vec<&str> = curves.iter().map(|c| c.method.name()).collect();
+    assert_eq!(names, ["paper", "dls", "fast"]);
+    for c in &curves {
+        let s = c.solution.as_ref().unwrap();
+        assert!(s.found, "{}", c.method.name());
+        assert_eq!(c.iterations.len(), c.objective.len());
+        assert_eq!(*c.iterations.last().unwrap(), s.iterations);
+        assert!(*c.objective.last().unwrap() < 1e-5);
+    }
+    // The paper's descent is linear, the fast solver's polish quadratic: far fewer
+    // iterations for the same ε.
+    assert!(curves[2].iterations.len() * 10 < curves[0].iterations.len());
+}
+
+#[test]
+fn drags_use_the_fast_solver_and_solves_from_scratch_the_paper() {
+    let mut d = Demo::preset(&clock);
+    assert_eq!(d.run().method, Method::Paper);
+    d.solve(RunKind::Warm, 0.0).unwrap();
+    assert_eq!(d.run().method, Method::Fast);
+    d.method = Method::Dls;
+    d.solve(RunKind::Scratch, 0.0).unwrap();
+    assert_eq!(d.run().method, Method::Dls);
+}
+
+#[test]
+fn recording_decimates_past_the_cap() {
+    let mut r = Recording::new(2, 1);
+    for i in 0..(RECORD_CAP as u32 * 3) {
+        r.push(i, &[i as f32, 0.0], 1.0, &[]);
+    }
+    assert!(r.len() <= RECORD_CAP);
+    assert!(r.stride >= 2);
+    assert_eq!(r.iterations[0], 0);
+    assert!(r.iterations.windows(2).all(|w| w[0] < w[1]));
+}
+
+#[test]
+fn euler_round_trip() {
+    let p = ObjectPose {
+        center: [0.0; 3],
+        yaw: 30.0,
+        pitch: -20.0,
+        roll: 10.0,
+    };
+    let (y, pi, r) = euler_zyx(p.rotation());
+    assert!((y - 30.0).abs() < 1e-3 && (pi + 20.0).abs() < 1e-3 && (r - 10.0).abs() < 1e-3);
+}
