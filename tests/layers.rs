@@ -174,28 +174,39 @@ fn every_layer_uses_only_the_layers_below_it() {
     );
 }
 
-#[test]
-fn the_solver_files_form_no_circle() {
-    // File-level imports inside src/solver (`super::x`), mod.rs aside (it only re-exports and
-    // picks a method), must be a DAG.
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/solver");
-    let mut edges: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    for entry in std::fs::read_dir(&dir).unwrap() {
+/// The file-level import graph of the module in `dir` (its files but `root`, which only
+/// declares and re-exports; a sub-directory module counts as one node, read from its
+/// `mod.rs`): file → the files it imports through one of `prefixes` (`super::`,
+/// `crate::kinematics::`, ...).
+fn file_graph(dir: &Path, root: &str, prefixes: &[&str]) -> BTreeMap<String, BTreeSet<String>> {
+    let mut nodes: Vec<(String, PathBuf)> = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
         let p = entry.unwrap().path();
         let name = p.file_stem().unwrap().to_string_lossy().to_string();
-        if name == "mod" {
-            continue;
+        if p.is_dir() && p.join("mod.rs").exists() {
+            nodes.push((name, p.join("mod.rs")));
+        } else if p.extension().is_some_and(|e| e == "rs") && name != root {
+            nodes.push((name, p));
         }
-        let text = code_only(&std::fs::read_to_string(&p).unwrap());
-        let deps: BTreeSet<String> = paths_after(&text, "super::")
-            .into_iter()
-            .filter(|d| d != &name && dir.join(format!("{d}.rs")).exists())
+    }
+    let names: BTreeSet<String> = nodes.iter().map(|n| n.0.clone()).collect();
+    let mut edges = BTreeMap::new();
+    for (name, path) in nodes {
+        let text = code_only(&std::fs::read_to_string(&path).unwrap());
+        let deps: BTreeSet<String> = prefixes
+            .iter()
+            .flat_map(|p| paths_after(&text, p))
+            .filter(|d| d != &name && names.contains(d))
             .collect();
         edges.insert(name, deps);
     }
-    assert!(edges.len() >= 6, "{edges:?}");
-    // Depth-first search for a back edge.
+    edges
+}
+
+/// Panics on a circle in `edges` (a depth-first search for a back edge).
+fn assert_no_circle(what: &str, edges: &BTreeMap<String, BTreeSet<String>>) {
     fn visit(
+        what: &str,
         n: &str,
         edges: &BTreeMap<String, BTreeSet<String>>,
         path: &mut Vec<String>,
@@ -205,19 +216,65 @@ fn the_solver_files_form_no_circle() {
             return;
         }
         if let Some(i) = path.iter().position(|p| p == n) {
-            panic!("a circle in src/solver: {} → {n}", path[i..].join(" → "));
+            panic!("a circle in {what}: {} → {n}", path[i..].join(" → "));
         }
         path.push(n.to_string());
         for d in edges.get(n).into_iter().flatten() {
-            visit(d, edges, path, done);
+            visit(what, d, edges, path, done);
         }
         path.pop();
         done.insert(n.to_string());
     }
     let mut done = BTreeSet::new();
     for n in edges.keys() {
-        visit(n, &edges, &mut Vec::new(), &mut done);
+        visit(what, n, edges, &mut Vec::new(), &mut done);
     }
+}
+
+#[test]
+fn no_module_has_a_circle_between_its_files() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    for (module, root, prefixes, at_least) in [
+        (
+            "kinematics",
+            "mod",
+            vec!["super::", "crate::kinematics::"],
+            7,
+        ),
+        ("collision", "mod", vec!["super::", "crate::collision::"], 4),
+        ("demo", "mod", vec!["super::", "crate::demo::"], 8),
+        (
+            "experiment",
+            "mod",
+            vec!["super::", "crate::experiment::"],
+            1,
+        ),
+        ("bin/graspik", "main", vec!["crate::"], 6),
+    ] {
+        let edges = file_graph(&src.join(module), root, &prefixes);
+        assert!(edges.len() >= at_least, "src/{module}: {edges:?}");
+        assert_no_circle(&format!("src/{module}"), &edges);
+    }
+    // The graph sees imports: the model's specs are read by the builder.
+    let k = file_graph(
+        &src.join("kinematics"),
+        "mod",
+        &["super::", "crate::kinematics::"],
+    );
+    assert!(
+        k["tree"].contains("spec") && k["tree"].contains("model"),
+        "{k:?}"
+    );
+}
+
+#[test]
+fn the_solver_files_form_no_circle() {
+    // File-level imports inside src/solver (`super::x`), mod.rs aside (it only re-exports and
+    // picks a method), must be a DAG.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/solver");
+    let edges = file_graph(&dir, "mod", &["super::"]);
+    assert!(edges.len() >= 6, "{edges:?}");
+    assert_no_circle("src/solver", &edges);
     // The two methods stand side by side: neither uses the other.
     assert!(
         !edges["dls"].contains("paper") && !edges["paper"].contains("dls"),

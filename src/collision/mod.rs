@@ -13,14 +13,15 @@
 //!   (a collider with one grasp's object): the checked pairs within a margin with their
 //!   closest points and normals ([`Proximity`]), and the exact [`Clearance`].
 
+mod distance;
 mod query;
 mod robot;
 mod scene;
 mod shape;
 
+pub use distance::signed_distance;
 pub use query::{
-    signed_distance, Clearance, Collider, CollisionTolerances, Environment, Other, Proximity,
-    MAX_COLLISION_MM,
+    Clearance, Collider, CollisionTolerances, Environment, Other, Proximity, MAX_COLLISION_MM,
 };
 pub use robot::{Body, RobotGeometry};
 pub use scene::{Obstacle, Scene, MAX_OBSTACLES, MAX_SCENE_MM};

@@ -3,6 +3,7 @@
 
 use glam::Vec3;
 
+use super::distance::contact;
 use super::shape::{Primitive, Solid};
 use crate::kinematics::{
     default_links, FrameRef, HandArm, JointKind, LinkSpec, ModelSpec, Pose, TreeFrames,
@@ -166,7 +167,7 @@ impl RobotGeometry {
                 if !candidate || adjacent(model, &a.frame, &b.frame) {
                     continue;
                 }
-                let d = super::query::body_distance(a, &frames, b, &frames);
+                let d = body_distance(a, b, &frames);
                 if d > 0.5 {
                     out.push((i, j));
                 }
@@ -209,4 +210,19 @@ impl RobotGeometry {
             JointKind::Prismatic => z,
         }
     }
+}
+
+/// The smallest signed distance between two bodies at `frames` (mm).
+fn body_distance(a: &Body, b: &Body, frames: &crate::kinematics::TreeFrames) -> f32 {
+    let (fa, fb) = (frames.frame(&a.frame), frames.frame(&b.frame));
+    let mut best = f32::INFINITY;
+    for sa in &a.solids {
+        for sb in &b.solids {
+            let (pa, pb) = (fa.mul(&sa.local), fb.mul(&sb.local));
+            if let Some(t) = contact(&pa, sa, &pb, sb, f32::INFINITY) {
+                best = best.min(t.distance);
+            }
+        }
+    }
+    best
 }
