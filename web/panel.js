@@ -9,6 +9,8 @@ const fmt = {
   deg: (v) => (v < 0.01 ? v.toExponential(1) : v.toFixed(2)) + '°',
   f: (v) => (Number.isFinite(v) ? v.toExponential(2) : '–'),
 };
+/** "1 iteration", "2 iterations". */
+const count = (n, word) => `${n} ${word}${n === 1 ? '' : 's'}`;
 const secs = (ms) => (ms < 10 ? `${ms.toFixed(1)} ms` : ms < 1000 ? `${ms.toFixed(0)} ms` : `${(ms / 1000).toFixed(2)} s`);
 
 /**
@@ -25,7 +27,9 @@ export function createPanel($, demo, { showTransient, onModel }) {
   // ---- options ----
   const form = $('params');
   const fillOptions = (o) => {
-    form.weightL.value = o.weightL; form.epsilon.value = o.epsilon; form.delta.value = o.delta;
+    // f32 values shown as the decimals they were typed as (1e-5, not 0.000009999999747).
+    const short = (v) => String(Number(v.toPrecision(6)));
+    form.weightL.value = short(o.weightL); form.epsilon.value = short(o.epsilon); form.delta.value = short(o.delta);
     form.maxIterations.value = o.maxIterations; form.limits.value = o.paperClamp ? 'paper' : 'exact';
   };
   form.addEventListener('submit', (e) => {
@@ -173,19 +177,19 @@ export function createPanel($, demo, { showTransient, onModel }) {
         : ` · collision-free (clearance ${s.solution.clearanceMm.toFixed(1)} mm)`;
       st.innerHTML = `Converged: F = ${fmt.f(s.solution.objective)} &lt; ε${clear}` +
         `<span class="detail">${s.method === 'paper' ? "the paper's method" : s.method === 'fast' ? 'the fast solver' : 'DLS'}, ` +
-        `${s.kind === 'warm' ? 'warm start' : 'from scratch'} · ${s.solution.iterations} iterations, ` +
-        `${s.solution.retrials} retrials · ${secs(s.computeMs)} of solver time${replay}</span>`;
+        `${s.kind === 'warm' ? 'warm start' : 'from scratch'} · ${count(s.solution.iterations, 'iteration')}, ` +
+        `${count(s.solution.retrials, 'retrial')} · ${secs(s.computeMs)} of solver time${replay}</span>`;
     } else if (s.status === 'running') {
       pill.textContent = 'still working';
-      st.innerHTML = `Still working… iteration ${s.iterations} of at most ${s.options.maxIterations}` +
-        `<span class="detail">F = ${fmt.f(s.objective)} · ${s.retrials} retrials so far</span>`;
+      st.innerHTML = `Still working… iteration ${s.iterations} of at most ${s.runMaxIterations}` +
+        `<span class="detail">F = ${fmt.f(s.objective)} · ${count(s.retrials, 'retrial')} so far</span>`;
     } else if (s.solution.ended === 'collision') {
       pill.textContent = 'collides';
       const [l, o] = s.solution.closest || ['a link', 'something'];
       st.innerHTML = `Not found: the answer meets ε but collides, ${l} ${(-s.solution.clearanceMm).toFixed(1)} mm into ${o}.` +
         `<span class="detail">${s.method === 'paper' ? "the paper's method" : s.method === 'fast' ? 'the fast solver' : 'DLS'} ` +
         `${s.method === 'fast' ? 'avoided collisions as it solved but found no clear answer' : 'does not avoid collisions: its answer was checked after it converged'} · ` +
-        `${s.solution.iterations} iterations, ${secs(s.computeMs)}${replay}</span>`;
+        `${count(s.solution.iterations, 'iteration')}, ${secs(s.computeMs)}${replay}</span>`;
     } else if (s.solution.ended === 'unreachable') {
       pill.textContent = 'unreachable';
       st.innerHTML = `Unreachable: ${s.solution.reason}.` +
@@ -193,9 +197,10 @@ export function createPanel($, demo, { showTransient, onModel }) {
         `showing the configuration the solve started from${replay}</span>`;
     } else {
       pill.textContent = 'not found';
-      st.innerHTML = `Not found: no configuration within ε after I<sub>max</sub> = ${s.options.maxIterations} iterations. ` +
+      st.innerHTML = `Not found: no configuration within ε after I<sub>max</sub> = ${s.runMaxIterations} iterations ` +
+        `(${s.method === 'paper' ? "the paper's method" : s.method === 'fast' ? 'the fast solver' : 'DLS'}). ` +
         `<span class="detail">showing the best configuration found (F = ${fmt.f(s.solution.objective)}, ` +
-        `${s.solution.retrials} retrials, ${secs(s.computeMs)}) · the targets may be out of reach or beyond the joint limits${replay}</span>`;
+        `${count(s.solution.retrials, 'retrial')}, ${secs(s.computeMs)}) · the targets may be out of reach or beyond the joint limits${replay}</span>`;
     }
   }
 
@@ -230,9 +235,21 @@ export function createPanel($, demo, { showTransient, onModel }) {
       const armTab = model.armDof > 0 && curveTab === 0;
       const k = curveTab - (model.armDof > 0 ? 1 : 0);
       const color = armTab ? model.highlightColor : model.fingerColors[k];
-      const r = plotCurve($('plot-curve'), m, color, armTab ? 'arm (mean F)' : `finger ${k + 1} (F${k + 1})`);
+      const empty = s.method === 'paper' || s.frame === 0 ? undefined
+        : `${s.method === 'fast' ? 'the fast solver' : 'DLS'} moves every joint at once: no single-joint curve`;
+      const r = plotCurve($('plot-curve'), m, color, armTab ? 'arm (mean F)' : `finger ${k + 1} (F${k + 1})`, empty);
+      if (!m && s.method !== 'paper' && s.frame > 0) {
+        $('curve-caption').textContent = `This view belongs to the paper's one-joint method. The run shown is ` +
+          `${s.method === 'fast' ? 'the fast solver' : 'DLS'}, which moves every joint at once (a Levenberg–Marquardt ` +
+          'step), so there is no single joint and curve to show: solve from scratch with the paper\'s method to see them.';
+      } else if (!m) {
+        $('curve-caption').textContent = 'The start configuration: no joint moved yet. Step forward to see the first move.';
+      }
       if (m && r) {
-        const off = Math.abs(r.bestDeg - r.chosenDeg) > 0.5;
+        // The same angle 360° apart is the same F: compare modulo 360° (mm as they are).
+        const gap = m.prismatic ? Math.abs(r.bestDeg - r.chosenDeg)
+          : Math.abs((((r.bestDeg - r.chosenDeg) % 360) + 540) % 360 - 180);
+        const off = gap > 0.5;
         const u = m.prismatic ? ' mm' : '°';
         $('curve-caption').innerHTML = `▲ exact minimum in range at ${r.bestDeg.toFixed(1)}${u} · ● chosen ${r.chosenDeg.toFixed(1)}${u}` +
           (off ? ' — the paper\'s clamp missed the constrained minimum' : '') +

@@ -130,15 +130,15 @@ export function plotObjective(canvas, { iters, f, retrials, cursor, epsilon }) {
 /**
  * The objective along one joint over its range (degrees on the axis, radians inside).
  * `m`: {name, a, b, c, loDeg, hiDeg, fromDeg, toDeg, prismatic} (mm for a prismatic joint);
- * `color`: the curve's colour.
+ * `color`: the curve's colour; `empty`: what the plot says without a move.
  */
-export function plotCurve(canvas, m, color, label) {
+export function plotCurve(canvas, m, color, label, empty = 'the start configuration: no joint moved yet') {
   const { g, w, h } = prepare(canvas);
   const L = 48, R = 12, T = 20, B = 22;
   const pw = w - L - R, ph = h - T - B;
   if (!m) {
     g.fillStyle = C.text; g.textAlign = 'center'; g.textBaseline = 'middle';
-    g.fillText('the start configuration: no joint moved yet', w / 2, h / 2);
+    g.fillText(empty, w / 2, h / 2);
     return;
   }
   // A revolute joint's a cos θ + b sin θ + c (θ in radians), a prismatic joint's a d² + b d + c (mm).

@@ -11,6 +11,13 @@ const ICON = {
   end: svg('M3 3v10l7-5zM11 3h2v10h-2z'),
 };
 
+/** 1st, 2nd, 3rd, 4th, …, 11th, 12th, 13th, 21st. */
+export function ordinal(n) {
+  const t = n % 100;
+  const s = t >= 11 && t <= 13 ? 'th' : ({ 1: 'st', 2: 'nd', 3: 'rd' }[n % 10] || 'th');
+  return `${n}${s}`;
+}
+
 // Speed slider: 0..99 → 1..3000 it/s (log), 100 → live.
 const speedOf = (s) => (s >= 100 ? Infinity : Math.round(Math.pow(10, (s / 99) * Math.log10(3000))));
 const sliderOf = (its) => (Number.isFinite(its) ? Math.round((Math.log10(Math.max(its, 1)) / Math.log10(3000)) * 99) : 100);
@@ -43,7 +50,9 @@ export function attachTransport($, demo, state) {
   $('step-back').addEventListener('click', () => demo.stepFrames(-1));
   $('step-fwd').addEventListener('click', () => demo.stepFrames(1));
   $('to-start').addEventListener('click', () => demo.seek(0));
-  $('to-end').addEventListener('click', () => { demo.seek(1e12); demo.play(); });
+  // To the last frame: a finished run stays there (its answer shown); a running one follows
+  // the solver live.
+  $('to-end').addEventListener('click', () => { demo.seek(1e12); if (state().status === 'running') demo.play(); });
   $('scrub').addEventListener('input', (e) => demo.seek(Number(e.target.value)));
 
   return {
@@ -61,8 +70,10 @@ export function attachTransport($, demo, state) {
       const scrub = $('scrub');
       scrub.max = String(Math.max(0, s.frames - 1));
       if (document.activeElement !== scrub) scrub.value = String(s.frame);
-      $('scrub-label').textContent = `iteration ${s.shownIteration} / ${s.iterations}` + (s.stride > 1 ? ` (every ${s.stride}th kept)` : '');
-      $('moved').textContent = s.moves.length ? `moved: ${s.moves.map((m) => m.name.replace(/^finger (\d+) /, 'f$1 ')).join(', ')}` : 'start configuration';
+      $('scrub-label').textContent = `iteration ${s.shownIteration} / ${s.iterations}` + (s.stride > 1 ? ` (every ${ordinal(s.stride)} kept)` : '');
+      $('moved').textContent = s.moves.length ? `moved: ${s.moves.map((m) => m.name.replace(/^finger (\d+) /, 'f$1 ')).join(', ')}`
+        : s.frame === 0 ? 'start configuration'
+          : s.method === 'paper' ? '' : `${s.method === 'fast' ? 'the fast solver' : 'DLS'}: every joint at once`;
     },
   };
 }

@@ -110,6 +110,9 @@ pub struct Run {
     pub solution: Option<Solution>,
     /// The collision environment the run avoids or is judged in (`None`: collisions off).
     pub env: Option<Environment>,
+    /// The most iterations its method runs (the paper's I_max, or DLS's or the fast
+    /// solver's own).
+    pub max_iterations: u32,
 }
 
 /// One method's convergence on a grasp ([`Demo::compare`]).
@@ -362,6 +365,10 @@ impl Demo {
         let grasp = scene
             .grasp()?
             .with_object(env.as_ref().and_then(|e| e.object().cloned()));
+        let max_iterations = match method {
+            Method::Paper => params.tolerances.max_iterations,
+            other => other.default_max_iterations(),
+        };
         let (solver, mut recording) = match method {
             Method::Paper => (
                 RunSolver::Paper(Box::new(PaperSolver::new(
@@ -399,6 +406,7 @@ impl Demo {
             finished_at: done.then_some(now),
             solution,
             env,
+            max_iterations,
         })
     }
 

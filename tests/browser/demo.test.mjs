@@ -317,6 +317,23 @@ async function runBackend(browserName, url) {
     r.jsFrameMs = await page.evaluate(() => window.graspik.frameMs);
     r.panelMs = await page.evaluate(() => window.graspik.panelMs);
     check(s.status === 'found', `solve from scratch found (${s.solution && s.solution.iterations} iterations, ${s.computeMs.toFixed(1)} ms solver time, ${s.wallMs.toFixed(0)} ms wall with the per-frame budget)`);
+
+    // ⏭ on a finished run leaves it at its end (it used to replay from the first frame).
+    await waitFor(page, () => window.graspik.state().status !== 'running', null, 60000, 'the solve to finish');
+    await page.click('#to-end');
+    await page.waitForTimeout(400);
+    s = await page.evaluate(() => window.graspik.state());
+    check(s.atEnd && s.frame + 1 === s.frames, `⏭ leaves a finished run at its end (frame ${s.frame + 1} of ${s.frames})`);
+    // Each method's own iteration limit is the one the page quotes: the paper's I_max option,
+    // DLS's 7,000 and the fast solver's 10,000 (their defaults, README "Beyond the paper").
+    const limits = await page.evaluate(async () => {
+      const d = window.graspik.demo; const out = {};
+      for (const m of ['dls', 'fast', 'paper']) { d.setMethod(m, false); d.solveFromScratch(); out[m] = d.state().runMaxIterations; }
+      return out;
+    });
+    check(limits.paper === s.options.maxIterations && limits.dls === 7000 && limits.fast === 10000,
+      `the status quotes each method's own I_max (${JSON.stringify(limits)})`);
+    await waitFor(page, () => window.graspik.state().status !== 'running', null, 60000, 'the paper solve');
     r.scratchSolve = { iterations: s.solution && s.solution.iterations, retrials: s.solution && s.solution.retrials, computeMs: s.computeMs, wallMs: s.wallMs };
     writeFileSync(join(outDir, `${browserName}-replay.png`), await page.screenshot());
 

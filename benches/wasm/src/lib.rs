@@ -45,3 +45,51 @@ pub fn bench_solves(n: u32, seed: u64, solver: &str) -> Result<String, JsError> 
     })
     .to_string())
 }
+
+/// Solves the `n` seeded box grasps on a table of `graspik bench --boxes --n n --seed seed`
+/// (`validate --boxes`'s) with `solver` in the table scene, each with its box; the same JSON
+/// as [`bench_solves`].
+#[wasm_bindgen(js_name = benchBoxSolves)]
+pub fn bench_box_solves(n: u32, seed: u64, solver: &str) -> Result<String, JsError> {
+    use graspik::collision::{Collider, CollisionTolerances};
+    use graspik::experiment::{box_grasps, table_scene};
+    let method = Method::parse(solver).map_err(|e| JsError::new(&e.to_string()))?;
+    if n == 0 {
+        return Err(JsError::new("n must be at least 1"));
+    }
+    let model = rx90_mai();
+    let table_z = -(graspik::kinematics::RX90_SHOULDER_HEIGHT_MM as f32);
+    let collider = std::sync::Arc::new(
+        Collider::new(
+            &model,
+            table_scene(&model, table_z),
+            CollisionTolerances::default(),
+        )
+        .map_err(|e| JsError::new(&e.to_string()))?,
+    );
+    let cases = box_grasps(&model, &collider, table_z, seed, n as usize);
+    if cases.len() < n as usize {
+        return Err(JsError::new("fewer box grasps than asked for"));
+    }
+    let config = method.default_config();
+    let t0 = performance_now();
+    let (mut found, mut iterations) = (0u32, 0u64);
+    for b in &cases {
+        let s = config
+            .solve_in(&model, &b.grasp, Start::Sequence, Some(&collider), None)
+            .map_err(|e| JsError::new(&e.to_string()))?;
+        found += u32::from(s.found);
+        iterations += u64::from(s.iterations);
+    }
+    let ms = (performance_now() - t0) / f64::from(n);
+    Ok(serde_json::json!({
+        "solver": method.name(),
+        "boxes": true,
+        "n": n,
+        "seed": seed,
+        "found": found,
+        "iterations": iterations,
+        "ms_per_solve": ms,
+    })
+    .to_string())
+}

@@ -4,7 +4,10 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
+use std::sync::Arc;
+
 use clap::Args;
+use graspik::collision::{Collider, CollisionTolerances};
 use graspik::{experiment, Start};
 
 use crate::cli::{load_model_within, runners, Failure, LimitsArg, SolveOptions, SolverArg};
@@ -25,6 +28,10 @@ pub struct BenchArgs {
     /// Limit mode of the paper's method.
     #[arg(long, value_enum, default_value = "exact")]
     limits: LimitsArg,
+    /// Time the box grasps on a table instead (`validate --boxes`'s, seed and n alike), each
+    /// solved in the table scene with its box: the same work as `benchBoxSolves` in wasm.
+    #[arg(long)]
+    boxes: bool,
     #[command(flatten)]
     opts: SolveOptions,
 }
@@ -34,13 +41,39 @@ pub struct BenchArgs {
 pub fn bench(a: &BenchArgs) -> Result<ExitCode, Failure> {
     let model = load_model_within(&a.opts.model, &a.opts.robot, a.opts.max_input_mb)?;
     let runners = runners(&a.opts, a.solver, a.limits)?;
-    let cases = experiment::random_grasps(&model, a.seed, a.n as usize);
+    let (cases, collider) = if a.boxes {
+        let table_z = crate::boxes::default_table_z(&a.opts.model);
+        let scene = experiment::table_scene(&model, table_z);
+        let collider = Arc::new(
+            Collider::new(&model, scene, CollisionTolerances::default())
+                .map_err(|e| e.to_string())?,
+        );
+        let made = experiment::box_grasps(&model, &collider, table_z, a.seed, a.n as usize);
+        if made.len() < a.n as usize {
+            return Err(format!(
+                "only {} box grasps could be made for this model",
+                made.len()
+            )
+            .into());
+        }
+        let cases = made
+            .into_iter()
+            .map(|b| (b.source, b.grasp))
+            .collect::<Vec<_>>();
+        (cases, Some(collider))
+    } else {
+        (
+            experiment::random_grasps(&model, a.seed, a.n as usize),
+            None,
+        )
+    };
     for runner in &runners {
         let t = Instant::now();
         let (mut found, mut iterations) = (0u32, 0u64);
         for (_, g) in &cases {
             let sol = runner
-                .solve(&model, g, Start::Sequence)
+                .config
+                .solve_in(&model, g, Start::Sequence, collider.as_ref(), None)
                 .map_err(|e| e.to_string())?;
             found += u32::from(sol.found);
             iterations += u64::from(sol.iterations);
@@ -50,6 +83,7 @@ pub fn bench(a: &BenchArgs) -> Result<ExitCode, Failure> {
             "{}",
             serde_json::json!({
                 "solver": runner.method().name(),
+                "boxes": a.boxes,
                 "limits": runner.limits(),
                 "n": a.n,
                 "seed": a.seed,

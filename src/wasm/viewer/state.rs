@@ -153,6 +153,9 @@ pub struct DemoState {
     pub drag_method: &'static str,
     /// Iterations of the run so far.
     pub iterations: u32,
+    /// The most iterations the run's method runs (its own I_max: the paper's is the
+    /// option, DLS's and the fast solver's their defaults).
+    pub run_max_iterations: u32,
     /// Retrials of the run so far.
     pub retrials: u32,
     /// Mean objective F of the solver's current configuration.
@@ -400,6 +403,7 @@ impl WebDemo {
             scratch_method: d.method.name(),
             drag_method: d.drag_method.name(),
             iterations: run.solver.iterations(),
+            run_max_iterations: run.max_iterations,
             retrials: run.solver.retrials(),
             objective: run.solver.objective(),
             compute_ms: run.compute_ms,
