@@ -6,7 +6,7 @@
 
 use std::rc::Rc;
 
-use glam::{Mat3, Vec2, Vec3};
+use glam::{Vec2, Vec3};
 use serde::Serialize;
 
 pub mod camera;
@@ -23,6 +23,7 @@ use camera::OrbitCamera;
 use draw::{build_frame, fingertip_sphere, DrawList, Highlight, RobotStyle};
 use gestures::Gesture;
 use recording::Recording;
+pub use scene::{euler_zyx, ObjectPose};
 use scene::{GraspPoint, GraspScene};
 use world::{Contacts, World};
 
@@ -128,27 +129,6 @@ pub struct MethodCurve {
     pub solution: Option<Solution>,
     /// Its time (ms, recording included).
     pub ms: f64,
-}
-
-/// Object pose as the panel edits it: centre (mm) and Z–Y–X Euler angles (degrees).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct ObjectPose {
-    /// Centre (mm).
-    pub center: [f32; 3],
-    /// Yaw about z (degrees).
-    pub yaw: f32,
-    /// Pitch about y (degrees).
-    pub pitch: f32,
-    /// Roll about x (degrees).
-    pub roll: f32,
-}
-
-impl ObjectPose {
-    fn rotation(&self) -> Mat3 {
-        Mat3::from_rotation_z(self.yaw.to_radians())
-            * Mat3::from_rotation_y(self.pitch.to_radians())
-            * Mat3::from_rotation_x(self.roll.to_radians())
-    }
 }
 
 /// The demo: model, scene, camera, the current run and playback.
@@ -690,15 +670,6 @@ fn judged(model: &HandArm, env: Option<&Environment>, mut sol: Solution) -> Solu
         judge_collisions(model, env, &mut sol);
     }
     sol
-}
-
-/// Z–Y–X Euler angles (degrees) of a rotation: `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
-#[must_use]
-pub fn euler_zyx(r: Mat3) -> (f32, f32, f32) {
-    let pitch = (-r.x_axis.z).clamp(-1.0, 1.0).asin();
-    let yaw = r.x_axis.y.atan2(r.x_axis.x);
-    let roll = r.y_axis.z.atan2(r.z_axis.z);
-    (yaw.to_degrees(), pitch.to_degrees(), roll.to_degrees())
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@
 //! Everything here is plain geometry (no GPU): the renderer draws it, the viewer edits it.
 
 use glam::{Mat3, Vec2, Vec3};
+use serde::Serialize;
 
 use crate::{Grasp, HandArm, Pose, Result};
 
@@ -324,6 +325,36 @@ pub fn scene_at(model: &HandArm, q: &[f32]) -> GraspScene {
         })
         .collect();
     GraspScene { object, points }
+}
+
+/// Object pose as the panel edits it: centre (mm) and Z–Y–X Euler angles (degrees).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ObjectPose {
+    /// Centre (mm).
+    pub center: [f32; 3],
+    /// Yaw about z (degrees).
+    pub yaw: f32,
+    /// Pitch about y (degrees).
+    pub pitch: f32,
+    /// Roll about x (degrees).
+    pub roll: f32,
+}
+
+impl ObjectPose {
+    pub(super) fn rotation(&self) -> Mat3 {
+        Mat3::from_rotation_z(self.yaw.to_radians())
+            * Mat3::from_rotation_y(self.pitch.to_radians())
+            * Mat3::from_rotation_x(self.roll.to_radians())
+    }
+}
+
+/// Z–Y–X Euler angles (degrees) of a rotation: `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
+#[must_use]
+pub fn euler_zyx(r: Mat3) -> (f32, f32, f32) {
+    let pitch = (-r.x_axis.z).clamp(-1.0, 1.0).asin();
+    let yaw = r.x_axis.y.atan2(r.x_axis.x);
+    let roll = r.y_axis.z.atan2(r.z_axis.z);
+    (yaw.to_degrees(), pitch.to_degrees(), roll.to_degrees())
 }
 
 #[cfg(test)]

@@ -11,8 +11,7 @@ use std::sync::Arc;
 use glam::{Mat3, Vec3};
 use serde_json::json;
 
-use super::euler_zyx;
-use super::scene::{scene_at, BoxObject, GraspScene};
+use super::scene::{euler_zyx, scene_at, BoxObject, GraspScene};
 use crate::collision::{Collider, CollisionTolerances, Environment, Obstacle, Other, Scene};
 use crate::kinematics::{HandArm, TreeFrames};
 use crate::solver::sampling::SplitMix64;

@@ -24,26 +24,8 @@ pub fn bench_solves(n: u32, seed: u64, solver: &str) -> Result<String, JsError> 
     }
     let model = rx90_mai();
     let cases = random_grasps(&model, seed, n as usize);
-    let config = method.default_config();
-    let t0 = performance_now();
-    let (mut found, mut iterations) = (0u32, 0u64);
-    for (_, g) in &cases {
-        let s = config
-            .solve(&model, g, Start::Sequence)
-            .map_err(|e| JsError::new(&e.to_string()))?;
-        found += u32::from(s.found);
-        iterations += u64::from(s.iterations);
-    }
-    let ms = (performance_now() - t0) / f64::from(n);
-    Ok(serde_json::json!({
-        "solver": method.name(),
-        "n": n,
-        "seed": seed,
-        "found": found,
-        "iterations": iterations,
-        "ms_per_solve": ms,
-    })
-    .to_string())
+    let grasps: Vec<&graspik::Grasp> = cases.iter().map(|(_, g)| g).collect();
+    timed(method, &model, &grasps, None, seed)
 }
 
 /// Solves the `n` seeded box grasps on a table of `graspik bench --boxes --n n --seed seed`
@@ -71,20 +53,34 @@ pub fn bench_box_solves(n: u32, seed: u64, solver: &str) -> Result<String, JsErr
     if cases.len() < n as usize {
         return Err(JsError::new("fewer box grasps than asked for"));
     }
+    let grasps: Vec<&graspik::Grasp> = cases.iter().map(|b| &b.grasp).collect();
+    timed(method, &model, &grasps, Some(&collider), seed)
+}
+
+/// Solves `grasps` with `method` from the default start (in `collider`'s scene when given)
+/// and times them: the JSON record both functions return.
+fn timed(
+    method: Method,
+    model: &graspik::HandArm,
+    grasps: &[&graspik::Grasp],
+    collider: Option<&std::sync::Arc<graspik::collision::Collider>>,
+    seed: u64,
+) -> Result<String, JsError> {
     let config = method.default_config();
     let t0 = performance_now();
     let (mut found, mut iterations) = (0u32, 0u64);
-    for b in &cases {
+    for g in grasps {
         let s = config
-            .solve_in(&model, &b.grasp, Start::Sequence, Some(&collider), None)
+            .solve_in(model, g, Start::Sequence, collider, None)
             .map_err(|e| JsError::new(&e.to_string()))?;
         found += u32::from(s.found);
         iterations += u64::from(s.iterations);
     }
+    let n = grasps.len() as u32;
     let ms = (performance_now() - t0) / f64::from(n);
     Ok(serde_json::json!({
         "solver": method.name(),
-        "boxes": true,
+        "boxes": collider.is_some(),
         "n": n,
         "seed": seed,
         "found": found,

@@ -71,10 +71,11 @@ pub fn bench(a: &BenchArgs) -> Result<ExitCode, Failure> {
         let t = Instant::now();
         let (mut found, mut iterations) = (0u32, 0u64);
         for (_, g) in &cases {
-            let sol = runner
-                .config
-                .solve_in(&model, g, Start::Sequence, collider.as_ref(), None)
-                .map_err(|e| e.to_string())?;
+            let sol = match &collider {
+                None => runner.solve(&model, g, Start::Sequence),
+                Some(c) => runner.solve_in(&model, g, Start::Sequence, c),
+            }
+            .map_err(|e| e.to_string())?;
             found += u32::from(sol.found);
             iterations += u64::from(sol.iterations);
         }

@@ -219,12 +219,32 @@ impl Runner {
         grasp: &graspik::Grasp,
         start: graspik::Start,
     ) -> graspik::Result<graspik::Solution> {
-        let deadline = self
-            .budget_ms
-            .map(|ms| graspik::solver::Deadline::after_ms(ms, graspik::solver::system_clock_ms))
-            .transpose()?;
         self.config
-            .solve_within(model, grasp, start, deadline.as_ref())
+            .solve_within(model, grasp, start, self.deadline()?.as_ref())
+    }
+
+    /// The deadline of one solve under `--budget-ms`, from now.
+    fn deadline(&self) -> graspik::Result<Option<graspik::solver::Deadline>> {
+        self.budget_ms
+            .map(|ms| graspik::solver::Deadline::after_ms(ms, graspik::solver::system_clock_ms))
+            .transpose()
+    }
+
+    /// [`Runner::solve`] in `collider`'s scene (with the grasp's object).
+    pub fn solve_in(
+        &self,
+        model: &HandArm,
+        grasp: &graspik::Grasp,
+        start: graspik::Start,
+        collider: &Arc<Collider>,
+    ) -> graspik::Result<graspik::Solution> {
+        self.config.solve_in(
+            model,
+            grasp,
+            start,
+            Some(collider),
+            self.deadline()?.as_ref(),
+        )
     }
 }
 
