@@ -12,14 +12,17 @@ case "${1:-lib}" in
   viewer) features=viewer out=web/pkg ;;
   *) echo "usage: web/pkg.sh [lib|viewer]" >&2; exit 2 ;;
 esac
-log=$(mktemp)
-trap 'rm -f "$log"' EXIT
-# wasm-pack's one outside call, a version check, fails here and says so: not worth showing.
-if ! wasm-pack --quiet build --target web --release --out-dir "$out" --out-name graspik . \
-  --features "$features" >"$log" 2>&1; then
-  grep -v 'failed to get wasm-pack version' "$log" >&2
+# Say what is happening: a first build compiles every crate (minutes); cargo's and wasm-pack's
+# progress goes to stderr as it comes. wasm-pack's one outside call, a version check, fails here
+# and says so: not worth showing.
+echo "graspik: building $out (wasm-pack, release, feature $features; a first build compiles every crate and takes a few minutes)…" >&2
+set +e
+wasm-pack build --target web --release --out-dir "$out" --out-name graspik . \
+  --features "$features" 2>&1 | grep --line-buffered -v 'failed to get wasm-pack version' >&2
+status=${PIPESTATUS[0]}
+set -e
+if [ "$status" -ne 0 ]; then
   echo "wasm-pack build of $out failed" >&2
   exit 1
 fi
-grep -v 'failed to get wasm-pack version' "$log" >&2 || true
 echo "built $out ($(du -h "$out/graspik_bg.wasm" | cut -f1) wasm)" >&2
