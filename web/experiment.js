@@ -35,18 +35,23 @@ export function attachExperiment($, api) {
         api.experiment = { running: false, results: null, error: d.message };
         status.textContent = `the experiment failed: ${d.message}`;
       } else if (d.type === 'done') {
-        api.experiment = { running: false, results: d.results, error: null, n: d.n, seed: d.seed, wallMs: performance.now() - api.experiment.startedAt };
-        show(d);
+        const { robot, paperMaxIterations, startedAt } = api.experiment;
+        api.experiment = { running: false, results: d.results, error: null, n: d.n, seed: d.seed, wallMs: performance.now() - startedAt, robot, paperMaxIterations };
+        show(d, robot, paperMaxIterations);
       }
     };
     worker.onerror = (err) => {
       api.experiment = { running: false, results: null, error: String(err.message || err) };
       status.textContent = `the worker failed: ${err.message || err}`;
     };
-    worker.postMessage({ n, seed, methods: METHODS });
+    const options = api.demo.state().options;
+    const robot = api.demo.modelInfo().name || 'the model';
+    worker.postMessage({ n, seed, methods: METHODS, modelJson: api.demo.modelJson(), options });
+    api.experiment.robot = robot;
+    api.experiment.paperMaxIterations = options.maxIterations;
   });
 
-  function show({ n, seed, results }) {
+  function show({ n, seed, results }, robot, paperMaxIterations) {
     const tb = $('exp-table').querySelector('tbody');
     tb.innerHTML = '';
     for (const m of METHODS) {
@@ -61,6 +66,7 @@ export function attachExperiment($, api) {
     for (const id of ['plot-exp-iters', 'plot-exp-ms']) $(id).hidden = false;
     plotHistogram($('plot-exp-iters'), METHODS.map((m) => ({ method: m, values: results[m].map((x) => x.iterations) })), 'iterations');
     plotHistogram($('plot-exp-ms'), METHODS.map((m) => ({ method: m, values: results[m].map((x) => x.ms) })), 'ms');
-    status.textContent = `${n} random reachable grasps, seed ${seed}: iterations (top) and time per grasp (bottom); green fast, amber DLS, blue the paper's method.`;
+    status.textContent = `${n} random reachable grasps of ${robot}, seed ${seed}, the paper's I_max ${paperMaxIterations} ` +
+      '(DLS and the fast solver their own): iterations (top) and time per grasp (bottom); green fast, amber DLS, blue the paper\'s method.';
   }
 }

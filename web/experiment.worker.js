@@ -1,20 +1,29 @@
 // The Section V experiment off the main thread: a module worker that loads the same wasm
-// package as the page, makes `n` seeded random reachable grasps (Model.randomGrasps: the grasps
-// of `graspik validate --seed`), solves each with every method asked for, and posts progress
+// package as the page, makes `n` seeded random reachable grasps of the page's robot
+// (Model.randomGrasps: the grasps of `graspik validate --seed`), solves each with every method
+// asked for under the page's options (L, ε, δ for every method; the paper's I_max and clamp
+// for the paper's method, the others their own I_max, as the page's solves), and posts progress
 // and, at the end, one record per solve: { found, iterations, ms }.
 import init, { Model, SolveOptions } from './pkg/graspik.js';
 
 self.onmessage = async (e) => {
-  const { n, seed, methods } = e.data;
+  const { n, seed, methods, modelJson, options: page } = e.data;
   try {
     await init();
-    const model = new Model();
+    const model = Model.fromJson(modelJson);
     const per = model.fingerCount * 12;
     const grasps = model.randomGrasps(n, seed);
     const results = {};
     for (const method of methods) {
       const options = new SolveOptions();
       options.method = method;
+      options.weightL = page.weightL;
+      options.epsilon = page.epsilon;
+      options.delta = page.delta;
+      if (method === 'paper') {
+        options.maxIterations = page.maxIterations;
+        options.paperClamp = page.paperClamp;
+      }
       const records = [];
       for (let i = 0; i < n; i++) {
         const t0 = performance.now();

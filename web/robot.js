@@ -34,10 +34,14 @@ export function attachRobot($, demo, hooks) {
   function describe(what) {
     const missing = demo.missingMeshes();
     const info = demo.modelInfo();
+    // The meshes this robot's links use, not every file loaded so far (an earlier robot's).
+    const used = demo.usedMeshCount();
+    const count = (n, one, many = `${one}s`) => `${n} ${n === 1 ? one : many}`;
     const meshes = missing.length === 0
-      ? (demo.meshCount() > 0 ? `${demo.meshCount()} meshes` : 'no meshes (stick figure)')
-      : `${missing.length} mesh file${missing.length > 1 ? 's' : ''} missing, shown as the stick figure: ${missing.map(fileName).join(', ')}`;
-    setNote(`${what}: ${info.armDof} arm joints, ${info.fingerStarts.length} fingers, ${info.dof} joints; ${meshes}.`);
+      ? (used > 0 ? count(used, 'mesh', 'meshes') : 'no meshes (stick figure)')
+      : `${count(missing.length, 'mesh file')} missing, shown as the stick figure: ${missing.map(fileName).join(', ')}`;
+    setNote(`${what}: ${count(info.armDof, 'arm joint')}, ${count(info.fingerStarts.length, 'finger')}, ${count(info.dof, 'joint')}; ${meshes}.`);
+    document.title = `graspik · ${info.name || what}`;
   }
 
   function refreshForm() {

@@ -569,11 +569,22 @@ pub fn add_links(
 /// The mesh files an imported model's links refer to that `meshes` does not hold, each once.
 #[must_use]
 pub fn missing_meshes(model: &HandArm, meshes: &MeshLibrary) -> Vec<String> {
+    mesh_files(model, meshes, false)
+}
+
+/// The mesh files an imported model's links refer to that `meshes` holds (drawn), each once.
+#[must_use]
+pub fn used_meshes(model: &HandArm, meshes: &MeshLibrary) -> Vec<String> {
+    mesh_files(model, meshes, true)
+}
+
+/// The mesh files the model's links name that `meshes` holds (`loaded`) or does not.
+fn mesh_files(model: &HandArm, meshes: &MeshLibrary, loaded: bool) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
     for link in model.to_spec().tree().map_or(&[][..], |t| &t.links[..]) {
         for v in &link.visuals {
             if let GeometrySpec::Mesh { file, .. } = &v.geometry {
-                if meshes.find(file).is_none() && !out.contains(file) {
+                if meshes.find(file).is_some() == loaded && !out.contains(file) {
                     out.push(file.clone());
                 }
             }

@@ -327,6 +327,12 @@ impl Demo {
         draw::missing_meshes(&self.model, &self.meshes)
     }
 
+    /// The mesh files the model's links name that are loaded and drawn.
+    #[must_use]
+    pub fn used_meshes(&self) -> Vec<String> {
+        draw::used_meshes(&self.model, &self.meshes)
+    }
+
     /// A run of `method` (the paper's with `params`; the others with their defaults and the
     /// same L, ε and δ), avoiding or judged by `world`'s collisions when they are on.
     fn start_run(
@@ -558,6 +564,7 @@ impl Demo {
         let preset = self.model.to_spec() == crate::rx90_mai().to_spec();
         let start = if preset {
             self.scene = GraspScene::rx90_mai_default();
+            self.opening_note = None;
             None
         } else {
             let opening = world::opening_scene(&self.model, self.style.floor_z);

@@ -397,6 +397,18 @@ async function runBackend(browserName, url) {
     const shownExp = await page.isVisible('#plot-exp-iters');
     check(shownExp, 'the histograms are shown');
     r.experiment = { counts, wallMs: exp.wallMs, slowestPollMs: expGap };
+    // The worker solves with the page's options: a paper's I_max of 300 caps its iterations.
+    const paperMedian = (e) => { const v = e.results.paper.map((x) => x.iterations).sort((a, b) => a - b); return v[Math.floor(v.length / 2)]; };
+    const median0 = paperMedian(exp);
+    await page.evaluate(() => { const d = window.graspik.demo; const o = d.options(); o.maxIterations = 300; d.setOptions(o); });
+    await page.click('#experiment button[type=submit]');
+    await waitFor(page, () => { const e = window.graspik.experiment; return e && !e.running && (e.results || e.error); }, null, 120000, 'the experiment with I_max 300');
+    const exp300 = await page.evaluate(() => window.graspik.experiment);
+    const expText = await page.textContent('#exp-status');
+    check(exp300.results && exp300.results.paper.every((x) => x.iterations <= 300) && paperMedian(exp300) !== median0 && /I_max 300/.test(expText) && /RX90/.test(expText),
+      `Section V runs the page's options: the paper's median iterations ${median0} → ${exp300.results && paperMedian(exp300)} with I_max 300 ("${expText.slice(0, 70)}…")`);
+    await page.evaluate(() => { const d = window.graspik.demo; const o = d.options(); o.maxIterations = 25000; d.setOptions(o); });
+    await waitFor(page, () => window.graspik.state().status !== 'running', null, 60000, 'the solve with I_max back');
     writeFileSync(join(outDir, `${browserName}-methods.png`), await page.screenshot({ fullPage: true }));
 
     // ---- another model: three fingers, longer links ----
@@ -532,6 +544,11 @@ async function runBackend(browserName, url) {
     const back = await waitFor(page, () => { const s = window.graspik.state(); return !window.graspik.robot.busy && window.graspik.model.dof === 34 && window.graspik.model.armDof === 6 && s.status === 'found' && s.atEnd && !window.graspik.model.tips.some(Boolean); }, null, 60000, 'the RX90 + MA-I example');
     const backName = await page.evaluate(() => window.graspik.model.name);
     check(back && /RX90/.test(backName), `the built-in RX90 + MA-I example loads again and its opening grasp is solved (${backName})`);
+    // No trace of the UR5 + Allegro: its meshes are not counted for the RX90, the title follows.
+    const noteBack = await page.textContent('#robot-note');
+    const titleBack = await page.title();
+    check(/no meshes \(stick figure\)/.test(noteBack) && !/ 1 fingers| 1 arm joints/.test(noteBack) && /RX90/.test(titleBack) && !/Allegro/.test(titleBack),
+      `switching back leaves no trace: "${noteBack.slice(0, 90)}", title "${titleBack}"`);
 
     const panics = logs.filter((l) => /panicked|pageerror/.test(l));
     check(panics.length === 0, `no panics or page errors (${panics.slice(0, 2).join(' | ')})`);

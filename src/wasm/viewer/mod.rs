@@ -571,6 +571,12 @@ impl WebDemo {
         self.demo.meshes.len() as u32
     }
 
+    /// How many of the loaded meshes the model's links use (what the robot is drawn with).
+    #[wasm_bindgen(js_name = usedMeshCount)]
+    pub fn used_mesh_count(&self) -> u32 {
+        self.demo.used_meshes().len() as u32
+    }
+
     /// Plays the recording.
     pub fn play(&mut self) {
         if self.demo.at_end() {
