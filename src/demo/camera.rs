@@ -39,6 +39,18 @@ impl Default for OrbitCamera {
 const MAX_PITCH: f32 = 1.55;
 
 impl OrbitCamera {
+    /// The opening view of a scene whose object is at `object` above a floor at `floor_z`
+    /// (mm): the default orientation, aimed between the base and the object, far enough to
+    /// see both.
+    #[must_use]
+    pub fn opening(object: Vec3, floor_z: f32) -> OrbitCamera {
+        let mut camera = OrbitCamera::default();
+        let mid = 0.6 * object;
+        camera.target = Vec3::new(mid.x, mid.y, (floor_z * 0.3 + object.z) * 0.5);
+        camera.distance = (object.length() * 2.2).max(-floor_z * 4.0);
+        camera
+    }
+
     /// The camera's position (mm).
     #[must_use]
     pub fn eye(&self) -> Vec3 {

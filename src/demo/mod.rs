@@ -250,14 +250,7 @@ impl Demo {
             pitch,
             roll,
         };
-        let mut camera = OrbitCamera::default();
-        let mid = 0.6 * scene.object.center;
-        camera.target = Vec3::new(
-            mid.x,
-            mid.y,
-            (style.floor_z * 0.3 + scene.object.center.z) * 0.5,
-        );
-        camera.distance = (scene.object.center.length() * 2.2).max(-style.floor_z * 4.0);
+        let camera = OrbitCamera::opening(scene.object.center, style.floor_z);
         let shown = run.solver.joints().to_vec();
         Ok(Demo {
             frames: model.forward(&shown),

@@ -11,6 +11,7 @@ use std::sync::Arc;
 use glam::{Mat3, Vec3};
 use serde_json::json;
 
+use super::camera::OrbitCamera;
 use super::scene::{euler_zyx, scene_at, BoxObject, GraspScene};
 use crate::collision::{Collider, CollisionTolerances, Environment, Obstacle, Other, Scene};
 use crate::kinematics::{HandArm, TreeFrames};
@@ -25,7 +26,7 @@ pub const OBSTACLE: &str = "obstacle";
 pub const OBJECT: &str = "box";
 
 /// How far the table reaches past the box on every side (mm).
-const TABLE_MARGIN_MM: f32 = 160.0;
+const TABLE_MARGIN_MM: f32 = 220.0;
 
 /// The table, the obstacle, whether solves avoid collisions, and the collider of the model in
 /// that scene (rebuilt when the obstacle or the table moves).
@@ -91,11 +92,17 @@ impl World {
             rot: Mat3::IDENTITY,
             half: Vec3::new(half_xy, half_xy, 0.5 * (top - floor)),
         };
-        // The obstacle: a post at the table's far corner from the base, clear of the box.
-        let away = Vec3::new(o.center.x, o.center.y, 0.0).normalize_or(Vec3::X);
-        let side = Vec3::Z.cross(away);
-        let post_half = Vec3::new(35.0, 35.0, (o.half.max_element() * 1.2).clamp(60.0, 200.0));
-        let spot = o.center + (away + side) * (half_xy - post_half.x - 10.0);
+        // The obstacle: a post beside the box as the opening view sees it (across the line
+        // of sight, so that it hides neither the box nor the hand), on the side away from
+        // the robot's base (where the arm does not come from), at the table's edge.
+        let eye = OrbitCamera::opening(o.center, floor_z).eye();
+        let sight = Vec3::new(o.center.x - eye.x, o.center.y - eye.y, 0.0).normalize_or(Vec3::X);
+        let across = Vec3::new(sight.y, -sight.x, 0.0);
+        let post_half = Vec3::new(35.0, 35.0, o.half.max_element().clamp(60.0, 200.0));
+        let reach_out = half_xy - post_half.x - 10.0;
+        let flat = |p: Vec3| Vec3::new(p.x, p.y, 0.0).length();
+        let (a, b) = (o.center + across * reach_out, o.center - across * reach_out);
+        let spot = if flat(a) >= flat(b) { a } else { b };
         let obstacle = BoxObject {
             center: Vec3::new(spot.x, spot.y, top + post_half.z),
             rot: Mat3::IDENTITY,

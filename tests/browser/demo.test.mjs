@@ -470,7 +470,16 @@ async function runBackend(browserName, url) {
     await waitFor(page, () => window.graspik.demo.missingMeshes().length === 0, null, 20000, 'the dropped meshes');
     await page.waitForTimeout(400);
     const note1 = await page.textContent('#robot-note');
-    check(/12 meshes/.test(note1), `the dropped STL files are used: "${note1.slice(0, 80)}"`);
+    // The card counts the meshes the robot's links draw: the dropped files its URDFs'
+    // <visual> elements name (read here from the files themselves).
+    const visualMeshes = new Set();
+    for (const f of [armFile, handFile]) {
+      for (const v of readFileSync(f, 'utf8').matchAll(/<visual>[\s\S]*?<\/visual>/g)) {
+        for (const m of v[0].matchAll(/filename="([^"]+)"/g)) visualMeshes.add(m[1].split('/').pop());
+      }
+    }
+    const usedExpected = stls.filter((f) => visualMeshes.has(f)).length;
+    check(usedExpected > 0 && new RegExp(`; ${usedExpected} meshes\\.`).test(note1), `the dropped STL files are used: ${usedExpected} of the ${stls.length} dropped are drawn by the links, and the card says "${note1.slice(note1.indexOf(';') + 2)}"`);
     s = await page.evaluate(() => window.graspik.state());
     info = await page.evaluate(() => window.graspik.model);
     const shotU = await page.screenshot();
@@ -483,7 +492,8 @@ async function runBackend(browserName, url) {
     const hand = readUrdf(readFileSync(handFile, 'utf8'));
     const I = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]];
     const armPoses = linkPoses(arm5, values, I);
-    const handBase = mul(armPoses.get('ee_link'), origin([0, 0, 0], [0, Math.PI / 2, 0]));
+    // The mount the form was given: 0,0,95 mm, no rotation (metres here, as URDF).
+    const handBase = mul(armPoses.get('ee_link'), origin([0, 0, 0.095], [0, 0, 0]));
     const cents = meshCentroids(hand, linkPoses(hand, values, handBase), meshDir)
       .map((c) => ({ ...c, px: project(s.camera, s.viewport, c.world) }))
       .filter((c) => c.px && c.px[0] >= 0 && c.px[1] >= 0 && c.px[0] < s.viewport[0] && c.px[1] < s.viewport[1]);
@@ -501,7 +511,10 @@ async function runBackend(browserName, url) {
     // The tips on their targets, then a drag and a re-converge.
     check(s.status === 'found' && s.solution.found && s.collision.note === null && s.collision.colliding.length === 0,
       `its opening grasp is solved without collisions: ${s.status}, ${s.solution && s.solution.iterations} iterations, clearance ${s.solution && s.solution.clearanceMm} mm${s.collision.note ? ` (${s.collision.note})` : ''}`);
-    const kU = 0;
+    // A grasp point on a face the camera sees (one on a face turned away cannot be picked).
+    const eyeU = (() => { const c = s.camera, y = c.yawDeg * Math.PI / 180, p = c.pitchDeg * Math.PI / 180;
+      return c.target.map((v, i) => v + c.distance * [Math.cos(p) * Math.cos(y), Math.cos(p) * Math.sin(y), Math.sin(p)][i]); })();
+    const kU = Math.max(0, s.targets.findIndex((t) => t.normal.reduce((a, n, i) => a + n * (eyeU[i] - t.pos[i]), 0) > 0));
     const beforeU = s.targets[kU];
     const fromU = await page.evaluate((kk) => window.graspik.pointScreen(kk, 0, 0), kU);
     const toU = await page.evaluate((kk) => window.graspik.pointScreen(kk, 12, 8), kU);
