@@ -153,6 +153,37 @@ fn options_reject_what_is_out_of_their_domain_by_name() {
     assert!(o.set_budget_ms(Some(20.0)).is_ok() && o.set_budget_ms(None).is_ok());
     assert!(o.set_epsilon(1e-4).is_ok());
     assert!((o.epsilon() - 1e-4).abs() < 1e-10);
+    // Tiny values that f32 loses or that make 1/L² infinite (the fast solver trapped on
+    // L = 1e-20, the others returned NaN; Number.MIN_VALUE was stored as 0): refused by name,
+    // the lower ends themselves accepted.
+    for v in [1e-20, 1e-30, 1e-45, 5e-324, 9.9e-4] {
+        assert!(
+            message(o.set_weight_l(v).unwrap_err()).contains("weightL"),
+            "L = {v}"
+        );
+    }
+    for v in [5e-324, 1e-45, 9.9e-13] {
+        assert!(
+            message(o.set_epsilon(v).unwrap_err()).contains("epsilon"),
+            "ε = {v}"
+        );
+    }
+    assert!(o.set_weight_l(1e-3).is_ok() && o.set_epsilon(1e-12).is_ok());
+    // At the lower ends every method runs and answers with a finite objective.
+    let model = Model::new();
+    let targets = model
+        .fingertips(&model.mid_configuration_deg())
+        .expect("fingertips of the mid configuration");
+    for method in [SolverMethod::Fast, SolverMethod::Paper, SolverMethod::Dls] {
+        o.set_method(method).unwrap();
+        o.set_max_iterations(200.0).unwrap();
+        let r = model.solve(&targets, &o, None, None).expect("solves");
+        assert!(
+            r.objective().is_finite(),
+            "{method:?}: F = {}",
+            r.objective()
+        );
+    }
 }
 
 #[wasm_bindgen_test]

@@ -315,3 +315,45 @@ graspik_test! {
         assert!(parse_grasp_file("{\"grasps\": [").is_err());
     }
 }
+
+/// L and ε have lower ends: L = 1e-20 made 1/L² infinite (the fast solver trapped in wasm, the
+/// others returned NaN), and an ε below f32's range was stored as 0. Each is refused by name;
+/// at the lower ends every method answers with a finite objective.
+#[test]
+fn tolerances_refuse_values_f32_cannot_carry() {
+    for l in [1e-20f32, 1e-30, 9.9e-4] {
+        let t = Tolerances {
+            weight_l: l,
+            ..Tolerances::default()
+        };
+        let e = t.validate().unwrap_err().to_string();
+        assert!(e.contains("weight_l"), "L = {l}: {e}");
+    }
+    for eps in [1e-45f32, 9.9e-13] {
+        let t = Tolerances {
+            epsilon: eps,
+            ..Tolerances::default()
+        };
+        let e = t.validate().unwrap_err().to_string();
+        assert!(e.contains("epsilon"), "ε = {eps}: {e}");
+    }
+    let low = Tolerances {
+        weight_l: graspik::solver::MIN_WEIGHT_L_MM,
+        epsilon: graspik::solver::MIN_EPSILON,
+        max_iterations: 300,
+        ..Tolerances::default()
+    };
+    low.validate().unwrap();
+    let model = rx90_mai();
+    let grasp = Grasp::from_configuration(&model, &model.mid_configuration());
+    for method in graspik::Method::ALL {
+        let config = method.config(low, LimitMode::Exact);
+        let s = config.solve(&model, &grasp, Start::Sequence).unwrap();
+        assert!(
+            s.objective.is_finite(),
+            "{}: F = {}",
+            method.name(),
+            s.objective
+        );
+    }
+}

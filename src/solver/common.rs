@@ -12,6 +12,11 @@ use crate::kinematics::{HandArm, Pose};
 
 /// The largest L accepted (mm): beyond any robot; larger values only hide position errors.
 pub const MAX_WEIGHT_L_MM: f32 = 1.0e6;
+/// The smallest L accepted (mm): 1/L² must stay finite in f32 (L = 10⁻²⁰ made it infinite and
+/// the objective NaN); a micrometre is far below any fingertip's tolerance.
+pub const MIN_WEIGHT_L_MM: f32 = 1.0e-3;
+/// The smallest ε accepted: f32 keeps it (not rounded to 0), and F converges to it.
+pub const MIN_EPSILON: f32 = 1.0e-12;
 /// The largest ε accepted. F = 1 is already an error of L mm or about 37° per fingertip: a
 /// larger ε would let "found" mean nothing.
 pub const MAX_EPSILON: f32 = 1.0;
@@ -47,25 +52,28 @@ impl Default for Tolerances {
 }
 
 impl Tolerances {
-    /// Checks every value's domain: L in (0, 10⁶] mm, ε in (0, 1], δ in [0, 10³], I_max in
-    /// [1, 10⁸]. The error names the field.
+    /// Checks every value's domain: L in [10⁻³, 10⁶] mm, ε in [10⁻¹², 1], δ in [0, 10³],
+    /// I_max in [1, 10⁸]. The error names the field.
     pub fn validate(&self) -> Result<()> {
         let within = |v: f32, lo_open: bool, lo: f32, hi: f32| {
             v.is_finite() && (if lo_open { v > lo } else { v >= lo }) && v <= hi
         };
-        if !within(self.weight_l, true, 0.0, MAX_WEIGHT_L_MM) {
+        if !within(self.weight_l, false, MIN_WEIGHT_L_MM, MAX_WEIGHT_L_MM) {
             return Err(Error::params(
                 "weight_l",
                 format!(
-                    "L must be a number of mm in (0, {MAX_WEIGHT_L_MM:.0e}], got {}",
+                    "L must be a number of mm in [{MIN_WEIGHT_L_MM:.0e}, {MAX_WEIGHT_L_MM:.0e}], got {}",
                     self.weight_l
                 ),
             ));
         }
-        if !within(self.epsilon, true, 0.0, MAX_EPSILON) {
+        if !within(self.epsilon, false, MIN_EPSILON, MAX_EPSILON) {
             return Err(Error::params(
                 "epsilon",
-                format!("ε must be in (0, {MAX_EPSILON}], got {}", self.epsilon),
+                format!(
+                    "ε must be in [{MIN_EPSILON:.0e}, {MAX_EPSILON}], got {}",
+                    self.epsilon
+                ),
             ));
         }
         if !within(self.delta, false, 0.0, MAX_DELTA) {

@@ -26,7 +26,7 @@ pub use common::system_clock_ms;
 pub use common::{
     finger_errors, judge_collisions, start_configuration, Deadline, Ending, FingerError, IkSolver,
     Solution, Start, Status, Tolerances, DEADLINE_STRIDE, MAX_BUDGET_MS, MAX_DELTA, MAX_EPSILON,
-    MAX_ITERATIONS, MAX_WEIGHT_L_MM,
+    MAX_ITERATIONS, MAX_WEIGHT_L_MM, MIN_EPSILON, MIN_WEIGHT_L_MM,
 };
 pub use dls::{solve_dls, DlsParams, DlsSolver};
 pub use fast::{solve_fast, FastParams, FastSolver};

@@ -196,29 +196,37 @@ impl SolveOptions {
     pub fn weight_l(&self) -> f32 {
         self.tolerances.weight_l
     }
-    /// L (mm), in (0, 1e6].
+    /// L (mm), in [1e-3, 1e6].
     #[wasm_bindgen(setter, js_name = weightL)]
     pub fn set_weight_l(&mut self, v: f64) -> Result<(), JsError> {
         self.tolerances.weight_l = option_number(
             "weightL",
             v,
-            0.0,
-            true,
+            // solver::MIN_WEIGHT_L_MM, as the decimal a user types (its f32 widened is larger).
+            1.0e-3,
+            false,
             f64::from(solver::MAX_WEIGHT_L_MM),
             " of mm",
         )?;
         Ok(())
     }
-    /// ε, in (0, 1].
+    /// ε, in [1e-12, 1].
     #[wasm_bindgen(getter)]
     pub fn epsilon(&self) -> f32 {
         self.tolerances.epsilon
     }
-    /// ε, in (0, 1].
+    /// ε, in [1e-12, 1].
     #[wasm_bindgen(setter)]
     pub fn set_epsilon(&mut self, v: f64) -> Result<(), JsError> {
-        self.tolerances.epsilon =
-            option_number("epsilon", v, 0.0, true, f64::from(solver::MAX_EPSILON), "")?;
+        self.tolerances.epsilon = option_number(
+            "epsilon",
+            v,
+            // solver::MIN_EPSILON, as typed.
+            1.0e-12,
+            false,
+            f64::from(solver::MAX_EPSILON),
+            "",
+        )?;
         Ok(())
     }
     /// δ, in [0, 1000].
