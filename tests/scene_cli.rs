@@ -9,7 +9,7 @@ use serde_json::Value;
 
 #[path = "support/cli.rs"]
 mod cli_support;
-use cli_support::{graspik, lines, scratch_in};
+use cli_support::{graspik, lines, scratch_in, succeed};
 
 fn scratch(name: &str) -> PathBuf {
     scratch_in("scene_cli", name)
@@ -37,7 +37,7 @@ fn solve_in_a_scene_answers_only_clear_grasps_and_check_agrees() {
     let file = graspik::io::parse_grasp_file(&std::fs::read_to_string(&grasps).unwrap()).unwrap();
     let scene_arg = scene.to_str().unwrap();
     for solver in ["fast", "paper", "dls"] {
-        let out = graspik(&[
+        let out = succeed(&[
             "solve",
             "--scene",
             scene_arg,
@@ -49,11 +49,6 @@ fn solve_in_a_scene_answers_only_clear_grasps_and_check_agrees() {
             "3000",
             grasps.to_str().unwrap(),
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
         let answers = lines(&out);
         assert_eq!(answers.len(), 16);
         let answers_file = scratch(&format!("answers-{solver}.jsonl"));
@@ -221,12 +216,7 @@ fn collision_meshes_become_spheres_covering_every_vertex() {
     };
     let path = dir.join("robot.urdf");
     std::fs::write(&path, urdf("finger.stl")).unwrap();
-    let out = graspik(&["model", "--urdf", path.to_str().unwrap(), "--tip-frames"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = succeed(&["model", "--urdf", path.to_str().unwrap(), "--tip-frames"]);
     let json: Value = serde_json::from_slice(&out.stdout).unwrap();
     let tip = json["links"]
         .as_array()
@@ -294,17 +284,12 @@ fn a_grasps_object_is_checked_without_a_scene() {
         serde_json::json!({"grasps": [spec, with]}).to_string(),
     )
     .unwrap();
-    let out = graspik(&[
+    let out = succeed(&[
         "solve",
         "--fast-max-iterations",
         "300",
         file.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let l = lines(&out);
     assert_eq!(l[0]["found"], true);
     assert!(

@@ -3,14 +3,13 @@
 // from the Demo's typed state (degrees and millimetres).
 
 import { plotObjective, plotCurve, plotCompare } from './plots.js';
+import { METHOD_NAME, count } from './transport.js';
 
 const fmt = {
   mm: (v) => (v < 0.01 ? v.toExponential(1) : v.toFixed(v < 10 ? 2 : 1)) + ' mm',
   deg: (v) => (v < 0.01 ? v.toExponential(1) : v.toFixed(2)) + '°',
   f: (v) => (Number.isFinite(v) ? v.toExponential(2) : '–'),
 };
-/** "1 iteration", "2 iterations". */
-const count = (n, word) => `${n} ${word}${n === 1 ? '' : 's'}`;
 const secs = (ms) => (ms < 10 ? `${ms.toFixed(1)} ms` : ms < 1000 ? `${ms.toFixed(0)} ms` : `${(ms / 1000).toFixed(2)} s`);
 
 /**
@@ -176,7 +175,7 @@ export function createPanel($, demo, { showTransient, onModel }) {
       const clear = s.solution.clearanceMm === null ? ' · collisions not checked'
         : ` · collision-free (clearance ${s.solution.clearanceMm.toFixed(1)} mm)`;
       st.innerHTML = `Converged: F = ${fmt.f(s.solution.objective)} &lt; ε${clear}` +
-        `<span class="detail">${s.method === 'paper' ? "the paper's method" : s.method === 'fast' ? 'the fast solver' : 'DLS'}, ` +
+        `<span class="detail">${METHOD_NAME[s.method]}, ` +
         `${s.kind === 'warm' ? 'warm start' : 'from scratch'} · ${count(s.solution.iterations, 'iteration')}, ` +
         `${count(s.solution.retrials, 'retrial')} · ${secs(s.computeMs)} of solver time${replay}</span>`;
     } else if (s.status === 'running') {
@@ -187,7 +186,7 @@ export function createPanel($, demo, { showTransient, onModel }) {
       pill.textContent = 'collides';
       const [l, o] = s.solution.closest || ['a link', 'something'];
       st.innerHTML = `Not found: the answer meets ε but collides, ${l} ${(-s.solution.clearanceMm).toFixed(1)} mm into ${o}.` +
-        `<span class="detail">${s.method === 'paper' ? "the paper's method" : s.method === 'fast' ? 'the fast solver' : 'DLS'} ` +
+        `<span class="detail">${METHOD_NAME[s.method]} ` +
         `${s.method === 'fast' ? 'avoided collisions as it solved but found no clear answer' : 'does not avoid collisions: its answer was checked after it converged'} · ` +
         `${count(s.solution.iterations, 'iteration')}, ${secs(s.computeMs)}${replay}</span>`;
     } else if (s.solution.ended === 'unreachable') {
@@ -198,7 +197,7 @@ export function createPanel($, demo, { showTransient, onModel }) {
     } else {
       pill.textContent = 'not found';
       st.innerHTML = `Not found: no configuration within ε after I<sub>max</sub> = ${s.runMaxIterations} iterations ` +
-        `(${s.method === 'paper' ? "the paper's method" : s.method === 'fast' ? 'the fast solver' : 'DLS'}). ` +
+        `(${METHOD_NAME[s.method]}). ` +
         `<span class="detail">showing the best configuration found (F = ${fmt.f(s.solution.objective)}, ` +
         `${count(s.solution.retrials, 'retrial')}, ${secs(s.computeMs)}) · the targets may be out of reach or beyond the joint limits${replay}</span>`;
     }
@@ -236,11 +235,11 @@ export function createPanel($, demo, { showTransient, onModel }) {
       const k = curveTab - (model.armDof > 0 ? 1 : 0);
       const color = armTab ? model.highlightColor : model.fingerColors[k];
       const empty = s.method === 'paper' || s.frame === 0 ? undefined
-        : `${s.method === 'fast' ? 'the fast solver' : 'DLS'} moves every joint at once: no single-joint curve`;
+        : `${METHOD_NAME[s.method]} moves every joint at once: no single-joint curve`;
       const r = plotCurve($('plot-curve'), m, color, armTab ? 'arm (mean F)' : `finger ${k + 1} (F${k + 1})`, empty);
       if (!m && s.method !== 'paper' && s.frame > 0) {
         $('curve-caption').textContent = `This view belongs to the paper's one-joint method. The run shown is ` +
-          `${s.method === 'fast' ? 'the fast solver' : 'DLS'}, which moves every joint at once (a Levenberg–Marquardt ` +
+          `${METHOD_NAME[s.method]}, which moves every joint at once (a Levenberg–Marquardt ` +
           'step), so there is no single joint and curve to show: solve from scratch with the paper\'s method to see them.';
       } else if (!m) {
         $('curve-caption').textContent = 'The start configuration: no joint moved yet. Step forward to see the first move.';

@@ -5,6 +5,8 @@
 // relative path finds them by file name. Links whose mesh is missing show as the stick figure,
 // said in the card's note, not as an error.
 
+import { count } from './transport.js';
+
 const EXAMPLES = {
   'ur5-allegro': {
     arm: 'robots/ur5/ur5.urdf',
@@ -36,7 +38,6 @@ export function attachRobot($, demo, hooks) {
     const info = demo.modelInfo();
     // The meshes this robot's links use, not every file loaded so far (an earlier robot's).
     const used = demo.usedMeshCount();
-    const count = (n, one, many = `${one}s`) => `${n} ${n === 1 ? one : many}`;
     const meshes = missing.length === 0
       ? (used > 0 ? count(used, 'mesh', 'meshes') : 'no meshes (stick figure)')
       : `${count(missing.length, 'mesh file')} missing, shown as the stick figure: ${missing.map(fileName).join(', ')}`;

@@ -11,6 +11,12 @@ const ICON = {
   end: svg('M3 3v10l7-5zM11 3h2v10h-2z'),
 };
 
+/** How the page names each method in its sentences. */
+export const METHOD_NAME = { paper: "the paper's method", fast: 'the fast solver', dls: 'DLS' };
+
+/** "1 iteration", "2 iterations", "2 meshes" (`many` when the plural is not `one` + s). */
+export const count = (n, one, many = `${one}s`) => `${n} ${n === 1 ? one : many}`;
+
 /** 1st, 2nd, 3rd, 4th, …, 11th, 12th, 13th, 21st. */
 export function ordinal(n) {
   const t = n % 100;
@@ -73,7 +79,7 @@ export function attachTransport($, demo, state) {
       $('scrub-label').textContent = `iteration ${s.shownIteration} / ${s.iterations}` + (s.stride > 1 ? ` (every ${ordinal(s.stride)} kept)` : '');
       $('moved').textContent = s.moves.length ? `moved: ${s.moves.map((m) => m.name.replace(/^finger (\d+) /, 'f$1 ')).join(', ')}`
         : s.frame === 0 ? 'start configuration'
-          : s.method === 'paper' ? '' : `${s.method === 'fast' ? 'the fast solver' : 'DLS'}: every joint at once`;
+          : s.method === 'paper' ? '' : `${METHOD_NAME[s.method]}: every joint at once`;
     },
   };
 }

@@ -115,8 +115,21 @@ impl Collider {
     /// The collider of `model` in `scene`. Every name in `scene.allow` must be a link of the
     /// model or an obstacle (the error names `allow[i]`).
     pub fn new(model: &HandArm, scene: Scene, tolerances: CollisionTolerances) -> Result<Collider> {
+        Collider::with_robot(RobotGeometry::of(model), scene, tolerances)
+    }
+
+    /// This collider's robot in another scene, same tolerances: the robot's geometry (and
+    /// its self-collision pairs, derived at the mid configuration) is not derived again.
+    pub fn in_scene(&self, scene: Scene) -> Result<Collider> {
+        Collider::with_robot(self.robot.clone(), scene, self.tolerances)
+    }
+
+    fn with_robot(
+        robot: RobotGeometry,
+        scene: Scene,
+        tolerances: CollisionTolerances,
+    ) -> Result<Collider> {
         tolerances.validate()?;
-        let robot = RobotGeometry::of(model);
         for (i, [a, b]) in scene.allow.iter().enumerate() {
             for name in [a, b] {
                 let known = robot.bodies.iter().any(|x| &x.link == name)

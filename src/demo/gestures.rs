@@ -143,7 +143,7 @@ impl Demo {
                     let t = (z - ray.origin.z) / ray.dir.z;
                     if t > 0.0 {
                         let c = ray.at(t) - offset;
-                        if self.world.move_obstacle(&self.model, c.x, c.y).is_ok() {
+                        if self.world.move_obstacle(c.x, c.y).is_ok() {
                             self.drag_dirty = self.world.collisions;
                             if self.world.collisions {
                                 let _ = self.solve(RunKind::Warm, now);

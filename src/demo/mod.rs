@@ -373,7 +373,7 @@ impl Demo {
         };
         recording.push(0, solver.joints(), solver.objective(), &[]);
         let done = solver.status() != Status::Running;
-        let solution = done.then(|| judged(model, env.as_ref(), solver.solution()));
+        let solution = done.then(|| answer(model, &solver, env.as_ref()));
         Ok(Run {
             method,
             targets: grasp.targets().to_vec(),
@@ -429,7 +429,7 @@ impl Demo {
 
     /// Replaces the run with a new one of `method` from `start`, played from its beginning.
     fn restart(&mut self, method: Method, start: Start, kind: RunKind, now: f64) -> Result<()> {
-        self.world.follow(&self.model, &self.scene)?;
+        self.world.follow(&self.scene)?;
         self.run = Demo::start_run(
             &self.model,
             &self.scene,
@@ -654,7 +654,7 @@ impl Demo {
 
     /// Moves the obstacle to `(x, y)` on the table (mm); with collisions on, solves again.
     pub fn move_obstacle(&mut self, x: f32, y: f32, now: f64) -> Result<()> {
-        self.world.move_obstacle(&self.model, x, y)?;
+        self.world.move_obstacle(x, y)?;
         self.dirty = true;
         if self.world.collisions {
             self.solve(RunKind::Warm, now)?;
@@ -663,10 +663,12 @@ impl Demo {
     }
 }
 
-/// `sol` judged for collisions in `env` (the solvers that avoid them have already; judging
-/// again gives the same).
-fn judged(model: &HandArm, env: Option<&Environment>, mut sol: Solution) -> Solution {
-    if let Some(env) = env {
+/// The answer of `solver`, judged for collisions in `env` where it was not already: the
+/// paper's run is its plain solver (its moves are recorded), the others come from
+/// [`crate::SolverConfig::solver_in`], which judges (DLS) or avoids (fast) them itself.
+fn answer(model: &HandArm, solver: &RunSolver, env: Option<&Environment>) -> Solution {
+    let mut sol = solver.solution();
+    if let (RunSolver::Paper(_), Some(env)) = (solver, env) {
         judge_collisions(model, env, &mut sol);
     }
     sol

@@ -47,8 +47,8 @@ impl Demo {
     pub(super) fn finish(&mut self, now: f64) {
         if self.run.finished_at.is_none() && self.run.solver.status() != Status::Running {
             self.run.finished_at = Some(now);
-            let sol = self.run.solver.solution();
-            self.run.solution = Some(super::judged(&self.model, self.run.env.as_ref(), sol));
+            let sol = super::answer(&self.model, &self.run.solver, self.run.env.as_ref());
+            self.run.solution = Some(sol);
             self.dirty = true;
         }
     }

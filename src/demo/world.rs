@@ -79,6 +79,17 @@ impl World {
     /// The table under `scene`'s box (its top at the box's bottom, its feet on `floor_z`)
     /// and an obstacle on it beside the box, away from the robot's base; collisions on.
     pub fn around(model: &HandArm, scene: &GraspScene, floor_z: f32) -> Result<World> {
+        World::around_in(model, None, scene, floor_z)
+    }
+
+    /// [`World::around`], the robot's geometry taken from `robot` (a collider of the same
+    /// model) when given instead of derived again.
+    fn around_in(
+        model: &HandArm,
+        robot: Option<&Collider>,
+        scene: &GraspScene,
+        floor_z: f32,
+    ) -> Result<World> {
         let o = &scene.object;
         let top = bottom(o);
         let reach = (o.rot.transpose() * Vec3::X)
@@ -108,7 +119,11 @@ impl World {
             rot: Mat3::IDENTITY,
             half: post_half,
         };
-        let collider = World::collider_of(model, &table, &obstacle)?;
+        let scene = World::scene_of(&table, &obstacle)?;
+        let collider = Arc::new(match robot {
+            Some(c) => c.in_scene(scene)?,
+            None => Collider::new(model, scene, CollisionTolerances::default())?,
+        });
         Ok(World {
             table,
             obstacle,
@@ -118,23 +133,22 @@ impl World {
         })
     }
 
-    fn collider_of(
-        model: &HandArm,
-        table: &BoxObject,
-        obstacle: &BoxObject,
-    ) -> Result<Arc<Collider>> {
-        let scene = Scene {
+    /// The scene of the table and the obstacle.
+    fn scene_of(table: &BoxObject, obstacle: &BoxObject) -> Result<Scene> {
+        Ok(Scene {
             obstacles: vec![
                 box_obstacle(TABLE, table)?,
                 box_obstacle(OBSTACLE, obstacle)?,
             ],
             allow: Vec::new(),
-        };
-        Ok(Arc::new(Collider::new(
-            model,
-            scene,
-            CollisionTolerances::default(),
-        )?))
+        })
+    }
+
+    /// The collider again after the table or the obstacle moved (the robot's geometry kept).
+    fn rescene(&mut self) -> Result<()> {
+        let scene = World::scene_of(&self.table, &self.obstacle)?;
+        self.collider = Arc::new(self.collider.in_scene(scene)?);
+        Ok(())
     }
 
     /// The collider (the robot's geometry, the table and the obstacle).
@@ -164,7 +178,7 @@ impl World {
 
     /// Moves the table's top to the box's bottom (the box stands on it) and keeps the
     /// obstacle standing on the table.
-    pub fn follow(&mut self, model: &HandArm, scene: &GraspScene) -> Result<()> {
+    pub fn follow(&mut self, scene: &GraspScene) -> Result<()> {
         let top = bottom(&scene.object);
         let floor = self.table.center.z - self.table.half.z;
         let floor = floor.min(top - 20.0);
@@ -174,12 +188,11 @@ impl World {
         self.table.center.z = 0.5 * (top + floor);
         self.table.half.z = 0.5 * (top - floor);
         self.obstacle.center.z = top + self.obstacle.half.z;
-        self.collider = World::collider_of(model, &self.table, &self.obstacle)?;
-        Ok(())
+        self.rescene()
     }
 
     /// Puts the obstacle's centre at `(x, y)` (mm), still standing on the table.
-    pub fn move_obstacle(&mut self, model: &HandArm, x: f32, y: f32) -> Result<()> {
+    pub fn move_obstacle(&mut self, x: f32, y: f32) -> Result<()> {
         if !x.is_finite() || !y.is_finite() || x.abs() > 1.0e5 || y.abs() > 1.0e5 {
             return Err(Error::grasp(
                 "obstacle",
@@ -188,8 +201,7 @@ impl World {
         }
         self.obstacle.center.x = x;
         self.obstacle.center.y = y;
-        self.collider = World::collider_of(model, &self.table, &self.obstacle)?;
-        Ok(())
+        self.rescene()
     }
 
     /// What the configuration `frames` collides with, in `env` (this world with the grasped
@@ -256,6 +268,8 @@ pub fn opening_scene(model: &HandArm, floor_z: f32) -> Opening {
     let mid = model.mid_configuration();
     let mut best: Option<(f32, GraspScene, Vec<f32>)> = None;
     let mut solves = 0;
+    // The robot's geometry, derived on the first try and reused by the others.
+    let mut robot: Option<Collider> = None;
     for i in 0..OPENING_TRIES {
         let mut q = mid.clone();
         if i > 0 {
@@ -276,9 +290,12 @@ pub fn opening_scene(model: &HandArm, floor_z: f32) -> Opening {
         if !apart || bottom(&scene.object) < floor_z + 10.0 {
             continue;
         }
-        let Ok(world) = World::around(model, &scene, floor_z) else {
+        let Ok(world) = World::around_in(model, robot.as_ref(), &scene, floor_z) else {
             continue;
         };
+        if robot.is_none() {
+            robot = Some(Collider::clone(&world.collider));
+        }
         let Ok(env) = world.environment(&scene) else {
             continue;
         };

@@ -10,7 +10,7 @@ use glam::{Mat3, Vec3};
 use serde_json::json;
 
 use super::{random_configuration, virtual_joints_to_mid};
-use crate::collision::{Collider, Environment, Obstacle, Other, Scene};
+use crate::collision::{Collider, CollisionTolerances, Environment, Obstacle, Other, Scene};
 use crate::grasp::Grasp;
 use crate::kinematics::{FrameRef, HandArm, Pose};
 use crate::solver::sampling::SplitMix64;
@@ -55,6 +55,25 @@ pub fn table_scene(model: &HandArm, table_z: f32) -> Scene {
         "allow": allow,
     }))
     .expect("a table scene is valid")
+}
+
+/// The box experiment's test set: the collider of `model` in the table scene at `table_z`
+/// (mm) with `tolerances`, and `n` box grasps drawn with `seed` in it ([`box_grasps`]): what
+/// `graspik validate --boxes`, `graspik bench --boxes` and the wasm bench all solve.
+pub fn box_test_set(
+    model: &HandArm,
+    table_z: f32,
+    tolerances: CollisionTolerances,
+    seed: u64,
+    n: usize,
+) -> crate::Result<(Arc<Collider>, Vec<BoxGrasp>)> {
+    let collider = Arc::new(Collider::new(
+        model,
+        table_scene(model, table_z),
+        tolerances,
+    )?);
+    let made = box_grasps(model, &collider, table_z, seed, n);
+    Ok((collider, made))
 }
 
 /// `n` box grasps drawn with `seed` in `collider`'s scene (a table at `table_z`, mm): see the

@@ -10,7 +10,7 @@ use crate::kinematics::{orthonormalize, HandArm, Pose};
 use crate::solver::sampling::SplitMix64;
 
 mod boxes;
-pub use boxes::{box_grasps, table_scene, BoxGrasp, BOX_SOURCE_CLEARANCE_MM};
+pub use boxes::{box_grasps, box_test_set, table_scene, BoxGrasp, BOX_SOURCE_CLEARANCE_MM};
 
 /// Uniform random joint values inside the limits (radians).
 #[must_use]

@@ -14,6 +14,18 @@ pub fn graspik(args: &[&str]) -> Output {
         .expect("the graspik binary runs")
 }
 
+/// Runs the `graspik` binary with `args`, which must succeed (the panic shows its stderr).
+pub fn succeed(args: &[&str]) -> Output {
+    let out = graspik(args);
+    assert!(
+        out.status.success(),
+        "graspik {}: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// A path in the test target's scratch folder `dir`.
 pub fn scratch_in(dir: &str, name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(dir);

@@ -33,23 +33,22 @@ pub fn bench_solves(n: u32, seed: u64, solver: &str) -> Result<String, JsError> 
 /// as [`bench_solves`].
 #[wasm_bindgen(js_name = benchBoxSolves)]
 pub fn bench_box_solves(n: u32, seed: u64, solver: &str) -> Result<String, JsError> {
-    use graspik::collision::{Collider, CollisionTolerances};
-    use graspik::experiment::{box_grasps, table_scene};
+    use graspik::collision::CollisionTolerances;
+    use graspik::experiment::box_test_set;
     let method = Method::parse(solver).map_err(|e| JsError::new(&e.to_string()))?;
     if n == 0 {
         return Err(JsError::new("n must be at least 1"));
     }
     let model = rx90_mai();
     let table_z = -(graspik::kinematics::RX90_SHOULDER_HEIGHT_MM as f32);
-    let collider = std::sync::Arc::new(
-        Collider::new(
-            &model,
-            table_scene(&model, table_z),
-            CollisionTolerances::default(),
-        )
-        .map_err(|e| JsError::new(&e.to_string()))?,
-    );
-    let cases = box_grasps(&model, &collider, table_z, seed, n as usize);
+    let (collider, cases) = box_test_set(
+        &model,
+        table_z,
+        CollisionTolerances::default(),
+        seed,
+        n as usize,
+    )
+    .map_err(|e| JsError::new(&e.to_string()))?;
     if cases.len() < n as usize {
         return Err(JsError::new("fewer box grasps than asked for"));
     }

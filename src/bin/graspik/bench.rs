@@ -4,10 +4,8 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
-use std::sync::Arc;
-
 use clap::Args;
-use graspik::collision::{Collider, CollisionTolerances};
+use graspik::collision::CollisionTolerances;
 use graspik::{experiment, Start};
 
 use crate::cli::{load_model_within, runners, Failure, LimitsArg, SolveOptions, SolverArg};
@@ -43,12 +41,14 @@ pub fn bench(a: &BenchArgs) -> Result<ExitCode, Failure> {
     let runners = runners(&a.opts, a.solver, a.limits)?;
     let (cases, collider) = if a.boxes {
         let table_z = crate::boxes::default_table_z(&a.opts.model);
-        let scene = experiment::table_scene(&model, table_z);
-        let collider = Arc::new(
-            Collider::new(&model, scene, CollisionTolerances::default())
-                .map_err(|e| e.to_string())?,
-        );
-        let made = experiment::box_grasps(&model, &collider, table_z, a.seed, a.n as usize);
+        let (collider, made) = experiment::box_test_set(
+            &model,
+            table_z,
+            CollisionTolerances::default(),
+            a.seed,
+            a.n as usize,
+        )
+        .map_err(|e| e.to_string())?;
         if made.len() < a.n as usize {
             return Err(format!(
                 "only {} box grasps could be made for this model",

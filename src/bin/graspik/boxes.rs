@@ -9,7 +9,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use graspik::collision::{Collider, CollisionTolerances, Environment};
-use graspik::experiment::{box_grasps, table_scene};
+use graspik::experiment::box_test_set;
 use graspik::{HandArm, Solution, Start};
 use rayon::prelude::*;
 
@@ -80,9 +80,8 @@ pub fn run(
     tolerances: CollisionTolerances,
     threads: usize,
 ) -> Result<ExitCode, Failure> {
-    let scene = table_scene(model, table_z);
-    let collider = Arc::new(Collider::new(model, scene, tolerances).map_err(|e| e.to_string())?);
-    let made = box_grasps(model, &collider, table_z, seed, n as usize);
+    let (collider, made) =
+        box_test_set(model, table_z, tolerances, seed, n as usize).map_err(|e| e.to_string())?;
     if made.is_empty() {
         return Err(format!(
             "no box grasp could be made for this model in {} draws: it needs two fingers or more, \
