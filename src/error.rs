@@ -199,5 +199,49 @@ impl fmt::Display for Error {
 
 impl std::error::Error for Error {}
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_values_are_echoed_short() {
+        assert_eq!(shown(12.5), "12.5");
+        assert_eq!(shown(1e300), "1e300");
+        assert_eq!(shown(-1.0e-300), "-1e-300");
+        assert!(shown(f64::MIN_POSITIVE).len() < 30);
+        assert_eq!(echo("short"), "short");
+        let long = "1 ".repeat(1_000_000);
+        let e = echo(&long);
+        assert!(e.len() < 80 && e.ends_with("(2000000 characters)"), "{e}");
+        assert_eq!(
+            echo(&"é".repeat(41)),
+            format!("{}… (41 characters)", "é".repeat(40))
+        );
+    }
+}
+
+/// The most characters of a value an error message repeats.
+pub(crate) const ECHO_CHARS: usize = 40;
+
+/// `text` as an error message repeats it: at most [`ECHO_CHARS`] characters, then how long
+/// it was.
+pub(crate) fn echo(text: &str) -> String {
+    match text.char_indices().nth(ECHO_CHARS) {
+        None => text.to_string(),
+        Some((end, _)) => format!("{}… ({} characters)", &text[..end], text.chars().count()),
+    }
+}
+
+/// A number as an error message shows it: plain when short (`12.5`, `-0.001`), else in
+/// exponent form (`1e300`, `1.2345678901234567e-9`), never hundreds of digits.
+pub(crate) fn shown(v: f64) -> String {
+    let plain = v.to_string();
+    if plain.len() <= 24 {
+        plain
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// Shorthand for results of this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -16,9 +16,11 @@ pub const ROTATION_TOLERANCE: f32 = 1e-3;
 /// rounding: it is kept as it is.
 const EXACT_ROTATION: f32 = 1e-6;
 
-/// The largest coordinate accepted for a target (mm): a kilometre, far beyond any robot, and
-/// small enough that squared distances stay finite in `f32`.
-pub const MAX_POSITION_MM: f32 = 1.0e6;
+/// The largest coordinate accepted for a target (mm): 100 m, far beyond any robot. `f32`'s
+/// step there is 0.008 mm, so forward kinematics stays well inside the default tolerance
+/// (at 10⁶ mm a step of 0.06 mm let a "found" answer sit 0.4 mm from its target). Models are
+/// held to it too: every position a model can reach lies within it ([`crate::HandArm`]).
+pub const MAX_POSITION_MM: f32 = 1.0e5;
 
 /// The desired fingertip frames, one per finger, in the base frame (mm).
 #[derive(Clone, Debug, PartialEq)]

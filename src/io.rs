@@ -78,14 +78,20 @@ impl GraspSpec {
             let mut pos = [0.0f32; 3];
             for (i, &v) in f.position.iter().enumerate() {
                 pos[i] = within(v, f64::from(MAX_POSITION_MM)).map_err(|why| {
-                    Error::grasp(at(&format!("position[{i}]")), format!("{v} {why} of mm"))
+                    Error::grasp(
+                        at(&format!("position[{i}]")),
+                        format!("{} {why} of mm", crate::error::shown(v)),
+                    )
                 })?;
             }
             let mut rows = [[0.0f32; 3]; 3];
             for (i, row) in f.rotation.iter().enumerate() {
                 for (j, &v) in row.iter().enumerate() {
                     rows[i][j] = within(v, 2.0).map_err(|why| {
-                        Error::grasp(at(&format!("rotation[{i}][{j}]")), format!("{v} {why}"))
+                        Error::grasp(
+                            at(&format!("rotation[{i}][{j}]")),
+                            format!("{} {why}", crate::error::shown(v)),
+                        )
                     })?;
                 }
             }
@@ -206,7 +212,10 @@ fn numbers<const N: usize>(
             };
             Error::grasp(
                 format!("{at}[{i}]"),
-                format!("expected a number{unit}, got {x}"),
+                format!(
+                    "expected a number{unit}, got {}",
+                    crate::json::kind(Some(x))
+                ),
             )
         })?;
     }

@@ -87,7 +87,7 @@ pub fn kind(v: Option<&Value>) -> String {
         None => "nothing".into(),
         Some(Value::Array(a)) => format!("an array of {}", a.len()),
         Some(Value::Object(_)) => "an object".into(),
-        Some(other) => other.to_string(),
+        Some(other) => crate::error::echo(&other.to_string()),
     }
 }
 

@@ -222,3 +222,88 @@ graspik_test! {
         assert!(e.to_string().contains("finger 1 θ13"), "{e}");
     }
 }
+
+/// The RX90 + MA-I with every length multiplied by `s` (its collision geometry left out).
+fn scaled_rx90(s: f64) -> HandArm {
+    let mut v = serde_json::to_value(rx90_mai_spec()).unwrap();
+    let scale = |row: &mut serde_json::Value| {
+        for key in ["a", "d"] {
+            row[key] = (row[key].as_f64().unwrap() * s).into();
+        }
+    };
+    v["arm"].as_array_mut().unwrap().iter_mut().for_each(scale);
+    for f in v["fingers"].as_array_mut().unwrap() {
+        scale(&mut f["wrist"]);
+        f["joints"]
+            .as_array_mut()
+            .unwrap()
+            .iter_mut()
+            .for_each(scale);
+    }
+    v.as_object_mut().unwrap().remove("collision");
+    HandArm::from_json(&v.to_string()).unwrap()
+}
+
+/// F of eq. (13)–(14), averaged over the fingers, from the independent f64 matrices.
+fn reference_objective(model: &HandArm, q: &[f32], grasp: &graspik::Grasp, l: f64) -> f64 {
+    let mut f = 0.0;
+    for (k, g) in grasp.targets().iter().enumerate() {
+        let t = reference_fingertip(model, q, k);
+        let mut trace = 0.0;
+        let mut d2 = 0.0;
+        for i in 0..3 {
+            for j in 0..3 {
+                trace += t[i][j] * f64::from(g.rot.col(j)[i]);
+            }
+            d2 += (t[i][3] - f64::from(g.pos[i])).powi(2);
+        }
+        f += std::f64::consts::PI.powi(2) / 4.0 * (3.0 - trace) + d2 / (l * l);
+    }
+    f / grasp.targets().len() as f64
+}
+
+/// How far above ε (as a multiple of it) the f64 F of the fast solver's found answers goes,
+/// on 20 grasps of the RX90 + MA-I scaled by `s`; and how many were found.
+fn worst_f64_objective(s: f64) -> (usize, f64) {
+    let model = scaled_rx90(s);
+    let config = graspik::SolverConfig::Fast(Default::default());
+    let tol = config.tolerances();
+    let mut rng = SplitMix64::new(11);
+    let (mut found, mut worst) = (0, 0.0f64);
+    for _ in 0..20 {
+        let q = random_configuration(&model, &mut rng);
+        let grasp = graspik::Grasp::from_configuration(&model, &q);
+        let sol = config
+            .solve(&model, &grasp, graspik::Start::Sequence)
+            .unwrap();
+        if sol.found {
+            found += 1;
+            let f = reference_objective(&model, &sol.joints, &grasp, f64::from(tol.weight_l));
+            worst = worst.max(f / f64::from(tol.epsilon));
+        }
+    }
+    (found, worst)
+}
+
+graspik_test! {
+    fn found_answers_meet_epsilon_by_f64_fk_to_a_few_percent_up_to_the_coordinate_range() {
+        // "Found" is F < ε in f32, the arithmetic the solvers run in. An independent f64
+        // evaluation of the same joints agrees to f32's rounding: at the RX90's own scale every
+        // found answer meets ε (0.97 ε at worst); scaled ×60, the fingertips ~90 m out, near the accepted ±10⁵ mm where
+        // f32's step is 0.008 mm, to 10 % (at ±10⁶ mm it was 2.2 ε: the range was tightened).
+        let model = scaled_rx90(60.0);
+        let far = (0..200)
+            .map(|i| {
+                let q = random_configuration(&model, &mut SplitMix64::new(i));
+                model.fingertips(&q).iter().map(|t| t.pos.abs().max_element()).fold(0.0, f32::max)
+            })
+            .fold(0.0, f32::max);
+        assert!(far > 5.0e4, "the scaled model only reaches {far} mm");
+        for (s, bound) in [(1.0, 1.0), (60.0, 1.10)] {
+            let (found, worst) = worst_f64_objective(s);
+            println!("×{s}: {found}/20 found; worst f64 F = {worst:.4} ε");
+            assert!(found >= 15, "×{s}: {found}/20 found");
+            assert!(worst < bound, "×{s}: a found answer has F = {worst} ε by f64 FK");
+        }
+    }
+}

@@ -52,7 +52,10 @@ impl CollisionTolerances {
             if !(v.is_finite() && (0.0..=MAX_COLLISION_MM).contains(&v)) {
                 return Err(Error::params(
                     name,
-                    format!("must be a number of mm in [0, {MAX_COLLISION_MM}], got {v}"),
+                    format!(
+                        "must be a number of mm in [0, {MAX_COLLISION_MM}], got {}",
+                        crate::error::shown(f64::from(v))
+                    ),
                 ));
             }
         }

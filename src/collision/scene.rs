@@ -22,7 +22,7 @@ use crate::json::{kind, parse_strict};
 use crate::kinematics::{align_z, Pose};
 
 /// The largest coordinate or size accepted in a scene (mm), as for grasps.
-pub const MAX_SCENE_MM: f64 = 1.0e6;
+pub const MAX_SCENE_MM: f64 = 1.0e5;
 /// The most obstacles a scene may have.
 pub const MAX_OBSTACLES: usize = 10_000;
 
@@ -256,7 +256,10 @@ impl Obstacle {
                     if *v <= 0.0 {
                         return Err(Error::scene(
                             format!("{at}.size_mm[{i}]"),
-                            format!("must be a positive number of mm, got {v}"),
+                            format!(
+                                "must be a positive number of mm, got {}",
+                                crate::error::shown(*v)
+                            ),
                         ));
                     }
                 }
@@ -366,7 +369,10 @@ fn positive(v: Option<&Value>, at: &str) -> Result<f64> {
     if x <= 0.0 {
         return Err(Error::scene(
             at,
-            format!("must be a positive number of mm, got {x}"),
+            format!(
+                "must be a positive number of mm, got {}",
+                crate::error::shown(x)
+            ),
         ));
     }
     Ok(x)

@@ -147,7 +147,9 @@ pub const FINGER_SHIFT_MM: f32 = 1000.0;
 pub const ARM_SHIFT_MM: f32 = 5000.0;
 
 /// `n` grasps of each kind of [`Unreachable`], built from reachable grasps drawn with `seed`
-/// (only [`Unreachable::OutOfReach`] for a one-finger model).
+/// (only [`Unreachable::OutOfReach`] for a one-finger model). A moved grasp that would leave
+/// the accepted coordinates (±[`crate::grasp::MAX_POSITION_MM`], a model reaching near them)
+/// is left out: fewer than `n` of that kind then.
 #[must_use]
 pub fn unreachable_grasps(model: &HandArm, seed: u64, n: usize) -> Vec<(Unreachable, Grasp)> {
     let mut rng = SplitMix64::new(seed);
@@ -173,7 +175,7 @@ pub fn unreachable_grasps(model: &HandArm, seed: u64, n: usize) -> Vec<(Unreacha
         if tips.len() > 1 {
             let mut moved = tips.clone();
             moved[k].pos = centroid + away * FINGER_SHIFT_MM;
-            out.push((Unreachable::FingerMoved, grasp_of(moved)));
+            out.extend(grasp_of(moved).map(|g| (Unreachable::FingerMoved, g)));
         }
 
         // The whole grasp moved away from the base, in the direction of its centroid.
@@ -183,19 +185,20 @@ pub fn unreachable_grasps(model: &HandArm, seed: u64, n: usize) -> Vec<(Unreacha
             .iter()
             .map(|t| Pose::new(t.rot, t.pos + dir * ARM_SHIFT_MM))
             .collect();
-        out.push((Unreachable::OutOfReach, grasp_of(moved)));
+        out.extend(grasp_of(moved).map(|g| (Unreachable::OutOfReach, g)));
     }
     out
 }
 
 /// The grasp of frames made by forward kinematics, their rotations orthonormalised first (so
-/// that the test set is the same whatever `Grasp::new` keeps of a near-exact rotation).
-fn grasp_of(targets: Vec<Pose>) -> Grasp {
+/// that the test set is the same whatever `Grasp::new` keeps of a near-exact rotation); `None`
+/// if they leave the accepted coordinates.
+fn grasp_of(targets: Vec<Pose>) -> Option<Grasp> {
     let targets = targets
         .into_iter()
         .map(|t| Pose::new(orthonormalize(t.rot), t.pos))
         .collect();
-    Grasp::new(targets).expect("frames made by forward kinematics are valid targets")
+    Grasp::new(targets).ok()
 }
 
 #[cfg(test)]

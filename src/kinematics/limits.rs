@@ -1,6 +1,6 @@
 //! The bounds every model is checked against, and the checked conversion of a JSON number.
 
-use crate::error::{Error, Result};
+use crate::error::{shown, Error, Result};
 
 /// The most joints a model may have in all, and per chain: bounds on the work of one
 /// iteration (DLS solves a dof × dof system).
@@ -10,7 +10,8 @@ pub const MAX_FINGERS: usize = 32;
 /// See [`MAX_DOF`].
 pub const MAX_CHAIN_JOINTS: usize = 64;
 
-pub(crate) const MAX_LENGTH_MM: f64 = 1.0e6;
+/// The largest length a model may give (mm), as for grasps ([`crate::grasp::MAX_POSITION_MM`]).
+pub(crate) const MAX_LENGTH_MM: f64 = 1.0e5;
 pub(crate) const MAX_ANGLE_DEG: f64 = 7200.0;
 
 pub(crate) fn num(v: f64, at: &str, limit: f64) -> Result<f32> {
@@ -20,7 +21,11 @@ pub(crate) fn num(v: f64, at: &str, limit: f64) -> Result<f32> {
     if v.abs() > limit {
         return Err(Error::model(
             at,
-            format!("{v} is out of the accepted range ±{limit}"),
+            format!(
+                "{} is out of the accepted range ±{}",
+                shown(v),
+                shown(limit)
+            ),
         ));
     }
     Ok(v as f32)
@@ -32,7 +37,7 @@ pub(crate) fn range(min: f64, max: f64, at: &str) -> Result<(f32, f32)> {
     if min > max {
         return Err(Error::model(
             format!("{at}.min"),
-            format!("min {min}° is greater than max {max}°"),
+            format!("min {}° is greater than max {}°", shown(min), shown(max)),
         ));
     }
     Ok((lo.to_radians(), hi.to_radians()))

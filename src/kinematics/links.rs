@@ -252,7 +252,8 @@ pub fn check_link_radius(radius: f64) -> Result<()> {
         Err(Error::params(
             "link_radius",
             format!(
-                "the link radius must be a number of mm in (0, {MAX_SHAPE_MM:.0e}], got {radius}"
+                "the link radius must be a number of mm in (0, {MAX_SHAPE_MM:.0e}], got {}",
+                crate::error::shown(radius)
             ),
         ))
     }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::limits::{num, MAX_ANGLE_DEG, MAX_LENGTH_MM};
 use super::pose::Pose;
-use crate::error::{Error, Result};
+use crate::error::{shown, Error, Result};
 
 /// How a joint moves along the z axis of its frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -529,7 +529,7 @@ impl ShapeSpec {
             } else {
                 Err(Error::model(
                     format!("{at}.{field}"),
-                    format!("must be a positive number of mm, got {v}"),
+                    format!("must be a positive number of mm, got {}", shown(v)),
                 ))
             }
         };
@@ -551,7 +551,7 @@ impl ShapeSpec {
                 if *length < 0.0 {
                     return Err(Error::model(
                         format!("{at}.capsule.length"),
-                        format!("must be a number of mm ≥ 0, got {length}"),
+                        format!("must be a number of mm ≥ 0, got {}", shown(*length)),
                     ));
                 }
                 Ok(())
@@ -637,7 +637,10 @@ impl DhCollisionSpec {
             } else {
                 Err(Error::model(
                     at,
-                    format!("a radius must be a number of mm in (0, {MAX_SHAPE_MM:.0e}], got {v}"),
+                    format!(
+                        "a radius must be a number of mm in (0, {MAX_SHAPE_MM:.0e}], got {}",
+                        shown(v)
+                    ),
                 ))
             }
         };
@@ -649,7 +652,10 @@ impl DhCollisionSpec {
             if !(h.is_finite() && (0.0..=MAX_SHAPE_MM).contains(&h)) {
                 return Err(Error::model(
                     "collision.base_height_mm",
-                    format!("must be a number of mm in [0, {MAX_SHAPE_MM:.0e}], got {h}"),
+                    format!(
+                        "must be a number of mm in [0, {MAX_SHAPE_MM:.0e}], got {}",
+                        shown(h)
+                    ),
                 ));
             }
         }

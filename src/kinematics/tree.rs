@@ -47,16 +47,37 @@ fn require_shape(v: &serde_json::Value) -> Result<()> {
     Ok(())
 }
 
-/// Parses the general form from a strict JSON value.
-pub(crate) fn from_value(v: serde_json::Value) -> Result<HandArm> {
+/// Parses the general form from `text`, already read as the strict JSON value `v`.
+pub(crate) fn from_value(v: serde_json::Value, text: &str) -> Result<HandArm> {
     require_shape(&v)?;
-    let spec: TreeSpec = serde_json::from_value(v).map_err(|e| Error::Json {
-        at: String::new(),
-        reason: format!(
-            "{e} (a DH model has a \"wrist\"; a general model has joints with \"axis\")"
-        ),
-    })?;
+    let spec: TreeSpec = typed(
+        text,
+        " (a DH model has a \"wrist\"; a general model has joints with \"axis\")",
+    )?;
     spec.build()
+}
+
+/// `text` read as `T`; an error names the field's path and its line and column
+/// (`arm[2].alpha at line 7 column 18: invalid type: string "1", expected f64`).
+fn typed<T: serde::de::DeserializeOwned>(text: &str, hint: &str) -> Result<T> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let place = format!("line {} column {}", inner.line(), inner.column());
+        let message = inner.to_string();
+        let reason = message
+            .strip_suffix(&format!(" at {place}"))
+            .unwrap_or(&message);
+        Error::Json {
+            at: if path == "." {
+                place
+            } else {
+                format!("{path} ({place})")
+            },
+            reason: format!("{reason}{hint}"),
+        }
+    })
 }
 
 /// A checked joint: its axis (unit), origin, kind and range (radians or mm).
@@ -197,7 +218,10 @@ impl TreeSpec {
                     if r <= 0.0 {
                         return Err(Error::model(
                             format!("{at}.contact.sphere.radius"),
-                            format!("a contact sphere needs a positive radius, got {radius}"),
+                            format!(
+                                "a contact sphere needs a positive radius, got {}",
+                                crate::error::shown(radius)
+                            ),
                         ));
                     }
                     Contact::Sphere { radius: r }
@@ -254,14 +278,15 @@ impl TreeSpec {
         }
         let sizes: Vec<usize> = fingers.iter().map(|f: &Finger| f.joints.len()).collect();
         check_links(&self.links, &sizes, a)?;
-        Ok(HandArm::assemble(Parts {
+        HandArm::assemble(Parts {
             name: self.name.clone(),
             base: frame0.to_pose(),
             arm,
             fingers,
             names,
             spec: ModelSpec::Tree(self.clone()),
-        }))
+        })
+        .within_reach()
     }
 }
 
@@ -273,13 +298,10 @@ impl HandArm {
     pub fn from_json(text: &str) -> Result<HandArm> {
         let v = crate::json::parse_strict(text)?;
         if v.get("wrist").is_none() && v.is_object() {
-            return from_value(v);
+            return from_value(v, text);
         }
         require_dh_shape(&v)?;
-        let spec: HandArmSpec = serde_json::from_value(v).map_err(|e| Error::Json {
-            at: String::new(),
-            reason: e.to_string(),
-        })?;
+        let spec: HandArmSpec = typed(text, "")?;
         spec.build()
     }
 }
@@ -431,13 +453,14 @@ impl HandArmSpec {
         if let Some(c) = &self.collision {
             c.check()?;
         }
-        Ok(HandArm::assemble(Parts {
+        HandArm::assemble(Parts {
             name: self.name.clone(),
             base: Pose::IDENTITY,
             arm,
             fingers,
             names,
             spec: ModelSpec::Dh(self.clone()),
-        }))
+        })
+        .within_reach()
     }
 }

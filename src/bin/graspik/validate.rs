@@ -617,12 +617,18 @@ fn unreachable(
         .zip(&per)
         .map(|(r, rec)| Summary::of(r.label(), rec))
         .collect();
+    let of_kind = |k: experiment::Unreachable| cases.iter().filter(|(c, _)| *c == k).count();
     crate::outln!(
-        "graspik validate --unreachable: {} grasps, {} of each kind: one fingertip moved {} mm \
-         from the others' centroid; the whole grasp moved {} mm away from the base; seed {}\n",
+        "graspik validate --unreachable: {} grasps ({} asked of each kind; a moved grasp that \
+         would leave the accepted ±{:.0e} mm is left out): {} with one fingertip moved {} mm \
+         from the others' centroid; {} with the whole grasp moved {} mm away from the base; \
+         seed {}\n",
         cases.len(),
         a.unreachable_n,
+        graspik::grasp::MAX_POSITION_MM,
+        of_kind(experiment::Unreachable::FingerMoved),
         experiment::FINGER_SHIFT_MM,
+        of_kind(experiment::Unreachable::OutOfReach),
         experiment::ARM_SHIFT_MM,
         a.seed
     )?;

@@ -5,7 +5,7 @@ use std::collections::HashMap;
 
 use glam::DVec3;
 
-use crate::error::{Error, Result};
+use crate::error::{shown, Error, Result};
 use crate::kinematics::spec::{
     CollisionSpec, GeometrySpec, JointKind, OriginSpec, Rigid, ShapeSpec, VisualSpec,
 };
@@ -49,6 +49,7 @@ pub(super) fn origin_of(p: &urdf_rs::Pose) -> Rigid {
 }
 
 pub(super) fn parse(text: &str) -> Result<Robot> {
+    super::xml::check(text)?;
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| Error::urdf("robot", format!("cannot read the URDF: {e}")))?;
     // Named colours: the robot's materials and those defined inside a link's visual, which
@@ -225,13 +226,20 @@ pub(super) fn check_limit(at: &str, lower: f64, upper: f64) -> Result<()> {
     if !(lower.is_finite() && upper.is_finite()) || lower > upper {
         return Err(Error::urdf(
             at,
-            format!("its <limit> lower {lower} is not ≤ upper {upper}"),
+            format!(
+                "its <limit> lower {} is not ≤ upper {}",
+                shown(lower),
+                shown(upper)
+            ),
         ));
     }
     if lower == upper {
         return Err(Error::urdf(
             at,
-            format!("its <limit> gives no range (lower = upper = {lower}; a missing <limit> reads as 0)"),
+            format!(
+                "its <limit> gives no range (lower = upper = {}; a missing <limit> reads as 0)",
+                shown(lower)
+            ),
         ));
     }
     Ok(())
