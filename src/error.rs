@@ -199,27 +199,6 @@ impl fmt::Display for Error {
 
 impl std::error::Error for Error {}
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn long_values_are_echoed_short() {
-        assert_eq!(shown(12.5), "12.5");
-        assert_eq!(shown(1e300), "1e300");
-        assert_eq!(shown(-1.0e-300), "-1e-300");
-        assert!(shown(f64::MIN_POSITIVE).len() < 30);
-        assert_eq!(echo("short"), "short");
-        let long = "1 ".repeat(1_000_000);
-        let e = echo(&long);
-        assert!(e.len() < 80 && e.ends_with("(2000000 characters)"), "{e}");
-        assert_eq!(
-            echo(&"é".repeat(41)),
-            format!("{}… (41 characters)", "é".repeat(40))
-        );
-    }
-}
-
 /// The most characters of a value an error message repeats.
 pub(crate) const ECHO_CHARS: usize = 40;
 
@@ -245,3 +224,24 @@ pub(crate) fn shown(v: f64) -> String {
 
 /// Shorthand for results of this crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_values_are_echoed_short() {
+        assert_eq!(shown(12.5), "12.5");
+        assert_eq!(shown(1e300), "1e300");
+        assert_eq!(shown(-1.0e-300), "-1e-300");
+        assert!(shown(f64::MIN_POSITIVE).len() < 30);
+        assert_eq!(echo("short"), "short");
+        let long = "1 ".repeat(1_000_000);
+        let e = echo(&long);
+        assert!(e.len() < 80 && e.ends_with("(2000000 characters)"), "{e}");
+        assert_eq!(
+            echo(&"é".repeat(41)),
+            format!("{}… (41 characters)", "é".repeat(40))
+        );
+    }
+}

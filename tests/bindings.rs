@@ -3,12 +3,12 @@
 #![cfg(all(target_arch = "wasm32", feature = "wasm"))]
 
 use graspik::wasm::{Model, SolveOptions, SolveStatus, SolverMethod};
-use wasm_bindgen::JsValue;
+use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test;
 
 /// The distance (mm) from each fingertip of `joints_deg` to its target, through the JS API.
 fn fingertip_offsets(model: &Model, joints_deg: &[f32], targets: &[f32]) -> Vec<f32> {
-    let back = model.fingertips(joints_deg).unwrap();
+    let back = model.fingertips(floats(joints_deg)).unwrap();
     (0..model.finger_count())
         .map(|k| {
             (0..3)
@@ -19,9 +19,13 @@ fn fingertip_offsets(model: &Model, joints_deg: &[f32], targets: &[f32]) -> Vec<
         .collect()
 }
 
-fn message(e: wasm_bindgen::JsError) -> String {
-    let v: JsValue = e.into();
-    js_sys::Error::from(v).message().into()
+fn message(e: impl Into<JsValue>) -> String {
+    js_sys::Error::from(e.into()).message().into()
+}
+
+/// Floats as JavaScript passes them (a `Float32Array`).
+fn floats(v: &[f32]) -> JsValue {
+    js_sys::Float32Array::from(v).into()
 }
 
 #[wasm_bindgen_test]
@@ -29,10 +33,10 @@ fn solve_through_the_js_api_round_trips() {
     let model = Model::new();
     assert_eq!(model.dof(), 34);
     let q = model.mid_configuration_deg();
-    let targets = model.fingertips(&q).unwrap();
+    let targets = model.fingertips(floats(&q)).unwrap();
     assert_eq!(targets.len(), 48);
     let r = model
-        .solve(&targets, &SolveOptions::new(), None, None)
+        .solve(floats(&targets), &SolveOptions::new(), None, None)
         .unwrap();
     assert!(r.found());
     // FK of the answer, through the same API, reaches the targets.
@@ -48,13 +52,17 @@ fn solve_through_the_js_api_round_trips() {
 #[wasm_bindgen_test]
 fn stepping_through_the_js_api_matches_solve() {
     let model = Model::new();
-    let targets = model.fingertips(&model.mid_configuration_deg()).unwrap();
+    let targets = model
+        .fingertips(floats(&model.mid_configuration_deg()))
+        .unwrap();
     let mut paper = SolveOptions::new();
-    paper.set_method(SolverMethod::Paper).unwrap();
-    let whole = model.solve(&targets, &paper, None, None).unwrap();
-    let mut s = model.stepper(&targets, &paper, None).unwrap();
+    paper
+        .set_method(JsValue::from(SolverMethod::Paper))
+        .unwrap();
+    let whole = model.solve(floats(&targets), &paper, None, None).unwrap();
+    let mut s = model.stepper(floats(&targets), &paper, None).unwrap();
     assert!(s.last_step().unwrap().is_none(), "no step before the first");
-    while s.step(7) == SolveStatus::Running {}
+    while s.step(JsValue::from(7)).unwrap() == SolveStatus::Running {}
     assert_eq!(
         s.status(),
         if whole.found() {
@@ -87,13 +95,15 @@ fn stepping_through_the_js_api_matches_solve() {
 #[wasm_bindgen_test]
 fn every_method_steps_through_the_same_api() {
     let model = Model::new();
-    let targets = model.fingertips(&model.mid_configuration_deg()).unwrap();
+    let targets = model
+        .fingertips(floats(&model.mid_configuration_deg()))
+        .unwrap();
     let mut o = SolveOptions::new();
-    o.set_method(SolverMethod::Dls).unwrap();
+    o.set_method(JsValue::from(SolverMethod::Dls)).unwrap();
     assert_eq!(o.max_iterations(), 7000, "DLS's own default budget");
-    let whole = model.solve(&targets, &o, None, None).unwrap();
-    let mut s = model.stepper(&targets, &o, None).unwrap();
-    while s.step(3) == SolveStatus::Running {}
+    let whole = model.solve(floats(&targets), &o, None, None).unwrap();
+    let mut s = model.stepper(floats(&targets), &o, None).unwrap();
+    while s.step(JsValue::from(3)).unwrap() == SolveStatus::Running {}
     assert_eq!(s.iterations(), whole.iterations());
     assert_eq!(s.solution().joints_deg(), whole.joints_deg());
     assert!(
@@ -105,15 +115,17 @@ fn every_method_steps_through_the_same_api() {
 #[wasm_bindgen_test]
 fn the_fast_solver_is_the_default_and_says_unreachable_at_once() {
     let model = Model::new();
-    let mut targets = model.fingertips(&model.mid_configuration_deg()).unwrap();
+    let mut targets = model
+        .fingertips(floats(&model.mid_configuration_deg()))
+        .unwrap();
     let o = SolveOptions::new();
     assert_eq!(o.method(), SolverMethod::Fast);
-    let r = model.solve(&targets, &o, None, None).unwrap();
+    let r = model.solve(floats(&targets), &o, None, None).unwrap();
     assert!(r.found());
     assert_eq!(r.ended(), "converged");
     // Fingertip 3 five metres out: beyond the reach bounds, answered before any iteration.
     targets[24] += 5000.0;
-    let r = model.solve(&targets, &o, None, None).unwrap();
+    let r = model.solve(floats(&targets), &o, None, None).unwrap();
     assert!(!r.found());
     assert_eq!((r.iterations(), r.ended().as_str()), (0, "unreachable"));
     let why = r.reason().unwrap();
@@ -133,7 +145,7 @@ fn options_reject_what_is_out_of_their_domain_by_name() {
         (1.0, true),
         (100.0, true),
     ] {
-        let r = o.set_max_iterations(v);
+        let r = o.set_max_iterations(JsValue::from(v));
         assert_eq!(r.is_ok(), ok, "maxIterations = {v}");
         if let Err(e) = r {
             assert!(message(e).contains("maxIterations"), "{v}");
@@ -144,40 +156,46 @@ fn options_reject_what_is_out_of_their_domain_by_name() {
         100,
         "a rejected value leaves the option as it was"
     );
-    assert!(message(o.set_weight_l(-1.0).unwrap_err()).contains("weightL"));
-    assert!(message(o.set_weight_l(2e6).unwrap_err()).contains("weightL"));
-    assert!(message(o.set_epsilon(1e38).unwrap_err()).contains("epsilon"));
-    assert!(message(o.set_delta(f64::INFINITY).unwrap_err()).contains("delta"));
-    assert!(message(o.set_budget_ms(Some(-5.0)).unwrap_err()).contains("budgetMs"));
-    assert!(message(o.set_budget_ms(Some(f64::NAN)).unwrap_err()).contains("budgetMs"));
-    assert!(o.set_budget_ms(Some(20.0)).is_ok() && o.set_budget_ms(None).is_ok());
-    assert!(o.set_epsilon(1e-4).is_ok());
+    assert!(message(o.set_weight_l(JsValue::from(-1.0)).unwrap_err()).contains("weightL"));
+    assert!(message(o.set_weight_l(JsValue::from(2e6)).unwrap_err()).contains("weightL"));
+    assert!(message(o.set_epsilon(JsValue::from(1e38)).unwrap_err()).contains("epsilon"));
+    assert!(message(o.set_delta(JsValue::from(f64::INFINITY)).unwrap_err()).contains("delta"));
+    assert!(message(o.set_budget_ms(JsValue::from(-5.0)).unwrap_err()).contains("budgetMs"));
+    assert!(message(o.set_budget_ms(JsValue::from(f64::NAN)).unwrap_err()).contains("budgetMs"));
+    assert!(
+        o.set_budget_ms(JsValue::from(20.0)).is_ok() && o.set_budget_ms(JsValue::UNDEFINED).is_ok()
+    );
+    assert!(o.set_epsilon(JsValue::from(1e-4)).is_ok());
     assert!((o.epsilon() - 1e-4).abs() < 1e-10);
     // Tiny values that f32 loses or that make 1/L² infinite (the fast solver trapped on
     // L = 1e-20, the others returned NaN; Number.MIN_VALUE was stored as 0): refused by name,
     // the lower ends themselves accepted.
     for v in [1e-20, 1e-30, 1e-45, 5e-324, 9.9e-4] {
         assert!(
-            message(o.set_weight_l(v).unwrap_err()).contains("weightL"),
+            message(o.set_weight_l(JsValue::from(v)).unwrap_err()).contains("weightL"),
             "L = {v}"
         );
     }
     for v in [5e-324, 1e-45, 9.9e-13] {
         assert!(
-            message(o.set_epsilon(v).unwrap_err()).contains("epsilon"),
+            message(o.set_epsilon(JsValue::from(v)).unwrap_err()).contains("epsilon"),
             "ε = {v}"
         );
     }
-    assert!(o.set_weight_l(1e-3).is_ok() && o.set_epsilon(1e-12).is_ok());
+    assert!(
+        o.set_weight_l(JsValue::from(1e-3)).is_ok() && o.set_epsilon(JsValue::from(1e-12)).is_ok()
+    );
     // At the lower ends every method runs and answers with a finite objective.
     let model = Model::new();
     let targets = model
-        .fingertips(&model.mid_configuration_deg())
+        .fingertips(floats(&model.mid_configuration_deg()))
         .expect("fingertips of the mid configuration");
     for method in [SolverMethod::Fast, SolverMethod::Paper, SolverMethod::Dls] {
-        o.set_method(method).unwrap();
-        o.set_max_iterations(200.0).unwrap();
-        let r = model.solve(&targets, &o, None, None).expect("solves");
+        o.set_method(JsValue::from(method)).unwrap();
+        o.set_max_iterations(JsValue::from(200.0)).unwrap();
+        let r = model
+            .solve(floats(&targets), &o, None, None)
+            .expect("solves");
         assert!(
             r.objective().is_finite(),
             "{method:?}: F = {}",
@@ -189,10 +207,12 @@ fn options_reject_what_is_out_of_their_domain_by_name() {
 #[wasm_bindgen_test]
 fn bad_input_is_an_error_not_a_panic() {
     let model = Model::new();
-    let targets = model.fingertips(&model.mid_configuration_deg()).unwrap();
+    let targets = model
+        .fingertips(floats(&model.mid_configuration_deg()))
+        .unwrap();
     let e = message(
         model
-            .solve(&targets[..40], &SolveOptions::new(), None, None)
+            .solve(floats(&targets[..40]), &SolveOptions::new(), None, None)
             .err()
             .unwrap(),
     );
@@ -201,7 +221,7 @@ fn bad_input_is_an_error_not_a_panic() {
     nan[13] = f32::NAN;
     let e = message(
         model
-            .solve(&nan, &SolveOptions::new(), None, None)
+            .solve(floats(&nan), &SolveOptions::new(), None, None)
             .err()
             .unwrap(),
     );
@@ -210,31 +230,46 @@ fn bad_input_is_an_error_not_a_panic() {
     skew[3] = 2.0;
     let e = message(
         model
-            .solve(&skew, &SolveOptions::new(), None, None)
+            .solve(floats(&skew), &SolveOptions::new(), None, None)
             .err()
             .unwrap(),
     );
     assert!(e.contains("fingertips[0].rotation"), "{e}");
     let e = message(
         model
-            .solve(&targets, &SolveOptions::new(), Some(vec![0.0; 3]), None)
+            .solve(
+                floats(&targets),
+                &SolveOptions::new(),
+                Some(floats(&[0.0; 3])),
+                None,
+            )
             .err()
             .unwrap(),
     );
     assert!(e.contains("warmStartDeg"), "{e}");
-    assert!(SolveOptions::new().set_weight_l(-1.0).is_err());
-    let e = message(Model::from_json("{\"arm\": 1}").err().unwrap());
+    assert!(SolveOptions::new()
+        .set_weight_l(JsValue::from(-1.0))
+        .is_err());
+    let e = message(
+        Model::from_json(JsValue::from("{\"arm\": 1}"))
+            .err()
+            .unwrap(),
+    );
     assert!(
         e.contains("at arm") && e.contains("expected an array"),
         "{e}"
     );
-    let e = message(Model::from_json("{\"arm\": [").err().unwrap());
+    let e = message(
+        Model::from_json(JsValue::from("{\"arm\": ["))
+            .err()
+            .unwrap(),
+    );
     assert!(e.contains("invalid JSON"), "{e}");
-    let e = message(model.fingertips(&[1.0, 2.0]).err().unwrap());
+    let e = message(model.fingertips(floats(&[1.0, 2.0])).err().unwrap());
     assert!(e.contains("jointsDeg"), "{e}");
     let e = message(
         model
-            .solve_grasp_file("[", &SolveOptions::new(), false)
+            .solve_grasp_file(JsValue::from("["), &SolveOptions::new(), JsValue::FALSE)
             .err()
             .unwrap(),
     );
@@ -259,7 +294,7 @@ fn a_urdf_robot_imports_and_solves_through_the_js_api() {
             .as_string()
             .unwrap()
     );
-    let model = Model::from_urdf(UR5, options(&text)).unwrap();
+    let model = Model::from_urdf(JsValue::from(UR5), options(&text)).unwrap();
     assert_eq!(
         (model.dof(), model.arm_dof(), model.finger_count()),
         (34, 6, 4)
@@ -279,9 +314,11 @@ fn a_urdf_robot_imports_and_solves_through_the_js_api() {
         .joint_names()
         .iter()
         .any(|n| n == "link_3.0_tip/contact_roll"));
-    let targets = model.random_grasps(1, 5.0).unwrap();
+    let targets = model
+        .random_grasps(JsValue::from(1), JsValue::from(5.0))
+        .unwrap();
     let r = model
-        .solve(&targets, &SolveOptions::new(), None, None)
+        .solve(floats(&targets), &SolveOptions::new(), None, None)
         .unwrap();
     assert!(r.found());
     for (k, d) in fingertip_offsets(&model, &r.joints_deg(), &targets)
@@ -291,7 +328,7 @@ fn a_urdf_robot_imports_and_solves_through_the_js_api() {
         assert!(d < 0.6, "finger {k} is {d} mm off");
     }
     // No options: the robot alone, its one leaf link the fingertip.
-    let arm = Model::from_urdf(UR5, None).unwrap();
+    let arm = Model::from_urdf(JsValue::from(UR5), None).unwrap();
     assert_eq!((arm.dof(), arm.finger_count()), (6, 1));
     assert_eq!(arm.tip_links(), ["ee_link"]);
 }
@@ -299,7 +336,7 @@ fn a_urdf_robot_imports_and_solves_through_the_js_api() {
 #[wasm_bindgen_test]
 fn bad_urdf_input_is_an_error_naming_the_element() {
     let cases: [(&str, Option<&str>, &str); 5] = [
-        ("<robot", None, "cannot read the URDF"),
+        ("<robot", None, "not well-formed XML"),
         (
             r#"<robot name="r"><link name="a"/><joint name="j" type="revolute"><parent link="x"/><child link="a"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#,
             None,
@@ -310,7 +347,7 @@ fn bad_urdf_input_is_an_error_naming_the_element() {
         (UR5, Some(r#"{"tipz": []}"#), "tipz"),
     ];
     for (urdf, opts, want) in cases {
-        let e = Model::from_urdf(urdf, opts.and_then(options))
+        let e = Model::from_urdf(JsValue::from(urdf), opts.and_then(options))
             .err()
             .expect("an error");
         let m = message(e);
@@ -324,7 +361,7 @@ fn bad_urdf_input_is_an_error_naming_the_element() {
             .unwrap()
     );
     let m = message(
-        Model::from_urdf(UR5, options(&bad_mount))
+        Model::from_urdf(JsValue::from(UR5), options(&bad_mount))
             .err()
             .expect("an error"),
     );
@@ -337,7 +374,7 @@ fn bad_urdf_input_is_an_error_naming_the_element() {
 fn scenes_and_objects_through_the_js_api() {
     let model = Model::new();
     let q = model.mid_configuration_deg();
-    let targets = model.fingertips(&q).unwrap();
+    let targets = model.fingertips(floats(&q)).unwrap();
     let mut o = SolveOptions::new();
     let scene = js_sys::JSON::parse(
         r#"{"obstacles": [{"name": "table", "halfspace": {"normal": [0, 0, 1], "offset_mm": -420}}],
@@ -345,7 +382,7 @@ fn scenes_and_objects_through_the_js_api() {
     )
     .unwrap();
     o.set_scene(scene).unwrap();
-    let r = model.solve(&targets, &o, None, None).unwrap();
+    let r = model.solve(floats(&targets), &o, None, None).unwrap();
     let clearance = r.clearance_mm().expect("a clearance with a scene");
     assert_eq!(r.found(), r.objective() < 1e-5 && clearance >= -1.0);
     if !r.found() {
@@ -360,11 +397,13 @@ fn scenes_and_objects_through_the_js_api() {
     ))
     .unwrap();
     let plain = SolveOptions::new();
-    let r = model.solve(&targets, &plain, None, Some(object)).unwrap();
+    let r = model
+        .solve(floats(&targets), &plain, None, Some(object))
+        .unwrap();
     assert!(!r.found());
     assert!(r.clearance_mm().unwrap() < -1.0);
     // Without either, nothing about collisions.
-    let r = model.solve(&targets, &plain, None, None).unwrap();
+    let r = model.solve(floats(&targets), &plain, None, None).unwrap();
     assert!(r.clearance_mm().is_none() && r.closest().is_none());
     let bad = js_sys::JSON::parse(r#"{"obstacles": [{"name": "x", "sphere": {"radius_mm": -1}}]}"#)
         .unwrap();
@@ -372,6 +411,136 @@ fn scenes_and_objects_through_the_js_api() {
     assert!(e.contains("obstacles[0].sphere.radius_mm"), "{e}");
     let e = message(o.set_scene(JsValue::from(5)).err().unwrap());
     assert!(e.contains("scene"), "{e}");
-    let e = message(o.set_penetration_mm(-1.0).err().unwrap());
+    let e = message(o.set_penetration_mm(JsValue::from(-1.0)).err().unwrap());
     assert!(e.contains("penetrationMm"), "{e}");
+}
+
+/// `r` failed with a `TypeError` (or, with `range`, a `RangeError`) whose message names `name`.
+fn assert_thrown<T>(r: Result<T, JsValue>, name: &str, range: bool) {
+    let Err(e) = r else {
+        panic!("{name}: accepted");
+    };
+    let (is_type, is_range) = (
+        e.is_instance_of::<js_sys::TypeError>(),
+        e.is_instance_of::<js_sys::RangeError>(),
+    );
+    let m = message(e);
+    assert!(m.contains(name), "{name}: {m}");
+    if range {
+        assert!(is_range, "{name}: not a RangeError: {m}");
+    } else {
+        assert!(is_type, "{name}: not a TypeError: {m}");
+    }
+}
+
+#[wasm_bindgen_test]
+fn every_argument_of_the_wrong_type_is_a_type_error_naming_it() {
+    // A number or object where a string is documented used to read wasm memory out of bounds;
+    // "yes" for a boolean was stored as false; "5" for a number was coerced.
+    let obj = || JsValue::from(js_sys::Object::new());
+    for bad in [JsValue::from(5), obj(), JsValue::UNDEFINED, JsValue::NULL] {
+        assert_thrown(Model::from_json(bad.clone()), "Model.fromJson: text", false);
+        assert_thrown(
+            Model::from_urdf(bad.clone(), None),
+            "Model.fromUrdf: text",
+            false,
+        );
+        let model = Model::new();
+        let o = SolveOptions::new();
+        assert_thrown(
+            model.solve_grasp_file(bad.clone(), &o, JsValue::FALSE),
+            "Model.solveGraspFile: text",
+            false,
+        );
+        assert_thrown(
+            model.fingertips(bad.clone()),
+            "Model.fingertips: jointsDeg",
+            false,
+        );
+        assert_thrown(
+            model.solve(bad.clone(), &o, None, None),
+            "Model.solve: targets",
+            false,
+        );
+        assert_thrown(
+            model.stepper(bad.clone(), &o, None),
+            "Model.stepper: targets",
+            false,
+        );
+    }
+    let model = Model::new();
+    let targets = model
+        .fingertips(floats(&model.mid_configuration_deg()))
+        .unwrap();
+    let mut o = SolveOptions::new();
+    for bad in [
+        JsValue::from("yes"),
+        JsValue::from(0.5),
+        obj(),
+        JsValue::from(js_sys::Array::new()),
+    ] {
+        assert_thrown(o.set_paper_clamp(bad.clone()), "paperClamp", false);
+        assert!(!o.paper_clamp());
+        assert_thrown(
+            model.solve_grasp_file(JsValue::from("{\"grasps\": []}"), &o, bad.clone()),
+            "warmStart",
+            false,
+        );
+    }
+    for (name, set) in [
+        (
+            "weightL",
+            SolveOptions::set_weight_l as fn(&mut SolveOptions, JsValue) -> Result<(), JsValue>,
+        ),
+        ("epsilon", SolveOptions::set_epsilon),
+        ("delta", SolveOptions::set_delta),
+        ("maxIterations", SolveOptions::set_max_iterations),
+        ("budgetMs", SolveOptions::set_budget_ms),
+        ("penetrationMm", SolveOptions::set_penetration_mm),
+        ("clearanceMm", SolveOptions::set_clearance_mm),
+    ] {
+        assert_thrown(set(&mut o, JsValue::from("5")), name, false);
+        assert_thrown(set(&mut o, obj()), name, false);
+        assert_thrown(set(&mut o, JsValue::TRUE), name, false);
+        assert_thrown(set(&mut o, JsValue::from(-1e300)), name, true);
+    }
+    assert_thrown(o.set_method(JsValue::from(5)), "method", false);
+    assert_thrown(o.set_method(JsValue::from("newton")), "method", true);
+    assert_thrown(
+        model.random_grasps(JsValue::from("5"), JsValue::from(1)),
+        "n",
+        false,
+    );
+    assert_thrown(
+        model.random_grasps(JsValue::from(2.5), JsValue::from(1)),
+        "n",
+        true,
+    );
+    assert_thrown(
+        model.random_grasps(JsValue::from(1), JsValue::from(-1)),
+        "seed",
+        true,
+    );
+    let words = js_sys::Array::of2(&JsValue::from("a"), &JsValue::from("b"));
+    assert_thrown(model.fingertips(words.into()), "jointsDeg[0]", false);
+    assert_thrown(
+        model.solve(floats(&targets), &o, Some(JsValue::from("x")), None),
+        "warmStartDeg",
+        false,
+    );
+    let mut s = model.stepper(floats(&targets), &o, None).unwrap();
+    assert_thrown(s.step(JsValue::from("3")), "Stepper.step: n", false);
+    assert_thrown(s.step(JsValue::from(-1)), "Stepper.step: n", true);
+    // A plain array of numbers is a Float32Array's equal, and after every refusal the module
+    // still answers.
+    let plain: js_sys::Array = model
+        .mid_configuration_deg()
+        .iter()
+        .map(|&x| JsValue::from(x))
+        .collect();
+    assert_eq!(model.fingertips(plain.into()).unwrap(), targets);
+    assert!(model
+        .solve(floats(&targets), &SolveOptions::new(), None, None)
+        .unwrap()
+        .found());
 }

@@ -23,6 +23,17 @@ const model = which === 'ur5-allegro'
     attach: { urdf: robot('allegro_hand_right/allegro_hand_description_right.urdf'), at: 'ee_link', mount: [0, 0, 95, 0, 0, 0] },
   })
   : new wasm.Model();
+// The imported model itself, byte for byte (its drawing data too: libm on both sides).
+if (process.env.NATIVE_MODEL) {
+  const native = readFileSync(process.env.NATIVE_MODEL, 'utf8').trim();
+  if (model.toJson().trim() !== native) {
+    const a = model.toJson().trim().split('\n'), b = native.split('\n');
+    const i = a.findIndex((l, k) => l !== b[k]);
+    console.error(`wasm and native model JSON differ at line ${i + 1}:\n  wasm   ${a[i]}\n  native ${b[i]}`);
+    process.exit(1);
+  }
+  console.log(`model JSON identical (${native.length} bytes)`);
+}
 const ours = model.solveGraspFile(readFileSync(grasps, 'utf8'), options, warm !== 'cold');
 const theirs = readFileSync(nativeFile, 'utf8').trim().split('\n').map((l) => JSON.parse(l));
 let bad = 0;

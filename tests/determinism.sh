@@ -28,11 +28,12 @@ done
 urdf=(--model robots/ur5/ur5.urdf --attach robots/allegro_hand_right/allegro_hand_description_right.urdf
   --at ee_link --mount 0,0,95,0,0,0 --continuous-range 360)
 "$cli" gen "${urdf[@]}" --n "$N" --seed 43 -o "$work/ua-grasps.json"
+"$cli" model "${urdf[@]}" >"$work/ua-model.json"
 for method in fast paper dls; do
   for warm in "" --warm-start; do
     out="$work/ua-native-$method$warm.jsonl"
     "$cli" solve "${urdf[@]}" --solver "$method" $warm "$work/ua-grasps.json" >"$out"
-    node tests/determinism.mjs pkg "$work/ua-grasps.json" "$method" exact "${warm:-cold}" "$out" ur5-allegro
+    NATIVE_MODEL="$work/ua-model.json" node tests/determinism.mjs pkg "$work/ua-grasps.json" "$method" exact "${warm:-cold}" "$out" ur5-allegro
   done
 done
 # In a scene: the RX90 on a table beside a post (the collision layer's distances and the fast

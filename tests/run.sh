@@ -62,7 +62,7 @@ determinism() { bash tests/determinism.sh; }
 # test run leaves the committed corpora as they are.
 fuzz() {
   local t scratch
-  for t in model_json grasp_file solve urdf scene; do
+  for t in model_json grasp_file solve urdf urdf_structure scene; do
     scratch=$(mktemp -d)
     (cd fuzz && cargo +nightly fuzz run "$t" "$scratch" "corpus/$t" -- -runs="${FUZZ_RUNS:-20000}" \
       -max_total_time=120 -timeout=10 -rss_limit_mb=2048 2>&1 | tail -n 3) || { rm -rf "$scratch"; return 1; }
@@ -72,7 +72,7 @@ fuzz() {
 # The npm package as a web developer gets it: wasm-pack's pkg/, the Node example, tsc.
 package() {
   bash web/pkg.sh lib &&
-    (cd examples && npm ci --no-audit --no-fund --silent && node solve.mjs && npx tsc --noEmit -p .)
+    (cd examples && npm ci --no-audit --no-fund --silent && node solve.mjs && node boundary.mjs 20000 1 && npx tsc --noEmit -p .)
 }
 render() { bash tests/render.sh; }
 browser() { bash tests/browser/run.sh; }

@@ -199,7 +199,7 @@ fn box_around(model: &HandArm, q: &[f32], table_z: f32) -> Option<Grasp> {
     let centre = x * (0.5 * (s_thumb + s_others))
         + y * (0.5 * (y_lo + y_hi))
         + Vec3::Z * (0.5 * (table_z + z_hi));
-    let yaw = x.y.atan2(x.x).to_degrees();
+    let yaw = libm::atan2f(x.y, x.x).to_degrees();
     let object = Obstacle::from_value(
         &json!({"name": "box", "box": {
             "size_mm": size, "xyz_mm": centre.to_array(), "rpy_deg": [0.0, 0.0, yaw]}}),

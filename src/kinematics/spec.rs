@@ -210,13 +210,17 @@ impl OriginSpec {
     pub fn of(t: &Rigid) -> OriginSpec {
         let m = t.rot;
         // R = Rz(y)·Ry(p)·Rx(r): R20 = −sin p, R21 = cos p sin r, R22 = cos p cos r,
-        // R10 = sin y cos p, R00 = cos y cos p.
-        let pitch = (-m.x_axis.z).clamp(-1.0, 1.0).asin();
+        // R10 = sin y cos p, R00 = cos y cos p. libm, not std: the same bits natively and in
+        // wasm (std's f64 asin and atan2 are the platform's).
+        let pitch = libm::asin((-m.x_axis.z).clamp(-1.0, 1.0));
         let (roll, yaw) = if m.x_axis.z.abs() < 1.0 - 1e-12 {
-            (m.y_axis.z.atan2(m.z_axis.z), m.x_axis.y.atan2(m.x_axis.x))
+            (
+                libm::atan2(m.y_axis.z, m.z_axis.z),
+                libm::atan2(m.x_axis.y, m.x_axis.x),
+            )
         } else {
             // Gimbal lock: only roll − yaw (or roll + yaw) is defined; put it all in roll.
-            ((-m.z_axis.y).atan2(m.y_axis.y), 0.0)
+            (libm::atan2(-m.z_axis.y, m.y_axis.y), 0.0)
         };
         let clean = |v: f64| if v.abs() < 1e-12 { 0.0 } else { v };
         OriginSpec {

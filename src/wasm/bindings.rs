@@ -21,6 +21,7 @@ use glam::{Mat3, Vec3};
 use tsify::{Ts, Tsify};
 use wasm_bindgen::prelude::*;
 
+use super::args::{boolean, floats, optional_floats, string, whole};
 use super::options::{SolveOptions, SolveStatus};
 use super::reports::{
     step_view, FingerErrorView, FingerErrors, GraspAnswer, GraspAnswers, StepView,
@@ -248,8 +249,11 @@ impl Model {
 
     /// Loads a JSON model file (mm, degrees); the error names the field.
     #[wasm_bindgen(js_name = fromJson)]
-    pub fn from_json(text: &str) -> Result<Model, JsError> {
-        Ok(Model::wrap(HandArm::from_json(text).map_err(js)?))
+    pub fn from_json(
+        #[wasm_bindgen(unchecked_param_type = "string")] text: JsValue,
+    ) -> Result<Model, JsValue> {
+        let text = string(&text, "Model.fromJson: text")?;
+        Ok(Model::wrap(HandArm::from_json(&text).map_err(js)?))
     }
 
     /// The fingertip links of an imported model, in finger order (empty strings for a model
@@ -345,8 +349,12 @@ impl Model {
 
     /// Forward kinematics: the fingertip frames of `jointsDeg`, flat, 12 floats a finger
     /// (position mm, then rotation rows).
-    pub fn fingertips(&self, joints_deg: &[f32]) -> Result<Vec<f32>, JsError> {
-        let q = joints_from_deg(&self.inner, joints_deg, "jointsDeg").map_err(js)?;
+    pub fn fingertips(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]")] joints_deg: JsValue,
+    ) -> Result<Vec<f32>, JsValue> {
+        let deg = floats(&joints_deg, "Model.fingertips: jointsDeg")?;
+        let q = joints_from_deg(&self.inner, &deg, "jointsDeg").map_err(js)?;
         Ok(frames_to_flat(&self.inner.fingertips(&q)))
     }
 
@@ -354,17 +362,19 @@ impl Model {
     /// the limits (the paper's Section V protocol, the grasps of `graspik validate --seed`),
     /// flat, 12 floats a fingertip, `fingerCount` fingertips a grasp.
     #[wasm_bindgen(js_name = randomGrasps)]
-    pub fn random_grasps(&self, n: u32, seed: f64) -> Result<Vec<f32>, JsError> {
-        if !(1..=100_000).contains(&n) {
-            return Err(JsError::new(&format!(
-                "randomGrasps: n must be from 1 to 100,000, got {n}"
-            )));
-        }
-        if !(seed.fract() == 0.0 && (0.0..=9_007_199_254_740_991.0).contains(&seed)) {
-            return Err(JsError::new(&format!(
-                "randomGrasps: seed must be a whole number from 0 to 2^53 − 1, got {seed}"
-            )));
-        }
+    pub fn random_grasps(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "number")] n: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "number")] seed: JsValue,
+    ) -> Result<Vec<f32>, JsValue> {
+        let n = whole(&n, "Model.randomGrasps: n", 1.0, 100_000.0)?;
+        // 2^53 − 1, the largest whole number a JS number holds exactly.
+        let seed = whole(
+            &seed,
+            "Model.randomGrasps: seed",
+            0.0,
+            9_007_199_254_740_991.0,
+        )?;
         Ok(
             crate::experiment::random_grasps(&self.inner, seed as u64, n as usize)
                 .iter()
@@ -379,15 +389,15 @@ impl Model {
     /// file) or `options.scene`, collision-free answers only.
     pub fn solve(
         &self,
-        targets: &[f32],
+        #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]")] targets: JsValue,
         options: &SolveOptions,
-        #[wasm_bindgen(unchecked_optional_param_type = "Float32Array | null")]
-        warm_start_deg: Option<Vec<f32>>,
+        #[wasm_bindgen(unchecked_optional_param_type = "Float32Array | number[] | null")]
+        warm_start_deg: Option<JsValue>,
         #[wasm_bindgen(unchecked_optional_param_type = "ObstacleSpec | null")] object: Option<
             JsValue,
         >,
-    ) -> Result<SolveResult, JsError> {
-        let (grasp, start) = self.request(targets, warm_start_deg).map_err(js)?;
+    ) -> Result<SolveResult, JsValue> {
+        let (grasp, start) = self.request("Model.solve", &targets, warm_start_deg)?;
         let object = object_of(object)?;
         let collider = self.collider(options, object.is_some()).map_err(js)?;
         let grasp = grasp.with_object(object);
@@ -412,11 +422,13 @@ impl Model {
     #[wasm_bindgen(js_name = solveGraspFile)]
     pub fn solve_grasp_file(
         &self,
-        text: &str,
+        #[wasm_bindgen(unchecked_param_type = "string")] text: JsValue,
         options: &SolveOptions,
-        warm_start: bool,
-    ) -> Result<Ts<GraspAnswers>, JsError> {
-        let grasps = parse_grasp_file(text).map_err(js)?;
+        #[wasm_bindgen(unchecked_param_type = "boolean")] warm_start: JsValue,
+    ) -> Result<Ts<GraspAnswers>, JsValue> {
+        let text = string(&text, "Model.solveGraspFile: text")?;
+        let warm_start = boolean(&warm_start, "Model.solveGraspFile: warmStart")?;
+        let grasps = parse_grasp_file(&text).map_err(js)?;
         let objects = grasps
             .iter()
             .any(|g| g.as_ref().is_ok_and(|g| g.object().is_some()));
@@ -430,17 +442,18 @@ impl Model {
             each.map(|r| GraspAnswer::from(AnswerLine::of(&self.inner, &r, None)))
                 .collect(),
         );
-        Ok(answers.into_ts()?)
+        Ok(answers.into_ts().map_err(JsError::from)?)
     }
 
     /// A solver advanced one iteration at a time, for animation.
     pub fn stepper(
         &self,
-        targets: &[f32],
+        #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]")] targets: JsValue,
         options: &SolveOptions,
-        warm_start_deg: Option<Vec<f32>>,
-    ) -> Result<Stepper, JsError> {
-        let (grasp, start) = self.request(targets, warm_start_deg).map_err(js)?;
+        #[wasm_bindgen(unchecked_optional_param_type = "Float32Array | number[] | null")]
+        warm_start_deg: Option<JsValue>,
+    ) -> Result<Stepper, JsValue> {
+        let (grasp, start) = self.request("Model.stepper", &targets, warm_start_deg)?;
         let solver = match options.config() {
             SolverConfig::Paper(p) => Steps::Paper(Box::new(
                 PaperSolver::new(Rc::clone(&self.inner), &grasp, p, start).map_err(js)?,
@@ -459,15 +472,21 @@ impl Model {
 }
 
 impl Model {
-    /// The grasp and start of a `solve` or `stepper` call, checked.
+    /// The grasp and start of a `solve` or `stepper` call (`call`), checked.
     fn request(
         &self,
-        targets: &[f32],
-        warm_start_deg: Option<Vec<f32>>,
-    ) -> Result<(Grasp, Start), Error> {
-        let grasp = grasp_from_flat(&self.inner, targets)?;
-        let start = match warm_start_deg {
-            Some(d) => Start::From(joints_from_deg(&self.inner, &d, "warmStartDeg")?),
+        call: &str,
+        targets: &JsValue,
+        warm_start_deg: Option<JsValue>,
+    ) -> Result<(Grasp, Start), JsValue> {
+        let targets = floats(targets, &format!("{call}: targets"))?;
+        let warm = match warm_start_deg {
+            Some(v) => optional_floats(&v, &format!("{call}: warmStartDeg"))?,
+            None => None,
+        };
+        let grasp = grasp_from_flat(&self.inner, &targets).map_err(js)?;
+        let start = match warm {
+            Some(d) => Start::From(joints_from_deg(&self.inner, &d, "warmStartDeg").map_err(js)?),
             None => Start::Sequence,
         };
         Ok((grasp, start))
@@ -511,7 +530,16 @@ pub struct Stepper {
 impl Stepper {
     /// Runs up to `n` iterations (stops early when found or out of iterations); returns the
     /// status after them.
-    pub fn step(&mut self, n: u32) -> SolveStatus {
+    pub fn step(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "number")] n: JsValue,
+    ) -> Result<SolveStatus, JsValue> {
+        let n = whole(
+            &n,
+            "Stepper.step: n",
+            0.0,
+            f64::from(crate::solver::MAX_ITERATIONS),
+        )? as u32;
         let s = self.solver.solver_mut();
         for _ in 0..n {
             if s.status() != Status::Running {
@@ -519,7 +547,7 @@ impl Stepper {
             }
             s.step();
         }
-        self.status()
+        Ok(self.status())
     }
 
     /// Where the solve stands.

@@ -145,8 +145,12 @@ impl Model {
     /// contact frame on the sphere (three virtual joints). Errors name the element
     /// (`joint "elbow"`, `link "tool0"`).
     #[wasm_bindgen(js_name = fromUrdf)]
-    pub fn from_urdf(text: &str, options: Option<Ts<UrdfImportOptions>>) -> Result<Model, JsError> {
+    pub fn from_urdf(
+        #[wasm_bindgen(unchecked_param_type = "string")] text: JsValue,
+        options: Option<Ts<UrdfImportOptions>>,
+    ) -> Result<Model, JsValue> {
+        let text = super::args::string(&text, "Model.fromUrdf: text")?;
         let options = UrdfImportOptions::from_js(options, "fromUrdf")?;
-        Ok(Model::wrap(options.import(text).map_err(js)?))
+        Ok(Model::wrap(options.import(&text).map_err(js)?))
     }
 }

@@ -3,6 +3,7 @@
 //! objects) and, with feature `viewer` on wasm32, the browser demo ([`viewer`]: `Demo`, the
 //! canvas and its events). `wasm-pack build` makes the npm package (`web/pkg.sh`).
 
+mod args;
 pub mod bindings;
 #[cfg(feature = "urdf")]
 pub mod import;

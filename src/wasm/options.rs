@@ -5,7 +5,9 @@ use serde::Serialize;
 use tsify::Tsify;
 use wasm_bindgen::prelude::*;
 
+use super::args::{boolean, number, range_error, type_error, what};
 use crate::collision::{CollisionTolerances, Scene};
+use crate::error::shown;
 use crate::solver::{self, LimitMode, SolverConfig, Status, Tolerances};
 
 pub use names::{SolveStatus, SolverMethod};
@@ -117,20 +119,23 @@ fn js_clock() -> f64 {
     js_sys::Date::now()
 }
 
-/// A JS number that must be a finite f32 inside `[lo, hi]` (`lo` excluded when `open`).
+/// A JS number that must be a finite f32 inside `[lo, hi]` (`lo` excluded when `open`): a
+/// `TypeError` if `v` is not a number, a `RangeError` if it is outside.
 fn option_number(
     name: &str,
-    v: f64,
+    v: &JsValue,
     lo: f64,
     open: bool,
     hi: f64,
     unit: &str,
-) -> Result<f32, JsError> {
+) -> Result<f32, JsValue> {
+    let v = number(v, &format!("invalid option {name}"))?;
     let ok = v.is_finite() && (if open { v > lo } else { v >= lo }) && v <= hi;
     if !ok {
         let left = if open { "(" } else { "[" };
-        return Err(JsError::new(&format!(
-            "invalid option {name}: must be a number{unit} in {left}{lo}, {hi}], got {v}"
+        return Err(range_error(&format!(
+            "invalid option {name}: must be a number{unit} in {left}{lo}, {hi}], got {}",
+            shown(v)
         )));
     }
     Ok(v as f32)
@@ -162,13 +167,28 @@ impl SolveOptions {
     }
     /// Which solver.
     #[wasm_bindgen(setter)]
-    pub fn set_method(&mut self, m: SolverMethod) -> Result<(), JsError> {
-        if m == SolverMethod::__Invalid {
-            return Err(JsError::new(
-                "invalid option method: must be \"fast\", \"paper\" or \"dls\"",
-            ));
-        }
-        self.method = m.into();
+    pub fn set_method(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "SolverMethod")] m: JsValue,
+    ) -> Result<(), JsValue> {
+        let method = match m.as_string().as_deref() {
+            Some("fast") => solver::Method::Fast,
+            Some("paper") => solver::Method::Paper,
+            Some("dls") => solver::Method::Dls,
+            Some(_) => {
+                return Err(range_error(&format!(
+                    "invalid option method: must be \"fast\", \"paper\" or \"dls\", got {}",
+                    what(&m)
+                )))
+            }
+            None => {
+                return Err(type_error(&format!(
+                "invalid option method: must be the string \"fast\", \"paper\" or \"dls\", got {}",
+                what(&m)
+            )))
+            }
+        };
+        self.method = method;
         Ok(())
     }
     /// Wall-clock budget of a solve (ms), `undefined` for none: a solve that runs out of it
@@ -179,16 +199,23 @@ impl SolveOptions {
     }
     /// Wall-clock budget of a solve (ms, in (0, 1e7]), `undefined` for none.
     #[wasm_bindgen(setter, js_name = budgetMs)]
-    pub fn set_budget_ms(&mut self, v: Option<f64>) -> Result<(), JsError> {
-        if let Some(ms) = v {
-            if !(ms.is_finite() && ms > 0.0 && ms <= solver::MAX_BUDGET_MS) {
-                return Err(JsError::new(&format!(
-                    "invalid option budgetMs: must be a number of ms in (0, {}] or undefined, got {ms}",
-                    solver::MAX_BUDGET_MS
-                )));
-            }
+    pub fn set_budget_ms(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "number | undefined")] v: JsValue,
+    ) -> Result<(), JsValue> {
+        if v.is_undefined() || v.is_null() {
+            self.budget_ms = None;
+            return Ok(());
         }
-        self.budget_ms = v;
+        let ms = number(&v, "invalid option budgetMs")?;
+        if !(ms.is_finite() && ms > 0.0 && ms <= solver::MAX_BUDGET_MS) {
+            return Err(range_error(&format!(
+                "invalid option budgetMs: must be a number of ms in (0, {}] or undefined, got {}",
+                solver::MAX_BUDGET_MS,
+                shown(ms)
+            )));
+        }
+        self.budget_ms = Some(ms);
         Ok(())
     }
     /// L (mm), in (0, 1e6].
@@ -198,10 +225,13 @@ impl SolveOptions {
     }
     /// L (mm), in [1e-3, 1e6].
     #[wasm_bindgen(setter, js_name = weightL)]
-    pub fn set_weight_l(&mut self, v: f64) -> Result<(), JsError> {
+    pub fn set_weight_l(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "number")] v: JsValue,
+    ) -> Result<(), JsValue> {
         self.tolerances.weight_l = option_number(
             "weightL",
-            v,
+            &v,
             // solver::MIN_WEIGHT_L_MM, as the decimal a user types (its f32 widened is larger).
             1.0e-3,
             false,
@@ -217,10 +247,13 @@ impl SolveOptions {
     }
     /// ε, in [1e-12, 1].
     #[wasm_bindgen(setter)]
-    pub fn set_epsilon(&mut self, v: f64) -> Result<(), JsError> {
+    pub fn set_epsilon(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "number")] v: JsValue,
+    ) -> Result<(), JsValue> {
         self.tolerances.epsilon = option_number(
             "epsilon",
-            v,
+            &v,
             // solver::MIN_EPSILON, as typed.
             1.0e-12,
             false,
@@ -236,9 +269,12 @@ impl SolveOptions {
     }
     /// δ, in [0, 1000].
     #[wasm_bindgen(setter)]
-    pub fn set_delta(&mut self, v: f64) -> Result<(), JsError> {
+    pub fn set_delta(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "number")] v: JsValue,
+    ) -> Result<(), JsValue> {
         self.tolerances.delta =
-            option_number("delta", v, 0.0, false, f64::from(solver::MAX_DELTA), "")?;
+            option_number("delta", &v, 0.0, false, f64::from(solver::MAX_DELTA), "")?;
         Ok(())
     }
     /// I_max: a whole number from 1 to 100,000,000 (default: the method's).
@@ -249,13 +285,12 @@ impl SolveOptions {
     /// I_max: a whole number from 1 to 100,000,000. Checked as the JS number it is: no
     /// wrap-around of negative or huge values.
     #[wasm_bindgen(setter, js_name = maxIterations)]
-    pub fn set_max_iterations(&mut self, v: f64) -> Result<(), JsError> {
+    pub fn set_max_iterations(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "number")] v: JsValue,
+    ) -> Result<(), JsValue> {
         let max = f64::from(solver::MAX_ITERATIONS);
-        if !(v.fract() == 0.0 && (1.0..=max).contains(&v)) {
-            return Err(JsError::new(&format!(
-                "invalid option maxIterations: must be a whole number from 1 to {max}, got {v}"
-            )));
-        }
+        let v = super::args::whole(&v, "invalid option maxIterations", 1.0, max)?;
         self.max_iterations = Some(v as u32);
         Ok(())
     }
@@ -266,12 +301,16 @@ impl SolveOptions {
     }
     /// See the getter.
     #[wasm_bindgen(setter, js_name = paperClamp)]
-    pub fn set_paper_clamp(&mut self, v: bool) {
-        self.limits = if v {
+    pub fn set_paper_clamp(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "boolean")] v: JsValue,
+    ) -> Result<(), JsValue> {
+        self.limits = if boolean(&v, "invalid option paperClamp")? {
             LimitMode::Paper
         } else {
             LimitMode::Exact
         };
+        Ok(())
     }
     /// A copy, to change without touching this one.
     #[wasm_bindgen(js_name = clone)]
@@ -321,9 +360,12 @@ impl SolveOptions {
 
     /// See the getter.
     #[wasm_bindgen(setter, js_name = penetrationMm)]
-    pub fn set_penetration_mm(&mut self, v: f64) -> Result<(), JsError> {
+    pub fn set_penetration_mm(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "number")] v: JsValue,
+    ) -> Result<(), JsValue> {
         self.collision.penetration_mm =
-            option_number("penetrationMm", v, 0.0, false, 1000.0, " of mm")?;
+            option_number("penetrationMm", &v, 0.0, false, 1000.0, " of mm")?;
         Ok(())
     }
 
@@ -335,9 +377,12 @@ impl SolveOptions {
 
     /// See the getter.
     #[wasm_bindgen(setter, js_name = clearanceMm)]
-    pub fn set_clearance_mm(&mut self, v: f64) -> Result<(), JsError> {
+    pub fn set_clearance_mm(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "number")] v: JsValue,
+    ) -> Result<(), JsValue> {
         self.collision.clearance_mm =
-            option_number("clearanceMm", v, 0.0, false, 1000.0, " of mm")?;
+            option_number("clearanceMm", &v, 0.0, false, 1000.0, " of mm")?;
         Ok(())
     }
 }
