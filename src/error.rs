@@ -211,6 +211,27 @@ pub(crate) fn echo(text: &str) -> String {
     }
 }
 
+/// `message` with every quoted part (between backticks or double quotes) longer than
+/// [`ECHO_CHARS`] cut as [`echo`] cuts it: a parser's message repeats what it read.
+pub(crate) fn echo_quoted(message: &str) -> String {
+    let mut out = String::with_capacity(message.len().min(1000));
+    let mut rest = message;
+    while let Some(open) = rest.find(['`', '"']) {
+        let quote = rest[open..].chars().next().unwrap_or('"');
+        out.push_str(&rest[..=open]);
+        let after = &rest[open + 1..];
+        let Some(close) = after.find(quote) else {
+            out.push_str(&echo(after));
+            return out;
+        };
+        out.push_str(&echo(&after[..close]));
+        out.push(quote);
+        rest = &after[close + 1..];
+    }
+    out.push_str(rest);
+    out
+}
+
 /// A number as an error message shows it: plain when short (`12.5`, `-0.001`), else in
 /// exponent form (`1e300`, `1.2345678901234567e-9`), never hundreds of digits.
 pub(crate) fn shown(v: f64) -> String {
@@ -236,6 +257,18 @@ mod tests {
         assert_eq!(shown(-1.0e-300), "-1e-300");
         assert!(shown(f64::MIN_POSITIVE).len() < 30);
         assert_eq!(echo("short"), "short");
+        let quoted = echo_quoted(&format!(
+            "unknown variant `{}`, expected `a`",
+            "x".repeat(500)
+        ));
+        assert_eq!(
+            quoted,
+            format!(
+                "unknown variant `{}… (500 characters)`, expected `a`",
+                "x".repeat(40)
+            )
+        );
+        assert_eq!(echo_quoted("a \"b\" c"), "a \"b\" c");
         let long = "1 ".repeat(1_000_000);
         let e = echo(&long);
         assert!(e.len() < 80 && e.ends_with("(2000000 characters)"), "{e}");

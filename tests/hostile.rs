@@ -235,6 +235,94 @@ fn a_one_finger_model_gets_honest_unreachable_grasps() {
 }
 
 #[test]
+fn a_model_reaching_the_coordinate_bound_gets_valid_grasps_and_unreachable_sets() {
+    // `validate --unreachable` on a model the CLI accepted (an arm row d = −10⁶) panicked on a
+    // grasp past the ±10⁶ mm bound, and `gen` wrote grasps `solve` then refused.
+    let preset: Value = serde_json::from_slice(&run(&["model"]).stdout).unwrap();
+    let with_d = |d: f64, name: &str| {
+        let mut m = preset.clone();
+        m["arm"][0]["d"] = d.into();
+        let f = scratch(name);
+        std::fs::write(&f, m.to_string()).unwrap();
+        f
+    };
+    let far = with_d(-1.0e6, "far.json");
+    let out = run(&["model", "--model", far.to_str().unwrap()]);
+    no_panic(&out, "far model");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("arm[0].d: -1000000 is out of the accepted range ±100000"),
+        "{err}"
+    );
+    // Every link at 9·10⁴ mm: each row is accepted, the sum is not.
+    let mut m = preset.clone();
+    for row in m["arm"].as_array_mut().unwrap() {
+        row["d"] = 9.0e4.into();
+    }
+    let sum = scratch("sum.json");
+    std::fs::write(&sum, m.to_string()).unwrap();
+    let out = run(&["model", "--model", sum.to_str().unwrap()]);
+    no_panic(&out, "long model");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("positions are accepted within ±1e5 mm"));
+    // 97 m down: accepted; the moved grasps past the bound are left out, the rest not found.
+    let near = with_d(-9.7e4, "near.json");
+    let out = run(&[
+        "validate",
+        "--model",
+        near.to_str().unwrap(),
+        "--unreachable",
+        "--unreachable-n",
+        "5",
+        "--solver",
+        "fast",
+        "--quiet",
+    ]);
+    no_panic(&out, "near model");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("5 with one fingertip moved") && text.contains("PASS"),
+        "{text}"
+    );
+    let grasps = scratch("near-grasps.json");
+    let out = run(&[
+        "gen",
+        "--model",
+        near.to_str().unwrap(),
+        "--n",
+        "5",
+        "-o",
+        grasps.to_str().unwrap(),
+    ]);
+    no_panic(&out, "gen");
+    let out = run(&[
+        "solve",
+        "--model",
+        near.to_str().unwrap(),
+        "--solver",
+        "fast",
+        grasps.to_str().unwrap(),
+    ]);
+    no_panic(&out, "solve");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        lines.lines().filter(|l| l.contains("\"found\":")).count(),
+        5,
+        "{lines}"
+    );
+    assert!(!lines.contains("\"error\""), "{lines}");
+}
+
+#[test]
 fn inputs_and_models_are_bounded() {
     // A file over the bound is refused, whatever it holds.
     let big = scratch("big.json");

@@ -166,6 +166,44 @@ graspik_test! {
     }
 }
 
+graspik_test! {
+    fn every_kind_of_type_error_in_a_model_file_gives_the_path_and_the_line() {
+        // These said e.g. `invalid type: string "1", expected f64` with no place at all.
+        let pretty = |edit: &dyn Fn(&mut serde_json::Value)| {
+            let mut v: serde_json::Value = serde_json::from_str(&rx90_mai().to_json()).unwrap();
+            edit(&mut v);
+            serde_json::to_string_pretty(&v).unwrap()
+        };
+        let cases: [(&dyn Fn(&mut serde_json::Value), &str, &str); 4] = [
+            (&|v| v["arm"][2]["alpha"] = "1".into(), "arm[2].alpha (line ", "invalid type: string \"1\", expected f64"),
+            (&|v| { v["arm"][1].as_object_mut().unwrap().remove("alpha"); }, "arm[1] (line ", "missing field `alpha`"),
+            (&|v| v["fingers"][0]["joints"][1]["d"] = serde_json::json!([1]), "fingers[0].joints[1].d (line ", "expected f64"),
+            (&|v| v["fingers"][3]["wrist"]["theta"] = serde_json::json!(null), "fingers[3].wrist.theta (line ", "expected f64"),
+        ];
+        for (edit, at, words) in cases {
+            let e = model_error(&pretty(edit));
+            assert!(matches!(e, Error::Json { .. }), "{e}");
+            assert!(e.at().starts_with(at) && e.at().contains("column "), "{at}: {e}");
+            assert!(e.to_string().contains(words), "{words}: {e}");
+        }
+        // The general form: an unknown joint type, a wrong array length.
+        let tree = |joint: serde_json::Value| {
+            serde_json::json!({"name": "t", "arm": [joint], "fingers": [{"name": "f", "joints": [
+                {"axis": [0, 0, 1], "min": -90, "max": 90}]}]}).to_string()
+        };
+        let e = model_error(&tree(serde_json::json!({"type": "screw", "axis": [0, 0, 1], "min": 0, "max": 1})));
+        assert!(e.at().starts_with("arm[0].type (line 1 column "), "{e}");
+        assert!(e.to_string().contains("unknown variant `screw`"), "{e}");
+        let e = model_error(&tree(serde_json::json!({"axis": [0, 1], "min": 0, "max": 1})));
+        assert!(e.at().starts_with("arm[0].axis (line 1 column "), "{e}");
+        assert!(e.to_string().contains("invalid length 2"), "{e}");
+        // A long string is echoed short.
+        let long = "x".repeat(100_000);
+        let e = model_error(&tree(serde_json::json!({"type": long, "axis": [0, 0, 1], "min": 0, "max": 1})));
+        assert!(e.to_string().len() < 300, "{} characters", e.to_string().len());
+    }
+}
+
 fn model_error(text: &str) -> Error {
     HandArm::from_json(text).expect_err("the model must be rejected")
 }

@@ -75,7 +75,7 @@ fn typed<T: serde::de::DeserializeOwned>(text: &str, hint: &str) -> Result<T> {
             } else {
                 format!("{path} ({place})")
             },
-            reason: format!("{reason}{hint}"),
+            reason: format!("{}{hint}", crate::error::echo_quoted(reason)),
         }
     })
 }
