@@ -169,12 +169,13 @@ graspik_test! {
 graspik_test! {
     fn every_kind_of_type_error_in_a_model_file_gives_the_path_and_the_line() {
         // These said e.g. `invalid type: string "1", expected f64` with no place at all.
-        let pretty = |edit: &dyn Fn(&mut serde_json::Value)| {
+        type Edit = dyn Fn(&mut serde_json::Value);
+        let pretty = |edit: &Edit| {
             let mut v: serde_json::Value = serde_json::from_str(&rx90_mai().to_json()).unwrap();
             edit(&mut v);
             serde_json::to_string_pretty(&v).unwrap()
         };
-        let cases: [(&dyn Fn(&mut serde_json::Value), &str, &str); 4] = [
+        let cases: [(&Edit, &str, &str); 4] = [
             (&|v| v["arm"][2]["alpha"] = "1".into(), "arm[2].alpha (line ", "invalid type: string \"1\", expected f64"),
             (&|v| { v["arm"][1].as_object_mut().unwrap().remove("alpha"); }, "arm[1] (line ", "missing field `alpha`"),
             (&|v| v["fingers"][0]["joints"][1]["d"] = serde_json::json!([1]), "fingers[0].joints[1].d (line ", "expected f64"),

@@ -35,9 +35,9 @@ core_deps() {
   local extra core
   extra=$(cargo tree -e normal -p graspik --prefix none | grep -E '^(clap|indicatif|wgpu|wasm-bindgen|web-sys|js-sys|tsify|criterion) ' || true)
   [ -z "$extra" ] || { echo "the library's own dependencies include: $extra"; return 1; }
-  # The solver core without the default URDF import: exactly these four.
+  # The solver core without the default URDF import: exactly these six.
   core=$(cargo tree -e normal -p graspik --no-default-features --depth 1 --prefix none | tail -n +2 | cut -d' ' -f1 | sort -u | tr '\n' ' ')
-  [ "$core" = "glam libm parry3d serde serde_json " ] || { echo "the solver core depends on: $core"; return 1; }
+  [ "$core" = "glam libm parry3d serde serde_json serde_path_to_error " ] || { echo "the solver core depends on: $core"; return 1; }
   cargo check --quiet --no-default-features --lib || return 1
   echo "core dependencies: $core(+ urdf-rs for the default URDF import)"
 }
