@@ -20,7 +20,7 @@ const EXACT_ROTATION: f32 = 1e-6;
 /// step there is 0.008 mm, so forward kinematics stays well inside the default tolerance
 /// (at 10⁶ mm a step of 0.06 mm let a "found" answer sit 0.4 mm from its target). Models are
 /// held to it too: every position a model can reach lies within it ([`crate::HandArm`]).
-pub const MAX_POSITION_MM: f32 = 1.0e5;
+pub const MAX_POSITION_MM: f32 = crate::kinematics::MAX_LENGTH_MM as f32;
 
 /// The desired fingertip frames, one per finger, in the base frame (mm).
 #[derive(Clone, Debug, PartialEq)]

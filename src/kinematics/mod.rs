@@ -12,6 +12,7 @@ mod tree;
 #[cfg(feature = "urdf")]
 pub mod urdf;
 
+pub(crate) use limits::MAX_LENGTH_MM;
 pub use limits::{MAX_CHAIN_JOINTS, MAX_DOF, MAX_FINGERS};
 pub use links::{check_link_radius, cover_points, default_links, default_links_with};
 pub use model::{Contact, DhRow, Finger, HandArm, Joint, Link, TreeFrames};

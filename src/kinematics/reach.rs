@@ -16,27 +16,28 @@
 
 use glam::Vec3;
 
+use super::limits::MAX_LENGTH_MM;
 use super::model::{HandArm, Joint, Link};
 use super::pose::Pose;
 use super::spec::JointKind;
 use crate::error::{shown, Error, Result};
-use crate::grasp::MAX_POSITION_MM;
 
 impl HandArm {
     /// The model, if every position it can reach lies within the coordinates grasps are
-    /// accepted in (±[`MAX_POSITION_MM`]): its grasps made by forward kinematics are then
+    /// accepted in (±[`crate::grasp::MAX_POSITION_MM`], the same bound as a model's lengths):
+    /// its grasps made by forward kinematics are then
     /// always valid input, and `f32` keeps its frames to a hundredth of a millimetre.
     pub(crate) fn within_reach(self) -> Result<HandArm> {
         let b = ReachBounds::of(&self);
         let far = b.origin.length() + b.arm_mm + b.finger_mm.iter().copied().fold(0.0, f32::max);
-        if far.is_finite() && far <= MAX_POSITION_MM {
+        if far.is_finite() && f64::from(far) <= MAX_LENGTH_MM {
             return Ok(self);
         }
         Err(Error::model(
             "",
             format!(
                 "its fingertips may reach {} mm from the base frame's origin (the sum of its link lengths); \
-                 positions are accepted within ±{MAX_POSITION_MM:.0e} mm",
+                 positions are accepted within ±{MAX_LENGTH_MM:.0e} mm",
                 shown(f64::from(far))
             ),
         ))
