@@ -45,14 +45,40 @@ export function createPanel($, demo, { showTransient, onModel }) {
     });
   });
   $('method').addEventListener('change', () => guard(() => demo.setMethod($('method').value, false)));
+  // The comparison belongs to one grasp of one robot: it is hidden when either changes.
+  const graspKey = (st) => `${model.name}|${model.dof}|${st.targets.map((t) => t.pos.map((v) => v.toFixed(3)).join(',')).join(';')}`;
+  let compared = null;
+  let comparedKey = '';
+  /** The caption of a comparison, from its curves: who reached ε, in how many iterations. */
+  function compareCaption(curves) {
+    const done = curves.filter((c) => c.found);
+    const said = curves.map((c) => {
+      const n = c.iterations[c.iterations.length - 1] || 0;
+      return `${METHOD_NAME[c.method]} ${c.found ? `reached ε in ${count(n, 'iteration')}` : `stopped after ${count(n, 'iteration')} without reaching ε`}`;
+    });
+    const head = 'F against iteration (log–log) on the grasp shown, from the default start: ';
+    if (done.length === 0) return `${head}no method reached ε (${said.join('; ')}).`;
+    const paper = done.find((c) => c.method === 'paper');
+    const lm = done.filter((c) => c.method !== 'paper');
+    const rate = paper && lm.length
+      ? ` The paper's single-joint descent falls linearly (a straight line here); the Levenberg–Marquardt ${lm.length === 1 ? 'method falls' : 'methods fall'} faster and faster near the solution.`
+      : '';
+    return `${head}${said.join('; ')}.${rate}`;
+  }
+  function hideComparison() {
+    compared = null;
+    $('plot-compare').hidden = true;
+    $('compare-caption').hidden = true;
+  }
   $('compare').addEventListener('click', () => guard(() => {
     const curves = demo.compareMethods();
     $('plot-compare').hidden = false;
     $('compare-caption').hidden = false;
+    $('compare-caption').textContent = compareCaption(curves);
     plotCompare($('plot-compare'), curves, demo.state().options.epsilon);
     compared = curves;
+    comparedKey = graspKey(demo.state());
   }));
-  let compared = null;
   $('solve-scratch').addEventListener('click', () => guard(() => demo.solveFromScratch()));
   $('solve-warm').addEventListener('click', () => guard(() => demo.solveWarm()));
   $('reset').addEventListener('click', () => guard(() => demo.resetScene()));
@@ -277,6 +303,7 @@ export function createPanel($, demo, { showTransient, onModel }) {
     modelChanged,
     compared: () => compared,
     refresh(s, force) {
+      if (compared && graspKey(s) !== comparedKey) hideComparison();
       refreshStatus(s);
       refreshErrors(s);
       refreshPlots(s, force);

@@ -235,7 +235,9 @@ const METHOD_COLORS = { paper: '#60a5fa', fast: '#34d399', dls: '#f59e0b' };
  */
 export function plotCompare(canvas, curves, epsilon) {
   const { g, w, h } = prepare(canvas);
-  const L = 44, R = 10, T = 10, B = 22;
+  // The legend has its own band above the plot, so that it never covers a curve.
+  const LEGEND = 13 * curves.length + 4;
+  const L = 44, R = 10, T = 10 + LEGEND, B = 22;
   const pw = w - L - R, ph = h - T - B;
   let maxIt = 10, lo = epsilon * 0.5, hi = 1;
   for (const c of curves) {
@@ -269,7 +271,7 @@ export function plotCompare(canvas, curves, epsilon) {
     g.stroke();
     g.fillStyle = METHOD_COLORS[c.method] || C.line; g.textAlign = 'right'; g.textBaseline = 'top';
     const end = c.iterations[c.iterations.length - 1];
-    g.fillText(`${c.method}: ${end} it${c.found ? '' : ' (not found)'}`, L + pw - 2, T + 2 + 13 * i);
+    g.fillText(`${c.method}: ${end} it${c.found ? '' : ' (not found)'}`, L + pw - 2, 4 + 13 * i);
   });
 }
 

@@ -57,15 +57,23 @@ export function attachRobot($, demo, hooks) {
     }
   }
 
-  /** Imports `armText` (with `handText` mounted when given) into the demo. */
+  /** Shows an error in the card's note (replacing whatever it said) and as a transient,
+   * prefixed with the files it is about. */
+  function fail(what, e) {
+    const message = e && e.message ? e.message : String(e);
+    api.lastError = what ? `${what}: ${message}` : message;
+    hooks.showTransient(new Error(api.lastError));
+    setNote(api.lastError);
+  }
+
+  /** Imports `armText` (with `handText` mounted when given) into the demo; `what` names the
+   * files (`arm.urdf + hand.urdf`), which every error repeats. */
   function importUrdf(armText, options, what) {
     api.lastError = null;
     try {
       demo.loadUrdf(armText, options);
     } catch (e) {
-      api.lastError = e && e.message ? e.message : String(e);
-      hooks.showTransient(e);
-      setNote(api.lastError);
+      fail(what, e);
       return false;
     }
     api.loaded = what;
@@ -130,13 +138,14 @@ export function attachRobot($, demo, hooks) {
 
   form.addEventListener('submit', (ev) => {
     ev.preventDefault();
+    const arm = form.arm.value;
+    const what = form.hand.value ? `${arm} + ${form.hand.value}` : arm;
     try {
-      const arm = form.arm.value;
       if (!arm) throw new Error('choose the robot URDF');
-      const what = form.hand.value ? `${arm} + ${form.hand.value}` : arm;
       importUrdf(urdfs.get(arm), optionsFromForm(), what);
     } catch (e) {
-      hooks.showTransient(e);
+      // A form error (a bad mount, no link) replaces an older error in the note.
+      fail(what, e);
     }
   });
 
@@ -194,8 +203,7 @@ export function attachRobot($, demo, hooks) {
       describe('UR5 + Allegro');
       return true;
     } catch (e) {
-      api.lastError = e && e.message ? e.message : String(e);
-      hooks.showTransient(e);
+      fail(name, e);
       return false;
     } finally {
       api.busy = false;

@@ -77,6 +77,15 @@ export function attachTransport($, demo, state) {
       scrub.max = String(Math.max(0, s.frames - 1));
       if (document.activeElement !== scrub) scrub.value = String(s.frame);
       $('scrub-label').textContent = `iteration ${s.shownIteration} / ${s.iterations}` + (s.stride > 1 ? ` (every ${ordinal(s.stride)} kept)` : '');
+      // A long run replays faster than the slider's speed, so that it ends within maxReplayS.
+      const capped = s.speed !== null && s.replaySpeed !== null && s.replaySpeed > s.speed;
+      const label = capped ? `${Math.round(s.replaySpeed).toLocaleString('en-US')} it/s` : s.speed === null ? 'live' : `${Math.round(s.speed)} it/s`;
+      if ($('speed-label').textContent !== label) {
+        $('speed-label').textContent = label;
+        $('speed-label').title = capped
+          ? `sped up from ${Math.round(s.speed)} it/s: ${count(s.iterations, 'iteration')} replay in at most ${s.maxReplayS} s (⏮ and the scrubber reach every frame)`
+          : s.speed === null ? 'follow the solver as it runs' : 'iterations shown per second';
+      }
       $('moved').textContent = s.moves.length ? `moved: ${s.moves.map((m) => m.name.replace(/^finger (\d+) /, 'f$1 ')).join(', ')}`
         : s.frame === 0 ? 'start configuration'
           : s.method === 'paper' ? '' : `${METHOD_NAME[s.method]}: every joint at once`;

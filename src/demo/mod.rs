@@ -28,6 +28,7 @@ use scene::{GraspPoint, GraspScene};
 use world::{Contacts, World};
 
 pub use gestures::PICK_RADIUS_PX;
+pub use playback::MAX_REPLAY_S;
 pub use recording::RECORD_CAP;
 
 use crate::collision::Environment;
@@ -576,6 +577,10 @@ impl Demo {
         world.collisions = self.world.collisions;
         world.show_geometry = self.world.show_geometry;
         self.world = world;
+        // The opening view of this scene (another robot's camera framed another scene).
+        let viewport = self.camera.viewport;
+        self.camera = OrbitCamera::opening(self.scene.object.center, self.style.floor_z);
+        self.camera.viewport = viewport;
         match start {
             None => self.solve(RunKind::Scratch, now),
             Some(q) => self.restart(self.drag_method, Start::From(q), RunKind::Warm, now),

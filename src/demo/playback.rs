@@ -6,7 +6,23 @@ use super::recording::MoveRecord;
 use super::{now_or, Demo, RunSolver};
 use crate::solver::{IkSolver, Status};
 
+/// The longest a replay lasts (s): a longer run is shown faster, so that a student never
+/// waits a minute for a failure to play out (⏮ and the scrubber still reach every frame).
+pub const MAX_REPLAY_S: f64 = 8.0;
+
 impl Demo {
+    /// Iterations shown per second now: the chosen speed, or faster when the run recorded so
+    /// far would take longer than [`MAX_REPLAY_S`] to replay at it (infinite: live).
+    #[must_use]
+    pub fn replay_speed(&self) -> f64 {
+        if !self.speed.is_finite() {
+            return self.speed;
+        }
+        let rec = &self.run.recording;
+        let total = f64::from(rec.iterations[rec.len() - 1]);
+        self.speed.max(total / MAX_REPLAY_S)
+    }
+
     /// Steps the solver until done (used for the opening solve).
     pub(super) fn finish_now(&mut self, now: f64) {
         while self.run.solver.status() == Status::Running {
@@ -84,7 +100,7 @@ impl Demo {
             self.cursor = last;
         } else if self.playing && self.cursor < last {
             let dt = now_or(dt_ms).clamp(0.0, 250.0);
-            let frames = self.speed * dt / 1000.0 / f64::from(self.run.recording.stride);
+            let frames = self.replay_speed() * dt / 1000.0 / f64::from(self.run.recording.stride);
             self.cursor = (self.cursor + frames).min(last);
         }
         if self.cursor != before {

@@ -191,3 +191,29 @@ fn euler_round_trip() {
     let (y, pi, r) = euler_zyx(p.rotation());
     assert!((y - 30.0).abs() < 1e-3 && (pi + 20.0).abs() < 1e-3 && (r - 10.0).abs() < 1e-3);
 }
+
+#[test]
+fn a_long_run_replays_within_the_cap_and_a_short_one_at_the_chosen_speed() {
+    // The opening solve is the paper's method from scratch: thousands of iterations, more
+    // than MAX_REPLAY_S seconds at 250 it/s.
+    let mut d = Demo::preset(&clock);
+    let its = d.run().solver.iterations();
+    d.speed = 250.0;
+    assert!(f64::from(its) / d.speed > MAX_REPLAY_S, "{its} iterations");
+    assert!((d.replay_speed() - f64::from(its) / MAX_REPLAY_S).abs() < 1e-9);
+    // Played from the start with 16 ms frames, it reaches the end within the cap.
+    d.seek(0.0);
+    d.playing = true;
+    let mut t = 0.0;
+    while !d.at_end() {
+        d.tick(16.0, &clock);
+        t += 0.016;
+        assert!(t <= MAX_REPLAY_S + 0.1, "still replaying after {t} s");
+    }
+    assert!(t > MAX_REPLAY_S - 0.5, "ended after {t} s");
+    // A faster slider is kept as it is; live stays live.
+    d.speed = 1e6;
+    assert_eq!(d.replay_speed(), 1e6);
+    d.speed = f64::INFINITY;
+    assert!(d.replay_speed().is_infinite());
+}

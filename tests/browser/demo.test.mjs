@@ -336,6 +336,13 @@ async function runBackend(browserName, url) {
     await waitFor(page, () => window.graspik.state().status !== 'running', null, 60000, 'the paper solve');
     r.scratchSolve = { iterations: s.solution && s.solution.iterations, retrials: s.solution && s.solution.retrials, computeMs: s.computeMs, wallMs: s.wallMs };
     writeFileSync(join(outDir, `${browserName}-replay.png`), await page.screenshot());
+    // A long run replays within maxReplayS: faster than the slider when it must, and the
+    // speed label says the speed actually used.
+    const sR = await page.evaluate(() => window.graspik.state());
+    const labelR = await page.textContent('#speed-label');
+    const shownSpeed = sR.replaySpeed === null ? 'live' : `${Math.round(sR.replaySpeed).toLocaleString('en-US')} it/s`;
+    check((sR.speed === null || sR.replaySpeed * sR.maxReplayS >= sR.iterations - 1e-6) && labelR === shownSpeed,
+      `a ${sR.iterations}-iteration run replays in at most ${sR.maxReplayS} s at ${labelR} (slider ${sR.speed === null ? 'live' : `${sR.speed} it/s`})`);
 
     // ---- an unreachable grasp says so and the page stays responsive ----
     await page.click('#unreachable');
@@ -375,6 +382,19 @@ async function runBackend(browserName, url) {
       `overlay: ${cmp.map((c) => `${c.method} ${c.its} iterations ${c.ms.toFixed(1)} ms`).join(', ')}`);
     check(by.fast.its * 10 < by.paper.its, `the fast solver's quadratic polish needs far fewer iterations than the paper's descent (${by.fast.its} vs ${by.paper.its})`);
     r.compare = cmp;
+    // The caption says what these curves show, computed from them; the legend has its own band.
+    const capText = await page.textContent('#compare-caption');
+    const NAME = { paper: "the paper's method", fast: 'the fast solver', dls: 'DLS' };
+    check(cmp.every((c) => capText.includes(`${NAME[c.method]} ${c.found ? 'reached ε in' : 'stopped after'} ${c.its} iteration`)) && !/no method reached/.test(capText),
+      `the comparison's caption follows its curves ("${capText.slice(0, 120)}…")`);
+    // Another grasp: the comparison of the old one is taken away, not left stale.
+    const x0 = Number(await page.inputValue('#object input[name=x]'));
+    await page.fill('#object input[name=x]', String(x0 + 20));
+    await page.press('#object input[name=x]', 'Enter');
+    const hid = await waitFor(page, () => document.getElementById('plot-compare').hidden && document.getElementById('compare-caption').hidden && window.graspik.compared() === null, null, 10000, 'the stale comparison hidden');
+    check(hid, 'moving the object hides the old grasp\'s comparison');
+    await page.click('#reset');
+    await waitFor(page, () => { const s = window.graspik.state(); return s.status === 'found' && s.atEnd; }, null, 30000, 'the reset scene');
 
     // ---- Section V in a Web Worker, the page responsive throughout ----
     await page.fill('#experiment input[name=n]', '24');
@@ -549,7 +569,25 @@ async function runBackend(browserName, url) {
     await page.waitForTimeout(300);
     const badErr = await page.evaluate(() => window.graspik.robot.lastError);
     const still = await page.evaluate(() => window.graspik.model.dof);
-    check(/joint "j"/.test(badErr || '') && /nowhere/.test(badErr || '') && still === 34, `a bad URDF is refused by name ("${(badErr || '').slice(0, 80)}"), the robot stays`);
+    check(/^bad\.urdf: /.test(badErr || '') && /joint "j"/.test(badErr || '') && /nowhere/.test(badErr || '') && still === 34, `a bad URDF is refused by name, its file named ("${(badErr || '').slice(0, 80)}"), the robot stays`);
+    // A file that is not XML: the file's name and the reader's line and column.
+    await page.evaluate(() => {
+      const dt = new DataTransfer();
+      dt.items.add(new File(['this is not a robot'], 'junk.urdf'));
+      window.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+    });
+    await page.waitForTimeout(300);
+    const junkErr = await page.evaluate(() => window.graspik.robot.lastError) || '';
+    const junkNote = await page.textContent('#robot-note');
+    check(/^junk\.urdf: /.test(junkErr) && /line 1 column 1/.test(junkErr) && junkNote === junkErr, `a non-XML .urdf names the file and the place ("${junkErr.slice(0, 90)}"), in the card's note too`);
+    // A bad mount in the form replaces the older error in the note.
+    await page.selectOption('#robot-import select[name=arm]', 'ur5.urdf');
+    await page.selectOption('#robot-import select[name=hand]', 'allegro_hand_description_right.urdf');
+    await page.fill('#robot-import input[name=mount]', '1,2');
+    await page.click('#robot-import-button');
+    await page.waitForTimeout(200);
+    const mountNote = await page.textContent('#robot-note');
+    check(/mount: six numbers/.test(mountNote) && !/junk|not well-formed/.test(mountNote), `a bad mount's error replaces the older one in the note ("${mountNote.slice(0, 80)}")`);
 
     // And back to the paper's robot, with its opening scene.
     await page.selectOption('#robot-example', 'rx90-mai');
@@ -562,6 +600,10 @@ async function runBackend(browserName, url) {
     const titleBack = await page.title();
     check(/no meshes \(stick figure\)/.test(noteBack) && !/ 1 fingers| 1 arm joints/.test(noteBack) && /RX90/.test(titleBack) && !/Allegro/.test(titleBack),
       `switching back leaves no trace: "${noteBack.slice(0, 90)}", title "${titleBack}"`);
+    // The camera is the RX90's opening view again, not the UR5's (its base was cut off).
+    const camBack = (await page.evaluate(() => window.graspik.state())).camera;
+    const sameCam = ['distance', 'yawDeg', 'pitchDeg'].every((k) => Math.abs(camBack[k] - cam0[k]) < 1e-3) && camBack.target.every((v, i) => Math.abs(v - cam0.target[i]) < 1e-3);
+    check(sameCam, `switching back resets the camera to the opening view (distance ${camBack.distance.toFixed(0)} vs ${cam0.distance.toFixed(0)} mm)`);
 
     const panics = logs.filter((l) => /panicked|pageerror/.test(l));
     check(panics.length === 0, `no panics or page errors (${panics.slice(0, 2).join(' | ')})`);

@@ -182,6 +182,11 @@ pub struct DemoState {
     pub playing: bool,
     /// Iterations shown per second, `null` = live.
     pub speed: Option<f64>,
+    /// Iterations shown per second now: `speed`, or faster so that the replay lasts at most
+    /// `maxReplayS` seconds; `null` = live.
+    pub replay_speed: Option<f64>,
+    /// The longest a replay lasts (s).
+    pub max_replay_s: f64,
     /// The joints shown (degrees).
     pub joints_deg: Vec<f32>,
     /// The joints moved by the iteration shown: the arm's first, then each finger's.
@@ -417,6 +422,8 @@ impl WebDemo {
             at_end: d.at_end(),
             playing: d.playing,
             speed: d.speed.is_finite().then_some(d.speed),
+            replay_speed: d.replay_speed().is_finite().then_some(d.replay_speed()),
+            max_replay_s: crate::demo::MAX_REPLAY_S,
             joints_deg: d.model().to_units(&d.shown_joints()),
             moves,
             errors: d.shown_errors().iter().map(FingerErrorView::from).collect(),
