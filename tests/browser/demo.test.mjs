@@ -589,6 +589,33 @@ async function runBackend(browserName, url) {
     const mountNote = await page.textContent('#robot-note');
     check(/mount: six numbers/.test(mountNote) && !/junk|not well-formed/.test(mountNote), `a bad mount's error replaces the older one in the note ("${mountNote.slice(0, 80)}")`);
 
+    // A four-finger hand of our own without contact spheres (tests/browser/fixtures), on the
+    // UR5 at ee_link with mount 0,0,20,0,90,0: it opens on a solved grasp, its points apart
+    // on the box's faces, above the table and inside the view.
+    await page.setInputFiles('#robot-files', [armFile, join(root, 'tests/browser/fixtures/four_finger_hand.urdf')]);
+    await page.selectOption('#robot-import select[name=arm]', 'ur5.urdf');
+    await page.selectOption('#robot-import select[name=hand]', 'four_finger_hand.urdf');
+    await page.fill('#robot-import input[name=at]', 'ee_link');
+    await page.fill('#robot-import input[name=mount]', '0,0,20,0,90,0');
+    await page.fill('#robot-import input[name=range]', '');
+    await page.click('#robot-import-button');
+    const ffOk = await waitFor(page, () => { const s = window.graspik.state(); return window.graspik.robot.loaded === 'ur5.urdf + four_finger_hand.urdf' && s.status !== 'running' && s.atEnd; }, null, 60000, 'the four-finger hand');
+    s = await page.evaluate(() => window.graspik.state());
+    info = await page.evaluate(() => window.graspik.model);
+    const ffErr = await page.evaluate(() => window.graspik.robot.lastError);
+    const gaps = [];
+    for (let a = 0; a < s.targets.length; a++) for (let b = a + 1; b < s.targets.length; b++) gaps.push(Math.hypot(...s.targets[a].pos.map((v, i) => v - s.targets[b].pos[i])));
+    const tableTop = s.collision.table.center[2] + s.collision.table.half[2];
+    const ffPx = s.targets.map((t) => project(s.camera, s.viewport, t.pos));
+    const inView = ffPx.every((p) => p && p[0] >= 0 && p[1] >= 0 && p[0] < s.viewport[0] && p[1] < s.viewport[1]);
+    check(ffOk && !ffErr && info.tips.join() === 'f0_tip,f1_tip,f2_tip,f3_tip' && !info.jointNames.some((n) => /contact_/.test(n)),
+      `our own four-finger hand without contact spheres imports on the UR5 (tips ${info.tips.join(', ')}; ${ffErr || 'no error'})`);
+    check(s.status === 'found' && s.solution.found && s.collision.colliding.length === 0,
+      `its opening grasp is solved before it is shown: ${s.status}, ${s.solution && s.solution.iterations} iterations`);
+    check(s.targets.length === 4 && Math.min(...gaps) >= 12 && s.targets.every((t) => t.pos[2] >= tableTop - 1e-3) && inView,
+      `its four grasp points are distinct (closest ${Math.min(...gaps).toFixed(1)} mm apart), on or above the table top (${tableTop.toFixed(0)} mm) and inside the view`);
+    writeFileSync(join(outDir, `${browserName}-four-finger.png`), await page.screenshot());
+
     // And back to the paper's robot, with its opening scene.
     await page.selectOption('#robot-example', 'rx90-mai');
     await page.click('#robot-load-example');
