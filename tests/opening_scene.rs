@@ -233,3 +233,43 @@ fn an_imported_hand_arm_opens_on_a_grasp_it_can_take() {
     d.build(&mut list);
     assert!(d.contacts().colliding.is_empty());
 }
+
+/// A four-finger hand of our own without contact spheres (the browser test's), on the UR5 at
+/// `ee_link` with mount `0,0,20,0,90,0`: it opens on a solved grasp, points apart.
+#[test]
+fn a_hand_without_contact_spheres_opens_on_a_solved_grasp() {
+    use graspik::kinematics::urdf::{from_urdf_mounted, Mount, UrdfOptions};
+    const UR5: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/ur5/ur5.urdf"));
+    const HAND: &str = include_str!(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/browser/fixtures/four_finger_hand.urdf"
+    ));
+    let mount = Mount {
+        link: "ee_link".into(),
+        xyz_mm: [0.0, 0.0, 20.0],
+        rpy_deg: [0.0, 90.0, 0.0],
+    };
+    let model = from_urdf_mounted(UR5, HAND, &mount, &UrdfOptions::default())
+        .unwrap()
+        .build()
+        .unwrap();
+    let mut d = Demo::preset(&clock);
+    d.set_model(model, 0.0).unwrap();
+    d.budget_ms = f64::INFINITY;
+    d.tick(16.0, &clock);
+    d.seek(f64::MAX);
+    assert!(d.opening_note.is_none(), "{:?}", d.opening_note);
+    let sol = d.run().solution.clone().unwrap();
+    assert!(
+        sol.found,
+        "{:?} after {} iterations",
+        sol.ended, sol.iterations
+    );
+    let targets = d.scene.targets();
+    for (a, t) in targets.iter().enumerate() {
+        for u in &targets[a + 1..] {
+            assert!((t.pos - u.pos).length() >= 12.0, "grasp points apart");
+        }
+    }
+    assert!(d.contacts().colliding.is_empty());
+}

@@ -166,6 +166,7 @@ export function createPanel($, demo, { showTransient, onModel }) {
       const [lo, hi] = model.limitsDeg[i];
       tr.innerHTML = `<td class="name"></td><td class="val"></td><td><div class="bar"><i></i></div></td><td class="lim">[${lo.toFixed(0)}, ${hi.toFixed(0)}]</td>`;
       tr.querySelector('.name').textContent = model.jointNames[i].replace(/^finger \d+ /, '');
+      tr.querySelector('.name').title = model.jointNames[i];
       tb.appendChild(tr);
       jointRows.push({ tr, val: tr.querySelector('.val'), knob: tr.querySelector('i'), lo, hi });
     }

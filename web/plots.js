@@ -26,7 +26,33 @@ function prepare(canvas) {
   g.setTransform(dpr, 0, 0, dpr, 0, 0);
   g.clearRect(0, 0, w, h);
   g.font = '11px ui-monospace, Menlo, Consolas, monospace';
+  // Every text drawn through `text` below, with its box: the browser test checks that none
+  // leaves the canvas.
+  labels.set(canvas, []);
+  g.canvas.dataset.labels = '[]';
   return { g, w, h };
+}
+
+/** The texts of each canvas's last drawing with their boxes [left, top, right, bottom]. */
+const labels = new WeakMap();
+
+/**
+ * Draws `str` at (x, y) with the context's baseline, centred on x (or with `align`), moved
+ * inwards as needed so that it lies inside the canvas's `w` × `h` CSS pixels.
+ */
+function text(g, str, x, y, w, h, align = 'center') {
+  const width = g.measureText(str).width;
+  let left = align === 'center' ? x - width / 2 : align === 'right' ? x - width : x;
+  left = Math.max(1, Math.min(left, w - width - 1));
+  const ascent = 11, top = g.textBaseline === 'top' ? y : g.textBaseline === 'middle' ? y - ascent / 2 : g.textBaseline === 'bottom' ? y - ascent : y - ascent;
+  const dy = Math.max(0, 1 - top) - Math.max(0, top + ascent - (h - 1));
+  const saved = g.textAlign;
+  g.textAlign = 'left';
+  g.fillText(str, left, y + dy);
+  g.textAlign = saved;
+  const box = [left, top + dy, left + width, top + dy + ascent];
+  const list = labels.get(g.canvas);
+  if (list) { list.push({ text: str, box }); g.canvas.dataset.labels = JSON.stringify(list); }
 }
 
 function fmtExp(e) {
@@ -35,13 +61,13 @@ function fmtExp(e) {
 }
 
 /** The horizontal grid of a log-scale y axis from 10^e0 to 10^e1, labelled on the left. */
-function logRows(g, Y, e0, e1, L, pw) {
+function logRows(g, Y, e0, e1, L, pw, w, h) {
   g.strokeStyle = C.grid; g.fillStyle = C.text; g.lineWidth = 1;
   const every = Math.max(1, Math.ceil((e1 - e0) / 5));
   for (let e = e0; e <= e1; e += every) {
     const y = Math.round(Y(Math.pow(10, e))) + 0.5;
     g.beginPath(); g.moveTo(L, y); g.lineTo(L + pw, y); g.stroke();
-    g.textAlign = 'right'; g.textBaseline = 'middle'; g.fillText(fmtExp(e), L - 5, y);
+    g.textBaseline = 'middle'; text(g, fmtExp(e), L - 5, y, w, h, 'right');
   }
 }
 
@@ -75,21 +101,21 @@ export function plotObjective(canvas, { iters, f, retrials, cursor, epsilon }) {
   const Y = (v) => T + (1 - (Math.log10(Math.max(v, 1e-12)) - e0) / (e1 - e0)) * ph;
 
   // Grid and labels.
-  logRows(g, Y, e0, e1, L, pw);
+  logRows(g, Y, e0, e1, L, pw, w, h);
   const step = niceStep(maxIt, 5);
-  g.textAlign = 'center'; g.textBaseline = 'top';
+  g.textBaseline = 'top';
   for (let it = 0; it <= maxIt + 1e-9; it += step) {
     const x = Math.round(X(it)) + 0.5;
     g.beginPath(); g.moveTo(x, T); g.lineTo(x, T + ph); g.stroke();
-    g.fillText(String(Math.round(it)), x, T + ph + 5);
+    text(g, String(Math.round(it)), x, T + ph + 5, w, h);
   }
 
   // ε.
   g.strokeStyle = C.eps; g.setLineDash([2, 3]);
   g.beginPath(); g.moveTo(L, Y(epsilon)); g.lineTo(L + pw, Y(epsilon)); g.stroke();
   g.setLineDash([]);
-  g.fillStyle = C.eps; g.textAlign = 'left'; g.textBaseline = 'bottom';
-  g.fillText('ε', L + 4, Y(epsilon) - 1);
+  g.fillStyle = C.eps; g.textBaseline = 'bottom';
+  text(g, 'ε', L + 4, Y(epsilon) - 1, w, h, 'left');
 
   // Retries.
   g.strokeStyle = C.retry; g.setLineDash([4, 3]); g.globalAlpha = 0.7;
@@ -137,8 +163,15 @@ export function plotCurve(canvas, m, color, label, empty = 'the start configurat
   const L = 48, R = 12, T = 20, B = 22;
   const pw = w - L - R, ph = h - T - B;
   if (!m) {
-    g.fillStyle = C.text; g.textAlign = 'center'; g.textBaseline = 'middle';
-    g.fillText(empty, w / 2, h / 2);
+    // The message in as many centred lines as the width needs.
+    g.fillStyle = C.text; g.textBaseline = 'middle';
+    const lines = [];
+    for (const word of empty.split(' ')) {
+      const last = lines[lines.length - 1];
+      if (last !== undefined && g.measureText(`${last} ${word}`).width <= w - 16) lines[lines.length - 1] = `${last} ${word}`;
+      else lines.push(word);
+    }
+    lines.forEach((line, i) => text(g, line, w / 2, h / 2 + (i - (lines.length - 1) / 2) * 15, w, h));
     return;
   }
   // A revolute joint's a cos θ + b sin θ + c (θ in radians), a prismatic joint's a d² + b d + c (mm).
@@ -174,18 +207,18 @@ export function plotCurve(canvas, m, color, label, empty = 'the start configurat
   // Grid.
   g.strokeStyle = C.grid; g.fillStyle = C.text; g.lineWidth = 1;
   const sx = niceStep(x1 - x0, 5);
-  g.textAlign = 'center'; g.textBaseline = 'top';
+  g.textBaseline = 'top';
   for (let d = Math.ceil(x0 / sx) * sx; d <= x1; d += sx) {
     const x = Math.round(X(d)) + 0.5;
     g.beginPath(); g.moveTo(x, T); g.lineTo(x, T + ph); g.stroke();
-    g.fillText(`${Math.round(d)}${unit}`, x, T + ph + 5);
+    text(g, `${Math.round(d)}${unit}`, x, T + ph + 5, w, h);
   }
   const sy = niceStep(hi - lo, 4);
-  g.textAlign = 'right'; g.textBaseline = 'middle';
+  g.textBaseline = 'middle';
   for (let v = Math.ceil(lo / sy) * sy; v <= hi; v += sy) {
     const y = Math.round(Y(v)) + 0.5;
     g.beginPath(); g.moveTo(L, y); g.lineTo(L + pw, y); g.stroke();
-    g.fillText(Math.abs(sy) < 0.01 ? v.toExponential(1) : v.toFixed(sy < 0.1 ? 2 : 1), L - 5, y);
+    text(g, Math.abs(sy) < 0.01 ? v.toExponential(1) : v.toFixed(sy < 0.1 ? 2 : 1), L - 5, y, w, h, 'right');
   }
 
   // Limits.
@@ -220,8 +253,17 @@ export function plotCurve(canvas, m, color, label, empty = 'the start configurat
   g.fillStyle = C.accent;
   g.beginPath(); g.arc(X(m.toDeg), Y(F(m.toDeg)), 4.5, 0, Math.PI * 2); g.fill();
 
-  g.fillStyle = '#dfe5ee'; g.textAlign = 'left'; g.textBaseline = 'top';
-  g.fillText(`${label}: ${m.name}   ${m.fromDeg.toFixed(1)}${unit} → ${m.toDeg.toFixed(1)}${unit}`, L, 4);
+  g.fillStyle = '#dfe5ee'; g.textBaseline = 'top';
+  // A long joint name is cut to what fits.
+  let head = `${label}: ${m.name}   ${m.fromDeg.toFixed(1)}${unit} → ${m.toDeg.toFixed(1)}${unit}`;
+  const room = w - L - 2;
+  if (g.measureText(head).width > room) {
+    const tail = `   ${m.fromDeg.toFixed(1)}${unit} → ${m.toDeg.toFixed(1)}${unit}`;
+    let name = m.name;
+    while (name.length > 1 && g.measureText(`${label}: ${name}…${tail}`).width > room) name = name.slice(0, -1);
+    head = `${label}: ${name}…${tail}`;
+  }
+  text(g, head, L, 4, w, h, 'left');
   g.strokeStyle = C.axis; g.lineWidth = 1; g.strokeRect(L + 0.5, T + 0.5, pw, ph);
   return { bestDeg: best, chosenDeg: m.toDeg };
 }
@@ -248,12 +290,12 @@ export function plotCompare(canvas, curves, epsilon) {
   const e0 = Math.floor(Math.log10(lo)), e1 = Math.max(Math.ceil(Math.log10(hi)), e0 + 1);
   const X = (it) => L + ((Math.log10(it + 1) - x0) / (x1 - x0)) * pw;
   const Y = (v) => T + (1 - (Math.log10(Math.max(v, 1e-12)) - e0) / (e1 - e0)) * ph;
-  logRows(g, Y, e0, e1, L, pw);
-  g.textAlign = 'center'; g.textBaseline = 'top';
+  logRows(g, Y, e0, e1, L, pw, w, h);
+  g.textBaseline = 'top';
   for (let p = 0; Math.pow(10, p) <= maxIt * 1.001; p++) {
     const x = Math.round(X(Math.pow(10, p))) + 0.5;
     g.beginPath(); g.moveTo(x, T); g.lineTo(x, T + ph); g.stroke();
-    g.fillText(String(Math.pow(10, p)), x, T + ph + 5);
+    text(g, String(Math.pow(10, p)), x, T + ph + 5, w, h);
   }
   g.strokeStyle = C.eps; g.setLineDash([2, 3]);
   g.beginPath(); g.moveTo(L, Y(epsilon)); g.lineTo(L + pw, Y(epsilon)); g.stroke();
@@ -269,33 +311,41 @@ export function plotCompare(canvas, curves, epsilon) {
       if (j === 0) g.moveTo(x, Y(c.objective[j])); else g.lineTo(x, Y(c.objective[j]));
     });
     g.stroke();
-    g.fillStyle = METHOD_COLORS[c.method] || C.line; g.textAlign = 'right'; g.textBaseline = 'top';
+    g.fillStyle = METHOD_COLORS[c.method] || C.line; g.textBaseline = 'top';
     const end = c.iterations[c.iterations.length - 1];
-    g.fillText(`${c.method}: ${end} it${c.found ? '' : ' (not found)'}`, L + pw - 2, 4 + 13 * i);
+    text(g, `${c.method}: ${end} it${c.found ? '' : ' (not found)'}`, L + pw - 2, 4 + 13 * i, w, h, 'right');
   });
 }
 
 /**
- * A histogram of `values` in `bins` equal bins from 0 to their maximum, one bar series per
- * method: `series` = [{ method, values }]. `unit` labels the axis.
+ * A histogram of `values`, one bar series per method: `series` = [{ method, values }], with
+ * a legend above the bars. When the values span more than two decades (the paper's thousands
+ * of iterations beside the fast solver's tens) the bins are logarithmic, so that each method
+ * gets bars of its own instead of all sharing the first bin. `unit` labels the axis.
  */
 export function plotHistogram(canvas, series, unit, bins = 20) {
   const { g, w, h } = prepare(canvas);
-  const L = 34, R = 10, T = 10, B = 22;
+  const L = 34, R = 10, T = 24, B = 22;
   const pw = w - L - R, ph = h - T - B;
-  const max = Math.max(1e-9, ...series.flatMap((s) => s.values));
+  const all = series.flatMap((s) => s.values).filter((v) => Number.isFinite(v) && v >= 0);
+  const max = Math.max(1e-9, ...all);
+  const min = Math.max(1e-9, Math.min(...all.filter((v) => v > 0), max));
+  const log = max / min > 100;
+  const lo = log ? Math.log10(min) : 0, hi = log ? Math.log10(max) : max;
+  const at = (v) => (log ? (Math.log10(Math.max(v, min)) - lo) / Math.max(hi - lo, 1e-9) : v / hi);
   const counts = series.map((s) => {
     const c = new Array(bins).fill(0);
-    for (const v of s.values) c[Math.min(bins - 1, Math.floor((v / max) * bins))]++;
+    for (const v of s.values) c[Math.min(bins - 1, Math.max(0, Math.floor(at(v) * bins)))]++;
     return c;
   });
   const top = Math.max(1, ...counts.flat());
   g.strokeStyle = C.grid; g.fillStyle = C.text; g.lineWidth = 1;
-  g.textAlign = 'right'; g.textBaseline = 'middle';
-  g.fillText(String(top), L - 4, T); g.fillText('0', L - 4, T + ph);
-  g.textAlign = 'center'; g.textBaseline = 'top';
-  g.fillText('0', L, T + ph + 5);
-  g.fillText(`${max < 10 ? max.toPrecision(2) : Math.round(max)} ${unit}`, L + pw - 20, T + ph + 5);
+  g.textBaseline = 'middle';
+  text(g, String(top), L - 4, T, w, h, 'right'); text(g, '0', L - 4, T + ph, w, h, 'right');
+  g.textBaseline = 'top';
+  const num = (v) => (v < 10 ? v.toPrecision(2) : String(Math.round(v)));
+  text(g, log ? num(min) : '0', L, T + ph + 5, w, h, 'left');
+  text(g, `${num(max)} ${unit}${log ? ' (log bins)' : ''}`, L + pw, T + ph + 5, w, h, 'right');
   const bw = pw / bins / Math.max(1, series.length);
   counts.forEach((c, si) => {
     g.fillStyle = METHOD_COLORS[series[si].method] || C.line;
@@ -305,6 +355,16 @@ export function plotHistogram(canvas, series, unit, bins = 20) {
       g.fillRect(L + (b * series.length + si) * bw, T + ph - bh, Math.max(1, bw - 1), bh);
     });
   });
+  // The legend: each method's colour and name.
+  let x = L;
+  g.textBaseline = 'top';
+  for (const s of series) {
+    g.fillStyle = METHOD_COLORS[s.method] || C.line;
+    g.fillRect(x, 7, 9, 9);
+    g.fillStyle = C.text;
+    text(g, s.method, x + 13, 6, w, h, 'left');
+    x += 13 + g.measureText(s.method).width + 14;
+  }
   g.strokeStyle = C.axis;
   g.beginPath(); g.moveTo(L, T + ph + 0.5); g.lineTo(L + pw, T + ph + 0.5); g.stroke();
 }

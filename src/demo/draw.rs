@@ -422,7 +422,7 @@ pub fn add_scene(
     );
     let size = o.half.min_element().clamp(10.0, 60.0);
     for (k, p) in scene.points.iter().enumerate() {
-        let t = o.target_frame(p);
+        let t = scene.target(k, p);
         let c = srgb(finger_color(k));
         let big = selected == Some(k) || hovered == Some(k);
         let glow = if selected == Some(k) {

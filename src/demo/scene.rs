@@ -11,6 +11,7 @@
 use glam::{Mat3, Vec2, Vec3};
 use serde::Serialize;
 
+use crate::kinematics::orthonormalize;
 use crate::{Grasp, HandArm, Pose, Result};
 
 /// A box: centre (mm), rotation (columns = the box's local axes in the base frame), half sizes.
@@ -186,6 +187,12 @@ pub struct GraspScene {
     pub object: BoxObject,
     /// One grasp point per finger, in finger order.
     pub points: Vec<GraspPoint>,
+    /// Per grasp point, the target's rotation relative to its face's frame ([`BoxObject::
+    /// target_frame`]); missing entries are the identity. A fingertip without a contact sphere
+    /// must meet its whole frame, not only a point and a normal: its scene keeps the frame the
+    /// fingertip had where the box was made ([`scene_at`]), relative to its face, as the point
+    /// moves.
+    pub turns: Vec<Mat3>,
 }
 
 impl GraspScene {
@@ -194,8 +201,19 @@ impl GraspScene {
     pub fn targets(&self) -> Vec<Pose> {
         self.points
             .iter()
-            .map(|p| self.object.target_frame(p))
+            .enumerate()
+            .map(|(k, p)| self.target(k, p))
             .collect()
+    }
+
+    /// The target frame of grasp point `p` as finger `k`'s.
+    #[must_use]
+    pub fn target(&self, k: usize, p: &GraspPoint) -> Pose {
+        let f = self.object.target_frame(p);
+        match self.turns.get(k) {
+            Some(turn) => Pose::new(f.rot * *turn, f.pos),
+            None => f,
+        }
     }
 
     /// The grasp the solver is given.
@@ -238,6 +256,7 @@ impl SceneConst {
                     uv: Vec2::from(uv),
                 })
                 .collect(),
+            turns: Vec::new(),
         }
     }
 }
@@ -309,7 +328,7 @@ pub fn scene_at(model: &HandArm, q: &[f32]) -> GraspScene {
         rot: Mat3::IDENTITY,
         half,
     };
-    let points = tips
+    let points: Vec<GraspPoint> = tips
         .iter()
         .zip(&faces)
         .map(|(t, &face)| {
@@ -324,7 +343,32 @@ pub fn scene_at(model: &HandArm, q: &[f32]) -> GraspScene {
             )
         })
         .collect();
-    GraspScene { object, points }
+    // A fingertip without a contact sphere keeps its frame at `q` relative to its face (the
+    // face's frame alone fixes a roll about the normal it may not be able to make).
+    let tip_frames = model
+        .fingers()
+        .iter()
+        .any(|f| matches!(f.contact, crate::kinematics::Contact::TipFrame));
+    let turns = if tip_frames {
+        model
+            .fingers()
+            .iter()
+            .zip(tips.iter().zip(&points))
+            .map(|(f, (t, p))| match f.contact {
+                crate::kinematics::Contact::TipFrame => {
+                    orthonormalize(object.target_frame(p).rot.transpose() * t.rot)
+                }
+                crate::kinematics::Contact::Sphere { .. } => Mat3::IDENTITY,
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    GraspScene {
+        object,
+        points,
+        turns,
+    }
 }
 
 /// Object pose as the panel edits it: centre (mm) and Z–Y–X Euler angles (degrees).

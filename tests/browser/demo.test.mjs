@@ -84,6 +84,34 @@ function differsNear(img, x, y, r, bg, tol) {
   return false;
 }
 
+/** Layout faults on the page now: an element whose box leaves its card's sideways, a plot
+ * label (as the plot recorded it) outside its canvas. */
+async function layoutProblems(page) {
+  return page.evaluate(() => {
+    const out = [];
+    const name = (el) => `${el.tagName.toLowerCase()}${el.id ? `#${el.id}` : ''}${typeof el.className === 'string' && el.className ? `.${el.className.split(' ')[0]}` : ''}`;
+    for (const card of document.querySelectorAll('.card')) {
+      const c = card.getBoundingClientRect();
+      if (c.width === 0 || card.closest('[hidden]')) continue;
+      const title = (card.querySelector('h2, summary') || card).textContent.trim().slice(0, 20);
+      for (const el of card.querySelectorAll('*')) {
+        const r = el.getBoundingClientRect();
+        if ((r.width === 0 && r.height === 0) || el.closest('[hidden]') || el.closest('option')) continue;
+        if (r.left < c.left - 1 || r.right > c.right + 1) out.push(`${name(el)} in "${title}": ${r.left.toFixed(0)}–${r.right.toFixed(0)} past ${c.left.toFixed(0)}–${c.right.toFixed(0)}`);
+      }
+    }
+    for (const cv of document.querySelectorAll('canvas.plot')) {
+      if (cv.closest('[hidden]') || cv.clientWidth === 0) continue;
+      for (const { text, box } of JSON.parse(cv.dataset.labels || '[]')) {
+        if (box[0] < -0.5 || box[1] < -0.5 || box[2] > cv.clientWidth + 0.5 || box[3] > cv.clientHeight + 0.5) {
+          out.push(`label "${text}" of #${cv.id} at [${box.map((v) => v.toFixed(0))}] outside ${cv.clientWidth}×${cv.clientHeight}`);
+        }
+      }
+    }
+    return out;
+  });
+}
+
 async function runBackend(browserName, url) {
   console.log(`\n== ${browserName} ==`);
   const browser = await chromium.launch({ executablePath: chromiumPath, headless: true, args: FLAGS[browserName] });
@@ -528,6 +556,9 @@ async function runBackend(browserName, url) {
     const pix = (image, p) => { const i = (Math.round(box.y + p[1]) * image.width + Math.round(box.x + p[0])) * 4; return [image.data[i], image.data[i + 1], image.data[i + 2]]; };
     const changed = cents.filter((c) => { const a = pix(imgSticks, c.px), b = pix(imgU, c.px); return Math.abs(a[0] - b[0]) + Math.abs(a[1] - b[1]) + Math.abs(a[2] - b[2]) > 40; });
     check(sameView && changed.length * 2 > cents.length, `the dropped meshes are drawn: the picture changed at ${changed.length} of ${cents.length} mesh centroids (same view and joints: ${sameView})`);
+    // Its long joint names (link_11.0_tip/contact_roll) and the import form keep to their cards.
+    const urFaults = await layoutProblems(page);
+    check(urFaults.length === 0, `layout with the UR5 + Allegro and the import form: nothing past its card (${urFaults.slice(0, 3).join('; ') || 'none'})`);
     // The tips on their targets, then a drag and a re-converge.
     check(s.status === 'found' && s.solution.found && s.collision.note === null && s.collision.colliding.length === 0,
       `its opening grasp is solved without collisions: ${s.status}, ${s.solution && s.solution.iterations} iterations, clearance ${s.solution && s.solution.clearanceMm} mm${s.collision.note ? ` (${s.collision.note})` : ''}`);
@@ -631,6 +662,35 @@ async function runBackend(browserName, url) {
     const camBack = (await page.evaluate(() => window.graspik.state())).camera;
     const sameCam = ['distance', 'yawDeg', 'pitchDeg'].every((k) => Math.abs(camBack[k] - cam0[k]) < 1e-3) && camBack.target.every((v, i) => Math.abs(v - cam0.target[i]) < 1e-3);
     check(sameCam, `switching back resets the camera to the opening view (distance ${camBack.distance.toFixed(0)} vs ${cam0.distance.toFixed(0)} mm)`);
+
+    // Layout at 1400×860 after everything above (Section V's histograms, the comparison, the
+    // robot form shown, the UR5 + Allegro's joint names seen earlier).
+    const deskFaults = await layoutProblems(page);
+    check(deskFaults.length === 0, `layout at 1400×860: no element past its card, no plot label clipped (${deskFaults.slice(0, 3).join('; ') || 'none'})`);
+
+    // ---- a 390×844 phone, touch ----
+    const phone = await browser.newPage({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 1, isMobile: true, hasTouch: true });
+    phone.on('pageerror', (e) => logs.push(`pageerror: ${e.message}`));
+    await phone.goto(`${url}?backend=${browserName}`, { waitUntil: 'load' });
+    await waitFor(phone, () => window.graspik && window.graspik.ready && window.graspik.state().status === 'found' && window.graspik.state().atEnd, null, 90000, 'the phone page');
+    const ph = await phone.evaluate(() => {
+      const panel = document.getElementById('panel');
+      const visible = (sel) => { const e = document.querySelector(sel); return !!e && getComputedStyle(e).display !== 'none' && e.getBoundingClientRect().width > 0; };
+      return {
+        panelInnerScroll: panel.scrollHeight - panel.clientHeight,
+        pageScroll: document.scrollingElement.scrollHeight - window.innerHeight,
+        panelHeight: panel.getBoundingClientRect().height,
+        viewHeight: document.getElementById('view').getBoundingClientRect().height,
+        touchHint: visible('.hint .touch'), mouseHint: visible('.hint .mouse'),
+      };
+    });
+    check(ph.panelInnerScroll <= 1 && ph.pageScroll > 0 && ph.panelHeight > ph.viewHeight,
+      `on a phone the panel scrolls with the page (inner scroll ${ph.panelInnerScroll} px, page ${ph.pageScroll} px taller than the screen, panel ${ph.panelHeight.toFixed(0)} px under a ${ph.viewHeight.toFixed(0)} px view)`);
+    check(ph.touchHint && !ph.mouseHint, `a touch screen gets touch instructions (touch hint shown: ${ph.touchHint}, mouse hint shown: ${ph.mouseHint})`);
+    const phoneFaults = await layoutProblems(phone);
+    check(phoneFaults.length === 0, `layout at 390×844: no element past its card, no plot label clipped (${phoneFaults.slice(0, 3).join('; ') || 'none'})`);
+    writeFileSync(join(outDir, `${browserName}-phone.png`), await phone.screenshot());
+    await phone.close();
 
     const panics = logs.filter((l) => /panicked|pageerror/.test(l));
     check(panics.length === 0, `no panics or page errors (${panics.slice(0, 2).join(' | ')})`);

@@ -493,7 +493,7 @@ fn build(robot: Robot, options: &UrdfOptions) -> Result<TreeSpec> {
     let model = spec.build().map_err(|e| in_urdf_terms(&spec, e))?;
     spec.joint_names = model.joint_names().to_vec();
     spec.links = display_links(&tree, &root, &paths, shared, &model)?;
-    collision::add_collision(&tree, &mut spec.links, options)?;
+    collision::add_collision(&tree, &mut spec.links, options, &tips)?;
     Ok(spec)
 }
 
