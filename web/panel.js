@@ -136,6 +136,8 @@ export function createPanel($, demo, { showTransient, onModel }) {
   // ---- model ----
   const modelChanged = () => {
     model = demo.modelInfo();
+    // The model card shows the model loaded, whichever card loaded it.
+    $('model-json').value = demo.modelJson();
     curveTab = 0;
     buildJointTable();
     buildTabs();
@@ -197,7 +199,15 @@ export function createPanel($, demo, { showTransient, onModel }) {
     pill.className = 'pill ' + s.status;
     st.className = 'status ' + s.status;
     const replay = !s.atEnd && s.status !== 'running' ? ` · replaying iteration ${s.shownIteration}` : '';
-    if (s.status === 'found') {
+    if (s.status === 'found' && s.held && s.atEnd) {
+      // A drag's answer that would flip the arm: the last good configuration stays shown.
+      pill.textContent = 'held';
+      pill.className = 'pill running';
+      st.className = 'status running';
+      st.innerHTML = `Held at the last good configuration` +
+        `<span class="detail">the answer for this grasp point turns ${s.held.joint} by ${Math.abs(s.held.turnDeg).toFixed(0)}° ` +
+        `(more than ${s.maxDragJumpDeg}°: another branch of the arm); release the point to take it, or drag back</span>`;
+    } else if (s.status === 'found') {
       pill.textContent = 'converged';
       const clear = s.solution.clearanceMm === null ? ' · collisions not checked'
         : ` · collision-free (clearance ${s.solution.clearanceMm.toFixed(1)} mm)`;

@@ -174,6 +174,8 @@ impl Demo {
             Gesture::Point(_) | Gesture::Move(_) | Gesture::Turn | Gesture::Obstacle(_)
         );
         self.gesture = Gesture::None;
+        // Released where the answer jumped: the student chose this point, take the answer.
+        self.run.held = None;
         if was_edit && self.drag_dirty {
             if self.run.targets == self.scene.targets() {
                 // The last solve of the drag was for where the point ended: replay it.
@@ -234,8 +236,10 @@ impl Demo {
         let hi = pts.iter().fold(Vec3::splat(f32::MIN), |a, b| a.max(*b));
         let aspect = (self.camera.viewport.x / self.camera.viewport.y.max(1.0)).clamp(0.3, 3.0);
         let radius = 0.5 * (hi - lo).length() / aspect.min(1.0);
+        // The grasp view leaves room around the hand: framed tighter, the fingers fill the
+        // picture and hide the points they touch.
         self.camera
-            .frame(0.5 * (lo + hi), radius * if grasp { 0.8 } else { 1.0 });
+            .frame(0.5 * (lo + hi), radius * if grasp { 1.25 } else { 1.0 });
         self.dirty = true;
     }
 

@@ -115,6 +115,19 @@ pub struct Run {
     /// The most iterations its method runs (the paper's I_max, or DLS's or the fast
     /// solver's own).
     pub max_iterations: u32,
+    /// A drag's answer that jumped to another branch ([`Demo::max_drag_jump_deg`]): the page
+    /// holds the configuration the solve started from (the last good one) until the pointer
+    /// is released.
+    pub held: Option<Held>,
+}
+
+/// Why a drag's answer is held back: the joint that would turn the most, and by how much.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Held {
+    /// The joint (index into the joint vector).
+    pub joint: usize,
+    /// Its change (radians).
+    pub turn: f32,
 }
 
 /// One method's convergence on a grasp ([`Demo::compare`]).
@@ -131,6 +144,9 @@ pub struct MethodCurve {
     /// Its time (ms, recording included).
     pub ms: f64,
 }
+
+/// The default of [`Demo::max_drag_jump_deg`].
+pub const MAX_DRAG_JUMP_DEG: f32 = 90.0;
 
 /// The demo: model, scene, camera, the current run and playback.
 pub struct Demo {
@@ -162,6 +178,10 @@ pub struct Demo {
     pub playing: bool,
     /// Stepping budget per frame (ms).
     pub budget_ms: f64,
+    /// During a drag, an answer whose revolute joints turn more than this (degrees) from the
+    /// configuration shown is held back: the arm would flip to another branch between two
+    /// samples of the pointer.
+    pub max_drag_jump_deg: f32,
     gesture: Gesture,
     last_px: Vec2,
     hovered: Option<usize>,
@@ -271,6 +291,7 @@ impl Demo {
             speed: 250.0,
             playing: true,
             budget_ms: 8.0,
+            max_drag_jump_deg: MAX_DRAG_JUMP_DEG,
             gesture: Gesture::None,
             last_px: Vec2::ZERO,
             hovered: None,
@@ -387,6 +408,7 @@ impl Demo {
             solution,
             env,
             max_iterations,
+            held: None,
         })
     }
 
@@ -449,6 +471,9 @@ impl Demo {
     /// The configuration a warm start begins from: what the solver holds (the converged or
     /// current joints, or the best found).
     fn warm_start(&self) -> Vec<f32> {
+        if self.run.held.is_some() {
+            return self.run.recording.frame(0).to_vec();
+        }
         match &self.run.solution {
             Some(s) => s.joints.clone(),
             None => self.run.solver.joints().to_vec(),
@@ -533,7 +558,28 @@ impl Demo {
         self.pose = pose;
         self.scene.object.center = Vec3::from(pose.center);
         self.scene.object.rot = pose.rotation();
+        // A box typed (or sent) out of the picture brings the camera along.
+        if !self.object_in_view() {
+            self.focus(false);
+        }
         self.solve(RunKind::Warm, now)
+    }
+
+    /// Whether every corner of the box projects inside the viewport.
+    #[must_use]
+    pub fn object_in_view(&self) -> bool {
+        let o = &self.scene.object;
+        let size = self.camera.viewport;
+        (0..8).all(|i| {
+            let c = Vec3::new(
+                if i & 1 == 0 { -1.0 } else { 1.0 },
+                if i & 2 == 0 { -1.0 } else { 1.0 },
+                if i & 4 == 0 { -1.0 } else { 1.0 },
+            );
+            self.camera
+                .project(o.center + o.rot * (c * o.half))
+                .is_some_and(|p| p.x >= 0.0 && p.y >= 0.0 && p.x <= size.x && p.y <= size.y)
+        })
     }
 
     /// Puts grasp point `k` on `face` at `uv` (clamped inside the face) and re-solves warm.

@@ -64,9 +64,29 @@ impl Demo {
         if self.run.finished_at.is_none() && self.run.solver.status() != Status::Running {
             self.run.finished_at = Some(now);
             let sol = super::answer(&self.model, &self.run.solver, self.run.env.as_ref());
+            if self.run.kind == super::RunKind::Warm && self.dragging() && sol.found {
+                self.run.held = self.jump(&sol.joints);
+            }
             self.run.solution = Some(sol);
             self.dirty = true;
         }
+    }
+
+    /// The largest turn of a revolute, non-virtual joint from the run's start to `q`, if past
+    /// [`Demo::max_drag_jump_deg`].
+    fn jump(&self, q: &[f32]) -> Option<super::Held> {
+        let start = self.run.recording.frame(0);
+        (0..q.len())
+            .filter(|&j| {
+                !self.model.is_virtual(j)
+                    && self.model.kind(j) == crate::kinematics::JointKind::Revolute
+            })
+            .map(|j| super::Held {
+                joint: j,
+                turn: q[j] - start[j],
+            })
+            .max_by(|a, b| a.turn.abs().total_cmp(&b.turn.abs()))
+            .filter(|h| h.turn.abs().to_degrees() > self.max_drag_jump_deg)
     }
 
     /// One animation frame: steps the solver for up to [`Demo::budget_ms`] (timed by `clock`,
@@ -141,6 +161,10 @@ impl Demo {
     /// found) at the end of a finished run.
     #[must_use]
     pub fn shown_joints(&self) -> Vec<f32> {
+        if self.run.held.is_some() && self.at_end() {
+            // The last good configuration, where the solve started.
+            return self.run.recording.frame(0).to_vec();
+        }
         match (&self.run.solution, self.at_end()) {
             (Some(s), true) => s.joints.clone(),
             _ => self.run.recording.frame(self.shown_frame()).to_vec(),

@@ -217,3 +217,56 @@ fn a_long_run_replays_within_the_cap_and_a_short_one_at_the_chosen_speed() {
     d.speed = f64::INFINITY;
     assert!(d.replay_speed().is_infinite());
 }
+
+#[test]
+fn a_drag_whose_answer_jumps_holds_the_last_good_configuration_until_release() {
+    let mut d = Demo::preset(&clock);
+    d.camera.viewport = Vec2::new(1000.0, 700.0);
+    d.budget_ms = f64::INFINITY;
+    d.speed = f64::INFINITY;
+    let before = d.shown_joints();
+    // Any answer that turns a joint more than 0.5° counts as a jump here: every drag
+    // sample's answer does, so each is held back.
+    d.max_drag_jump_deg = 0.5;
+    let k = 1;
+    let from = d.point_screen(k, Vec2::ZERO).expect("visible");
+    let to = d.point_screen(k, Vec2::new(30.0, 10.0)).expect("visible");
+    d.pointer_down(from, 0, false);
+    for i in 1..=4 {
+        d.pointer_move(from + (to - from) * (i as f32 / 4.0), 0.0);
+        d.tick(16.0, &clock);
+    }
+    let held = d.run().held.expect("the jump is held");
+    let sol = d.run().solution.clone().expect("finished");
+    assert!(sol.found);
+    let start = d.run().recording.frame(0).to_vec();
+    assert_eq!(
+        d.shown_joints(),
+        start,
+        "the configuration the solve started from is shown"
+    );
+    assert_eq!(
+        start, before,
+        "every sample started from the last good configuration"
+    );
+    let biggest = (0..sol.joints.len())
+        .filter(|&j| {
+            !d.model().is_virtual(j) && d.model().kind(j) == crate::kinematics::JointKind::Revolute
+        })
+        .map(|j| (sol.joints[j] - start[j]).abs())
+        .fold(0.0f32, f32::max);
+    assert!((held.turn.abs() - biggest).abs() < 1e-6 && biggest.to_degrees() > 0.5);
+    // Released there: the answer is taken and shown.
+    d.pointer_up(0.0);
+    d.tick(16.0, &clock);
+    assert!(d.run().held.is_none());
+    assert_ne!(d.shown_joints(), start);
+    // With the default bound the same small drag is not a jump.
+    let mut e = Demo::preset(&clock);
+    e.camera.viewport = Vec2::new(1000.0, 700.0);
+    e.budget_ms = f64::INFINITY;
+    e.pointer_down(from, 0, false);
+    e.pointer_move(to, 0.0);
+    e.tick(16.0, &clock);
+    assert!(e.run().held.is_none());
+}

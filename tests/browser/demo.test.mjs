@@ -392,6 +392,18 @@ async function runBackend(browserName, url) {
     check(done && s.status === 'notFound' && !s.solution.found && s.solution.ended === 'unreachable' && s.iterations === 0,
       `unreachable grasp answered by the reach bounds after ${s.iterations} iterations, ${((Date.now() - tU) / 1000).toFixed(2)} s: ${s.solution && s.solution.reason}`);
     check(/mm/.test((s.solution && s.solution.reason) || ''), 'the reason names the distance and the bound in mm');
+    // The box sent out of reach is still in the picture: the camera followed it.
+    // Its corners from the state's centre, half sizes and Z–Y–X angles, rotated here.
+    const rad = (d) => d * Math.PI / 180;
+    const [cy, sy_, cp, sp, cr, sr] = [Math.cos(rad(s.object.yaw)), Math.sin(rad(s.object.yaw)), Math.cos(rad(s.object.pitch)), Math.sin(rad(s.object.pitch)), Math.cos(rad(s.object.roll)), Math.sin(rad(s.object.roll))];
+    const R = [[cy * cp, cy * sp * sr - sy_ * cr, cy * sp * cr + sy_ * sr], [sy_ * cp, sy_ * sp * sr + cy * cr, sy_ * sp * cr - cy * sr], [-sp, cp * sr, cp * cr]];
+    const corners = [];
+    for (const sx of [-1, 1]) for (const sy of [-1, 1]) for (const sz of [-1, 1]) {
+      const local = [sx * s.half[0], sy * s.half[1], sz * s.half[2]];
+      corners.push([0, 1, 2].map((i) => s.object.center[i] + R[i][0] * local[0] + R[i][1] * local[1] + R[i][2] * local[2]));
+    }
+    const cornerPx = corners.map((c) => project(s.camera, s.viewport, c));
+    check(cornerPx.every((p) => p && p[0] >= 0 && p[1] >= 0 && p[0] <= s.viewport[0] && p[1] <= s.viewport[1]), 'the camera follows the box out of reach: all its corners are in the view');
     check(maxGap < 1000, `page answered every poll during the long solve (slowest ${maxGap} ms)`);
     await waitFor(page, () => /Unreachable/.test(document.getElementById('status').textContent), null, 10000, 'the status line');
     const statusText = await page.textContent('#status');
@@ -645,6 +657,8 @@ async function runBackend(browserName, url) {
       `its opening grasp is solved before it is shown: ${s.status}, ${s.solution && s.solution.iterations} iterations`);
     check(s.targets.length === 4 && Math.min(...gaps) >= 12 && s.targets.every((t) => t.pos[2] >= tableTop - 1e-3) && inView,
       `its four grasp points are distinct (closest ${Math.min(...gaps).toFixed(1)} mm apart), on or above the table top (${tableTop.toFixed(0)} mm) and inside the view`);
+    const shownJson = JSON.parse(await page.inputValue('#model-json'));
+    check(shownJson.name === info.name && shownJson.tips.join() === info.tips.join(), `the model card shows the robot loaded ("${shownJson.name}"), not an earlier one`);
     writeFileSync(join(outDir, `${browserName}-four-finger.png`), await page.screenshot());
 
     // And back to the paper's robot, with its opening scene.

@@ -93,6 +93,16 @@ pub struct BoxView {
     pub half: [f32; 3],
 }
 
+/// Why a drag's answer is held back ([`crate::demo::Held`]).
+#[derive(Clone, Debug, Serialize, Tsify)]
+#[serde(rename_all = "camelCase")]
+pub struct HeldView {
+    /// The joint that would turn the most.
+    pub joint: String,
+    /// By how much (degrees).
+    pub turn_deg: f32,
+}
+
 /// Collisions of the configuration shown, and the scene around the grasp.
 #[derive(Clone, Debug, Serialize, Tsify)]
 #[serde(rename_all = "camelCase")]
@@ -156,6 +166,11 @@ pub struct DemoState {
     /// The most iterations the run's method runs (its own I_max: the paper's is the
     /// option, DLS's and the fast solver's their defaults).
     pub run_max_iterations: u32,
+    /// A drag's answer held back because it jumped to another branch: the page shows the
+    /// configuration the solve started from until the pointer is released.
+    pub held: Option<HeldView>,
+    /// The largest turn of a joint between two drag samples before the answer is held (°).
+    pub max_drag_jump_deg: f32,
     /// Retrials of the run so far.
     pub retrials: u32,
     /// Mean objective F of the solver's current configuration.
@@ -409,6 +424,11 @@ impl WebDemo {
             drag_method: d.drag_method.name(),
             iterations: run.solver.iterations(),
             run_max_iterations: run.max_iterations,
+            held: run.held.map(|h| HeldView {
+                joint: d.model().joint_name(h.joint),
+                turn_deg: h.turn.to_degrees(),
+            }),
+            max_drag_jump_deg: d.max_drag_jump_deg,
             retrials: run.solver.retrials(),
             objective: run.solver.objective(),
             compute_ms: run.compute_ms,
