@@ -79,7 +79,7 @@ async function main() {
   api.software = state.software;
   api.backend = demo.backend();
   $('backend').textContent = api.backend;
-  $('backend').title = `${state.adapter} · ${state.format} · ${state.samples}× MSAA · drawing at ${scale}× resolution`;
+  $('backend').title = `${state.adapter || 'adapter not named by the browser'} · ${state.format} · ${state.samples}× MSAA · drawing at ${scale}× resolution`;
 
   const panel = createPanel($, demo, { showTransient, onModel: (m) => { api.model = m; } });
   api.model = panel.model();

@@ -492,6 +492,17 @@ async function runBackend(browserName, url) {
     check(s.targets.length === 3 && s.tips.length === 3 && rows === 27, `a three-finger model loads (${s.targets.length} targets, ${rows} joint rows)`);
     check(s.status === 'found', `its opening grasp (a box made around a clear configuration) is solved: ${s.status}, ${s.iterations} iterations`);
     check(arm3.pts >= 4 && arm3.hit === arm3.pts, `and renders: robot pixels at ${arm3.hit} of ${arm3.pts} independently placed arm points`);
+    // Section V on this robot: its own seeded grasps, solved with it, and said so. Same seed, so
+    // the RX90's first 8 grasps are the 24-grasp run's first 8.
+    await page.fill('#experiment input[name=n]', '8');
+    await page.click('#experiment button[type=submit]');
+    await waitFor(page, () => { const e = window.graspik.experiment; return e && !e.running && (e.results || e.error); }, null, 120000, 'the experiment on the three-finger model');
+    const exp3 = await page.evaluate(() => window.graspik.experiment);
+    const exp3Text = await page.textContent('#exp-status');
+    const medianOf = (v) => { const w = [...v].sort((a, b) => a - b); return w[Math.floor(w.length / 2)]; };
+    const m8 = { rx90: medianOf(exp.results.paper.slice(0, 8).map((x) => x.iterations)), three: exp3.results && medianOf(exp3.results.paper.map((x) => x.iterations)) };
+    check(exp3.results && exp3.results.fast.length === 8 && /three-finger test hand/.test(exp3Text) && m8.three !== m8.rx90,
+      `Section V runs the loaded robot: the paper's median iterations on 8 grasps ${m8.rx90} (RX90) → ${m8.three} (three-finger) ("${exp3Text.slice(0, 70)}…")`);
 
     // ---- UR5 + Allegro from its URDF files: picked without meshes, then STLs dropped ----
     const ROBOTS = join(root, 'robots');
