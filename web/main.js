@@ -84,6 +84,8 @@ async function main() {
   const panel = createPanel($, demo, { showTransient, onModel: (m) => { api.model = m; } });
   api.model = panel.model();
   api.state = () => demo.state();
+  // The panel redrawn now for the state shown (the browser test reads captions after a seek).
+  api.refresh = () => refresh(true);
   api.pointScreen = (k, du = 0, dv = 0) => demo.pointScreen(k, du, dv);
   api.history = () => ({ iters: demo.historyIterations(), f: demo.historyObjective(), retrials: demo.retrials() });
 

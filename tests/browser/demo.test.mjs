@@ -364,6 +364,27 @@ async function runBackend(browserName, url) {
     await waitFor(page, () => window.graspik.state().status !== 'running', null, 60000, 'the paper solve');
     r.scratchSolve = { iterations: s.solution && s.solution.iterations, retrials: s.solution && s.solution.retrials, computeMs: s.computeMs, wallMs: s.wallMs };
     writeFileSync(join(outDir, `${browserName}-replay.png`), await page.screenshot());
+    // The teaching caption's claim, at every third recorded move of this run (exact mode): it
+    // says the clamp missed only when the two angles it shows differ modulo 360° (73 moves of
+    // the opening run said so of angles 360° apart).
+    const claims = await page.evaluate(() => {
+      const d = window.graspik.demo, n = window.graspik.state().frames, out = { checked: 0, claims: 0, false: [] };
+      for (let i = 1; i < n; i += 3) {
+        d.seek(i); window.graspik.refresh();
+        const t = document.getElementById('curve-caption').textContent;
+        const m = t.match(/exact minimum in range at (-?[\d.]+)°? · ● chosen (-?[\d.]+)°?/);
+        if (!m) continue;
+        out.checked++;
+        if (/missed/.test(t)) {
+          out.claims++;
+          const gap = Math.abs((((Number(m[1]) - Number(m[2])) % 360) + 540) % 360 - 180);
+          if (gap <= 0.5) out.false.push(`frame ${i}: ${m[1]} vs ${m[2]}`);
+        }
+      }
+      d.seek(1e12); window.graspik.refresh();
+      return out;
+    });
+    check(claims.checked > 100 && claims.false.length === 0, `the curve caption claims a missed minimum only for angles that differ modulo 360°: ${claims.claims} claims in ${claims.checked} moves checked${claims.false.length ? `, false: ${claims.false.slice(0, 3).join('; ')}` : ''}`);
     // A long run replays within maxReplayS: faster than the slider when it must, and the
     // speed label says the speed actually used.
     const sR = await page.evaluate(() => window.graspik.state());

@@ -1,0 +1,504 @@
+//! graspik for Python: the hand–arm model, its forward kinematics and the three solvers over
+//! NumPy arrays, in the Python ecosystem's units (metres, radians, 4×4 homogeneous matrices,
+//! `float64`). The library itself stays free of Python: this crate converts at the boundary
+//! (mm ↔ m, f64 ↔ f32) and solves batches on rayon's thread pool with the GIL released.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use glam::{Mat3, Vec3};
+use graspik::collision::{Collider, CollisionTolerances, Scene};
+use graspik::kinematics::urdf::{from_urdf, from_urdf_mounted, Mount, UrdfOptions};
+use graspik::kinematics::JointKind;
+use graspik::solver::{Deadline, Method, Params, SolverConfig, Start};
+use graspik::{Grasp, HandArm, Pose};
+use numpy::ndarray::{Array1, Array2, Array4, ArrayViewD, Axis, IxDyn};
+use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use rayon::prelude::*;
+
+/// Millimetres per metre.
+const MM: f64 = 1000.0;
+/// Grasps solved between two checks for Ctrl-C (KeyboardInterrupt).
+const CHUNK: usize = 256;
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// A hand–arm model: an arm carrying a hand of K fingers, `dof` joints in all.
+///
+/// Units: metres and radians (a prismatic joint's value in metres); frames are 4×4 homogeneous
+/// matrices in the base frame, `float64`. (graspik's JSON files and command line use mm and
+/// degrees.)
+#[pyclass(name = "Model", module = "graspik", frozen)]
+struct PyModel {
+    inner: Arc<HandArm>,
+}
+
+/// The answers of a batch solve, one row per grasp.
+#[pyclass(name = "Solutions", module = "graspik", frozen, get_all)]
+struct PySolutions {
+    /// Joint values `(N, dof)` (radians; metres for a prismatic joint).
+    q: Py<PyArrayDyn<f64>>,
+    /// Whether forward kinematics of `q` meets the tolerance (and, with a scene, clears it).
+    found: Py<PyArrayDyn<bool>>,
+    /// What ended each solve: `converged`, `iterations`, `time`, `unreachable`, `collision`.
+    ended: Vec<String>,
+    /// Iterations each solve ran.
+    iterations: Py<PyArrayDyn<u32>>,
+    /// Restarts each solve made.
+    retrials: Py<PyArrayDyn<u32>>,
+    /// The mean objective F of the answer (eq. 13–14).
+    objective: Py<PyArrayDyn<f64>>,
+    /// Distance of each fingertip from its target `(N, K)` (metres).
+    position_error: Py<PyArrayDyn<f64>>,
+    /// Rotation angle between each fingertip and its target `(N, K)` (radians).
+    angle_error: Py<PyArrayDyn<f64>>,
+    /// Why a grasp is unreachable (the reach bounds), else `None`.
+    reason: Vec<Option<String>>,
+}
+
+impl PyModel {
+    /// Joint values from Python units (radians, metres) to the library's (radians, mm).
+    fn to_internal(&self, q: &[f64]) -> Vec<f32> {
+        q.iter()
+            .enumerate()
+            .map(|(j, &v)| match self.inner.kind(j) {
+                JointKind::Prismatic => (v * MM) as f32,
+                JointKind::Revolute => v as f32,
+            })
+            .collect()
+    }
+
+    fn to_python(&self, q: &[f32]) -> Vec<f64> {
+        q.iter()
+            .enumerate()
+            .map(|(j, &v)| match self.inner.kind(j) {
+                JointKind::Prismatic => f64::from(v) / MM,
+                JointKind::Revolute => f64::from(v),
+            })
+            .collect()
+    }
+
+    /// Rows of joint values: `(dof,)` → one row, `(N, dof)` → N rows; each finite.
+    fn joint_rows(&self, q: &ArrayViewD<f64>, name: &str) -> PyResult<(Vec<Vec<f32>>, bool)> {
+        let dof = self.inner.dof();
+        let (rows, batched) = match q.shape() {
+            [d] if *d == dof => (vec![q.iter().copied().collect::<Vec<f64>>()], false),
+            [_, d] if *d == dof => (
+                q.axis_iter(Axis(0)).map(|r| r.iter().copied().collect()).collect(),
+                true,
+            ),
+            s => {
+                return Err(PyValueError::new_err(format!(
+                    "{name} must have shape ({dof},) or (N, {dof}), got {s:?}"
+                )))
+            }
+        };
+        let mut out = Vec::with_capacity(rows.len());
+        for (i, r) in rows.iter().enumerate() {
+            if let Some(j) = r.iter().position(|v| !v.is_finite()) {
+                let at = if batched { format!("{name}[{i}, {j}]") } else { format!("{name}[{j}]") };
+                return Err(PyValueError::new_err(format!("{at} is not finite: {}", r[j])));
+            }
+            out.push(self.to_internal(r));
+        }
+        Ok((out, batched))
+    }
+}
+
+/// A 4×4 homogeneous matrix (metres) as a pose (mm), checked: finite, last row `[0, 0, 0, 1]`.
+fn pose_of(m: &[f64], at: &str) -> PyResult<Pose> {
+    if let Some(i) = m.iter().position(|v| !v.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "{at}[{}, {}] is not finite: {}",
+            i / 4,
+            i % 4,
+            m[i]
+        )));
+    }
+    let last = [m[12], m[13], m[14], m[15]];
+    if last.iter().zip([0.0, 0.0, 0.0, 1.0]).any(|(a, b)| (a - b).abs() > 1e-9) {
+        return Err(PyValueError::new_err(format!(
+            "{at} is not a homogeneous transform: its last row is {last:?}, not [0, 0, 0, 1]"
+        )));
+    }
+    let col = |j: usize| Vec3::new(m[j] as f32, m[4 + j] as f32, m[8 + j] as f32);
+    let rot = Mat3::from_cols(col(0), col(1), col(2));
+    let pos = Vec3::new((m[3] * MM) as f32, (m[7] * MM) as f32, (m[11] * MM) as f32);
+    Ok(Pose::new(rot, pos))
+}
+
+/// A pose (mm) as a row-major 4×4 homogeneous matrix (metres).
+fn matrix_of(p: &Pose) -> [f64; 16] {
+    let r = p.rot;
+    let c = |j: usize, i: usize| f64::from(r.col(j)[i]);
+    [
+        c(0, 0), c(1, 0), c(2, 0), f64::from(p.pos.x) / MM,
+        c(0, 1), c(1, 1), c(2, 1), f64::from(p.pos.y) / MM,
+        c(0, 2), c(1, 2), c(2, 2), f64::from(p.pos.z) / MM,
+        0.0, 0.0, 0.0, 1.0,
+    ]
+}
+
+fn read_text(path: &PathBuf, what: &str) -> PyResult<String> {
+    std::fs::read_to_string(path)
+        .map_err(|e| PyValueError::new_err(format!("{what}: cannot read {}: {e}", path.display())))
+}
+
+#[pymethods]
+impl PyModel {
+    /// The Stäubli RX90 with the MA-I hand of the paper's appendix (4 fingers, 34 joints).
+    #[staticmethod]
+    fn rx90_mai() -> Self {
+        PyModel {
+            inner: Arc::new(graspik::rx90_mai()),
+        }
+    }
+
+    /// A model from graspik's JSON model format (mm and degrees, as `graspik model` prints
+    /// it). Errors name the field, its line and column.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        Ok(PyModel {
+            inner: Arc::new(HandArm::from_json(text).map_err(value_error)?),
+        })
+    }
+
+    /// A model from a URDF file: the robot alone, or with the hand URDF `attach` mounted on its
+    /// link `at` at `mount` = `(x, y, z, roll, pitch, yaw)` (metres, radians; URDF's
+    /// convention). `tips` names the fingertip links (default: the leaves with a joint of
+    /// their own); continuous joints get `±continuous_range_deg` degrees.
+    #[staticmethod]
+    #[pyo3(signature = (path, *, attach=None, at=None, mount=None, tips=None, continuous_range_deg=180.0))]
+    fn from_urdf(
+        path: PathBuf,
+        attach: Option<PathBuf>,
+        at: Option<String>,
+        mount: Option<[f64; 6]>,
+        tips: Option<Vec<String>>,
+        continuous_range_deg: f64,
+    ) -> PyResult<Self> {
+        let text = read_text(&path, "path")?;
+        let options = UrdfOptions {
+            tips: tips.unwrap_or_default(),
+            continuous_range_deg,
+            ..UrdfOptions::default()
+        };
+        let spec = match attach {
+            None => {
+                if at.is_some() || mount.is_some() {
+                    return Err(PyValueError::new_err("at and mount need attach (the hand URDF)"));
+                }
+                from_urdf(&text, &options)
+            }
+            Some(hand_path) => {
+                let hand = read_text(&hand_path, "attach")?;
+                let Some(link) = at else {
+                    return Err(PyValueError::new_err("attach needs at: the arm link the hand is mounted on"));
+                };
+                let m = mount.unwrap_or([0.0; 6]);
+                if let Some(i) = m.iter().position(|v| !v.is_finite()) {
+                    return Err(PyValueError::new_err(format!("mount[{i}] is not finite: {}", m[i])));
+                }
+                let mount = Mount {
+                    link,
+                    xyz_mm: [m[0] * MM, m[1] * MM, m[2] * MM],
+                    rpy_deg: [m[3].to_degrees(), m[4].to_degrees(), m[5].to_degrees()],
+                };
+                from_urdf_mounted(&text, &hand, &mount, &options)
+            }
+        }
+        .map_err(|e| value_error(format!("{}: {e}", path.display())))?;
+        Ok(PyModel {
+            inner: Arc::new(spec.build().map_err(value_error)?),
+        })
+    }
+
+    /// The model in graspik's JSON format (mm and degrees).
+    fn to_json(&self) -> String {
+        self.inner.to_json()
+    }
+
+    /// The model's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name().to_string()
+    }
+
+    /// The number of joints (the arm's, then each finger's).
+    #[getter]
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+
+    /// The number of fingers K.
+    #[getter]
+    fn finger_count(&self) -> usize {
+        self.inner.finger_count()
+    }
+
+    /// The name of every joint, in the joint vector's order.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.inner.joint_names().to_vec()
+    }
+
+    /// The fingertip links of an imported model (empty strings for a DH model).
+    #[getter]
+    fn tips(&self) -> Vec<String> {
+        self.inner.fingers().iter().map(|f| f.tip.clone()).collect()
+    }
+
+    /// Lower joint limits `(dof,)` (radians; metres for a prismatic joint).
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let lo: Vec<f32> = (0..self.inner.dof()).map(|j| self.inner.limits(j).0).collect();
+        Array1::from(self.to_python(&lo)).into_dyn().into_pyarray(py)
+    }
+
+    /// Upper joint limits `(dof,)` (radians; metres for a prismatic joint).
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let hi: Vec<f32> = (0..self.inner.dof()).map(|j| self.inner.limits(j).1).collect();
+        Array1::from(self.to_python(&hi)).into_dyn().into_pyarray(py)
+    }
+
+    /// Forward kinematics: the fingertip frames of `q`, shape `(dof,)` → `(K, 4, 4)` or
+    /// `(N, dof)` → `(N, K, 4, 4)` (metres).
+    fn fk<'py>(&self, py: Python<'py>, q: PyReadonlyArrayDyn<'py, f64>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (rows, batched) = self.joint_rows(&q.as_array(), "q")?;
+        let k = self.inner.finger_count();
+        let mut out = Array4::<f64>::zeros((rows.len(), k, 4, 4));
+        for (i, r) in rows.iter().enumerate() {
+            for (f, tip) in self.inner.fingertips(r).iter().enumerate() {
+                for (e, v) in matrix_of(tip).iter().enumerate() {
+                    out[[i, f, e / 4, e % 4]] = *v;
+                }
+            }
+        }
+        let out = out.into_dyn();
+        Ok(if batched {
+            out.into_pyarray(py)
+        } else {
+            out.index_axis_move(Axis(0), 0).into_pyarray(py)
+        })
+    }
+
+    /// `n` grasps the robot can reach, seeded: the fingertip frames of random configurations
+    /// inside the limits (the paper's Section V protocol, `graspik gen --seed`). Returns
+    /// `(q, targets)` of shapes `(n, dof)` and `(n, K, 4, 4)`.
+    fn random_grasps<'py>(
+        &self,
+        py: Python<'py>,
+        n: usize,
+        seed: u64,
+    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+        if !(1..=1_000_000).contains(&n) {
+            return Err(PyValueError::new_err(format!("n must be from 1 to 1,000,000, got {n}")));
+        }
+        let grasps = graspik::experiment::random_grasps(&self.inner, seed, n);
+        let (dof, k) = (self.inner.dof(), self.inner.finger_count());
+        let mut q = Array2::<f64>::zeros((n, dof));
+        let mut t = Array4::<f64>::zeros((n, k, 4, 4));
+        for (i, (qi, g)) in grasps.iter().enumerate() {
+            for (j, v) in self.to_python(qi).into_iter().enumerate() {
+                q[[i, j]] = v;
+            }
+            for (f, p) in g.targets().iter().enumerate() {
+                for (e, v) in matrix_of(p).iter().enumerate() {
+                    t[[i, f, e / 4, e % 4]] = *v;
+                }
+            }
+        }
+        Ok((q.into_dyn().into_pyarray(py), t.into_dyn().into_pyarray(py)))
+    }
+
+    /// Solves grasps: `targets` of shape `(K, 4, 4)` (one grasp) or `(N, K, 4, 4)` (metres,
+    /// homogeneous), from graspik's start sequence or from `q0` (`(dof,)` for every grasp, or
+    /// `(N, dof)` one each). `method`: `"fast"` (default), `"paper"` or `"dls"`; `epsilon`,
+    /// `max_iterations` override the method's; `budget_ms` bounds each solve's time; `scene`
+    /// (graspik's scene JSON text, mm) makes answers collision-free. Solved on `threads`
+    /// threads (default: every core) with the GIL released; the answers do not depend on it.
+    /// Ctrl-C stops a long batch (KeyboardInterrupt).
+    #[pyo3(signature = (targets, q0=None, *, method="fast", epsilon=None, max_iterations=None, budget_ms=None, threads=None, scene=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn solve(
+        &self,
+        py: Python<'_>,
+        targets: PyReadonlyArrayDyn<'_, f64>,
+        q0: Option<PyReadonlyArrayDyn<'_, f64>>,
+        method: &str,
+        epsilon: Option<f64>,
+        max_iterations: Option<u32>,
+        budget_ms: Option<f64>,
+        threads: Option<usize>,
+        scene: Option<&str>,
+    ) -> PyResult<PySolutions> {
+        let k = self.inner.finger_count();
+        let t = targets.as_array();
+        let (n, batched) = match t.shape() {
+            [a, b, 4, 4] if *b == k => (*a, true),
+            [b, 4, 4] if *b == k => (1, false),
+            s => {
+                return Err(PyValueError::new_err(format!(
+                    "targets must have shape ({k}, 4, 4) or (N, {k}, 4, 4), got {s:?}"
+                )))
+            }
+        };
+        let t = t.into_shape_with_order(IxDyn(&[n, k, 16])).map_err(value_error)?;
+        let mut grasps = Vec::with_capacity(n);
+        for i in 0..n {
+            let mut frames = Vec::with_capacity(k);
+            for f in 0..k {
+                let at = if batched { format!("targets[{i}, {f}]") } else { format!("targets[{f}]") };
+                let m: Vec<f64> = t.index_axis(Axis(0), i).index_axis(Axis(0), f).iter().copied().collect();
+                frames.push(pose_of(&m, &at)?);
+            }
+            let g = Grasp::new(frames).map_err(|e| {
+                let at = if batched { format!("targets[{i}]") } else { "targets".to_string() };
+                value_error(format!("{at}: {e}"))
+            })?;
+            grasps.push(g);
+        }
+        let starts: Vec<Start> = match &q0 {
+            None => vec![Start::Sequence; n],
+            Some(q) => {
+                let (rows, per) = self.joint_rows(&q.as_array(), "q0")?;
+                if per && rows.len() != n {
+                    return Err(PyValueError::new_err(format!(
+                        "q0 has {} rows for {n} grasps",
+                        rows.len()
+                    )));
+                }
+                for (i, r) in rows.iter().enumerate() {
+                    self.inner.check_joints(r, 1e-5).map_err(|e| {
+                        value_error(format!("{}: {e}", if per { format!("q0[{i}]") } else { "q0".into() }))
+                    })?;
+                }
+                (0..n).map(|i| Start::From(rows[if per { i } else { 0 }].clone())).collect()
+            }
+        };
+        let method = Method::parse(method).map_err(|_| {
+            PyValueError::new_err(format!("method must be \"fast\", \"paper\" or \"dls\", got {method:?}"))
+        })?;
+        let mut params = Params::default();
+        if let Some(e) = epsilon {
+            params.tolerances.epsilon = e as f32;
+        }
+        params.tolerances.max_iterations = max_iterations.unwrap_or(method.default_max_iterations());
+        params.tolerances.validate().map_err(value_error)?;
+        let config: SolverConfig = method.like(&params);
+        if let Some(ms) = budget_ms {
+            Deadline::after_ms(ms, graspik::solver::system_clock_ms).map_err(value_error)?;
+        }
+        let collider: Option<Arc<Collider>> = match scene {
+            None => None,
+            Some(text) => {
+                let scene = Scene::from_json(text).map_err(|e| value_error(format!("scene: {e}")))?;
+                Some(Arc::new(
+                    Collider::new(&self.inner, scene, CollisionTolerances::default())
+                        .map_err(|e| value_error(format!("scene: {e}")))?,
+                ))
+            }
+        };
+        let threads = threads.unwrap_or(0);
+        if threads > 1024 {
+            return Err(PyValueError::new_err(format!("threads must be at most 1024, got {threads}")));
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(value_error)?;
+        let model = &self.inner;
+        let mut answers = Vec::with_capacity(n);
+        for chunk in (0..n).collect::<Vec<_>>().chunks(CHUNK) {
+            let solved: Vec<graspik::Result<graspik::Solution>> = py.detach(|| {
+                pool.install(|| {
+                    chunk
+                        .par_iter()
+                        .map(|&i| {
+                            let deadline = budget_ms
+                                .map(|ms| Deadline::after_ms(ms, graspik::solver::system_clock_ms))
+                                .transpose()?;
+                            config.solve_in(
+                                model,
+                                &grasps[i],
+                                starts[i].clone(),
+                                collider.as_ref(),
+                                deadline.as_ref(),
+                            )
+                        })
+                        .collect()
+                })
+            });
+            answers.extend(solved);
+            py.check_signals()?;
+        }
+        let dof = model.dof();
+        let mut q = Array2::<f64>::zeros((n, dof));
+        let mut found = Array1::<bool>::from_elem(n, false);
+        let mut iterations = Array1::<u32>::zeros(n);
+        let mut retrials = Array1::<u32>::zeros(n);
+        let mut objective = Array1::<f64>::zeros(n);
+        let mut pos = Array2::<f64>::zeros((n, k));
+        let mut ang = Array2::<f64>::zeros((n, k));
+        let (mut ended, mut reason) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for (i, a) in answers.into_iter().enumerate() {
+            let s = a.map_err(|e| value_error(format!("grasp {i}: {e}")))?;
+            for (j, v) in self.to_python(&s.joints).into_iter().enumerate() {
+                q[[i, j]] = v;
+            }
+            found[i] = s.found;
+            iterations[i] = s.iterations;
+            retrials[i] = s.retrials;
+            objective[i] = f64::from(s.objective);
+            for (f, e) in s.fingers.iter().enumerate() {
+                pos[[i, f]] = f64::from(e.position_mm) / MM;
+                ang[[i, f]] = f64::from(e.angle_deg).to_radians();
+            }
+            ended.push(s.ended.name().to_string());
+            reason.push(s.ended.reason().map(str::to_string));
+        }
+        let shape = |a: numpy::ndarray::ArrayD<f64>| if batched { a } else { a.index_axis_move(Axis(0), 0) };
+        Ok(PySolutions {
+            q: shape(q.into_dyn()).into_pyarray(py).unbind(),
+            found: if batched { found.into_dyn() } else { found.into_dyn().index_axis_move(Axis(0), 0) }.into_pyarray(py).unbind(),
+            ended,
+            iterations: if batched { iterations.into_dyn() } else { iterations.into_dyn().index_axis_move(Axis(0), 0) }.into_pyarray(py).unbind(),
+            retrials: if batched { retrials.into_dyn() } else { retrials.into_dyn().index_axis_move(Axis(0), 0) }.into_pyarray(py).unbind(),
+            objective: shape(objective.into_dyn()).into_pyarray(py).unbind(),
+            position_error: shape(pos.into_dyn()).into_pyarray(py).unbind(),
+            angle_error: shape(ang.into_dyn()).into_pyarray(py).unbind(),
+            reason,
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "graspik.Model({:?}: {} joints, {} fingers)",
+            self.inner.name(),
+            self.inner.dof(),
+            self.inner.finger_count()
+        )
+    }
+}
+
+#[pymethods]
+impl PySolutions {
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let found = self.found.bind(py).readonly();
+        let f = found.as_array();
+        format!("graspik.Solutions({} of {} found)", f.iter().filter(|&&b| b).count(), f.len())
+    }
+}
+
+/// graspik's native module (the Python package re-exports it).
+#[pymodule]
+fn _graspik(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyModel>()?;
+    m.add_class::<PySolutions>()?;
+    Ok(())
+}

@@ -1,0 +1,241 @@
+"""graspik from Python: shapes and units, forward kinematics against independent
+computations (the paper's DH matrices written here in NumPy; pinocchio on the URDF robots when
+it is installed), solve round trips, batch = one by one, threads = one thread, errors naming
+the argument, and the same answers as the command line."""
+
+import json
+import math
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import graspik
+
+ROOT = Path(__file__).resolve().parents[2]
+UR5 = ROOT / "robots/ur5/ur5.urdf"
+ALLEGRO = ROOT / "robots/allegro_hand_right/allegro_hand_description_right.urdf"
+
+
+@pytest.fixture(scope="module")
+def rx90():
+    return graspik.Model.rx90_mai()
+
+
+def dh(theta, alpha, a, d):
+    """Eq. (1) of the paper as a 4×4 matrix (row 3 as corrected in NOTES.md), metres."""
+    ct, st, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
+    return np.array([[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1.0]])
+
+
+def reference_fk(spec, q):
+    """The fingertip frames of a DH model's JSON (mm, degrees) at joints `q` (radians), in NumPy."""
+    rad = math.radians
+    arm = spec["arm"]
+    t = np.eye(4)
+    for j, row in enumerate(arm):
+        t = t @ dh(q[j] + rad(row["theta"]), rad(row["alpha"]), row["a"] / 1000, row["d"] / 1000)
+    out, start = [], len(arm) + 1
+    for f in spec["fingers"]:
+        w = f["wrist"]
+        tf = t @ dh(q[len(arm)] + rad(f.get("wrist_offset", 0.0)) + rad(w["theta"]), rad(w["alpha"]), w["a"] / 1000, w["d"] / 1000)
+        for i, row in enumerate(f["joints"]):
+            tf = tf @ dh(q[start + i] + rad(row["theta"]), rad(row["alpha"]), row["a"] / 1000, row["d"] / 1000)
+        start += len(f["joints"])
+        out.append(tf)
+    return np.array(out)
+
+
+def test_shapes_units_and_limits(rx90):
+    assert (rx90.dof, rx90.finger_count) == (34, 4)
+    assert len(rx90.joint_names) == 34 and rx90.lower.shape == (34,) and rx90.upper.shape == (34,)
+    assert np.all(rx90.lower < rx90.upper)
+    # θ1's range is ±160° (the appendix), in radians here.
+    assert rx90.lower[0] == pytest.approx(-math.radians(160), abs=1e-6)
+    q = 0.5 * (rx90.lower + rx90.upper)
+    one = rx90.fk(q)
+    many = rx90.fk(np.stack([q, rx90.lower, rx90.upper]))
+    assert one.shape == (4, 4, 4) and many.shape == (3, 4, 4, 4) and one.dtype == np.float64
+    np.testing.assert_array_equal(many[0], one)
+    np.testing.assert_allclose(one[:, 3, :], np.tile([0, 0, 0, 1.0], (4, 1)))
+    for r in one[:, :3, :3]:
+        np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-6)
+
+
+def test_fk_matches_the_papers_dh_matrices_written_here(rx90):
+    spec = json.loads(rx90.to_json())
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        q = rng.uniform(rx90.lower, rx90.upper)
+        ours = rx90.fk(q)
+        ref = reference_fk(spec, q)
+        np.testing.assert_allclose(ours[:, :3, 3], ref[:, :3, 3], atol=2e-6)  # metres: 2 µm
+        np.testing.assert_allclose(ours[:, :3, :3], ref[:, :3, :3], atol=2e-5)
+
+
+def test_random_grasps_are_the_fk_of_their_configurations(rx90):
+    q, targets = rx90.random_grasps(20, 5)
+    assert q.shape == (20, 34) and targets.shape == (20, 4, 4, 4)
+    assert np.all(q >= rx90.lower) and np.all(q <= rx90.upper)
+    np.testing.assert_allclose(rx90.fk(q), targets, atol=1e-6)
+    q2, t2 = rx90.random_grasps(20, 5)
+    np.testing.assert_array_equal(q, q2)
+    np.testing.assert_array_equal(targets, t2)
+
+
+def test_found_answers_meet_the_tolerance_by_forward_kinematics(rx90):
+    _, targets = rx90.random_grasps(40, 11)
+    sol = rx90.solve(targets)
+    assert sol.q.shape == (40, 34) and sol.found.shape == (40,) and len(sol.ended) == 40
+    assert sol.found.sum() >= 38
+    tips = rx90.fk(sol.q)
+    for i in np.flatnonzero(sol.found):
+        assert sol.ended[i] == "converged"
+        assert np.all(sol.q[i] >= rx90.lower - 1e-6) and np.all(sol.q[i] <= rx90.upper + 1e-6)
+        d = np.linalg.norm(tips[i, :, :3, 3] - targets[i, :, :3, 3], axis=1)
+        np.testing.assert_allclose(d, sol.position_error[i], atol=1e-6)
+        # F < ε = 1e-5 with L = 80 mm bounds each fingertip's distance by 80 mm · √(4ε).
+        assert d.max() < 0.080 * math.sqrt(4 * 1e-5) + 1e-6
+        cos = (np.trace(np.swapaxes(tips[i, :, :3, :3], 1, 2) @ targets[i, :, :3, :3], axis1=1, axis2=2) - 1) / 2
+        np.testing.assert_allclose(np.arccos(np.clip(cos, -1, 1)), sol.angle_error[i], atol=2e-3)
+
+
+def test_every_method_and_a_warm_start(rx90):
+    q, targets = rx90.random_grasps(3, 2)
+    for method in ["fast", "paper", "dls"]:
+        sol = rx90.solve(targets, method=method)
+        assert sol.found.all(), (method, sol.ended)
+    # Warm from the configuration that made the grasp: found at once.
+    warm = rx90.solve(targets, q0=q)
+    assert warm.found.all() and warm.iterations.max() <= 1
+
+
+def test_one_grasp_has_no_leading_axis(rx90):
+    _, targets = rx90.random_grasps(1, 4)
+    sol = rx90.solve(targets[0])
+    assert sol.q.shape == (34,) and sol.position_error.shape == (4,) and sol.found.shape == ()
+
+
+def test_a_batch_is_the_grasps_one_by_one_and_threads_change_nothing(rx90):
+    _, targets = rx90.random_grasps(12, 8)
+    batch = rx90.solve(targets, threads=2)
+    one = rx90.solve(targets, threads=1)
+    np.testing.assert_array_equal(batch.q, one.q)
+    np.testing.assert_array_equal(batch.iterations, one.iterations)
+    for i in range(12):
+        single = rx90.solve(targets[i])
+        np.testing.assert_array_equal(single.q, batch.q[i])
+        assert single.ended[0] == batch.ended[i]
+
+
+def test_unreachable_grasps_are_not_found_with_a_reason(rx90):
+    _, targets = rx90.random_grasps(2, 3)
+    far = targets.copy()
+    far[:, :, :3, 3] += np.array([5.0, 0.0, 0.0])  # 5 m away
+    sol = rx90.solve(far)
+    assert not sol.found.any()
+    assert sol.ended == ["unreachable", "unreachable"]
+    assert all(r and "mm" in r for r in sol.reason)
+
+
+def test_bad_input_is_an_exception_naming_the_argument(rx90):
+    _, targets = rx90.random_grasps(3, 1)
+    with pytest.raises(ValueError, match=r"targets must have shape \(4, 4, 4\) or \(N, 4, 4, 4\)"):
+        rx90.solve(targets[:, :3])
+    bad = targets.copy()
+    bad[2, 1, 0, 3] = np.nan
+    with pytest.raises(ValueError, match=r"targets\[2, 1\]\[0, 3\] is not finite"):
+        rx90.solve(bad)
+    skew = targets.copy()
+    skew[1, 2, :3, :3] *= 2.0
+    with pytest.raises(ValueError, match=r"targets\[1\]"):
+        rx90.solve(skew)
+    row = targets.copy()
+    row[0, 0, 3, 3] = 2.0
+    with pytest.raises(ValueError, match=r"targets\[0, 0\] is not a homogeneous transform"):
+        rx90.solve(row)
+    with pytest.raises(ValueError, match="method"):
+        rx90.solve(targets, method="newton")
+    with pytest.raises(ValueError, match=r"q0 must have shape \(34,\)"):
+        rx90.solve(targets, q0=np.zeros(3))
+    with pytest.raises(ValueError, match=r"q0\[1\]"):
+        q0 = np.tile(0.5 * (rx90.lower + rx90.upper), (3, 1))
+        q0[1, 0] = 10.0
+        rx90.solve(targets, q0=q0)
+    with pytest.raises(ValueError, match=r"q\[3\] is not finite"):
+        q = 0.5 * (rx90.lower + rx90.upper)
+        q[3] = np.inf
+        rx90.fk(q)
+    with pytest.raises(ValueError, match="epsilon"):
+        rx90.solve(targets, epsilon=-1.0)
+    with pytest.raises(ValueError, match="line"):
+        graspik.Model.from_json('{"arm": [')
+    with pytest.raises(ValueError, match="nowhere.urdf"):
+        graspik.Model.from_urdf("nowhere.urdf")
+    with pytest.raises(TypeError):
+        rx90.solve("not an array")
+
+
+def test_the_ur5_with_the_allegro_from_urdf(tmp_path):
+    model = graspik.Model.from_urdf(UR5, attach=ALLEGRO, at="ee_link", mount=(0, 0, 0.095, 0, 0, 0), continuous_range_deg=360)
+    assert model.dof == 34 and model.finger_count == 4
+    assert model.tips == ["link_3.0_tip", "link_7.0_tip", "link_11.0_tip", "link_15.0_tip"]
+    _, targets = model.random_grasps(10, 4)
+    sol = model.solve(targets)
+    assert sol.found.sum() >= 9
+    back = graspik.Model.from_json(model.to_json())
+    q = 0.5 * (model.lower + model.upper)
+    np.testing.assert_array_equal(back.fk(q), model.fk(q))
+
+
+def pin_or_skip():
+    return pytest.importorskip("pinocchio", reason="pip install pin for the pinocchio checks")
+
+
+def test_ur5_fk_matches_pinocchio():
+    pin = pin_or_skip()
+    ours = graspik.Model.from_urdf(UR5, continuous_range_deg=360)
+    robot = pin.buildModelFromUrdf(str(UR5))
+    data = robot.createData()
+    frame = robot.getFrameId("ee_link")
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        q = rng.uniform(ours.lower, ours.upper)
+        qp = pin.neutral(robot)
+        for name, v in zip(ours.joint_names, q):
+            j = robot.joints[robot.getJointId(name)]
+            if j.nq == 2:  # a continuous joint: (cos, sin)
+                qp[j.idx_q : j.idx_q + 2] = [math.cos(v), math.sin(v)]
+            else:
+                qp[j.idx_q] = v
+        pin.forwardKinematics(robot, data, qp)
+        pin.updateFramePlacements(robot, data)
+        np.testing.assert_allclose(ours.fk(q)[0], data.oMf[frame].homogeneous, atol=2e-6)
+
+
+def cli():
+    exe = os.environ.get("GRASPIK_CLI") or shutil.which("graspik") or str(ROOT / "target/release/graspik")
+    if not Path(exe).exists():
+        pytest.skip("no graspik command line (cargo build --release --features cli)")
+    return exe
+
+
+def test_the_same_answers_as_the_command_line(rx90, tmp_path):
+    exe = cli()
+    grasps = tmp_path / "grasps.json"
+    subprocess.run([exe, "gen", "--n", "6", "--seed", "9", "-o", str(grasps)], check=True)
+    lines = subprocess.run([exe, "solve", str(grasps)], check=True, capture_output=True, text=True).stdout.splitlines()
+    theirs = [json.loads(line) for line in lines]
+    # The same grasps from Python (`gen` and `random_grasps` share the seeded sequence).
+    _, targets = rx90.random_grasps(6, 9)
+    file = json.loads(grasps.read_text())
+    for i, g in enumerate(file["grasps"]):
+        for k, f in enumerate(g["fingertips"]):
+            np.testing.assert_allclose(targets[i, k, :3, 3] * 1000, f["position"], atol=1e-3)
+    ours = rx90.solve(targets)
+    for i, t in enumerate(theirs):
+        assert ours.found[i] == t["found"] and ours.iterations[i] == t["iterations"]
+        np.testing.assert_allclose(np.degrees(ours.q[i]), t["joints"], atol=1e-4)
