@@ -6,13 +6,13 @@
 # Installs whatever is missing first (tests/install.sh). Prints one line per step and ends
 # with "N passed, M failed".
 #   tests/run.sh              everything
-#   tests/run.sh native wasm  only the named steps (lint native wasm determinism package fuzz render browser)
+#   tests/run.sh native wasm  only the named steps (lint native wasm determinism package python fuzz render browser)
 set -uo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
 export CARGO_TERM_COLOR=never
 
-all=(lint native wasm determinism package fuzz render browser)
+all=(lint native wasm determinism package python fuzz render browser)
 steps=("${@:-${all[@]}}")
 [ $# -eq 0 ] && steps=("${all[@]}")
 
@@ -74,12 +74,29 @@ package() {
   bash web/pkg.sh lib &&
     (cd examples && npm ci --no-audit --no-fund --silent && node solve.mjs && node boundary.mjs 20000 1 && npx tsc --noEmit -p .)
 }
+# The Python package (python/: PyO3 + maturin) as a Python user installs it (`pip install
+# ./python`), its pytest suite (pinocchio's FK of the URDF robots as the independent check, the
+# command line's answers) and mypy on its examples. Installs what is missing first.
+python_package() {
+  local need=() m
+  for m in maturin:maturin numpy:numpy pytest:pytest pinocchio:pin mypy:mypy; do
+    python3 -c "import ${m%%:*}" 2>/dev/null || need+=("${m##*:}")
+  done
+  if [ ${#need[@]} -gt 0 ]; then
+    python3 -m pip install -q --disable-pip-version-check "${need[@]}" || return 1
+  fi
+  python3 -m pip install -q --disable-pip-version-check ./python &&
+    cargo build --quiet --release --features cli --bin graspik &&
+    python3 -m pytest -q python/tests &&
+    (cd python && python3 -m mypy examples)
+}
 render() { bash tests/render.sh; }
 browser() { bash tests/browser/run.sh; }
 
 for s in "${steps[@]}"; do
   case "$s" in
     lint|native|wasm|determinism|package|fuzz|render|browser) run_step "$s" "$s" ;;
+    python) run_step python python_package ;;
     *) echo "unknown step '$s' (known: ${all[*]})"; failed=$((failed + 1)) ;;
   esac
 done

@@ -170,9 +170,11 @@ impl PyModel {
     /// A model from a URDF file: the robot alone, or with the hand URDF `attach` mounted on its
     /// link `at` at `mount` = `(x, y, z, roll, pitch, yaw)` (metres, radians; URDF's
     /// convention). `tips` names the fingertip links (default: the leaves with a joint of
-    /// their own); continuous joints get `±continuous_range_deg` degrees.
+    /// their own); continuous joints get `±continuous_range_deg` degrees. A fingertip link with
+    /// a collision sphere makes its target a contact frame on the sphere (the paper's virtual
+    /// joints) unless `contact_spheres` is false: then the tip link's frame.
     #[staticmethod]
-    #[pyo3(signature = (path, *, attach=None, at=None, mount=None, tips=None, continuous_range_deg=180.0))]
+    #[pyo3(signature = (path, *, attach=None, at=None, mount=None, tips=None, continuous_range_deg=180.0, contact_spheres=true))]
     fn from_urdf(
         path: PathBuf,
         attach: Option<PathBuf>,
@@ -180,11 +182,18 @@ impl PyModel {
         mount: Option<[f64; 6]>,
         tips: Option<Vec<String>>,
         continuous_range_deg: f64,
+        contact_spheres: bool,
     ) -> PyResult<Self> {
         let text = read_text(&path, "path")?;
+        if !graspik::kinematics::urdf::continuous_range_ok(continuous_range_deg) {
+            return Err(PyValueError::new_err(format!(
+                "continuous_range_deg must be in (0, 3600], got {continuous_range_deg}"
+            )));
+        }
         let options = UrdfOptions {
             tips: tips.unwrap_or_default(),
             continuous_range_deg,
+            contact_spheres,
             ..UrdfOptions::default()
         };
         let spec = match attach {

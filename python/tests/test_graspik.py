@@ -204,16 +204,48 @@ def test_ur5_fk_matches_pinocchio():
     rng = np.random.default_rng(3)
     for _ in range(200):
         q = rng.uniform(ours.lower, ours.upper)
-        qp = pin.neutral(robot)
-        for name, v in zip(ours.joint_names, q):
-            j = robot.joints[robot.getJointId(name)]
-            if j.nq == 2:  # a continuous joint: (cos, sin)
-                qp[j.idx_q : j.idx_q + 2] = [math.cos(v), math.sin(v)]
-            else:
-                qp[j.idx_q] = v
-        pin.forwardKinematics(robot, data, qp)
+        pin.forwardKinematics(robot, data, set_pin_q(pin, robot, ours.joint_names, q))
         pin.updateFramePlacements(robot, data)
         np.testing.assert_allclose(ours.fk(q)[0], data.oMf[frame].homogeneous, atol=2e-6)
+
+
+def set_pin_q(pin, robot, names, q):
+    """Pinocchio's configuration vector of joint values `q` named `names` (radians)."""
+    qp = pin.neutral(robot)
+    for name, v in zip(names, q):
+        j = robot.joints[robot.getJointId(name)]
+        if j.nq == 2:  # a continuous joint: (cos, sin)
+            qp[j.idx_q : j.idx_q + 2] = [math.cos(v), math.sin(v)]
+        else:
+            qp[j.idx_q] = v
+    return qp
+
+
+def test_ur5_with_allegro_fk_matches_pinocchio_and_so_does_its_json_round_trip():
+    pin = pin_or_skip()
+    # Tip-link frames (no virtual contact joints) so that pinocchio has the same frames.
+    ours = graspik.Model.from_urdf(UR5, attach=ALLEGRO, at="ee_link", mount=(0, 0, 0.095, 0, 0, 0), continuous_range_deg=360, contact_spheres=False)
+    back = graspik.Model.from_json(ours.to_json())
+    arm = pin.buildModelFromUrdf(str(UR5))
+    hand = pin.buildModelFromUrdf(str(ALLEGRO))
+    # The hand's frames that the arm's names already use, renamed (as the importer does).
+    names = {f.name for f in arm.frames}
+    for i, f in enumerate(hand.frames):
+        if f.name in names and f.name != "universe":
+            f.name = f"{hand.name}/{f.name}"
+            hand.frames[i] = f
+    mount = pin.SE3(np.eye(3), np.array([0.0, 0.0, 0.095]))
+    robot = pin.appendModel(arm, hand, arm.getFrameId("ee_link"), mount)
+    data = robot.createData()
+    frames = [robot.getFrameId(t) for t in ours.tips]
+    rng = np.random.default_rng(5)
+    for _ in range(100):
+        q = rng.uniform(ours.lower, ours.upper)
+        pin.forwardKinematics(robot, data, set_pin_q(pin, robot, ours.joint_names, q))
+        pin.updateFramePlacements(robot, data)
+        ref = np.array([data.oMf[f].homogeneous for f in frames])
+        np.testing.assert_allclose(ours.fk(q), ref, atol=2e-6)
+        np.testing.assert_allclose(back.fk(q), ref, atol=2e-6)
 
 
 def cli():

@@ -49,6 +49,7 @@ class Model:
         mount: Optional[Sequence[float]] = None,
         tips: Optional[Sequence[str]] = None,
         continuous_range_deg: float = 180.0,
+        contact_spheres: bool = True,
     ) -> "Model":
         """A model from a URDF file, with the hand URDF ``attach`` mounted on link ``at`` at
         ``mount`` = (x, y, z, roll, pitch, yaw) in metres and radians."""
