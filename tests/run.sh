@@ -50,7 +50,8 @@ lint() {
     cargo clippy --quiet -p graspik-benches --all-targets -- -D warnings &&
     cargo clippy --quiet --lib --target wasm32-unknown-unknown --features viewer -- -D warnings &&
     cargo clippy --quiet --lib --target wasm32-unknown-unknown --no-default-features --features wasm -- -D warnings &&
-    cargo clippy --quiet -p graspik-wasm-bench --target wasm32-unknown-unknown -- -D warnings
+    cargo clippy --quiet -p graspik-wasm-bench --target wasm32-unknown-unknown -- -D warnings &&
+    (cd python && cargo fmt -- --check && cargo clippy --quiet --release -- -D warnings)
 }
 # Plain `cargo test` (the core, the GPU-free demo layer, the layers check), then the CLI's.
 native() { cargo test --quiet && cargo test --quiet --features cli --test cli --test hostile --test scene_cli; }

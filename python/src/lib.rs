@@ -18,10 +18,13 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
+/// A float64 array handed to Python.
+type Array<'py> = Bound<'py, PyArrayDyn<f64>>;
+
 /// Millimetres per metre.
 const MM: f64 = 1000.0;
 /// Grasps solved between two checks for Ctrl-C (KeyboardInterrupt).
-const CHUNK: usize = 256;
+const CHUNK: usize = 64;
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -88,7 +91,9 @@ impl PyModel {
         let (rows, batched) = match q.shape() {
             [d] if *d == dof => (vec![q.iter().copied().collect::<Vec<f64>>()], false),
             [_, d] if *d == dof => (
-                q.axis_iter(Axis(0)).map(|r| r.iter().copied().collect()).collect(),
+                q.axis_iter(Axis(0))
+                    .map(|r| r.iter().copied().collect())
+                    .collect(),
                 true,
             ),
             s => {
@@ -100,8 +105,15 @@ impl PyModel {
         let mut out = Vec::with_capacity(rows.len());
         for (i, r) in rows.iter().enumerate() {
             if let Some(j) = r.iter().position(|v| !v.is_finite()) {
-                let at = if batched { format!("{name}[{i}, {j}]") } else { format!("{name}[{j}]") };
-                return Err(PyValueError::new_err(format!("{at} is not finite: {}", r[j])));
+                let at = if batched {
+                    format!("{name}[{i}, {j}]")
+                } else {
+                    format!("{name}[{j}]")
+                };
+                return Err(PyValueError::new_err(format!(
+                    "{at} is not finite: {}",
+                    r[j]
+                )));
             }
             out.push(self.to_internal(r));
         }
@@ -120,7 +132,11 @@ fn pose_of(m: &[f64], at: &str) -> PyResult<Pose> {
         )));
     }
     let last = [m[12], m[13], m[14], m[15]];
-    if last.iter().zip([0.0, 0.0, 0.0, 1.0]).any(|(a, b)| (a - b).abs() > 1e-9) {
+    if last
+        .iter()
+        .zip([0.0, 0.0, 0.0, 1.0])
+        .any(|(a, b)| (a - b).abs() > 1e-9)
+    {
         return Err(PyValueError::new_err(format!(
             "{at} is not a homogeneous transform: its last row is {last:?}, not [0, 0, 0, 1]"
         )));
@@ -136,10 +152,22 @@ fn matrix_of(p: &Pose) -> [f64; 16] {
     let r = p.rot;
     let c = |j: usize, i: usize| f64::from(r.col(j)[i]);
     [
-        c(0, 0), c(1, 0), c(2, 0), f64::from(p.pos.x) / MM,
-        c(0, 1), c(1, 1), c(2, 1), f64::from(p.pos.y) / MM,
-        c(0, 2), c(1, 2), c(2, 2), f64::from(p.pos.z) / MM,
-        0.0, 0.0, 0.0, 1.0,
+        c(0, 0),
+        c(1, 0),
+        c(2, 0),
+        f64::from(p.pos.x) / MM,
+        c(0, 1),
+        c(1, 1),
+        c(2, 1),
+        f64::from(p.pos.y) / MM,
+        c(0, 2),
+        c(1, 2),
+        c(2, 2),
+        f64::from(p.pos.z) / MM,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
     ]
 }
 
@@ -199,18 +227,25 @@ impl PyModel {
         let spec = match attach {
             None => {
                 if at.is_some() || mount.is_some() {
-                    return Err(PyValueError::new_err("at and mount need attach (the hand URDF)"));
+                    return Err(PyValueError::new_err(
+                        "at and mount need attach (the hand URDF)",
+                    ));
                 }
                 from_urdf(&text, &options)
             }
             Some(hand_path) => {
                 let hand = read_text(&hand_path, "attach")?;
                 let Some(link) = at else {
-                    return Err(PyValueError::new_err("attach needs at: the arm link the hand is mounted on"));
+                    return Err(PyValueError::new_err(
+                        "attach needs at: the arm link the hand is mounted on",
+                    ));
                 };
                 let m = mount.unwrap_or([0.0; 6]);
                 if let Some(i) = m.iter().position(|v| !v.is_finite()) {
-                    return Err(PyValueError::new_err(format!("mount[{i}] is not finite: {}", m[i])));
+                    return Err(PyValueError::new_err(format!(
+                        "mount[{i}] is not finite: {}",
+                        m[i]
+                    )));
                 }
                 let mount = Mount {
                     link,
@@ -264,20 +299,32 @@ impl PyModel {
     /// Lower joint limits `(dof,)` (radians; metres for a prismatic joint).
     #[getter]
     fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-        let lo: Vec<f32> = (0..self.inner.dof()).map(|j| self.inner.limits(j).0).collect();
-        Array1::from(self.to_python(&lo)).into_dyn().into_pyarray(py)
+        let lo: Vec<f32> = (0..self.inner.dof())
+            .map(|j| self.inner.limits(j).0)
+            .collect();
+        Array1::from(self.to_python(&lo))
+            .into_dyn()
+            .into_pyarray(py)
     }
 
     /// Upper joint limits `(dof,)` (radians; metres for a prismatic joint).
     #[getter]
     fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-        let hi: Vec<f32> = (0..self.inner.dof()).map(|j| self.inner.limits(j).1).collect();
-        Array1::from(self.to_python(&hi)).into_dyn().into_pyarray(py)
+        let hi: Vec<f32> = (0..self.inner.dof())
+            .map(|j| self.inner.limits(j).1)
+            .collect();
+        Array1::from(self.to_python(&hi))
+            .into_dyn()
+            .into_pyarray(py)
     }
 
     /// Forward kinematics: the fingertip frames of `q`, shape `(dof,)` → `(K, 4, 4)` or
     /// `(N, dof)` → `(N, K, 4, 4)` (metres).
-    fn fk<'py>(&self, py: Python<'py>, q: PyReadonlyArrayDyn<'py, f64>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    fn fk<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArrayDyn<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (rows, batched) = self.joint_rows(&q.as_array(), "q")?;
         let k = self.inner.finger_count();
         let mut out = Array4::<f64>::zeros((rows.len(), k, 4, 4));
@@ -304,9 +351,11 @@ impl PyModel {
         py: Python<'py>,
         n: usize,
         seed: u64,
-    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+    ) -> PyResult<(Array<'py>, Array<'py>)> {
         if !(1..=1_000_000).contains(&n) {
-            return Err(PyValueError::new_err(format!("n must be from 1 to 1,000,000, got {n}")));
+            return Err(PyValueError::new_err(format!(
+                "n must be from 1 to 1,000,000, got {n}"
+            )));
         }
         let grasps = graspik::experiment::random_grasps(&self.inner, seed, n);
         let (dof, k) = (self.inner.dof(), self.inner.finger_count());
@@ -346,32 +395,8 @@ impl PyModel {
         threads: Option<usize>,
         scene: Option<&str>,
     ) -> PyResult<PySolutions> {
-        let k = self.inner.finger_count();
-        let t = targets.as_array();
-        let (n, batched) = match t.shape() {
-            [a, b, 4, 4] if *b == k => (*a, true),
-            [b, 4, 4] if *b == k => (1, false),
-            s => {
-                return Err(PyValueError::new_err(format!(
-                    "targets must have shape ({k}, 4, 4) or (N, {k}, 4, 4), got {s:?}"
-                )))
-            }
-        };
-        let t = t.into_shape_with_order(IxDyn(&[n, k, 16])).map_err(value_error)?;
-        let mut grasps = Vec::with_capacity(n);
-        for i in 0..n {
-            let mut frames = Vec::with_capacity(k);
-            for f in 0..k {
-                let at = if batched { format!("targets[{i}, {f}]") } else { format!("targets[{f}]") };
-                let m: Vec<f64> = t.index_axis(Axis(0), i).index_axis(Axis(0), f).iter().copied().collect();
-                frames.push(pose_of(&m, &at)?);
-            }
-            let g = Grasp::new(frames).map_err(|e| {
-                let at = if batched { format!("targets[{i}]") } else { "targets".to_string() };
-                value_error(format!("{at}: {e}"))
-            })?;
-            grasps.push(g);
-        }
+        let (grasps, batched) = self.grasps_of(&targets)?;
+        let n = grasps.len();
         let starts: Vec<Start> = match &q0 {
             None => vec![Start::Sequence; n],
             Some(q) => {
@@ -384,38 +409,24 @@ impl PyModel {
                 }
                 for (i, r) in rows.iter().enumerate() {
                     self.inner.check_joints(r, 1e-5).map_err(|e| {
-                        value_error(format!("{}: {e}", if per { format!("q0[{i}]") } else { "q0".into() }))
+                        value_error(format!(
+                            "{}: {e}",
+                            if per { format!("q0[{i}]") } else { "q0".into() }
+                        ))
                     })?;
                 }
-                (0..n).map(|i| Start::From(rows[if per { i } else { 0 }].clone())).collect()
+                (0..n)
+                    .map(|i| Start::From(rows[if per { i } else { 0 }].clone()))
+                    .collect()
             }
         };
-        let method = Method::parse(method).map_err(|_| {
-            PyValueError::new_err(format!("method must be \"fast\", \"paper\" or \"dls\", got {method:?}"))
-        })?;
-        let mut params = Params::default();
-        if let Some(e) = epsilon {
-            params.tolerances.epsilon = e as f32;
-        }
-        params.tolerances.max_iterations = max_iterations.unwrap_or(method.default_max_iterations());
-        params.tolerances.validate().map_err(value_error)?;
-        let config: SolverConfig = method.like(&params);
-        if let Some(ms) = budget_ms {
-            Deadline::after_ms(ms, graspik::solver::system_clock_ms).map_err(value_error)?;
-        }
-        let collider: Option<Arc<Collider>> = match scene {
-            None => None,
-            Some(text) => {
-                let scene = Scene::from_json(text).map_err(|e| value_error(format!("scene: {e}")))?;
-                Some(Arc::new(
-                    Collider::new(&self.inner, scene, CollisionTolerances::default())
-                        .map_err(|e| value_error(format!("scene: {e}")))?,
-                ))
-            }
-        };
+        let (config, collider) =
+            self.config_of(method, epsilon, max_iterations, budget_ms, scene)?;
         let threads = threads.unwrap_or(0);
         if threads > 1024 {
-            return Err(PyValueError::new_err(format!("threads must be at most 1024, got {threads}")));
+            return Err(PyValueError::new_err(format!(
+                "threads must be at most 1024, got {threads}"
+            )));
         }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -446,7 +457,178 @@ impl PyModel {
             answers.extend(solved);
             py.check_signals()?;
         }
-        let dof = model.dof();
+        self.solutions(py, answers, batched)
+    }
+
+    /// Solves a path of grasps in order, `targets` `(T, K, 4, 4)`, each warm-started from the
+    /// previous answer (the first from `q0`, `(dof,)`, or the start sequence): a tracked
+    /// motion, without jumps where the previous answer is near. A grasp not found hands on
+    /// its best configuration. Options as [`Model.solve`]; one thread (each solve starts from
+    /// the one before).
+    #[pyo3(signature = (targets, q0=None, *, method="fast", epsilon=None, max_iterations=None, budget_ms=None, scene=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn solve_path(
+        &self,
+        py: Python<'_>,
+        targets: PyReadonlyArrayDyn<'_, f64>,
+        q0: Option<PyReadonlyArrayDyn<'_, f64>>,
+        method: &str,
+        epsilon: Option<f64>,
+        max_iterations: Option<u32>,
+        budget_ms: Option<f64>,
+        scene: Option<&str>,
+    ) -> PyResult<PySolutions> {
+        let (grasps, batched) = self.grasps_of(&targets)?;
+        if !batched {
+            let k = self.inner.finger_count();
+            return Err(PyValueError::new_err(format!(
+                "targets must be a path of shape (T, {k}, 4, 4)"
+            )));
+        }
+        let mut start = match &q0 {
+            None => Start::Sequence,
+            Some(q) => {
+                let (rows, per) = self.joint_rows(&q.as_array(), "q0")?;
+                if per {
+                    let dof = self.inner.dof();
+                    return Err(PyValueError::new_err(format!(
+                        "q0 of a path is one configuration, shape ({dof},)"
+                    )));
+                }
+                self.inner
+                    .check_joints(&rows[0], 1e-5)
+                    .map_err(|e| value_error(format!("q0: {e}")))?;
+                Start::From(rows[0].clone())
+            }
+        };
+        let (config, collider) =
+            self.config_of(method, epsilon, max_iterations, budget_ms, scene)?;
+        let model = &self.inner;
+        let mut answers = Vec::with_capacity(grasps.len());
+        for (i, g) in grasps.iter().enumerate() {
+            let from = start.clone();
+            let r = py.detach(|| {
+                let deadline = budget_ms
+                    .map(|ms| Deadline::after_ms(ms, graspik::solver::system_clock_ms))
+                    .transpose()?;
+                config.solve_in(model, g, from, collider.as_ref(), deadline.as_ref())
+            });
+            if let Ok(s) = &r {
+                start = Start::From(s.joints.clone());
+            }
+            answers.push(r);
+            if i % 64 == 63 {
+                py.check_signals()?;
+            }
+        }
+        self.solutions(py, answers, true)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "graspik.Model({:?}: {} joints, {} fingers)",
+            self.inner.name(),
+            self.inner.dof(),
+            self.inner.finger_count()
+        )
+    }
+}
+
+impl PyModel {
+    /// `targets` `(K, 4, 4)` or `(N, K, 4, 4)` as grasps, each checked (the error names the
+    /// index); whether it had the leading axis.
+    fn grasps_of(&self, targets: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<(Vec<Grasp>, bool)> {
+        let k = self.inner.finger_count();
+        let t = targets.as_array();
+        let (n, batched) = match t.shape() {
+            [a, b, 4, 4] if *b == k => (*a, true),
+            [b, 4, 4] if *b == k => (1, false),
+            s => {
+                return Err(PyValueError::new_err(format!(
+                    "targets must have shape ({k}, 4, 4) or (N, {k}, 4, 4), got {s:?}"
+                )))
+            }
+        };
+        let t = t
+            .into_shape_with_order(IxDyn(&[n, k, 16]))
+            .map_err(value_error)?;
+        let mut grasps = Vec::with_capacity(n);
+        for i in 0..n {
+            let mut frames = Vec::with_capacity(k);
+            for f in 0..k {
+                let at = if batched {
+                    format!("targets[{i}, {f}]")
+                } else {
+                    format!("targets[{f}]")
+                };
+                let m: Vec<f64> = t
+                    .index_axis(Axis(0), i)
+                    .index_axis(Axis(0), f)
+                    .iter()
+                    .copied()
+                    .collect();
+                frames.push(pose_of(&m, &at)?);
+            }
+            let g = Grasp::new(frames).map_err(|e| {
+                let at = if batched {
+                    format!("targets[{i}]")
+                } else {
+                    "targets".to_string()
+                };
+                value_error(format!("{at}: {e}"))
+            })?;
+            grasps.push(g);
+        }
+        Ok((grasps, batched))
+    }
+
+    /// The method with its tolerances, the deadline checked, and the scene's collider.
+    fn config_of(
+        &self,
+        method: &str,
+        epsilon: Option<f64>,
+        max_iterations: Option<u32>,
+        budget_ms: Option<f64>,
+        scene: Option<&str>,
+    ) -> PyResult<(SolverConfig, Option<Arc<Collider>>)> {
+        let method = Method::parse(method).map_err(|_| {
+            PyValueError::new_err(format!(
+                "method must be \"fast\", \"paper\" or \"dls\", got {method:?}"
+            ))
+        })?;
+        let mut params = Params::default();
+        if let Some(e) = epsilon {
+            params.tolerances.epsilon = e as f32;
+        }
+        params.tolerances.max_iterations =
+            max_iterations.unwrap_or(method.default_max_iterations());
+        params.tolerances.validate().map_err(value_error)?;
+        let config: SolverConfig = method.like(&params);
+        if let Some(ms) = budget_ms {
+            Deadline::after_ms(ms, graspik::solver::system_clock_ms).map_err(value_error)?;
+        }
+        let collider: Option<Arc<Collider>> = match scene {
+            None => None,
+            Some(text) => {
+                let scene =
+                    Scene::from_json(text).map_err(|e| value_error(format!("scene: {e}")))?;
+                Some(Arc::new(
+                    Collider::new(&self.inner, scene, CollisionTolerances::default())
+                        .map_err(|e| value_error(format!("scene: {e}")))?,
+                ))
+            }
+        };
+        Ok((config, collider))
+    }
+
+    /// The answers as NumPy arrays (no leading axis for one grasp, `batched` false).
+    fn solutions(
+        &self,
+        py: Python<'_>,
+        answers: Vec<graspik::Result<graspik::Solution>>,
+        batched: bool,
+    ) -> PyResult<PySolutions> {
+        let (dof, k, n) = (self.inner.dof(), self.inner.finger_count(), answers.len());
         let mut q = Array2::<f64>::zeros((n, dof));
         let mut found = Array1::<bool>::from_elem(n, false);
         let mut iterations = Array1::<u32>::zeros(n);
@@ -471,27 +653,42 @@ impl PyModel {
             ended.push(s.ended.name().to_string());
             reason.push(s.ended.reason().map(str::to_string));
         }
-        let shape = |a: numpy::ndarray::ArrayD<f64>| if batched { a } else { a.index_axis_move(Axis(0), 0) };
+        let shape = |a: numpy::ndarray::ArrayD<f64>| {
+            if batched {
+                a
+            } else {
+                a.index_axis_move(Axis(0), 0)
+            }
+        };
         Ok(PySolutions {
             q: shape(q.into_dyn()).into_pyarray(py).unbind(),
-            found: if batched { found.into_dyn() } else { found.into_dyn().index_axis_move(Axis(0), 0) }.into_pyarray(py).unbind(),
+            found: if batched {
+                found.into_dyn()
+            } else {
+                found.into_dyn().index_axis_move(Axis(0), 0)
+            }
+            .into_pyarray(py)
+            .unbind(),
             ended,
-            iterations: if batched { iterations.into_dyn() } else { iterations.into_dyn().index_axis_move(Axis(0), 0) }.into_pyarray(py).unbind(),
-            retrials: if batched { retrials.into_dyn() } else { retrials.into_dyn().index_axis_move(Axis(0), 0) }.into_pyarray(py).unbind(),
+            iterations: if batched {
+                iterations.into_dyn()
+            } else {
+                iterations.into_dyn().index_axis_move(Axis(0), 0)
+            }
+            .into_pyarray(py)
+            .unbind(),
+            retrials: if batched {
+                retrials.into_dyn()
+            } else {
+                retrials.into_dyn().index_axis_move(Axis(0), 0)
+            }
+            .into_pyarray(py)
+            .unbind(),
             objective: shape(objective.into_dyn()).into_pyarray(py).unbind(),
             position_error: shape(pos.into_dyn()).into_pyarray(py).unbind(),
             angle_error: shape(ang.into_dyn()).into_pyarray(py).unbind(),
             reason,
         })
-    }
-
-    fn __repr__(&self) -> String {
-        format!(
-            "graspik.Model({:?}: {} joints, {} fingers)",
-            self.inner.name(),
-            self.inner.dof(),
-            self.inner.finger_count()
-        )
     }
 }
 
@@ -500,7 +697,11 @@ impl PySolutions {
     fn __repr__(&self, py: Python<'_>) -> String {
         let found = self.found.bind(py).readonly();
         let f = found.as_array();
-        format!("graspik.Solutions({} of {} found)", f.iter().filter(|&&b| b).count(), f.len())
+        format!(
+            "graspik.Solutions({} of {} found)",
+            f.iter().filter(|&&b| b).count(),
+            f.len()
+        )
     }
 }
 

@@ -113,6 +113,44 @@ def test_every_method_and_a_warm_start(rx90):
     assert warm.found.all() and warm.iterations.max() <= 1
 
 
+def test_a_path_is_tracked_without_jumps(rx90):
+    # A straight line in joint space between two configurations, its fingertips the path.
+    a, b = 0.45 * rx90.lower + 0.55 * rx90.upper, 0.55 * rx90.lower + 0.45 * rx90.upper
+    qs = np.array([a + (b - a) * s for s in np.linspace(0, 1, 30)])
+    path = rx90.fk(qs)
+    sol = rx90.solve_path(path, q0=qs[0])
+    assert sol.found.all() and sol.q.shape == (30, 34)
+    # Each answer a small step from the one before (no branch flips): θ1–θ6 move < 10° a step.
+    steps = np.abs(np.diff(sol.q[:, :6], axis=0)).max()
+    assert steps < math.radians(10), math.degrees(steps)
+    # The same as solving each from the previous answer by hand.
+    prev = qs[0]
+    for i in range(30):
+        one = rx90.solve(path[i], q0=prev)
+        np.testing.assert_array_equal(one.q, sol.q[i])
+        prev = one.q
+    with pytest.raises(ValueError, match="path"):
+        rx90.solve_path(path[0])
+
+
+def test_ctrl_c_stops_a_long_batch(rx90):
+    import signal
+
+    _, targets = rx90.random_grasps(2000, 1)
+
+    def interrupt(*_):
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGALRM, interrupt)
+    signal.setitimer(signal.ITIMER_REAL, 0.2)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            rx90.solve(targets, method="paper", threads=1)  # minutes, if it ran to the end
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
 def test_one_grasp_has_no_leading_axis(rx90):
     _, targets = rx90.random_grasps(1, 4)
     sol = rx90.solve(targets[0])

@@ -90,3 +90,16 @@ class Model:
     ) -> Solutions:
         """Solves ``(K, 4, 4)`` or ``(N, K, 4, 4)`` targets (metres), from the start sequence
         or ``q0`` (``(dof,)`` or ``(N, dof)``), on ``threads`` threads with the GIL released."""
+    def solve_path(
+        self,
+        targets: npt.ArrayLike,
+        q0: Optional[npt.ArrayLike] = None,
+        *,
+        method: str = "fast",
+        epsilon: Optional[float] = None,
+        max_iterations: Optional[int] = None,
+        budget_ms: Optional[float] = None,
+        scene: Optional[str] = None,
+    ) -> Solutions:
+        """Solves a path ``(T, K, 4, 4)`` in order, each grasp warm-started from the previous
+        answer (the first from ``q0``, ``(dof,)``)."""
