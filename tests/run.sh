@@ -77,10 +77,11 @@ package() {
 }
 # The Python package (python/: PyO3 + maturin) as a Python user installs it (`pip install
 # ./python`), its pytest suite (pinocchio's FK of the URDF robots as the independent check, the
-# command line's answers) and mypy on its examples. Installs what is missing first.
+# command line's answers, a Ray job killed and resumed) and mypy on its examples (mypy checks
+# graspik/ray.py too). Installs what is missing first.
 python_package() {
   local need=() m
-  for m in maturin:maturin numpy:numpy pytest:pytest pinocchio:pin mypy:mypy; do
+  for m in maturin:maturin numpy:numpy pytest:pytest pinocchio:pin mypy:mypy ray:ray; do
     python3 -c "import ${m%%:*}" 2>/dev/null || need+=("${m##*:}")
   done
   if [ ${#need[@]} -gt 0 ]; then
@@ -89,7 +90,7 @@ python_package() {
   python3 -m pip install -q --disable-pip-version-check ./python &&
     cargo build --quiet --release --features cli --bin graspik &&
     python3 -m pytest -q python/tests &&
-    (cd python && python3 -m mypy examples)
+    (cd python && python3 -m mypy examples python/graspik)
 }
 render() { bash tests/render.sh; }
 browser() { bash tests/browser/run.sh; }

@@ -171,6 +171,20 @@ fn matrix_of(p: &Pose) -> [f64; 16] {
     ]
 }
 
+/// A thread pool of `threads` threads (`None` or 0: one per core).
+fn pool_of(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
+    let threads = threads.unwrap_or(0);
+    if threads > 1024 {
+        return Err(PyValueError::new_err(format!(
+            "threads must be at most 1024, got {threads}"
+        )));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(value_error)
+}
+
 fn read_text(path: &PathBuf, what: &str) -> PyResult<String> {
     std::fs::read_to_string(path)
         .map_err(|e| PyValueError::new_err(format!("{what}: cannot read {}: {e}", path.display())))
@@ -422,16 +436,7 @@ impl PyModel {
         };
         let (config, collider) =
             self.config_of(method, epsilon, max_iterations, budget_ms, scene)?;
-        let threads = threads.unwrap_or(0);
-        if threads > 1024 {
-            return Err(PyValueError::new_err(format!(
-                "threads must be at most 1024, got {threads}"
-            )));
-        }
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(value_error)?;
+        let pool = pool_of(threads)?;
         let model = &self.inner;
         let mut answers = Vec::with_capacity(n);
         for chunk in (0..n).collect::<Vec<_>>().chunks(CHUNK) {
@@ -458,6 +463,67 @@ impl PyModel {
             py.check_signals()?;
         }
         self.solutions(py, answers, batched)
+    }
+
+    /// Solves a grasp file in graspik's format (`{"grasps": [{"fingertips": [{"position": [x,
+    /// y, z] (mm), "rotation": [[…], […], […]]}, …]}, …]}`, as `graspik gen` writes it) and
+    /// returns one JSON line per grasp, exactly as `graspik solve` prints them but without the
+    /// timing (so that the same file always gives the same lines). A grasp that cannot be read
+    /// gives a line with its `error`. Options as [`Model.solve`].
+    #[pyo3(signature = (text, *, method="fast", epsilon=None, max_iterations=None, budget_ms=None, threads=None, scene=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn solve_grasp_file(
+        &self,
+        py: Python<'_>,
+        text: &str,
+        method: &str,
+        epsilon: Option<f64>,
+        max_iterations: Option<u32>,
+        budget_ms: Option<f64>,
+        threads: Option<usize>,
+        scene: Option<&str>,
+    ) -> PyResult<Vec<String>> {
+        let grasps = graspik::io::parse_grasp_file(text).map_err(value_error)?;
+        let objects = grasps
+            .iter()
+            .any(|g| g.as_ref().is_ok_and(|g| g.object().is_some()));
+        let (config, mut collider) =
+            self.config_of(method, epsilon, max_iterations, budget_ms, scene)?;
+        if collider.is_none() && objects {
+            // Grasps that carry their object are checked against it, as `graspik solve` does.
+            collider = Some(Arc::new(
+                Collider::new(
+                    &self.inner,
+                    Scene::default(),
+                    CollisionTolerances::default(),
+                )
+                .map_err(value_error)?,
+            ));
+        }
+        let pool = pool_of(threads)?;
+        let model = &self.inner;
+        let budget = budget_ms.map(|ms| (ms, graspik::solver::system_clock_ms as fn() -> f64));
+        let lines = py.detach(|| {
+            pool.install(|| {
+                grasps
+                    .into_par_iter()
+                    .enumerate()
+                    .map(|(i, g)| {
+                        let r = graspik::io::solve_grasp_in(
+                            model,
+                            i,
+                            g,
+                            &config,
+                            Start::Sequence,
+                            budget,
+                            collider.as_ref(),
+                        );
+                        graspik::io::AnswerLine::of(model, &r, None).to_json()
+                    })
+                    .collect()
+            })
+        });
+        Ok(lines)
     }
 
     /// Solves a path of grasps in order, `targets` `(T, K, 4, 4)`, each warm-started from the

@@ -103,3 +103,16 @@ class Model:
     ) -> Solutions:
         """Solves a path ``(T, K, 4, 4)`` in order, each grasp warm-started from the previous
         answer (the first from ``q0``, ``(dof,)``)."""
+    def solve_grasp_file(
+        self,
+        text: str,
+        *,
+        method: str = "fast",
+        epsilon: Optional[float] = None,
+        max_iterations: Optional[int] = None,
+        budget_ms: Optional[float] = None,
+        threads: Optional[int] = None,
+        scene: Optional[str] = None,
+    ) -> list[str]:
+        """Solves a grasp file in graspik's format (mm) into JSON lines as ``graspik solve``
+        prints them, without the timing."""
