@@ -243,6 +243,26 @@ def main():
                 break
         theirs.append({"found": found, "iterations": its, "ms": (time.perf_counter() - t0) * 1e3})
 
+    # graspik's Python package (python/), when installed: the same grasps in one batch call on
+    # one thread (metres, 4×4 matrices); a batch has no per-grasp times, so its mean is given.
+    py_row = None
+    try:
+        import graspik as gp
+
+        pm = gp.Model.from_json(json.dumps(spec))
+        tg = np.zeros((len(grasps), len(spec["fingers"]), 4, 4))
+        for i, g in enumerate(grasps):
+            for k, tip in enumerate(g["fingertips"]):
+                tg[i, k, :3, :3] = np.array(tip["rotation"])
+                tg[i, k, :3, 3] = np.array(tip["position"]) / 1000.0
+                tg[i, k, 3, 3] = 1.0
+        t0 = time.perf_counter()
+        sol = pm.solve(tg, threads=1)
+        mean_ms = (time.perf_counter() - t0) * 1e3 / len(grasps)
+        py_row = ("graspik fast (Python batch call)", int(sol.found.sum()), statistics.median(sol.iterations.tolist()), mean_ms, float("nan"))
+    except ImportError:
+        pass
+
     med = lambda v: statistics.median(v) if v else float("nan")
     ours_ms = [l["micros"] / 1000.0 for l in ours]
     rows = [
@@ -253,7 +273,14 @@ def main():
     print(f"{'solver':32} {'found':>10} {'its median':>11} {'ms median':>10} {'ms p95':>9}")
     for name, found, its, ms, p95 in rows:
         print(f"{name:32} {found:>5}/{a.n:<4} {its:>11} {ms:>10.3f} {p95:>9.2f}")
+    if py_row:
+        name, found, its, ms, _ = py_row
+        print(f"{name:32} {found:>5}/{a.n:<4} {its:>11} {ms:>10.3f} {'(mean)':>9}")
     print(f"median time ratio mink / graspik: {rows[1][3] / rows[0][3]:.0f}x")
+    if py_row:
+        mink_mean = statistics.mean(t["ms"] for t in theirs)
+        print(f"per grasp, mean: mink {mink_mean:.3f} ms, graspik native {statistics.mean(ours_ms):.3f} ms, "
+              f"the Python batch {py_row[3]:.3f} ms: mink / Python batch {mink_mean / py_row[3]:.0f}x")
 
 
 if __name__ == "__main__":
