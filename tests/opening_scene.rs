@@ -183,6 +183,23 @@ fn finger_one_on_the_far_side_collides_unless_collisions_are_on() {
     }
 }
 
+/// The demo opened on `model`: its opening grasp solved to the end, found, with no note.
+fn opened(model: graspik::HandArm) -> (Demo, graspik::Solution) {
+    let mut d = Demo::preset(&clock);
+    d.set_model(model, 0.0).unwrap();
+    d.budget_ms = f64::INFINITY;
+    d.tick(16.0, &clock);
+    d.seek(f64::MAX);
+    assert!(d.opening_note.is_none(), "{:?}", d.opening_note);
+    let sol = d.run().solution.clone().unwrap();
+    assert!(
+        sol.found,
+        "{:?} after {} iterations",
+        sol.ended, sol.iterations
+    );
+    (d, sol)
+}
+
 /// The UR5 + Allegro (the README's import) opens on a box made from the robot itself, solved
 /// before it is shown: found, on target by forward kinematics, clear of everything.
 #[test]
@@ -206,18 +223,7 @@ fn an_imported_hand_arm_opens_on_a_grasp_it_can_take() {
         .unwrap()
         .build()
         .unwrap();
-    let mut d = Demo::preset(&clock);
-    d.set_model(model, 0.0).unwrap();
-    d.budget_ms = f64::INFINITY;
-    d.tick(16.0, &clock);
-    d.seek(f64::MAX);
-    assert!(d.opening_note.is_none(), "{:?}", d.opening_note);
-    let sol = d.run().solution.clone().unwrap();
-    assert!(
-        sol.found,
-        "{:?} after {} iterations",
-        sol.ended, sol.iterations
-    );
+    let (mut d, sol) = opened(model);
     let tips = d.model().fingertips(&sol.joints);
     let targets = d.scene.targets();
     for (a, t) in targets.iter().enumerate() {
@@ -253,18 +259,7 @@ fn a_hand_without_contact_spheres_opens_on_a_solved_grasp() {
         .unwrap()
         .build()
         .unwrap();
-    let mut d = Demo::preset(&clock);
-    d.set_model(model, 0.0).unwrap();
-    d.budget_ms = f64::INFINITY;
-    d.tick(16.0, &clock);
-    d.seek(f64::MAX);
-    assert!(d.opening_note.is_none(), "{:?}", d.opening_note);
-    let sol = d.run().solution.clone().unwrap();
-    assert!(
-        sol.found,
-        "{:?} after {} iterations",
-        sol.ended, sol.iterations
-    );
+    let (d, _) = opened(model);
     let targets = d.scene.targets();
     for (a, t) in targets.iter().enumerate() {
         for u in &targets[a + 1..] {
