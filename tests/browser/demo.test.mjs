@@ -628,6 +628,17 @@ async function runBackend(browserName, url) {
     check(convU && s.status === 'found' && s.solution.fingers[kU].positionMm < 1.0,
       `UR5 + Allegro re-converged after the drag: ${s.status}, ${s.solution && s.solution.iterations} iterations, fingertip ${s.solution && s.solution.fingers[kU].positionMm.toFixed(3)} mm from its target`);
     writeFileSync(join(outDir, `${browserName}-ur5-allegro-dragged.png`), await page.screenshot());
+    // The Grasp view frames the hand and the box with room around them (framed tighter, the
+    // fingers filled the picture and hid the points they touch).
+    await page.click('#view-grasp');
+    await page.waitForTimeout(300);
+    s = await page.evaluate(() => window.graspik.state());
+    const gpx = [...s.targets, ...s.tips].map((t) => project(s.camera, s.viewport, t.pos));
+    const [vw, vh] = s.viewport;
+    const inside = gpx.every((p) => p && p[0] > 0.05 * vw && p[0] < 0.95 * vw && p[1] > 0.05 * vh && p[1] < 0.95 * vh);
+    const spanX = Math.max(...gpx.map((p) => p[0])) - Math.min(...gpx.map((p) => p[0]));
+    const spanY = Math.max(...gpx.map((p) => p[1])) - Math.min(...gpx.map((p) => p[1]));
+    check(inside && spanX < 0.8 * vw && spanY < 0.8 * vh, `the Grasp view leaves room around the hand: its points and fingertips span ${(100 * spanX / vw).toFixed(0)}% × ${(100 * spanY / vh).toFixed(0)}% of the view, all 5% inside its edges`);
     // The built-in example loads the same robot and all its meshes by itself.
     await page.selectOption('#robot-example', 'ur5-allegro');
     await page.click('#robot-load-example');
