@@ -259,7 +259,9 @@ def main():
         t0 = time.perf_counter()
         sol = pm.solve(tg, threads=1)
         mean_ms = (time.perf_counter() - t0) * 1e3 / len(grasps)
-        py_row = ("graspik fast (Python batch call)", int(sol.found.sum()), statistics.median(sol.iterations.tolist()), mean_ms, float("nan"))
+        # Each solve of the batch is timed on its thread (Solutions.seconds).
+        each = sorted(1e3 * sol.seconds)
+        py_row = ("graspik fast (Python batch call)", int(sol.found.sum()), statistics.median(sol.iterations.tolist()), statistics.median(each), each[int(0.95 * (len(each) - 1))], mean_ms)
     except ImportError:
         pass
 
@@ -274,13 +276,14 @@ def main():
     for name, found, its, ms, p95 in rows:
         print(f"{name:32} {found:>5}/{a.n:<4} {its:>11} {ms:>10.3f} {p95:>9.2f}")
     if py_row:
-        name, found, its, ms, _ = py_row
-        print(f"{name:32} {found:>5}/{a.n:<4} {its:>11} {ms:>10.3f} {'(mean)':>9}")
+        name, found, its, ms, p95, _ = py_row
+        print(f"{name:32} {found:>5}/{a.n:<4} {its:>11} {ms:>10.3f} {p95:>9.2f}")
     print(f"median time ratio mink / graspik: {rows[1][3] / rows[0][3]:.0f}x")
     if py_row:
         mink_mean = statistics.mean(t["ms"] for t in theirs)
-        print(f"per grasp, mean: mink {mink_mean:.3f} ms, graspik native {statistics.mean(ours_ms):.3f} ms, "
-              f"the Python batch {py_row[3]:.3f} ms: mink / Python batch {mink_mean / py_row[3]:.0f}x")
+        print(f"median time ratio mink / the Python batch: {rows[1][3] / py_row[3]:.0f}x")
+        print(f"per grasp, mean (the batch's wall time / N): mink {mink_mean:.3f} ms, graspik native {statistics.mean(ours_ms):.3f} ms, "
+              f"the Python batch {py_row[5]:.3f} ms: mink / Python batch {mink_mean / py_row[5]:.0f}x")
 
 
 if __name__ == "__main__":

@@ -18,6 +18,25 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
+/// A solve's outcome and its wall time (seconds).
+type Timed = (graspik::Result<graspik::Solution>, f64);
+
+/// Runs `solve`, timing it.
+fn timed(solve: impl FnOnce() -> graspik::Result<graspik::Solution>) -> Timed {
+    let t = std::time::Instant::now();
+    let r = solve();
+    (r, t.elapsed().as_secs_f64())
+}
+
+/// `a` without its leading axis of one grasp when the call was for one grasp.
+fn lead<T: Clone>(a: numpy::ndarray::ArrayD<T>, batched: bool) -> numpy::ndarray::ArrayD<T> {
+    if batched {
+        a
+    } else {
+        a.index_axis_move(Axis(0), 0)
+    }
+}
+
 /// A float64 array handed to Python.
 type Array<'py> = Bound<'py, PyArrayDyn<f64>>;
 
@@ -47,8 +66,11 @@ struct PySolutions {
     q: Py<PyArrayDyn<f64>>,
     /// Whether forward kinematics of `q` meets the tolerance (and, with a scene, clears it).
     found: Py<PyArrayDyn<bool>>,
-    /// What ended each solve: `converged`, `iterations`, `time`, `unreachable`, `collision`.
-    ended: Vec<String>,
+    /// What ended each solve: `converged`, `iterations`, `time`, `unreachable`, `collision`
+    /// (a NumPy array of strings).
+    ended: Py<PyAny>,
+    /// The wall time of each solve (seconds), measured around it on the thread that ran it.
+    seconds: Py<PyArrayDyn<f64>>,
     /// Iterations each solve ran.
     iterations: Py<PyArrayDyn<u32>>,
     /// Restarts each solve made.
@@ -440,21 +462,25 @@ impl PyModel {
         let model = &self.inner;
         let mut answers = Vec::with_capacity(n);
         for chunk in (0..n).collect::<Vec<_>>().chunks(CHUNK) {
-            let solved: Vec<graspik::Result<graspik::Solution>> = py.detach(|| {
+            let solved: Vec<Timed> = py.detach(|| {
                 pool.install(|| {
                     chunk
                         .par_iter()
                         .map(|&i| {
-                            let deadline = budget_ms
-                                .map(|ms| Deadline::after_ms(ms, graspik::solver::system_clock_ms))
-                                .transpose()?;
-                            config.solve_in(
-                                model,
-                                &grasps[i],
-                                starts[i].clone(),
-                                collider.as_ref(),
-                                deadline.as_ref(),
-                            )
+                            timed(|| {
+                                let deadline = budget_ms
+                                    .map(|ms| {
+                                        Deadline::after_ms(ms, graspik::solver::system_clock_ms)
+                                    })
+                                    .transpose()?;
+                                config.solve_in(
+                                    model,
+                                    &grasps[i],
+                                    starts[i].clone(),
+                                    collider.as_ref(),
+                                    deadline.as_ref(),
+                                )
+                            })
                         })
                         .collect()
                 })
@@ -574,12 +600,14 @@ impl PyModel {
         for (i, g) in grasps.iter().enumerate() {
             let from = start.clone();
             let r = py.detach(|| {
-                let deadline = budget_ms
-                    .map(|ms| Deadline::after_ms(ms, graspik::solver::system_clock_ms))
-                    .transpose()?;
-                config.solve_in(model, g, from, collider.as_ref(), deadline.as_ref())
+                timed(|| {
+                    let deadline = budget_ms
+                        .map(|ms| Deadline::after_ms(ms, graspik::solver::system_clock_ms))
+                        .transpose()?;
+                    config.solve_in(model, g, from, collider.as_ref(), deadline.as_ref())
+                })
             });
-            if let Ok(s) = &r {
+            if let (Ok(s), _) = &r {
                 start = Start::From(s.joints.clone());
             }
             answers.push(r);
@@ -691,7 +719,7 @@ impl PyModel {
     fn solutions(
         &self,
         py: Python<'_>,
-        answers: Vec<graspik::Result<graspik::Solution>>,
+        answers: Vec<Timed>,
         batched: bool,
     ) -> PyResult<PySolutions> {
         let (dof, k, n) = (self.inner.dof(), self.inner.finger_count(), answers.len());
@@ -702,8 +730,10 @@ impl PyModel {
         let mut objective = Array1::<f64>::zeros(n);
         let mut pos = Array2::<f64>::zeros((n, k));
         let mut ang = Array2::<f64>::zeros((n, k));
+        let mut seconds = Array1::<f64>::zeros(n);
         let (mut ended, mut reason) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        for (i, a) in answers.into_iter().enumerate() {
+        for (i, (a, t)) in answers.into_iter().enumerate() {
+            seconds[i] = t;
             let s = a.map_err(|e| value_error(format!("grasp {i}: {e}")))?;
             for (j, v) in self.to_python(&s.joints).into_iter().enumerate() {
                 q[[i, j]] = v;
@@ -719,40 +749,28 @@ impl PyModel {
             ended.push(s.ended.name().to_string());
             reason.push(s.ended.reason().map(str::to_string));
         }
-        let shape = |a: numpy::ndarray::ArrayD<f64>| {
-            if batched {
-                a
-            } else {
-                a.index_axis_move(Axis(0), 0)
-            }
+        let ended = if batched {
+            ended.into_pyobject(py)?.into_any()
+        } else {
+            ended.swap_remove(0).into_pyobject(py)?.into_any()
         };
         Ok(PySolutions {
-            q: shape(q.into_dyn()).into_pyarray(py).unbind(),
-            found: if batched {
-                found.into_dyn()
-            } else {
-                found.into_dyn().index_axis_move(Axis(0), 0)
-            }
-            .into_pyarray(py)
-            .unbind(),
-            ended,
-            iterations: if batched {
-                iterations.into_dyn()
-            } else {
-                iterations.into_dyn().index_axis_move(Axis(0), 0)
-            }
-            .into_pyarray(py)
-            .unbind(),
-            retrials: if batched {
-                retrials.into_dyn()
-            } else {
-                retrials.into_dyn().index_axis_move(Axis(0), 0)
-            }
-            .into_pyarray(py)
-            .unbind(),
-            objective: shape(objective.into_dyn()).into_pyarray(py).unbind(),
-            position_error: shape(pos.into_dyn()).into_pyarray(py).unbind(),
-            angle_error: shape(ang.into_dyn()).into_pyarray(py).unbind(),
+            q: lead(q.into_dyn(), batched).into_pyarray(py).unbind(),
+            found: lead(found.into_dyn(), batched).into_pyarray(py).unbind(),
+            ended: py
+                .import("numpy")?
+                .call_method1("asarray", (ended,))?
+                .unbind(),
+            seconds: lead(seconds.into_dyn(), batched).into_pyarray(py).unbind(),
+            iterations: lead(iterations.into_dyn(), batched)
+                .into_pyarray(py)
+                .unbind(),
+            retrials: lead(retrials.into_dyn(), batched).into_pyarray(py).unbind(),
+            objective: lead(objective.into_dyn(), batched)
+                .into_pyarray(py)
+                .unbind(),
+            position_error: lead(pos.into_dyn(), batched).into_pyarray(py).unbind(),
+            angle_error: lead(ang.into_dyn(), batched).into_pyarray(py).unbind(),
             reason,
         })
     }

@@ -89,7 +89,9 @@ def test_random_grasps_are_the_fk_of_their_configurations(rx90):
 def test_found_answers_meet_the_tolerance_by_forward_kinematics(rx90):
     _, targets = rx90.random_grasps(40, 11)
     sol = rx90.solve(targets)
-    assert sol.q.shape == (40, 34) and sol.found.shape == (40,) and len(sol.ended) == 40
+    assert sol.q.shape == (40, 34) and sol.found.shape == (40,) and sol.ended.shape == (40,)
+    # Each solve timed on its thread: positive, and together no more than the threads' time.
+    assert np.all(sol.seconds > 0) and sol.seconds.shape == (40,)
     assert sol.found.sum() >= 38
     tips = rx90.fk(sol.q)
     for i in np.flatnonzero(sol.found):
@@ -166,7 +168,7 @@ def test_a_batch_is_the_grasps_one_by_one_and_threads_change_nothing(rx90):
     for i in range(12):
         single = rx90.solve(targets[i])
         np.testing.assert_array_equal(single.q, batch.q[i])
-        assert single.ended[0] == batch.ended[i]
+        assert single.ended == batch.ended[i] and single.ended.shape == ()
 
 
 def test_unreachable_grasps_are_not_found_with_a_reason(rx90):
@@ -175,7 +177,7 @@ def test_unreachable_grasps_are_not_found_with_a_reason(rx90):
     far[:, :, :3, 3] += np.array([5.0, 0.0, 0.0])  # 5 m away
     sol = rx90.solve(far)
     assert not sol.found.any()
-    assert sol.ended == ["unreachable", "unreachable"]
+    assert sol.ended.tolist() == ["unreachable", "unreachable"]
     assert all(r and "mm" in r for r in sol.reason)
 
 

@@ -18,8 +18,10 @@ class Solutions:
     """Joint values ``(N, dof)`` (radians; metres for a prismatic joint)."""
     found: npt.NDArray[np.bool_]
     """Whether forward kinematics of ``q`` meets the tolerance (and, with a scene, clears it)."""
-    ended: list[str]
+    ended: npt.NDArray[np.str_]
     """What ended each solve: ``converged``, ``iterations``, ``time``, ``unreachable``, ``collision``."""
+    seconds: _F64
+    """The wall time of each solve (seconds), measured on the thread that ran it."""
     iterations: npt.NDArray[np.uint32]
     retrials: npt.NDArray[np.uint32]
     objective: _F64
