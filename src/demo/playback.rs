@@ -6,6 +6,18 @@ use super::recording::MoveRecord;
 use super::{now_or, Demo, RunSolver};
 use crate::solver::{IkSolver, Status};
 
+/// The default of [`Demo::max_drag_jump_deg`].
+pub const MAX_DRAG_JUMP_DEG: f32 = 90.0;
+
+/// Why a drag's answer is held back: the joint that would turn the most, and by how much.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Held {
+    /// The joint (index into the joint vector).
+    pub joint: usize,
+    /// Its change (radians).
+    pub turn: f32,
+}
+
 /// The longest a replay lasts (s): a longer run is shown faster, so that a student never
 /// waits a minute for a failure to play out (⏮ and the scrubber still reach every frame).
 pub const MAX_REPLAY_S: f64 = 8.0;
@@ -74,14 +86,14 @@ impl Demo {
 
     /// The largest turn of a revolute, non-virtual joint from the run's start to `q`, if past
     /// [`Demo::max_drag_jump_deg`].
-    fn jump(&self, q: &[f32]) -> Option<super::Held> {
+    fn jump(&self, q: &[f32]) -> Option<Held> {
         let start = self.run.recording.frame(0);
         (0..q.len())
             .filter(|&j| {
                 !self.model.is_virtual(j)
                     && self.model.kind(j) == crate::kinematics::JointKind::Revolute
             })
-            .map(|j| super::Held {
+            .map(|j| Held {
                 joint: j,
                 turn: q[j] - start[j],
             })

@@ -1,7 +1,7 @@
 //! The demo layer's tests: the page's state machine driven as the pointer and the panel
 //! would, natively.
 
-use super::scene::face_normal;
+use super::scene::{face_normal, GraspPoint};
 use super::*;
 
 fn clock() -> f64 {
