@@ -21,10 +21,31 @@ use rayon::prelude::*;
 /// A solve's outcome and its wall time (seconds).
 type Timed = (graspik::Result<graspik::Solution>, f64);
 
-/// Runs `solve`, timing it.
-fn timed(solve: impl FnOnce() -> graspik::Result<graspik::Solution>) -> Timed {
+/// A time budget per solve on the system clock.
+fn budget_of(budget_ms: Option<f64>) -> Option<(f64, fn() -> f64)> {
+    budget_ms.map(|ms| (ms, graspik::solver::system_clock_ms as fn() -> f64))
+}
+
+/// Grasp `i` solved as `graspik solve` solves it ([`graspik::io::solve_grasp_in`]), timed.
+fn solve_timed(
+    model: &HandArm,
+    i: usize,
+    grasp: &Grasp,
+    config: &SolverConfig,
+    start: Start,
+    budget_ms: Option<f64>,
+    collider: Option<&Arc<Collider>>,
+) -> Timed {
     let t = std::time::Instant::now();
-    let r = solve();
+    let r = graspik::io::solve_grasp_in(
+        model,
+        i,
+        Ok(grasp.clone()),
+        config,
+        start,
+        budget_of(budget_ms),
+        collider,
+    );
     (r, t.elapsed().as_secs_f64())
 }
 
@@ -461,26 +482,21 @@ impl PyModel {
         let pool = pool_of(threads)?;
         let model = &self.inner;
         let mut answers = Vec::with_capacity(n);
-        for chunk in (0..n).collect::<Vec<_>>().chunks(CHUNK) {
+        for lo in (0..n).step_by(CHUNK) {
             let solved: Vec<Timed> = py.detach(|| {
                 pool.install(|| {
-                    chunk
-                        .par_iter()
-                        .map(|&i| {
-                            timed(|| {
-                                let deadline = budget_ms
-                                    .map(|ms| {
-                                        Deadline::after_ms(ms, graspik::solver::system_clock_ms)
-                                    })
-                                    .transpose()?;
-                                config.solve_in(
-                                    model,
-                                    &grasps[i],
-                                    starts[i].clone(),
-                                    collider.as_ref(),
-                                    deadline.as_ref(),
-                                )
-                            })
+                    (lo..(lo + CHUNK).min(n))
+                        .into_par_iter()
+                        .map(|i| {
+                            solve_timed(
+                                model,
+                                i,
+                                &grasps[i],
+                                &config,
+                                starts[i].clone(),
+                                budget_ms,
+                                collider.as_ref(),
+                            )
                         })
                         .collect()
                 })
@@ -528,7 +544,7 @@ impl PyModel {
         }
         let pool = pool_of(threads)?;
         let model = &self.inner;
-        let budget = budget_ms.map(|ms| (ms, graspik::solver::system_clock_ms as fn() -> f64));
+        let budget = budget_of(budget_ms);
         let lines = py.detach(|| {
             pool.install(|| {
                 grasps
@@ -599,14 +615,8 @@ impl PyModel {
         let mut answers = Vec::with_capacity(grasps.len());
         for (i, g) in grasps.iter().enumerate() {
             let from = start.clone();
-            let r = py.detach(|| {
-                timed(|| {
-                    let deadline = budget_ms
-                        .map(|ms| Deadline::after_ms(ms, graspik::solver::system_clock_ms))
-                        .transpose()?;
-                    config.solve_in(model, g, from, collider.as_ref(), deadline.as_ref())
-                })
-            });
+            let r =
+                py.detach(|| solve_timed(model, i, g, &config, from, budget_ms, collider.as_ref()));
             if let (Ok(s), _) = &r {
                 start = Start::From(s.joints.clone());
             }
@@ -734,7 +744,8 @@ impl PyModel {
         let (mut ended, mut reason) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for (i, (a, t)) in answers.into_iter().enumerate() {
             seconds[i] = t;
-            let s = a.map_err(|e| value_error(format!("grasp {i}: {e}")))?;
+            // The error names `grasps[i]` (graspik::io::solve_grasp_in).
+            let s = a.map_err(value_error)?;
             for (j, v) in self.to_python(&s.joints).into_iter().enumerate() {
                 q[[i, j]] = v;
             }

@@ -119,22 +119,13 @@ fn js_clock() -> f64 {
     js_sys::Date::now()
 }
 
-/// A JS number that must be a finite f32 inside `[lo, hi]` (`lo` excluded when `open`): a
-/// `TypeError` if `v` is not a number, a `RangeError` if it is outside.
-fn option_number(
-    name: &str,
-    v: &JsValue,
-    lo: f64,
-    open: bool,
-    hi: f64,
-    unit: &str,
-) -> Result<f32, JsValue> {
+/// A JS number that must be a finite f32 inside `[lo, hi]`: a `TypeError` if `v` is not a
+/// number, a `RangeError` if it is outside.
+fn option_number(name: &str, v: &JsValue, lo: f64, hi: f64, unit: &str) -> Result<f32, JsValue> {
     let v = number(v, &format!("invalid option {name}"))?;
-    let ok = v.is_finite() && (if open { v > lo } else { v >= lo }) && v <= hi;
-    if !ok {
-        let left = if open { "(" } else { "[" };
+    if !(v.is_finite() && v >= lo && v <= hi) {
         return Err(range_error(&format!(
-            "invalid option {name}: must be a number{unit} in {left}{lo}, {hi}], got {}",
+            "invalid option {name}: must be a number{unit} in [{lo}, {hi}], got {}",
             shown(v)
         )));
     }
@@ -234,7 +225,6 @@ impl SolveOptions {
             &v,
             // solver::MIN_WEIGHT_L_MM, as the decimal a user types (its f32 widened is larger).
             1.0e-3,
-            false,
             f64::from(solver::MAX_WEIGHT_L_MM),
             " of mm",
         )?;
@@ -256,7 +246,6 @@ impl SolveOptions {
             &v,
             // solver::MIN_EPSILON, as typed.
             1.0e-12,
-            false,
             f64::from(solver::MAX_EPSILON),
             "",
         )?;
@@ -273,8 +262,7 @@ impl SolveOptions {
         &mut self,
         #[wasm_bindgen(unchecked_param_type = "number")] v: JsValue,
     ) -> Result<(), JsValue> {
-        self.tolerances.delta =
-            option_number("delta", &v, 0.0, false, f64::from(solver::MAX_DELTA), "")?;
+        self.tolerances.delta = option_number("delta", &v, 0.0, f64::from(solver::MAX_DELTA), "")?;
         Ok(())
     }
     /// I_max: a whole number from 1 to 100,000,000 (default: the method's).
@@ -364,8 +352,7 @@ impl SolveOptions {
         &mut self,
         #[wasm_bindgen(unchecked_param_type = "number")] v: JsValue,
     ) -> Result<(), JsValue> {
-        self.collision.penetration_mm =
-            option_number("penetrationMm", &v, 0.0, false, 1000.0, " of mm")?;
+        self.collision.penetration_mm = option_number("penetrationMm", &v, 0.0, 1000.0, " of mm")?;
         Ok(())
     }
 
@@ -381,8 +368,7 @@ impl SolveOptions {
         &mut self,
         #[wasm_bindgen(unchecked_param_type = "number")] v: JsValue,
     ) -> Result<(), JsValue> {
-        self.collision.clearance_mm =
-            option_number("clearanceMm", &v, 0.0, false, 1000.0, " of mm")?;
+        self.collision.clearance_mm = option_number("clearanceMm", &v, 0.0, 1000.0, " of mm")?;
         Ok(())
     }
 }

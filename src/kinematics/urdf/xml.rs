@@ -250,8 +250,16 @@ impl<'input> Checker<'_, 'input> {
                 ));
             }
         }
+        // The URDF version, as urdf-rs reads it: 1.0 when absent or malformed.
+        let version = root
+            .attribute("version")
+            .and_then(|v| {
+                let (major, minor) = v.trim().split_once('.')?;
+                Some((major.parse::<u32>().ok()?, minor.parse::<u32>().ok()?))
+            })
+            .unwrap_or((1, 0));
         for joint in self.children(root, "joint") {
-            self.joint(joint)?;
+            self.joint(joint, version)?;
         }
         for m in self.children(root, "material") {
             self.material(&owner, m)?;
@@ -371,7 +379,8 @@ impl<'input> Checker<'_, 'input> {
         Ok(())
     }
 
-    fn joint(&self, j: Node) -> Result<()> {
+    /// Checks a `<joint>` of a URDF of `version` (major, minor).
+    fn joint(&self, j: Node, version: (u32, u32)) -> Result<()> {
         let name = self.name("joint", j, "name")?;
         let owner = format!("joint \"{}\"", echo(name));
         let kind = self.required(&owner, j, "type")?;
@@ -410,15 +419,6 @@ impl<'input> Checker<'_, 'input> {
                 self.numbers(&owner, l, a, 1, Rule::Finite)?;
             }
             // urdf-rs's rule: before URDF 1.2 a <limit> needs its velocity.
-            let version = j
-                .ancestors()
-                .find(|n| n.tag_name().name() == "robot")
-                .and_then(|r| r.attribute("version"))
-                .and_then(|v| {
-                    let (major, minor) = v.trim().split_once('.')?;
-                    Some((major.parse::<u32>().ok()?, minor.parse::<u32>().ok()?))
-                })
-                .unwrap_or((1, 0));
             if version < (1, 2) {
                 self.required(&owner, l, "velocity")?;
             }
