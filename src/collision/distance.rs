@@ -34,10 +34,24 @@ pub(super) fn far_ball(centre: Vec3, r: f32, pb: &Pose, b: &Solid, margin: f32) 
 
 /// Whether two solids at these poses are surely farther apart than `margin` by their bounds.
 pub(super) fn far(pa: &Pose, a: &Solid, pb: &Pose, b: &Solid, margin: f32) -> bool {
-    match a.primitive {
-        Primitive::Halfspace => far_ball(pb.pos, b.primitive.bound(), pa, a, margin),
+    match (&a.primitive, &b.primitive) {
+        (Primitive::Halfspace, _) => far_ball(pb.pos, b.primitive.bound(), pa, a, margin),
+        (_, Primitive::Box(h)) => match segment_of(pa, &a.primitive) {
+            Some((a0, a1, r)) => {
+                let inv = pb.inverse();
+                slab_bound(inv.transform_point(a0), inv.transform_point(a1), *h) - r > margin
+            }
+            None => far_ball(pa.pos, a.primitive.bound(), pb, b, margin),
+        },
         _ => far_ball(pa.pos, a.primitive.bound(), pb, b, margin),
     }
+}
+
+/// A lower bound of the distance from segment `[l0, l1]` (in a box's frame) to the box of
+/// half-extents `h`: how far the whole segment lies beyond one of the box's face planes.
+fn slab_bound(l0: Vec3, l1: Vec3, h: Vec3) -> f32 {
+    let beyond = (l0.min(l1) - h).max(-l0.max(l1) - h);
+    beyond.max_element()
 }
 
 /// The contact of two placed solids if closer than `margin`.

@@ -11,7 +11,7 @@ use super::robot::{Body, RobotGeometry};
 use super::scene::{Obstacle, Scene};
 use super::shape::Solid;
 use crate::error::{Error, Result};
-use crate::kinematics::{HandArm, TreeFrames};
+use crate::kinematics::{HandArm, Pose, TreeFrames};
 
 /// The largest penetration or clearance accepted (mm).
 pub const MAX_COLLISION_MM: f32 = 1.0e3;
@@ -258,49 +258,39 @@ impl Environment {
 
     /// Every checked pair of solids closer than `margin` (mm) at `frames`, into `out`
     /// (cleared first), in a fixed order: body–obstacle, body–object, body–body.
+    ///
+    /// The broad phase is conservative: a pair is left out only when the bounding balls
+    /// (of a body, then of each solid) prove it farther than `margin`, so the pairs found and
+    /// their distances are those of checking every pair exactly.
     pub fn proximities(&self, frames: &TreeFrames, margin: f32, out: &mut Vec<Proximity>) {
         out.clear();
         let c = &*self.collider;
-        let bodies = &c.robot.bodies;
-        for &(b, o) in &c.obstacle_pairs {
-            let fixed = &c.scene.obstacles[o].solid;
-            near_fixed(&bodies[b], frames, fixed, margin, |p| {
-                out.push(Proximity {
-                    body: b,
-                    other: Other::Obstacle(o),
-                    distance: p.distance,
-                    point: p.point,
-                    other_point: p.other_point,
-                    normal: p.normal,
-                });
-            });
-        }
-        if let Some(ob) = &self.object {
-            for &b in &self.object_bodies {
-                near_fixed(&bodies[b], frames, &ob.solid, margin, |p| {
-                    out.push(Proximity {
-                        body: b,
-                        other: Other::Object,
-                        distance: p.distance,
-                        point: p.point,
-                        other_point: p.other_point,
-                        normal: p.normal,
-                    });
+        PLACED.with_borrow_mut(|placed| {
+            let bodies = &c.robot.bodies;
+            placed.place(bodies, frames);
+            let placed = &*placed;
+            for &(b, o) in &c.obstacle_pairs {
+                let fixed = &c.scene.obstacles[o].solid;
+                near_fixed(bodies, placed, b, fixed, margin, |p| {
+                    out.push(p.with(b, Other::Obstacle(o)));
                 });
             }
-        }
-        for &(i, j) in &c.self_pairs {
-            near_bodies(&bodies[i], &bodies[j], frames, margin, |p| {
-                out.push(Proximity {
-                    body: i,
-                    other: Other::Body(j),
-                    distance: p.distance,
-                    point: p.point,
-                    other_point: p.other_point,
-                    normal: p.normal,
+            if let Some(ob) = &self.object {
+                for &b in &self.object_bodies {
+                    near_fixed(bodies, placed, b, &ob.solid, margin, |p| {
+                        out.push(p.with(b, Other::Object));
+                    });
+                }
+            }
+            for &(i, j) in &c.self_pairs {
+                if placed.apart(i, j, bodies, margin) {
+                    continue;
+                }
+                near_bodies(bodies, placed, i, j, margin, |p| {
+                    out.push(p.with(i, Other::Body(j)));
                 });
-            });
-        }
+            }
+        });
     }
 
     /// The exact clearance at `frames`: the smallest signed distance over every checked pair.
@@ -331,41 +321,100 @@ impl Environment {
     }
 }
 
+/// The robot's solids placed in the world at one configuration: computed once per
+/// [`Environment::proximities`], not once per pair.
+#[derive(Default)]
+struct Placed {
+    /// Per body: its bounding ball's centre (world).
+    centres: Vec<Vec3>,
+    /// Body `b`'s solids' world poses are `poses[first[b]..first[b + 1]]`.
+    first: Vec<usize>,
+    poses: Vec<Pose>,
+}
+
+impl Placed {
+    fn place(&mut self, bodies: &[Body], frames: &TreeFrames) {
+        self.centres.clear();
+        self.first.clear();
+        self.poses.clear();
+        for body in bodies {
+            let frame = frames.frame(&body.frame);
+            self.centres.push(frame.transform_point(body.centre));
+            self.first.push(self.poses.len());
+            self.poses
+                .extend(body.solids.iter().map(|s| frame.mul(&s.local)));
+        }
+        self.first.push(self.poses.len());
+    }
+
+    /// Whether bodies `i` and `j` are farther apart than `margin` by their bounding balls
+    /// (squared distances: no square root for the many pairs it rules out).
+    #[inline]
+    fn apart(&self, i: usize, j: usize, bodies: &[Body], margin: f32) -> bool {
+        let reach = bodies[i].bound + bodies[j].bound + margin;
+        reach >= 0.0 && (self.centres[i] - self.centres[j]).length_squared() > reach * reach
+    }
+
+    fn poses(&self, b: usize) -> &[Pose] {
+        &self.poses[self.first[b]..self.first[b + 1]]
+    }
+}
+
+std::thread_local! {
+    /// Scratch of [`Environment::proximities`] (no allocation after the first calls).
+    static PLACED: std::cell::RefCell<Placed> = std::cell::RefCell::default();
+}
+
+impl Touch {
+    fn with(self, body: usize, other: Other) -> Proximity {
+        Proximity {
+            body,
+            other,
+            distance: self.distance,
+            point: self.point,
+            other_point: self.other_point,
+            normal: self.normal,
+        }
+    }
+}
+
 fn near_fixed(
-    body: &Body,
-    frames: &TreeFrames,
+    bodies: &[Body],
+    placed: &Placed,
+    b: usize,
     fixed: &Solid,
     margin: f32,
     mut push: impl FnMut(Touch),
 ) {
-    let frame = *frames.frame(&body.frame);
-    if far_ball(frame.pos, body.bound, &fixed.local, fixed, margin) {
+    let body = &bodies[b];
+    if far_ball(placed.centres[b], body.bound, &fixed.local, fixed, margin) {
         return;
     }
-    for s in &body.solids {
-        let ps = frame.mul(&s.local);
-        if far(&ps, s, &fixed.local, fixed, margin) {
+    for (s, ps) in body.solids.iter().zip(placed.poses(b)) {
+        if far(ps, s, &fixed.local, fixed, margin) {
             continue;
         }
-        if let Some(p) = contact(&ps, s, &fixed.local, fixed, margin) {
+        if let Some(p) = contact(ps, s, &fixed.local, fixed, margin) {
             push(p);
         }
     }
 }
 
-fn near_bodies(a: &Body, b: &Body, frames: &TreeFrames, margin: f32, mut push: impl FnMut(Touch)) {
-    let (fa, fb) = (frames.frame(&a.frame), frames.frame(&b.frame));
-    if (fa.pos - fb.pos).length() - a.bound - b.bound > margin {
-        return;
-    }
-    for sa in &a.solids {
-        let pa = fa.mul(&sa.local);
-        for sb in &b.solids {
-            let pb = fb.mul(&sb.local);
-            if far(&pa, sa, &pb, sb, margin) {
+fn near_bodies(
+    bodies: &[Body],
+    placed: &Placed,
+    i: usize,
+    j: usize,
+    margin: f32,
+    mut push: impl FnMut(Touch),
+) {
+    let (a, b) = (&bodies[i], &bodies[j]);
+    for (sa, pa) in a.solids.iter().zip(placed.poses(i)) {
+        for (sb, pb) in b.solids.iter().zip(placed.poses(j)) {
+            if far(pa, sa, pb, sb, margin) {
                 continue;
             }
-            if let Some(p) = contact(&pa, sa, &pb, sb, margin) {
+            if let Some(p) = contact(pa, sa, pb, sb, margin) {
                 push(p);
             }
         }

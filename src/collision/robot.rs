@@ -21,7 +21,9 @@ pub struct Body {
     pub solids: Vec<Solid>,
     /// The finger whose fingertip link this is (it may touch the grasped object).
     pub tip_of: Option<usize>,
-    /// A radius about the frame's origin containing every solid (the broad phase's bound).
+    /// The centre of a ball containing every solid, in the frame (the broad phase's bound).
+    pub centre: Vec3,
+    /// That ball's radius.
     pub bound: f32,
 }
 
@@ -113,15 +115,13 @@ impl RobotGeometry {
                         Solid::new(Primitive::of(&c.shape), offset.mul(&local))
                     })
                     .collect();
-                let bound = solids
-                    .iter()
-                    .map(|s| s.local.pos.length() + s.primitive.bound())
-                    .fold(0.0, f32::max);
+                let (centre, bound) = bounding_ball(&solids);
                 Body {
                     link: l.name.clone(),
                     frame: l.frame,
                     solids,
                     tip_of: None,
+                    centre,
                     bound,
                 }
             })
@@ -210,6 +210,27 @@ impl RobotGeometry {
             JointKind::Prismatic => z,
         }
     }
+}
+
+/// A ball containing every solid (each within its own bounding ball): centred in the box
+/// that holds those balls, its radius the farthest of them from there.
+fn bounding_ball(solids: &[Solid]) -> (Vec3, f32) {
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for s in solids {
+        let r = s.primitive.bound();
+        lo = lo.min(s.local.pos - r);
+        hi = hi.max(s.local.pos + r);
+    }
+    let centre = if solids.is_empty() {
+        Vec3::ZERO
+    } else {
+        (lo + hi) * 0.5
+    };
+    let bound = solids
+        .iter()
+        .map(|s| (s.local.pos - centre).length() + s.primitive.bound())
+        .fold(0.0, f32::max);
+    (centre, bound)
 }
 
 /// The smallest signed distance between two bodies at `frames` (mm).

@@ -218,10 +218,13 @@ pub enum Ending {
     /// The fingertips meet ε but a checked pair of the scene collides (closer than the
     /// collision tolerance): not found.
     Collision,
+    /// In a scene, the fast solver gave up: its last retrials lowered the best score by less
+    /// than 1% ([`super::FastParams::give_up_after`]).
+    Stalled,
 }
 
 impl Ending {
-    /// `converged`, `iterations`, `time`, `unreachable`, `running` or `collision`.
+    /// `converged`, `iterations`, `time`, `unreachable`, `running`, `collision` or `stalled`.
     #[must_use]
     pub fn name(&self) -> &'static str {
         match self {
@@ -231,6 +234,7 @@ impl Ending {
             Ending::Unreachable(_) => "unreachable",
             Ending::Running => "running",
             Ending::Collision => "collision",
+            Ending::Stalled => "stalled",
         }
     }
 

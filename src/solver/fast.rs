@@ -55,7 +55,28 @@ pub struct FastParams {
     pub lambda_min: f32,
     /// A start whose λ grows past this has stalled.
     pub lambda_max: f32,
+    /// In a scene: iterations of a kinematic race (no penalty) first. A kinematic answer
+    /// that is collision-free is the answer; one that collides, or none within these
+    /// iterations, starts the collision-aware race (the colliding answer leading). 0: the
+    /// collision-aware race from the start.
+    pub kinematic_first: u32,
+    /// In a scene: retrials in a row that lower the best score (F plus the penalty) by less
+    /// than 1% before the solve gives up, `"ended": "stalled"` (0: only I_max ends it).
+    pub give_up_after: u32,
 }
+
+/// The default [`FastParams::kinematic_first`]: most kinematic answers of the box grasps are
+/// collision-free already (three in four of the RX90 + MA-I's), and a kinematic iteration
+/// costs a fraction of a collision-aware one.
+pub const KINEMATIC_FIRST: u32 = 300;
+
+/// The default [`FastParams::give_up_after`]. On `validate --boxes 1000` (RX90 + MA-I) 2, 3,
+/// 4 and 6 retrials found 889, 895, 904 and 906 of the 914 grasps found collision-free with
+/// 20× I_max and no giving up, at 698, 609, 579 and 489 collision-free grasps a second.
+pub const GIVE_UP_AFTER: u32 = 4;
+
+/// The gain of the best score that counts as progress for [`FastParams::give_up_after`].
+const GAIN: f32 = 0.01;
 
 /// The default iteration budget of the fast solver: a few milliseconds.
 pub const FAST_MAX_ITERATIONS: u32 = 10_000;
@@ -82,6 +103,8 @@ impl FastParams {
             lambda_start: 1e-1,
             lambda_min: 1e-9,
             lambda_max: 1e4,
+            kinematic_first: KINEMATIC_FIRST,
+            give_up_after: GIVE_UP_AFTER,
         }
     }
 
@@ -163,8 +186,15 @@ pub struct FastSolver<M: Borrow<HandArm>> {
     best_q: Vec<f32>,
     best_f: f32,
     work: Workspace,
-    /// The scene and object the answer must not collide with.
+    /// The scene and object the answer must not collide with (`None` while the kinematic
+    /// race runs first, the environment waiting in `pending`).
     env: Option<Environment>,
+    pending: Option<Environment>,
+    /// The best score when it last fell by [`GAIN`], retrials since, and whether the solve
+    /// gave up ([`FastParams::give_up_after`]).
+    gain_ref: f32,
+    stale: u32,
+    gave_up: bool,
 }
 
 impl<M: Borrow<HandArm>> FastSolver<M> {
@@ -235,8 +265,17 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             best_f: f32::INFINITY,
             work,
             model,
-            env,
+            env: None,
+            pending: None,
+            gain_ref: f32::INFINITY,
+            stale: 0,
+            gave_up: false,
         };
+        if params.kinematic_first > 0 {
+            s.pending = env;
+        } else {
+            s.env = env;
+        }
         // A grasp beyond the model's reach bounds is answered at once.
         if let Some(why) = ReachBounds::of(s.model.borrow()).check(&s.targets) {
             s.best_q = warm.unwrap_or_else(|| s.model.borrow().mid_configuration());
@@ -262,9 +301,52 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         Ok(s)
     }
 
+    /// The collision-aware race after the kinematic one: the race begins again (the start
+    /// sequence from its first point), led by `lead` (the kinematic answer that collides) and
+    /// then the grasp's starts; the iterations run on.
+    fn restart_in_scene(&mut self, lead: Option<Vec<f32>>) {
+        self.status = Status::Running;
+        self.best_f = f32::INFINITY;
+        self.next_start = 1;
+        self.members.clear();
+        self.carried = false;
+        self.leading = false;
+        let first = match lead {
+            Some(q) => {
+                self.deferred = self.params.grasp_starts;
+                vec![q]
+            }
+            None if self.params.grasp_starts => {
+                self.deferred = false;
+                self.grasp_starts()
+            }
+            None => Vec::new(),
+        };
+        if first.is_empty() || self.params.lead == 0 {
+            self.new_batch(first);
+        } else {
+            self.start_lead(first);
+        }
+    }
+
     /// Starts a batch: `first` (if any), then points of the start sequence up to the batch
     /// size. The pool's slots are reused: no allocation after the first batch but the starts'.
     fn new_batch(&mut self, first: Vec<Vec<f32>>) {
+        if self.env.is_some() && self.params.give_up_after > 0 {
+            // In a scene: a grasp whose retrials keep ending in the same compromise (most
+            // often a pair pinned at the margin) is given up.
+            if self.best_f < self.gain_ref * (1.0 - GAIN) {
+                self.gain_ref = self.best_f;
+                self.stale = 0;
+            } else {
+                self.stale += 1;
+                if self.stale >= self.params.give_up_after {
+                    self.gave_up = true;
+                    self.status = Status::NotFound;
+                    return;
+                }
+            }
+        }
         let size = (self.params.batch as usize).max(first.len());
         self.members.clear();
         // The lead's survivor, if any, is in slot 0 and races with the new starts.
@@ -615,6 +697,30 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
         }
         // F < ε makes it the best seen (nothing before was below ε) and the answer.
         self.keep_best(i);
+        if self.pending.is_some() {
+            // The kinematic race: a clear answer is the answer; a colliding one, or none in
+            // its iterations, hands over to the collision-aware race.
+            if self.status == Status::Found {
+                let env = self.pending.take().expect("pending");
+                let mut prox = Vec::new();
+                let (_, clear) = penalty(&env, &self.candidates[i].frames, &mut prox);
+                let free = clear >= env.tolerances().required_mm();
+                self.env = Some(env);
+                if free {
+                    return self.status;
+                }
+                let q = self.best_q.clone();
+                self.restart_in_scene(Some(q));
+                return self.status;
+            }
+            if self.iterations >= self.params.kinematic_first
+                && self.iterations < self.params.tolerances.max_iterations
+            {
+                self.env = self.pending.take();
+                self.restart_in_scene(None);
+                return self.status;
+            }
+        }
         if self.status == Status::Found {
             return self.status;
         }
@@ -671,8 +777,10 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
         );
         if let Some(why) = &self.unreachable {
             s.ended = Ending::Unreachable(why.to_string());
+        } else if self.gave_up && !s.found {
+            s.ended = Ending::Stalled;
         }
-        if let Some(env) = &self.env {
+        if let Some(env) = self.env.as_ref().or(self.pending.as_ref()) {
             super::common::judge_collisions(self.model.borrow(), env, &mut s);
         }
         s

@@ -2,7 +2,7 @@
 //! Each method solves every grasp twice: without the scene (kinematic answers, then judged
 //! for collisions by the same check) and in it (found = on target and collision-free).
 //! The reference is the set of grasps that some run found collision-free, including a fast
-//! solve in the scene with 20 times its iteration budget.
+//! solve in the scene with 20 times its iteration budget that never gives up.
 
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -97,11 +97,12 @@ pub fn run(
         "{count} box grasps on a table at z = {table_z} mm (seed {seed}; thumb = the last finger), found = on target and no pair closer than {} mm",
         tolerances.required_mm()
     );
-    // The reference: the fast solver in the scene with 20× its budget.
+    // The reference: the fast solver in the scene with 20× its budget, never giving up.
     let mut reference: Vec<bool> = vec![false; count];
     let big = {
         let mut f = graspik::solver::FastParams::default();
         f.tolerances.max_iterations *= 20;
+        f.give_up_after = 0;
         Runner {
             config: graspik::SolverConfig::Fast(f),
             budget_ms: None,

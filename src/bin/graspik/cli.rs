@@ -139,6 +139,10 @@ pub struct SolveOptions {
     /// Iteration budget of the fast solver (LM iterations over all its starts).
     #[arg(long, default_value_t = FastParams::default().tolerances.max_iterations)]
     pub fast_max_iterations: u32,
+    /// In a scene: retrials in a row that lower the fast solver's best score by less than 1%
+    /// before it gives up (`"ended": "stalled"`); 0: only its iteration budget ends it.
+    #[arg(long, value_name = "N", default_value_t = FastParams::default().give_up_after)]
+    pub fast_give_up_after: u32,
     /// Wall-clock budget of each solve (ms), beside the iteration budgets: a solve that runs
     /// out of it answers "not found" with `"ended": "time"`.
     #[arg(long, value_name = "MS")]
@@ -336,7 +340,13 @@ pub fn runners(
                 budget_ms,
             }),
             Method::Fast => out.push(Runner {
-                config: method.config(fast, LimitMode::Exact),
+                config: match method.config(fast, LimitMode::Exact) {
+                    graspik::SolverConfig::Fast(mut p) => {
+                        p.give_up_after = opts.fast_give_up_after;
+                        graspik::SolverConfig::Fast(p)
+                    }
+                    other => other,
+                },
                 budget_ms,
             }),
         }
