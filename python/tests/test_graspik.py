@@ -311,3 +311,104 @@ def test_the_same_answers_as_the_command_line(rx90, tmp_path):
     for i, t in enumerate(theirs):
         assert ours.found[i] == t["found"] and ours.iterations[i] == t["iterations"]
         np.testing.assert_allclose(np.degrees(ours.q[i]), t["joints"], atol=1e-4)
+
+
+def test_found_box_grasps_of_the_ur5_allegro_are_clear_by_pinocchio_and_coal(tmp_path):
+    """The collision check that shares no code with graspik's: pinocchio places the Allegro's
+    own URDF collision boxes and tip spheres (and the UR5's capsules, which graspik derives:
+    the URDF has none), coal measures their signed distances to the box and the table. Every
+    grasp's source configuration touches its box with the tip spheres only; every answer
+    `graspik solve --scene` calls found is on target and penetrates nothing by more than 1 mm."""
+    pin = pin_or_skip()
+    coal = pytest.importorskip("coal", reason="pip install pin (it brings coal)")
+    exe = cli()
+    model_json, grasps, scene = tmp_path / "m.json", tmp_path / "boxes.json", tmp_path / "table.json"
+    with open(model_json, "w") as f:
+        subprocess.run([exe, "model", "--urdf", str(UR5), "--attach", str(ALLEGRO), "--at", "ee_link",
+                        "--mount", "0,0,95,0,0,0", "--continuous-range", "360"], stdout=f, check=True)
+    n = 24
+    subprocess.run([exe, "gen", "--model", str(model_json), "--boxes", "--n", str(n), "--seed", "7",
+                    "--scene-out", str(scene), "-o", str(grasps)], check=True)
+    answers = subprocess.run([exe, "solve", "--model", str(model_json), "--scene", str(scene), str(grasps)],
+                             capture_output=True, text=True, check=True).stdout.splitlines()
+    spec = json.loads(model_json.read_text())
+    cases = json.loads(grasps.read_text())["grasps"]
+    allowed_on_table = {link for link, other in json.loads(scene.read_text())["allow"] if other == "table"}
+    assert len(cases) == n and len(answers) == n
+
+    arm = pin.buildModelFromUrdf(str(UR5))
+    hand = pin.buildModelFromUrdf(str(ALLEGRO))
+    hand_geom = pin.buildGeomFromUrdf(hand, str(ALLEGRO), pin.GeometryType.COLLISION)
+    names = {f.name for f in arm.frames}
+    for i, f in enumerate(hand.frames):
+        if f.name in names and f.name != "universe":
+            f.name = f"{hand.name}/{f.name}"
+            hand.frames[i] = f
+    mount = pin.SE3(np.eye(3), np.array([0.0, 0.0, 0.095]))
+    robot, geom = pin.appendModel(arm, hand, pin.GeometryModel(), hand_geom, arm.getFrameId("ee_link"), mount)
+    data, gdata = robot.createData(), pin.GeometryData(geom)
+
+    def se3(origin, scale=1e-3):
+        rpy = np.radians(origin.get("rpy", [0, 0, 0]))
+        return pin.SE3(pin.rpy.rpyToMatrix(*rpy), np.array(origin.get("xyz", [0, 0, 0])) * scale)
+
+    # The UR5's capsules, as the model JSON defines them in its links' URDF frames (the
+    # Allegro's links have boxes and spheres, which pinocchio reads from its URDF).
+    capsules = [
+        (link["name"], robot.getFrameId(link["name"]), se3(c.get("origin", {})),
+         coal.Capsule(c["shape"]["capsule"]["radius"] * 1e-3, c["shape"]["capsule"]["length"] * 1e-3))
+        for link in spec["links"] if robot.existFrame(link["name"])
+        for c in link.get("collision", []) if "capsule" in c["shape"]
+    ]
+    assert {c[0] for c in capsules} >= {"link2", "link3", "ee_link"}
+    tips = set(spec["tips"])
+    req = coal.DistanceRequest()
+    table = coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
+
+    def distance(a, ma, b, mb):
+        res = coal.DistanceResult()
+        return 1e3 * coal.distance(a, coal.Transform3s(ma.rotation, ma.translation), b,
+                                   coal.Transform3s(mb.rotation, mb.translation), req, res)
+
+    def clearances(joints_deg, obj):
+        """(the tip spheres' distances to the box, the smallest distance of anything else to
+        the box or the table), mm."""
+        q = [math.radians(v) for v in joints_deg]
+        named = [(nm, v) for nm, v in zip(spec["joint_names"], q) if robot.existJointName(nm)]
+        pin.forwardKinematics(robot, data, set_pin_q(pin, robot, [a for a, _ in named], [b for _, b in named]))
+        pin.updateFramePlacements(robot, data)
+        pin.updateGeometryPlacements(robot, data, geom, gdata)
+        b = obj["box"]
+        box = coal.Box(*(np.array(b["size_mm"]) * 1e-3))
+        mbox = se3({"xyz": b["xyz_mm"], "rpy": b["rpy_deg"]})
+        ident = pin.SE3.Identity()
+        tip, other = [], []
+        for g, m in zip(geom.geometryObjects, gdata.oMg):
+            link = robot.frames[g.parentFrame].name
+            d_box = distance(g.geometry, m, box, mbox)
+            (tip if link in tips else other).append(d_box)
+            if link not in allowed_on_table:
+                other.append(distance(g.geometry, m, table, ident))
+        for link, frame, origin, shape in capsules:
+            m = data.oMf[frame] * origin
+            other.append(distance(shape, m, box, mbox))
+            if link not in allowed_on_table:
+                other.append(distance(shape, m, table, ident))
+        return tip, min(other)
+
+    found = 0
+    for i, (case, line) in enumerate(zip(cases, answers)):
+        tip, rest = clearances(case["joints_deg"], case["object"])
+        assert max(abs(t) for t in tip) < 0.05, f"box {i}: the source's tip spheres are {tip} mm from the box"
+        assert rest > -0.5 - 1e-3, f"box {i}: the source penetrates {rest} mm"
+        ans = json.loads(line)
+        if not ans["found"]:
+            continue
+        found += 1
+        tip, rest = clearances(ans["joints"], case["object"])
+        assert rest >= -1.0 - 1e-3, f"grasp {i} found but penetrates {rest:.3f} mm (coal)"
+        assert min(tip) >= -1.0 - 1e-3, f"grasp {i}: a tip sphere is {min(tip):.3f} mm inside the box"
+        # graspik's clearance is over more pairs (self-collision too; the tips may touch the
+        # box): never above coal's over these.
+        assert ans["clearance_mm"] <= rest + 0.05, (i, ans["clearance_mm"], rest)
+    assert found >= 0.8 * n, f"only {found} of {n} box grasps found collision-free"

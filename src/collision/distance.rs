@@ -188,7 +188,7 @@ fn closed_form(pa: &Pose, a: &Solid, pb: &Pose, b: &Solid) -> Option<Touch> {
 
 /// Signed distance from `p` to the box of half-extents `h` centred at the origin (its own
 /// frame), with the closest point on its surface and the outward normal there.
-pub(super) fn box_sdf(p: Vec3, h: Vec3) -> (f32, Vec3, Vec3) {
+pub(crate) fn box_sdf(p: Vec3, h: Vec3) -> (f32, Vec3, Vec3) {
     let q = p.abs() - h;
     if q.max_element() > 0.0 {
         let c = p.clamp(-h, h);

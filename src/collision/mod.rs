@@ -19,6 +19,7 @@ mod robot;
 mod scene;
 mod shape;
 
+pub(crate) use distance::box_sdf;
 pub use distance::signed_distance;
 pub use query::{
     Clearance, Collider, CollisionTolerances, Environment, Other, Proximity, MAX_COLLISION_MM,

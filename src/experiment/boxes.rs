@@ -22,6 +22,9 @@ pub const BOX_SOURCE_CLEARANCE_MM: f32 = 5.0;
 /// How many times the fingers' joints are drawn again for one draw of the arm's.
 const FINGER_DRAWS: usize = 20;
 
+/// Draws without a box grasp after which the hand is closed on its boxes instead.
+const CLOSING_AFTER: usize = 2000;
+
 /// Margin of the box around the fingertips across the faces and above them (mm).
 const BOX_MARGIN_MM: f32 = 15.0;
 
@@ -39,6 +42,12 @@ pub struct BoxGrasp {
 /// the base frame, which cannot move) allowed to touch it.
 #[must_use]
 pub fn table_scene(model: &HandArm, table_z: f32) -> Scene {
+    Scene::from_value(&table_scene_json(model, table_z)).expect("a table scene is valid")
+}
+
+/// [`table_scene`] as a scene file's JSON (what `graspik gen --boxes --scene-out` writes).
+#[must_use]
+pub fn table_scene_json(model: &HandArm, table_z: f32) -> serde_json::Value {
     let geometry = crate::collision::RobotGeometry::of(model);
     let base = FrameRef {
         finger: None,
@@ -50,11 +59,10 @@ pub fn table_scene(model: &HandArm, table_z: f32) -> Scene {
         .filter(|b| b.frame == base)
         .map(|b| json!([b.link, "table"]))
         .collect();
-    Scene::from_value(&json!({
+    json!({
         "obstacles": [{"name": "table", "halfspace": {"normal": [0, 0, 1], "offset_mm": table_z}}],
         "allow": allow,
-    }))
-    .expect("a table scene is valid")
+    })
 }
 
 /// The box experiment's test set: the collider of `model` in the table scene at `table_z`
@@ -78,7 +86,7 @@ pub fn box_test_set(
 
 /// `n` box grasps drawn with `seed` in `collider`'s scene (a table at `table_z`, mm): see the
 /// module. Gives fewer when a model has under two fingers or when 2,000·n draws did not
-/// give n.
+/// give n (20,000·n for a hand closed on its boxes).
 #[must_use]
 pub fn box_grasps(
     model: &HandArm,
@@ -96,9 +104,14 @@ pub fn box_grasps(
     }
     let mut near = Vec::new();
     let arm = model.arm_dof();
-    'draws: for _ in 0..2000 * n {
+    'draws: for draw in 0..2000 * n {
         if out.len() == n {
             break;
+        }
+        // A hand whose drawn postures gave no box grasp in the first draws is closed on its
+        // boxes instead; the other hands' test sets are as they always were.
+        if draw == CLOSING_AFTER && out.is_empty() {
+            return super::closing::closed_grasps(model, collider, table_z, seed, n);
         }
         let mut q = random_configuration(model, &mut rng);
         virtual_joints_to_mid(model, &mut q);

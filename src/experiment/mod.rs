@@ -10,7 +10,10 @@ use crate::kinematics::{orthonormalize, HandArm, Pose};
 use crate::solver::sampling::SplitMix64;
 
 mod boxes;
-pub use boxes::{box_grasps, box_test_set, table_scene, BoxGrasp, BOX_SOURCE_CLEARANCE_MM};
+mod closing;
+pub use boxes::{
+    box_grasps, box_test_set, table_scene, table_scene_json, BoxGrasp, BOX_SOURCE_CLEARANCE_MM,
+};
 
 /// Uniform random joint values inside the limits (radians).
 #[must_use]

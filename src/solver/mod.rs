@@ -32,6 +32,7 @@ pub use dls::{solve_dls, DlsParams, DlsSolver};
 pub use fast::{solve_fast, FastParams, FastSolver};
 pub use objective::{Curve, Fingertip, Harmonic, LimitMode};
 pub use palm::grasp_starts;
+pub(crate) use palm::solve_arm;
 pub use paper::{move_joint, solve, JointMove, PaperSolver, Params, StepReport};
 pub use penalty::{COLLISION_BUFFER_MM, COLLISION_SCALE_MM};
 pub use retrials::DecrementCheck;

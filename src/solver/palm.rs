@@ -169,7 +169,13 @@ fn jacobi_eigen(m: &mut [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
 /// Damped least squares on the arm's joints (the first A of `q`, changed in place) so that the
 /// hand frame reaches `palm`; returns the final squared error (position over L, rotation
 /// weighted π/2, as the fingertips' errors).
-fn solve_arm(model: &HandArm, palm: &Pose, weight_l: f32, q: &mut [f32], iterations: u32) -> f32 {
+pub(crate) fn solve_arm(
+    model: &HandArm,
+    palm: &Pose,
+    weight_l: f32,
+    q: &mut [f32],
+    iterations: u32,
+) -> f32 {
     let a = model.arm_dof();
     let half_pi = std::f32::consts::FRAC_PI_2;
     let mut arm = Vec::with_capacity(a);

@@ -135,6 +135,22 @@ pub struct GenArgs {
     model: String,
     #[command(flatten)]
     robot: RobotArgs,
+    /// Box grasps on a table instead (the grasps of `validate --boxes`): each grasp carries
+    /// its box as its object, and its configuration touches the box with its fingertips only.
+    #[arg(long)]
+    boxes: bool,
+    /// The table's height for --boxes (mm; default: the RX90's mounting face, 420 mm below
+    /// its shoulder, or z = 0 for other models).
+    #[arg(
+        long,
+        value_name = "MM",
+        allow_hyphen_values = true,
+        requires = "boxes"
+    )]
+    table_z: Option<f32>,
+    /// Write the table scene of --boxes (for `solve --scene`) to this file.
+    #[arg(long, value_name = "SCENE.json", requires = "boxes")]
+    scene_out: Option<PathBuf>,
     /// Output file (stdout when absent).
     #[arg(long, short)]
     out: Option<PathBuf>,
@@ -146,7 +162,8 @@ pub struct GenArgs {
 struct GenGrasp {
     #[serde(flatten)]
     grasp: GraspSpec,
-    /// The configuration whose forward kinematics is this grasp (degrees).
+    /// The configuration whose forward kinematics is this grasp (degrees; with --boxes, the
+    /// configuration the box was made around).
     joints_deg: Vec<f32>,
 }
 
@@ -154,6 +171,36 @@ struct GenGrasp {
 /// streamed: any `--n` needs no memory (a full disk is an error, a closed pipe ends quietly).
 pub fn gen(a: &GenArgs) -> Result<ExitCode, Failure> {
     let model = load_model(&a.model, &a.robot)?;
+    let grasps: Box<dyn Iterator<Item = (Vec<f32>, graspik::Grasp)>> = if a.boxes {
+        let table_z = a
+            .table_z
+            .unwrap_or_else(|| crate::boxes::default_table_z(&a.model));
+        if !(table_z.is_finite() && table_z.abs() <= 1e6) {
+            return Err(
+                format!("--table-z must be a number of mm within ±1e6, got {table_z}").into(),
+            );
+        }
+        let tolerances = graspik::collision::CollisionTolerances::default();
+        let (_, made) = experiment::box_test_set(&model, table_z, tolerances, a.seed, a.n as usize)
+            .map_err(|e| e.to_string())?;
+        if made.len() < a.n as usize {
+            return Err(format!(
+                "only {} of {} box grasps could be made for this model (see `validate --boxes`)",
+                made.len(),
+                a.n
+            )
+            .into());
+        }
+        if let Some(p) = &a.scene_out {
+            let text = serde_json::to_string_pretty(&experiment::table_scene_json(&model, table_z))
+                .map_err(|e| e.to_string())?;
+            std::fs::write(p, text + "\n")
+                .map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+        }
+        Box::new(made.into_iter().map(|b| (b.source, b.grasp)))
+    } else {
+        Box::new(experiment::random_grasp_iter(&model, a.seed, false).take(a.n as usize))
+    };
     let (mut out, what): (Box<dyn Write>, String) = match &a.out {
         Some(p) => (
             Box::new(
@@ -167,7 +214,6 @@ pub fn gen(a: &GenArgs) -> Result<ExitCode, Failure> {
     let mut out = std::io::BufWriter::new(&mut out);
     let fail = |e: std::io::Error| output_failure(&what, &e);
     out.write_all(b"{\n  \"grasps\": [\n").map_err(fail)?;
-    let grasps = experiment::random_grasp_iter(&model, a.seed, false).take(a.n as usize);
     for (i, (q, g)) in grasps.enumerate() {
         let item = GenGrasp {
             grasp: GraspSpec::from(&g),
