@@ -21,115 +21,17 @@
 
 use std::borrow::Borrow;
 
-use serde::{Deserialize, Serialize};
-
 use super::arrowhead::{dot, solve_step, Workspace};
-use super::common::{start_configuration, Ending, IkSolver, Solution, Start, Status, Tolerances};
-use super::lsq::{check_damping, errors, ROWS};
+use super::common::{Ending, IkSolver, Solution, Start, Status};
+use super::fast_params::{race_start, GAIN};
+pub use super::fast_params::{FastParams, FAST_MAX_ITERATIONS, GIVE_UP_AFTER, KINEMATIC_FIRST};
+use super::lsq::{errors, ROWS};
 use super::palm::grasp_starts;
 use super::penalty::{collision_rows, penalty};
 use crate::collision::{Environment, Proximity};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::grasp::Grasp;
 use crate::kinematics::{HandArm, OutOfReach, Pose, ReachBounds, TreeFrames};
-
-/// Parameters of the fast solver.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct FastParams {
-    /// L, ε and δ as in the paper; I_max counts LM iterations over every start
-    /// ([`FAST_MAX_ITERATIONS`] by default).
-    #[serde(flatten)]
-    pub tolerances: Tolerances,
-    /// Starts raced in each batch.
-    pub batch: u32,
-    /// Iterations each start of a batch gets in the first round (doubled every round).
-    pub first_round: u32,
-    /// Whether the starts fitted to the grasp ([`grasp_starts`]) lead the first batch.
-    pub grasp_starts: bool,
-    /// Iterations the warm start and the grasp's starts get alone before the race (0: none).
-    pub lead: u32,
-    /// λ of every new start.
-    pub lambda_start: f32,
-    /// λ never goes below this.
-    pub lambda_min: f32,
-    /// A start whose λ grows past this has stalled.
-    pub lambda_max: f32,
-    /// In a scene: iterations of a kinematic race (no penalty) first. A kinematic answer
-    /// that is collision-free is the answer; one that collides, or none within these
-    /// iterations, starts the collision-aware race (the colliding answer leading). 0: the
-    /// collision-aware race from the start.
-    pub kinematic_first: u32,
-    /// In a scene: retrials in a row that lower the best score (F plus the penalty) by less
-    /// than 1% before the solve gives up, `"ended": "stalled"` (0: only I_max ends it).
-    pub give_up_after: u32,
-}
-
-/// The default [`FastParams::kinematic_first`]: most kinematic answers of the box grasps are
-/// collision-free already (three in four of the RX90 + MA-I's), and a kinematic iteration
-/// costs a fraction of a collision-aware one.
-pub const KINEMATIC_FIRST: u32 = 300;
-
-/// The default [`FastParams::give_up_after`]. On `validate --boxes 1000` (RX90 + MA-I) 2, 3,
-/// 4 and 6 retrials found 889, 895, 904 and 906 of the 914 grasps found collision-free with
-/// 20× I_max and no giving up, at 698, 609, 579 and 489 collision-free grasps a second.
-pub const GIVE_UP_AFTER: u32 = 4;
-
-/// The gain of the best score that counts as progress for [`FastParams::give_up_after`].
-const GAIN: f32 = 0.01;
-
-/// The default iteration budget of the fast solver: a few milliseconds.
-pub const FAST_MAX_ITERATIONS: u32 = 10_000;
-
-impl Default for FastParams {
-    fn default() -> Self {
-        FastParams::with_tolerances(Tolerances {
-            max_iterations: FAST_MAX_ITERATIONS,
-            ..Tolerances::default()
-        })
-    }
-}
-
-impl FastParams {
-    /// These tolerances with the default race and damping.
-    #[must_use]
-    pub fn with_tolerances(tolerances: Tolerances) -> Self {
-        FastParams {
-            tolerances,
-            batch: 8,
-            first_round: 3,
-            grasp_starts: true,
-            lead: 30,
-            lambda_start: 1e-1,
-            lambda_min: 1e-9,
-            lambda_max: 1e4,
-            kinematic_first: KINEMATIC_FIRST,
-            give_up_after: GIVE_UP_AFTER,
-        }
-    }
-
-    /// Checks every parameter's domain.
-    pub fn validate(&self) -> Result<()> {
-        self.tolerances.validate()?;
-        if !(1..=256).contains(&self.batch) {
-            return Err(Error::params(
-                "batch",
-                format!("must be from 1 to 256 starts, got {}", self.batch),
-            ));
-        }
-        if !(1..=10_000).contains(&self.first_round) {
-            return Err(Error::params(
-                "first_round",
-                format!(
-                    "must be from 1 to 10000 iterations, got {}",
-                    self.first_round
-                ),
-            ));
-        }
-        check_damping(self.lambda_start, self.lambda_min, self.lambda_max)?;
-        Ok(())
-    }
-}
 
 /// One start of the race and where its iterations have taken it.
 #[derive(Clone, Debug)]
@@ -632,35 +534,6 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         self.cursor = 0;
         self.used = 0;
     }
-}
-
-/// Start `index` of the race: the paper's StartConfiguration (arm from the Halton sequence,
-/// fingers at mid-range) for odd indices; for even ones the fingers too are spread over their
-/// ranges, by the additive recurrence `frac(0.5 + index·αᵢ)` with αᵢ the fractional parts of
-/// square roots of primes (a deterministic low-discrepancy sequence), so that grasps whose
-/// fingers sit near their limits get starts near there.
-fn race_start(model: &HandArm, index: u64) -> Vec<f32> {
-    let mut q = start_configuration(model, index);
-    if index % 2 == 0 {
-        const ROOTS: [f64; 8] = [
-            std::f64::consts::SQRT_2,
-            1.732_050_807_568_877,
-            2.236_067_977_499_79,
-            2.645_751_311_064_591,
-            3.316_624_790_355_4,
-            3.605_551_275_463_989,
-            4.123_105_625_617_661,
-            4.358_898_943_540_674,
-        ];
-        for (j, v) in q.iter_mut().enumerate().skip(model.arm_dof()) {
-            let alpha =
-                ROOTS[j % ROOTS.len()] * (1.0 + (j / ROOTS.len()) as f64 * 0.618_033_988_749_895);
-            let x = (0.5 + index as f64 * alpha).fract();
-            let (lo, hi) = model.limits(j);
-            *v = (lo + (hi - lo) * x as f32).clamp(lo, hi);
-        }
-    }
-    q
 }
 
 impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {

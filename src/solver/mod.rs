@@ -10,6 +10,7 @@ mod arrowhead;
 mod common;
 pub mod dls;
 pub mod fast;
+mod fast_params;
 mod lsq;
 pub mod metric;
 mod objective;

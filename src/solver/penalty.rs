@@ -12,9 +12,13 @@ use crate::kinematics::{HandArm, TreeFrames};
 /// 1.2 ms.
 pub const COLLISION_SCALE_MM: f32 = 20.0;
 /// The activation margin beyond the clearance asked for (mm): pairs closer than
-/// `clearance + COLLISION_BUFFER_MM` are pushed apart, so that a found answer keeps a small
-/// margin from the tolerance.
-pub const COLLISION_BUFFER_MM: f32 = 2.0;
+/// `clearance + COLLISION_BUFFER_MM` are pushed apart. 0: only pairs that touch or penetrate,
+/// so that a grasp whose exact answer has a phalanx within a few mm of the object (the
+/// Allegro's distal boxes, a corner beside each contact) is not pushed off its targets. On
+/// 1,000 RX90 + MA-I and 300 UR5 + Allegro box grasps (`graspik gen --boxes`, then `graspik
+/// solve --scene --threads 2`), 2 mm found 904 and 249 with medians of 0.38 and 2.7 ms, 0 mm
+/// 899 and 264 with 0.34 and 1.8 ms.
+pub const COLLISION_BUFFER_MM: f32 = 0.0;
 
 /// The penalty of the pairs within the activation margin at `frames` (refreshing `prox`):
 /// `(Σ r², the smallest distance)` with `r = (m − d)/COLLISION_SCALE_MM`, `m` the clearance

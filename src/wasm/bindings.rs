@@ -138,8 +138,9 @@ impl SolveResult {
     pub fn objective(&self) -> f32 {
         self.sol.objective
     }
-    /// What ended the solve: `"converged"`, `"iterations"`, `"time"`, `"unreachable"` or
-    /// `"collision"` (the fingertips met ε but a checked pair collides).
+    /// What ended the solve: `"converged"`, `"iterations"`, `"time"`, `"unreachable"`,
+    /// `"collision"` (the fingertips met ε but a checked pair collides) or `"stalled"` (in a
+    /// scene, the fast solver gave up: its retrials stopped improving).
     #[wasm_bindgen(getter)]
     pub fn ended(&self) -> String {
         self.sol.ended.name().to_string()

@@ -58,9 +58,11 @@ pub struct GraspAnswer {
     pub retrials: u32,
     /// Mean objective F (`null` for an error).
     pub objective: Option<f32>,
-    /// What ended a solve that found nothing: `"iterations"`, `"time"`, `"unreachable"` or
-    /// `"collision"`.
-    #[tsify(type = "\"iterations\" | \"time\" | \"unreachable\" | \"collision\" | null")]
+    /// What ended a solve that found nothing: `"iterations"`, `"time"`, `"unreachable"`,
+    /// `"collision"` or `"stalled"` (in a scene, the fast solver's retrials stopped improving).
+    #[tsify(
+        type = "\"iterations\" | \"time\" | \"unreachable\" | \"collision\" | \"stalled\" | null"
+    )]
     pub ended: Option<&'static str>,
     /// Why the grasp is unreachable (fingers, distance and bound in mm), when it is.
     pub reason: Option<String>,

@@ -19,7 +19,8 @@ class Solutions:
     found: npt.NDArray[np.bool_]
     """Whether forward kinematics of ``q`` meets the tolerance (and, with a scene, clears it)."""
     ended: npt.NDArray[np.str_]
-    """What ended each solve: ``converged``, ``iterations``, ``time``, ``unreachable``, ``collision``."""
+    """What ended each solve: ``converged``, ``iterations``, ``time``, ``unreachable``, ``collision``,
+    ``stalled`` (in a scene, the fast solver's retrials stopped improving)."""
     seconds: _F64
     """The wall time of each solve (seconds), measured on the thread that ran it."""
     iterations: npt.NDArray[np.uint32]
