@@ -9,6 +9,7 @@ pub mod grasp;
 pub mod io;
 pub mod json;
 pub mod kinematics;
+pub mod map;
 #[cfg(feature = "render")]
 pub mod render;
 pub mod solver;

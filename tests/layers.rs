@@ -6,7 +6,7 @@
 //! wasm     (bindings, viewer)        → everything below
 //! render   (wgpu only)               → demo, kinematics, error
 //! demo     (GPU-free page state)     → solver, grasp, kinematics, error
-//! io, experiment                     → solver, grasp, kinematics, error
+//! io, experiment, map                → solver, grasp, kinematics, error
 //! solver                             → grasp, collision, kinematics, error
 //! grasp                              → collision (the grasped object), kinematics, error
 //! collision (bodies, scenes, parry3d) → kinematics, json, error
@@ -26,7 +26,7 @@ fn allowed(layer: &str) -> &'static [&'static str] {
         "collision" => &["error", "json", "kinematics"],
         "grasp" => &["error", "kinematics", "collision"],
         "solver" => &["error", "kinematics", "collision", "grasp"],
-        "io" | "experiment" => &[
+        "io" | "experiment" | "map" => &[
             "error",
             "json",
             "kinematics",
@@ -45,6 +45,7 @@ fn allowed(layer: &str) -> &'static [&'static str] {
             "solver",
             "io",
             "experiment",
+            "map",
             "demo",
             "render",
         ],

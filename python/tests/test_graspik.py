@@ -412,3 +412,45 @@ def test_found_box_grasps_of_the_ur5_allegro_are_clear_by_pinocchio_and_coal(tmp
         # box): never above coal's over these.
         assert ans["clearance_mm"] <= rest + 0.05, (i, ans["clearance_mm"], rest)
     assert found >= 0.8 * n, f"only {found} of {n} box grasps found collision-free"
+
+
+def test_a_reach_map_reads_in_numpy_and_its_found_cells_meet_their_targets(rx90, tmp_path):
+    """`graspik reach` writes what numpy.load reads; every found cell's joints put the
+    fingertips (the paper's DH matrices, in NumPy) on that cell's targets (the grasp turned by
+    the cell's yaw and moved to its position); far cells are certified unreachable; threads
+    change nothing but the times."""
+    exe = cli()
+    grasp = tmp_path / "g.json"
+    subprocess.run([exe, "gen", "--n", "1", "--seed", "4", "-o", str(grasp)], check=True)
+    maps = []
+    for threads in ("1", "2"):
+        out = tmp_path / f"map{threads}.npz"
+        summary = subprocess.run([exe, "reach", "--grasp", str(grasp), "--x", "-200:3000", "--y", "-100:100",
+                                  "--z", "0:0", "--step", "200", "--yaw-steps", "3", "--threads", threads,
+                                  "-q", "-o", str(out)], check=True, capture_output=True, text=True).stdout
+        maps.append((json.loads(summary), np.load(out)))
+    (s, m), (_, m2) = maps
+    assert m["x"].dtype == np.float32 and m["status"].dtype == np.uint8 and m["iterations"].dtype == np.uint32
+    shape = (len(m["x"]), len(m["y"]), len(m["z"]), len(m["yaw_deg"]))
+    assert shape == (17, 2, 1, 3) and m["status"].shape == shape and m["micros"].shape == shape
+    assert m["joints"].shape == shape + (rx90.dof,)
+    np.testing.assert_array_equal(m["yaw_deg"], [0, 120, 240])
+    for key in ("status", "iterations", "joints"):
+        np.testing.assert_array_equal(m[key], m2[key])
+    counts = np.bincount(m["status"].ravel(), minlength=4)
+    assert s["found"] == counts[1] and s["unreachable"] == counts[2] and s["cells"] == np.prod(shape)
+    assert counts[1] >= 3 and counts[2] >= 3, counts
+    spec = json.loads(rx90.to_json())
+    local = json.loads(grasp.read_text())["grasps"][0]["fingertips"]
+    for idx in zip(*np.nonzero(m["status"] == 1)):
+        ix, iy, iz, iw = idx
+        yaw = math.radians(m["yaw_deg"][iw])
+        rz = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0], [0, 0, 1]])
+        at = np.array([m["x"][ix], m["y"][iy], m["z"][iz]], dtype=float)
+        tips = reference_fk(spec, np.radians(m["joints"][idx].astype(float)))
+        for k, f in enumerate(local):
+            want_pos = rz @ np.array(f["position"]) + at
+            want_rot = rz @ np.array(f["rotation"])
+            assert np.linalg.norm(tips[k, :3, 3] * 1000 - want_pos) < 1.0, (idx, k)
+            assert np.abs(tips[k, :3, :3] - want_rot).max() < 0.02, (idx, k)
+    assert np.isnan(m["joints"][m["status"] != 1]).all()

@@ -9,15 +9,11 @@ use std::sync::Arc;
 use glam::{Mat3, Vec3};
 use serde_json::json;
 
-use super::{random_configuration, virtual_joints_to_mid};
+use super::{random_configuration, virtual_joints_to_mid, BOX_SOURCE_CLEARANCE_MM};
 use crate::collision::{Collider, CollisionTolerances, Environment, Obstacle, Other, Scene};
 use crate::grasp::Grasp;
 use crate::kinematics::{FrameRef, HandArm, Pose};
 use crate::solver::sampling::SplitMix64;
-
-/// How far the configuration a box grasp is made around stays from the table (mm); its
-/// links only need to be apart from each other.
-pub const BOX_SOURCE_CLEARANCE_MM: f32 = 5.0;
 
 /// How many times the fingers' joints are drawn again for one draw of the arm's.
 const FINGER_DRAWS: usize = 20;
@@ -111,7 +107,10 @@ pub fn box_grasps(
         // A hand whose drawn postures gave no box grasp in the first draws is closed on its
         // boxes instead; the other hands' test sets are as they always were.
         if draw == CLOSING_AFTER && out.is_empty() {
-            return super::closing::closed_grasps(model, collider, table_z, seed, n);
+            return super::closing::closed_grasps(model, collider, table_z, seed, n)
+                .into_iter()
+                .map(|(grasp, source)| BoxGrasp { grasp, source })
+                .collect();
         }
         let mut q = random_configuration(model, &mut rng);
         virtual_joints_to_mid(model, &mut q);

@@ -22,8 +22,7 @@ use serde_json::json;
 
 use std::sync::Arc;
 
-use super::boxes::BoxGrasp;
-use super::{random_configuration, virtual_joints_to_mid};
+use super::{random_configuration, virtual_joints_to_mid, BOX_SOURCE_CLEARANCE_MM};
 use crate::collision::{Collider, Environment, Obstacle, Other};
 use crate::grasp::Grasp;
 use crate::kinematics::{Contact, HandArm, Pose};
@@ -50,6 +49,9 @@ const MAX_LOWERING: usize = 8;
 /// The deepest any link but a fingertip may be in the box (mm): half the tolerance.
 const SOURCE_DEPTH_MM: f32 = 0.5;
 
+/// A grasp made and its exact, collision-free answer (radians).
+type Made = (Grasp, Vec<f32>);
+
 /// Draws per grasp asked for before [`closed_grasps`] gives fewer.
 const DRAWS_PER_GRASP: usize = 20_000;
 /// Draws per chunk: each chunk draws from its own generator, so that chunks run on threads in
@@ -65,7 +67,7 @@ pub(super) fn closed_grasps(
     table_z: f32,
     seed: u64,
     n: usize,
-) -> Vec<BoxGrasp> {
+) -> Vec<Made> {
     let chunk = |c: usize| {
         let mut rng = SplitMix64::new(SplitMix64::new(seed ^ 0xC105_1A6E).next_u64() ^ c as u64);
         let mut out = Vec::new();
@@ -73,7 +75,7 @@ pub(super) fn closed_grasps(
             let mut q = random_configuration(model, &mut rng);
             virtual_joints_to_mid(model, &mut q);
             if let Some((grasp, source)) = close_on_box(model, collider, &q, table_z, &mut rng) {
-                out.push(BoxGrasp { grasp, source });
+                out.push((grasp, source));
             }
         }
         out
@@ -104,11 +106,11 @@ fn threads() -> usize {
 }
 
 /// `chunk` of each of `window`, in its order, on up to `threads` threads.
-fn run_chunks<F: Fn(usize) -> Vec<BoxGrasp> + Sync>(
+fn run_chunks<F: Fn(usize) -> Vec<Made> + Sync>(
     window: &[usize],
     threads: usize,
     chunk: &F,
-) -> Vec<Vec<BoxGrasp>> {
+) -> Vec<Vec<Made>> {
     if threads <= 1 || cfg!(target_arch = "wasm32") {
         return window.iter().map(|&c| chunk(c)).collect();
     }
@@ -178,11 +180,7 @@ fn close_on_box(
     reach_down(model, &mut q, &radii, table_z, rng)?;
     let env = Environment::new(collider.clone(), None);
     let mut near = Vec::new();
-    env.proximities(
-        &model.forward(&q),
-        super::boxes::BOX_SOURCE_CLEARANCE_MM,
-        &mut near,
-    );
+    env.proximities(&model.forward(&q), BOX_SOURCE_CLEARANCE_MM, &mut near);
     let bodies = &collider.robot().bodies;
     let on_arm = |b: usize| bodies[b].frame.finger.is_none();
     if near.iter().any(|p| {
@@ -292,7 +290,7 @@ fn close_on_box(
     if !near.is_empty() {
         return None;
     }
-    env.proximities(&frames, super::boxes::BOX_SOURCE_CLEARANCE_MM, &mut near);
+    env.proximities(&frames, BOX_SOURCE_CLEARANCE_MM, &mut near);
     if near
         .iter()
         .any(|p| !matches!(p.other, Other::Body(_)) || p.distance < 0.0)

@@ -11,9 +11,11 @@ use crate::solver::sampling::SplitMix64;
 
 mod boxes;
 mod closing;
-pub use boxes::{
-    box_grasps, box_test_set, table_scene, table_scene_json, BoxGrasp, BOX_SOURCE_CLEARANCE_MM,
-};
+pub use boxes::{box_grasps, box_test_set, table_scene, table_scene_json, BoxGrasp};
+
+/// How far the configuration a box grasp is made around stays from the table (mm); its
+/// links only need to be apart from each other.
+pub const BOX_SOURCE_CLEARANCE_MM: f32 = 5.0;
 
 /// Uniform random joint values inside the limits (radians).
 #[must_use]

@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand};
 use crate::cli::{
     import_urdf, load_model, output_failure, Failure, RobotArgs, DEFAULT_MAX_INPUT_MB,
 };
-use crate::{batch, bench, validate};
+use crate::{batch, bench, reach, validate};
 
 /// Grasp inverse kinematics of the Stäubli RX90 + MA-I hand (Rosell et al. 2005).
 #[derive(Parser, Debug)]
@@ -34,6 +34,9 @@ enum Command {
     /// The clearance of given configurations (answer lines, e.g. from another solver) in a
     /// scene: one JSON line per answer.
     Check(batch::CheckArgs),
+    /// A reachability map: one grasp swept over object poses on a grid, every cell solved and
+    /// classified (found, unreachable by the bounds, collides, not found), written as `.npz`.
+    Reach(reach::ReachArgs),
 }
 
 /// `graspik model`.
@@ -58,6 +61,7 @@ pub fn main() -> ExitCode {
         Command::Validate(a) => validate::run(&a),
         Command::Solve(a) => batch::solve(&a),
         Command::Gen(a) => batch::gen(&a),
+        Command::Reach(a) => reach::run(&a),
         Command::Bench(a) => bench::bench(&a),
         Command::Model(a) => model(&a),
         Command::Check(a) => batch::check(&a),

@@ -200,7 +200,7 @@ fn record(runner: &Runner, case: usize, sol: &Solution, micros: f64) -> Record {
     }
 }
 
-fn progress(total: u64, quiet: bool, what: &str) -> ProgressBar {
+pub(crate) fn progress(total: u64, quiet: bool, what: &str) -> ProgressBar {
     let bar = if quiet {
         ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden())
     } else {

@@ -1,0 +1,193 @@
+//! `graspik reach`: one grasp swept over object poses (graspik::map), the slabs on threads,
+//! the map written as `.npz` (ndarray-npy), a JSON summary on stdout.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Args;
+use graspik::io::parse_grasp_file;
+use graspik::map::{Arrays, CellStatus, Grid, ReachMap};
+use ndarray::{Array1, ArrayD, IxDyn};
+use ndarray_npy::NpzWriter;
+use rayon::prelude::*;
+
+use crate::cli::{
+    load_model_within, pool, read_input, runners, Failure, LimitsArg, SolveOptions, SolverArg,
+};
+
+/// `graspik reach`.
+#[derive(Args, Debug)]
+pub struct ReachArgs {
+    /// A grasp file whose first grasp's fingertip frames (and object, if any) are given in the
+    /// object's frame.
+    #[arg(long, value_name = "G.json")]
+    grasp: PathBuf,
+    /// The object frame's x range (mm), `A:B`.
+    #[arg(long, value_name = "A:B", allow_hyphen_values = true, value_parser = span)]
+    x: (f32, f32),
+    /// Its y range (mm), `A:B`.
+    #[arg(long, value_name = "A:B", allow_hyphen_values = true, value_parser = span)]
+    y: (f32, f32),
+    /// Its z range (mm), `A:B`.
+    #[arg(long, value_name = "A:B", allow_hyphen_values = true, value_parser = span)]
+    z: (f32, f32),
+    /// The grid's step along x, y and z (mm).
+    #[arg(long, value_name = "MM")]
+    step: f32,
+    /// Yaws of the object about the base's z axis, spread over 360° from 0.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    yaw_steps: u32,
+    /// The method.
+    #[arg(long, value_enum, default_value_t = SolverArg::Fast)]
+    solver: SolverArg,
+    /// How the paper's method keeps a joint's optimum inside its range.
+    #[arg(long, value_enum, default_value_t = LimitsArg::Exact)]
+    limits: LimitsArg,
+    /// The map (`.npz`: x, y, z, yaw_deg, status, iterations, micros, joints).
+    #[arg(long, short, value_name = "MAP.npz")]
+    out: PathBuf,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+    #[command(flatten)]
+    opts: SolveOptions,
+}
+
+/// `A:B` as two numbers.
+fn span(s: &str) -> Result<(f32, f32), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("expected A:B (mm), got '{s}'"))?;
+    let num = |t: &str| {
+        t.trim()
+            .parse::<f32>()
+            .map_err(|_| format!("expected a number of mm, got '{t}' in '{s}'"))
+    };
+    Ok((num(a)?, num(b)?))
+}
+
+/// Runs `graspik reach`.
+pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
+    if a.limits == LimitsArg::Both || matches!(a.solver, SolverArg::Both | SolverArg::All) {
+        return Err("reach takes one solver and one limit mode (not `both` or `all`)".into());
+    }
+    let model = load_model_within(&a.opts.model, &a.opts.robot, a.opts.max_input_mb)?;
+    let runner = runners(&a.opts, a.solver, a.limits)?[0];
+    let grid = Grid::new(a.x, a.y, a.z, a.step, a.yaw_steps)
+        .map_err(|e| format!("{e} (--x, --y, --z, --step, --yaw-steps)"))?;
+    let text = read_input(&a.grasp, a.opts.max_input_mb)?;
+    let first = parse_grasp_file(&text)
+        .map_err(|e| format!("{}: {e}", a.grasp.display()))?
+        .into_iter()
+        .next()
+        .ok_or_else(|| format!("{}: the grasp file has no grasp", a.grasp.display()))?;
+    let grasp = first.map_err(|e| format!("{}: {e}", a.grasp.display()))?;
+    grasp
+        .check_for(&model)
+        .map_err(|e| format!("{}: grasps[0]: {e}", a.grasp.display()))?;
+    let collider = a
+        .opts
+        .scene
+        .collider(&model, a.opts.max_input_mb, grasp.object().is_some())?;
+    // Fail early on a file that can't be written, not after the sweep.
+    std::fs::File::create(&a.out).map_err(|e| format!("cannot create {}: {e}", a.out.display()))?;
+    let map = ReachMap {
+        model: &model,
+        grasp: &grasp,
+        grid: &grid,
+        config: runner.config,
+        collider,
+        budget_ms: runner.budget_ms,
+        clock: graspik::solver::system_clock_ms,
+    };
+    let bar = crate::validate::progress(grid.cells() as u64, a.quiet, "cells");
+    let per_slab = (grid.x.len() * grid.y.len()) as u64;
+    let t0 = Instant::now();
+    let slabs = pool(a.opts.threads)?.install(|| {
+        (0..grid.slabs())
+            .into_par_iter()
+            .map(|s| {
+                let cells = map.slab(s);
+                bar.inc(per_slab);
+                cells
+            })
+            .collect::<graspik::Result<Vec<_>>>()
+    });
+    bar.finish_and_clear();
+    let slabs = slabs.map_err(|e| e.to_string())?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let dof = model.dof();
+    let mut arrays = Arrays::gather(&grid, dof, &slabs);
+    // Joints in the command line's units (degrees, mm), NaN kept where not found.
+    for q in arrays.joints.chunks_mut(dof) {
+        if q[0].is_finite() {
+            q.copy_from_slice(&model.to_units(q));
+        }
+    }
+    write_npz(a, &grid, dof, &arrays)?;
+    let counts = arrays.counts();
+    let found_micros: Vec<f64> = arrays
+        .status
+        .iter()
+        .zip(&arrays.micros)
+        .filter(|(s, _)| **s == CellStatus::Found as u8)
+        .map(|(_, m)| f64::from(*m))
+        .collect();
+    let summary = serde_json::json!({
+        "cells": grid.cells(),
+        "shape": grid.shape(),
+        "found": counts[CellStatus::Found as usize],
+        "unreachable": counts[CellStatus::Unreachable as usize],
+        "collides": counts[CellStatus::Collides as usize],
+        "not_found": counts[CellStatus::NotFound as usize],
+        "seconds": seconds,
+        "cells_per_second": grid.cells() as f64 / seconds.max(1e-9),
+        "mean_micros_per_found_cell": if found_micros.is_empty() { None } else {
+            Some(found_micros.iter().sum::<f64>() / found_micros.len() as f64)
+        },
+        "threads": a.opts.threads,
+        "out": a.out.display().to_string(),
+    });
+    println!("{summary}");
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The map as `.npz`: the axes (float32), status (uint8), iterations (uint32), micros
+/// (float32) over `[nx, ny, nz, nyaw]`, joints (float32) over `[nx, ny, nz, nyaw, dof]`.
+fn write_npz(a: &ReachArgs, grid: &Grid, dof: usize, m: &Arrays) -> Result<(), String> {
+    let fail = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", a.out.display());
+    let file = std::fs::File::create(&a.out).map_err(|e| fail(&e))?;
+    let mut npz = NpzWriter::new(std::io::BufWriter::new(file));
+    let shape = grid.shape().to_vec();
+    let mut with_dof = shape.clone();
+    with_dof.push(dof);
+    let cube = |v: &[f32], s: &[usize]| {
+        ArrayD::from_shape_vec(IxDyn(s), v.to_vec()).expect("the map's shape")
+    };
+    for (name, axis) in [
+        ("x", &grid.x),
+        ("y", &grid.y),
+        ("z", &grid.z),
+        ("yaw_deg", &grid.yaw_deg),
+    ] {
+        npz.add_array(name, &Array1::from_vec(axis.clone()))
+            .map_err(|e| fail(&e))?;
+    }
+    npz.add_array(
+        "status",
+        &ArrayD::from_shape_vec(IxDyn(&shape), m.status.clone()).expect("the map's shape"),
+    )
+    .map_err(|e| fail(&e))?;
+    npz.add_array(
+        "iterations",
+        &ArrayD::from_shape_vec(IxDyn(&shape), m.iterations.clone()).expect("the map's shape"),
+    )
+    .map_err(|e| fail(&e))?;
+    npz.add_array("micros", &cube(&m.micros, &shape))
+        .map_err(|e| fail(&e))?;
+    npz.add_array("joints", &cube(&m.joints, &with_dof))
+        .map_err(|e| fail(&e))?;
+    npz.finish().map_err(|e| fail(&e))?;
+    Ok(())
+}

@@ -1,0 +1,217 @@
+//! Reachability maps against independent computations: every found cell's joints put the
+//! fingertips on that cell's targets by a fresh forward kinematics; a cell certified
+//! unreachable is never solved by any method with 10× its budget; the cell at the grasp's own
+//! pose is found; the warm-started map classifies as cold solves of the same cells do, but for
+//! a few; the grid's axes and the placed object are what they say.
+#![cfg(not(target_arch = "wasm32"))]
+
+use std::sync::Arc;
+
+use glam::{Mat3, Vec3};
+use graspik::collision::{Collider, CollisionTolerances, Obstacle, Scene};
+use graspik::map::{place, Arrays, CellStatus, Grid, ReachMap};
+use graspik::solver::{finger_errors, Method};
+use graspik::{rx90_mai, Grasp, Pose, Start};
+
+fn clock() -> f64 {
+    0.0
+}
+
+/// A grasp made by forward kinematics, expressed in an object frame at `object`.
+fn local_grasp(object: &Pose) -> (Grasp, Vec<f32>) {
+    let model = rx90_mai();
+    let (q, g) = graspik::experiment::random_grasps(&model, 4, 1).remove(0);
+    let inv = object.inverse();
+    let local = g.targets().iter().map(|t| inv.mul(t)).collect();
+    (Grasp::new(local).unwrap(), q)
+}
+
+#[test]
+fn grid_axes_and_errors() {
+    let g = Grid::new((-100.0, 100.0), (0.0, 0.0), (10.0, 35.0), 50.0, 4).unwrap();
+    assert_eq!(g.x, vec![-100.0, -50.0, 0.0, 50.0, 100.0]);
+    assert_eq!(g.y, vec![0.0]);
+    assert_eq!(g.z, vec![10.0]);
+    assert_eq!(g.yaw_deg, vec![0.0, 90.0, 180.0, 270.0]);
+    assert_eq!(g.shape(), [5, 1, 1, 4]);
+    assert_eq!(g.index(1, 0, 0, 3), 7);
+    for (bad, field) in [
+        (
+            Grid::new((0.0, 1.0), (0.0, 1.0), (0.0, 1.0), 0.0, 1),
+            "step",
+        ),
+        (Grid::new((1.0, 0.0), (0.0, 1.0), (0.0, 1.0), 1.0, 1), "x"),
+        (
+            Grid::new((0.0, 1.0), (0.0, f32::NAN), (0.0, 1.0), 1.0, 1),
+            "y",
+        ),
+        (
+            Grid::new((0.0, 1.0), (0.0, 1.0), (0.0, 1.0), 1.0, 0),
+            "yaw_steps",
+        ),
+        (
+            Grid::new((0.0, 1e5), (0.0, 1e5), (0.0, 1e5), 1.0, 1),
+            "grid",
+        ),
+    ] {
+        let e = bad.unwrap_err().to_string();
+        assert!(e.contains(field), "{e}");
+    }
+}
+
+#[test]
+fn a_placed_grasp_moves_its_targets_and_its_object_rigidly() {
+    let (g, _) = local_grasp(&Pose::IDENTITY);
+    let object = Obstacle::from_value(
+        &serde_json::json!({"name": "box", "box": {"size_mm": [40, 60, 80],
+            "xyz_mm": [10, -20, 30], "rpy_deg": [10, 20, 30]}}),
+        "object",
+        false,
+    )
+    .unwrap();
+    let g = g.with_object(Some(object.clone()));
+    let at = Pose::new(Mat3::from_rotation_z(1.1), Vec3::new(300.0, -200.0, 150.0));
+    let placed = place(&g, &at).unwrap();
+    for (a, b) in placed.targets().iter().zip(g.targets()) {
+        let want = at.mul(b);
+        assert!((a.pos - want.pos).length() < 1e-3);
+        let d =
+            (a.rot.x_axis - want.rot.x_axis).length() + (a.rot.z_axis - want.rot.z_axis).length();
+        assert!(d < 1e-5);
+    }
+    // The moved object's solid is the original solid moved (its pose from the rewritten
+    // xyz_mm and rpy_deg, read back).
+    let moved = &placed.object().unwrap().solid.local;
+    let want = at.mul(&object.solid.local);
+    assert!((moved.pos - want.pos).length() < 1e-3, "{moved:?} {want:?}");
+    let d = (moved.rot.x_axis - want.rot.x_axis).length()
+        + (moved.rot.y_axis - want.rot.y_axis).length()
+        + (moved.rot.z_axis - want.rot.z_axis).length();
+    assert!(d < 1e-4, "{moved:?} {want:?}");
+}
+
+#[test]
+fn map_cells_agree_with_independent_checks() {
+    let model = rx90_mai();
+    // The grasp's object frame at (400, 0, 300): the grid's cell (2, 2, 0, 0) is the grasp
+    // itself, the others moved by up to ±600 mm and turned.
+    let object = Pose::new(Mat3::IDENTITY, Vec3::new(400.0, 0.0, 300.0));
+    let (grasp, _) = local_grasp(&object);
+    let grid = Grid::new((-200.0, 1000.0), (-600.0, 600.0), (300.0, 300.0), 300.0, 2).unwrap();
+    assert_eq!(grid.x[2], 400.0);
+    assert_eq!(grid.y[2], 0.0);
+    let config = Method::Fast.default_config();
+    let map = ReachMap {
+        model: &model,
+        grasp: &grasp,
+        grid: &grid,
+        config,
+        collider: None,
+        budget_ms: None,
+        clock,
+    };
+    let slabs = map.run().unwrap();
+    let arrays = Arrays::gather(&grid, model.dof(), &slabs);
+    let counts = arrays.counts();
+    assert_eq!(counts.iter().sum::<usize>(), grid.cells());
+    let at_home = grid.index(2, 2, 0, 0);
+    assert_eq!(arrays.status[at_home], CellStatus::Found as u8);
+    let (mut found, mut unreachable, mut differ) = (0, 0, 0);
+    for ix in 0..grid.x.len() {
+        for iy in 0..grid.y.len() {
+            for iyaw in 0..grid.yaw_deg.len() {
+                let i = grid.index(ix, iy, 0, iyaw);
+                let g = place(&grasp, &grid.pose(ix, iy, 0, iyaw)).unwrap();
+                let status = arrays.status[i];
+                let q = &arrays.joints[i * model.dof()..(i + 1) * model.dof()];
+                if status == CellStatus::Found as u8 {
+                    found += 1;
+                    let err = finger_errors(&model, g.targets(), q, 80.0);
+                    let f = err.iter().map(|e| e.objective).sum::<f32>() / err.len() as f32;
+                    assert!(f < 1e-5, "cell {i} found with F = {f}");
+                } else {
+                    assert!(
+                        q.iter().all(|v| v.is_nan()),
+                        "cell {i}: joints where not found"
+                    );
+                }
+                if status == CellStatus::Unreachable as u8 {
+                    unreachable += 1;
+                    // The paper's method and DLS (which do not use the bounds) never solve it
+                    // with 10× their budgets.
+                    if unreachable <= 4 {
+                        for m in [Method::Paper, Method::Dls] {
+                            let mut t = *m.default_config().tolerances();
+                            t.max_iterations *= 10;
+                            let s = m
+                                .config(t, graspik::LimitMode::Exact)
+                                .solve(&model, &g, Start::Sequence)
+                                .unwrap();
+                            assert!(
+                                !s.found,
+                                "cell {i} certified unreachable, found by {}",
+                                m.name()
+                            );
+                        }
+                    }
+                }
+                // Cold, from the sequence, as a solve of that grasp alone.
+                let cold = config.solve(&model, &g, Start::Sequence).unwrap();
+                if cold.found != (status == CellStatus::Found as u8) {
+                    differ += 1;
+                }
+            }
+        }
+    }
+    assert!(
+        found >= 3 && unreachable >= 3,
+        "found {found}, unreachable {unreachable}"
+    );
+    assert!(
+        differ * 10 <= grid.cells(),
+        "the warm-started map differs from cold solves in {differ} of {} cells",
+        grid.cells()
+    );
+}
+
+#[test]
+fn a_map_in_a_scene_marks_cells_that_reach_but_collide() {
+    let model = rx90_mai();
+    let object = Pose::new(Mat3::IDENTITY, Vec3::new(400.0, 0.0, 300.0));
+    let (grasp, _) = local_grasp(&object);
+    let grid = Grid::new((100.0, 700.0), (-300.0, 300.0), (300.0, 300.0), 300.0, 1).unwrap();
+    // A post around the first fingertip's target at the grasp's own cell (1, 1): it reaches
+    // there, but only through the post.
+    let home = place(&grasp, &grid.pose(1, 1, 0, 0)).unwrap();
+    let c = home.targets()[0].pos;
+    let scene = Scene::from_json(&format!(
+        r#"{{"obstacles": [{{"name": "post", "sphere": {{"radius_mm": 40, "xyz_mm": [{}, {}, {}]}}}}]}}"#,
+        c.x, c.y, c.z
+    ))
+    .unwrap();
+    let collider = Arc::new(Collider::new(&model, scene, CollisionTolerances::default()).unwrap());
+    let map = ReachMap {
+        model: &model,
+        grasp: &grasp,
+        grid: &grid,
+        config: Method::Fast.default_config(),
+        collider: Some(collider.clone()),
+        budget_ms: None,
+        clock,
+    };
+    let arrays = Arrays::gather(&grid, model.dof(), &map.run().unwrap());
+    assert_eq!(
+        arrays.status[grid.index(1, 1, 0, 0)],
+        CellStatus::Collides as u8,
+        "{:?}",
+        arrays.status
+    );
+    let env = graspik::collision::Environment::new(collider, None);
+    for (i, &s) in arrays.status.iter().enumerate() {
+        if s == CellStatus::Found as u8 {
+            let q = &arrays.joints[i * model.dof()..(i + 1) * model.dof()];
+            let c = env.clearance(&model.forward(q)).min_mm;
+            assert!(c >= -1.0, "cell {i} found but {c} mm deep");
+        }
+    }
+}

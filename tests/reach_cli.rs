@@ -1,0 +1,99 @@
+#![cfg(not(target_arch = "wasm32"))]
+//! `graspik reach` from the command line: its summary agrees with its own counts, and wrong
+//! arguments and files are named (exit status 2, never a panic). The map's arrays themselves
+//! are checked against NumPy forward kinematics in python/tests.
+
+#[path = "support/cli.rs"]
+mod cli_support;
+use cli_support::{graspik, scratch_in, succeed};
+
+#[test]
+fn reach_writes_a_map_and_a_summary() {
+    let grasp = scratch_in("reach", "g.json");
+    let out = scratch_in("reach", "map.npz");
+    succeed(&[
+        "gen",
+        "--n",
+        "1",
+        "--seed",
+        "4",
+        "-o",
+        grasp.to_str().unwrap(),
+    ]);
+    let run = succeed(&[
+        "reach",
+        "--grasp",
+        grasp.to_str().unwrap(),
+        "--x",
+        "-100:2900",
+        "--y",
+        "0:0",
+        "--z",
+        "0:0",
+        "--step",
+        "1500",
+        "--yaw-steps",
+        "2",
+        "-q",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let s: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(s["cells"], 6);
+    assert_eq!(s["shape"], serde_json::json!([3, 1, 1, 2]));
+    let sum: u64 = ["found", "unreachable", "collides", "not_found"]
+        .iter()
+        .map(|k| s[k].as_u64().unwrap())
+        .sum();
+    assert_eq!(sum, 6, "{s}");
+    // x = 2900 mm is beyond the RX90 + MA-I's reach: certified at both yaws.
+    assert!(s["unreachable"].as_u64().unwrap() >= 2, "{s}");
+    let bytes = std::fs::read(&out).unwrap();
+    assert_eq!(&bytes[..2], b"PK", "an .npz is a zip archive");
+}
+
+#[test]
+fn reach_names_what_is_wrong() {
+    let grasp = scratch_in("reach", "g2.json");
+    succeed(&["gen", "--n", "1", "-o", grasp.to_str().unwrap()]);
+    let empty = scratch_in("reach", "empty.json");
+    std::fs::write(&empty, r#"{"grasps": []}"#).unwrap();
+    let g = grasp.to_str().unwrap();
+    let base = |extra: &[&'static str]| -> Vec<String> {
+        let mut v: Vec<String> = [
+            "reach", "--grasp", g, "--x", "0:100", "--y", "0:0", "--z", "0:0", "--step", "50", "-o",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        v.push(scratch_in("reach", "bad.npz").to_str().unwrap().to_string());
+        v.extend(extra.iter().map(|s| s.to_string()));
+        v
+    };
+    let with = |args: Vec<String>, from: &str, to: &str| -> Vec<String> {
+        args.into_iter()
+            .map(|a| if a == from { to.to_string() } else { a })
+            .collect()
+    };
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (with(base(&[]), "0:100", "0-100"), "A:B"),
+        (with(base(&[]), "0:100", "100:0"), "x"),
+        (with(base(&[]), "50", "0"), "step"),
+        (base(&["--yaw-steps", "0"]), "yaw_steps"),
+        (with(base(&[]), g, empty.to_str().unwrap()), "no grasp"),
+        (with(base(&[]), g, "/nonexistent/g.json"), "cannot read"),
+        (base(&["--solver", "all"]), "one solver"),
+        (base(&["--budget-ms=-1"]), "budget"),
+    ];
+    for (args, needle) in cases {
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = graspik(&refs);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(
+            err.contains(needle),
+            "{args:?}: expected {needle:?} in {err}"
+        );
+    }
+}
