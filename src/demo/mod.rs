@@ -184,6 +184,20 @@ pub struct Demo {
     pub meshes: meshes::MeshLibrary,
 }
 
+/// The configuration of `method` for the page's solves: as everywhere, except that the fast
+/// solver never gives up early in a scene (`give_up_after` 0). The page's own time budget
+/// ends a hopeless solve; a student dragging a point onto a hard face wants the answer that
+/// more retrials find (`tests/opening_scene.rs`).
+pub(crate) fn page_config(method: Method, params: &Params) -> crate::SolverConfig {
+    match method.like(params) {
+        crate::SolverConfig::Fast(mut f) => {
+            f.give_up_after = 0;
+            crate::SolverConfig::Fast(f)
+        }
+        other => other,
+    }
+}
+
 fn now_or(t: f64) -> f64 {
     if t.is_finite() {
         t
@@ -370,7 +384,7 @@ impl Demo {
                 Recording::new(model.dof(), model.finger_count()),
             ),
             other => {
-                let config = other.like(&params);
+                let config = page_config(other, &params);
                 (
                     RunSolver::Other(config.solver_in(
                         Rc::clone(model),
@@ -539,7 +553,7 @@ impl Demo {
         Method::ALL
             .into_iter()
             .map(|method| {
-                let config = method.like(&self.params);
+                let config = page_config(method, &self.params);
                 let t0 = clock();
                 let mut s = config.solver(Rc::clone(&self.model), &grasp, Start::Sequence)?;
                 let mut curve = MethodCurve {

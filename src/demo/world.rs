@@ -306,8 +306,7 @@ pub fn opening_scene(model: &HandArm, floor_z: f32) -> Opening {
             solves += 1;
             let found = scene.grasp().ok().and_then(|g| {
                 let g = g.with_object(env.object().cloned());
-                Method::Fast
-                    .like(&Params::default())
+                super::page_config(Method::Fast, &Params::default())
                     .solve_in(
                         model,
                         &g,
