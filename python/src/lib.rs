@@ -18,6 +18,7 @@ use pyo3::prelude::*;
 use rayon::prelude::*;
 
 mod convert;
+mod reach;
 use convert::{
     budget_of, lead, matrix_of, pool_of, pose_of, read_text, solve_timed, value_error, Timed,
 };
@@ -696,5 +697,6 @@ impl PySolutions {
 fn _graspik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
     m.add_class::<PySolutions>()?;
+    m.add_function(wrap_pyfunction!(reach::reach_map, m)?)?;
     Ok(())
 }

@@ -454,3 +454,27 @@ def test_a_reach_map_reads_in_numpy_and_its_found_cells_meet_their_targets(rx90,
             assert np.linalg.norm(tips[k, :3, 3] * 1000 - want_pos) < 1.0, (idx, k)
             assert np.abs(tips[k, :3, :3] - want_rot).max() < 0.02, (idx, k)
     assert np.isnan(m["joints"][m["status"] != 1]).all()
+
+
+def test_reach_map_from_python_is_the_command_lines_map(rx90, tmp_path):
+    exe = cli()
+    grasp = tmp_path / "g.json"
+    subprocess.run([exe, "gen", "--n", "1", "--seed", "4", "-o", str(grasp)], check=True)
+    out = tmp_path / "map.npz"
+    subprocess.run([exe, "reach", "--grasp", str(grasp), "--x", "-200:3000", "--y", "-100:100", "--z", "0:0",
+                    "--step", "200", "--yaw-steps", "3", "-q", "-o", str(out)], check=True, capture_output=True)
+    theirs = np.load(out)
+    local = json.loads(grasp.read_text())["grasps"][0]["fingertips"]
+    targets = np.array([np.block([[np.array(f["rotation"]), np.array(f["position"])[:, None] / 1000],
+                                  [np.zeros((1, 3)), np.ones((1, 1))]]) for f in local])
+    ours = graspik.reach_map(rx90, targets, (-0.2, 3.0), (-0.1, 0.1), (0.0, 0.0), 0.2, 3, threads=2)
+    np.testing.assert_array_equal(ours["status"], theirs["status"])
+    np.testing.assert_array_equal(ours["iterations"], theirs["iterations"])
+    np.testing.assert_allclose(ours["x"] * 1000, theirs["x"], atol=1e-3)
+    np.testing.assert_allclose(np.degrees(ours["yaw"]), theirs["yaw_deg"], atol=1e-4)
+    np.testing.assert_allclose(np.degrees(ours["q"]), theirs["joints"], atol=1e-3)
+    assert ours["seconds"].shape == ours["status"].shape
+    with pytest.raises(ValueError, match="step"):
+        graspik.reach_map(rx90, targets, (0, 1), (0, 0), (0, 0), 0.0)
+    with pytest.raises(ValueError, match="one grasp"):
+        graspik.reach_map(rx90, targets[None], (0, 1), (0, 0), (0, 0), 0.1)

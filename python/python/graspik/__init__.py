@@ -15,7 +15,7 @@ and out. (graspik's JSON files and command line use millimetres and degrees.)
 >>> sol.found.mean(), sol.position_error.max()       # metres
 """
 
-from ._graspik import Model, Solutions
+from ._graspik import Model, Solutions, reach_map
 
-__all__ = ["Model", "Solutions"]
+__all__ = ["Model", "Solutions", "reach_map"]
 __version__ = "0.1.0"

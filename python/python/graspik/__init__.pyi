@@ -1,7 +1,7 @@
 """Type stubs of graspik (metres, radians, 4×4 homogeneous matrices, float64)."""
 
 from os import PathLike
-from typing import Optional, Sequence, Tuple, Union
+from typing import Dict, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -119,3 +119,26 @@ class Model:
     ) -> list[str]:
         """Solves a grasp file in graspik's format (mm) into JSON lines as ``graspik solve``
         prints them, without the timing."""
+
+def reach_map(
+    model: Model,
+    targets: npt.ArrayLike,
+    x: Tuple[float, float],
+    y: Tuple[float, float],
+    z: Tuple[float, float],
+    step: float,
+    yaw_steps: int = 1,
+    *,
+    method: str = "fast",
+    max_iterations: Optional[int] = None,
+    budget_ms: Optional[float] = None,
+    threads: Optional[int] = None,
+    scene: Optional[str] = None,
+) -> Dict[str, npt.NDArray[np.generic]]:
+    """A reachability map: the grasp ``targets`` ``(K, 4, 4)``, given in the object's frame,
+    with that frame at every (x, y, z) of the ranges (metres, ``step`` apart) turned by
+    ``yaw_steps`` yaws over 360° about the base's z axis; every cell solved and classified.
+    Keys: ``x``, ``y``, ``z`` (m), ``yaw`` (rad), ``status`` (uint8 ``(nx, ny, nz, nyaw)``: 0 not
+    found, 1 found, 2 unreachable by the reach bounds, 3 reaches but collides), ``iterations``
+    (uint32), ``seconds`` and ``q`` (radians, NaN where not found, ``shape + (dof,)``): what
+    ``graspik reach`` writes, in the package's units. The same map for any ``threads``."""
