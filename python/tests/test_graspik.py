@@ -261,13 +261,12 @@ def set_pin_q(pin, robot, names, q):
     return qp
 
 
-def test_ur5_with_allegro_fk_matches_pinocchio_and_so_does_its_json_round_trip():
-    pin = pin_or_skip()
-    # Tip-link frames (no virtual contact joints) so that pinocchio has the same frames.
-    ours = graspik.Model.from_urdf(UR5, attach=ALLEGRO, at="ee_link", mount=(0, 0, 0.095, 0, 0, 0), continuous_range_deg=360, contact_spheres=False)
-    back = graspik.Model.from_json(ours.to_json())
+def pin_ur5_allegro(pin):
+    """The UR5 with the Allegro on its flange (95 mm out) in pinocchio, and the hand's URDF
+    collision geometry: the independent model of the tests below."""
     arm = pin.buildModelFromUrdf(str(UR5))
     hand = pin.buildModelFromUrdf(str(ALLEGRO))
+    hand_geom = pin.buildGeomFromUrdf(hand, str(ALLEGRO), pin.GeometryType.COLLISION)
     # The hand's frames that the arm's names already use, renamed (as the importer does).
     names = {f.name for f in arm.frames}
     for i, f in enumerate(hand.frames):
@@ -275,7 +274,15 @@ def test_ur5_with_allegro_fk_matches_pinocchio_and_so_does_its_json_round_trip()
             f.name = f"{hand.name}/{f.name}"
             hand.frames[i] = f
     mount = pin.SE3(np.eye(3), np.array([0.0, 0.0, 0.095]))
-    robot = pin.appendModel(arm, hand, arm.getFrameId("ee_link"), mount)
+    return pin.appendModel(arm, hand, pin.GeometryModel(), hand_geom, arm.getFrameId("ee_link"), mount)
+
+
+def test_ur5_with_allegro_fk_matches_pinocchio_and_so_does_its_json_round_trip():
+    pin = pin_or_skip()
+    # Tip-link frames (no virtual contact joints) so that pinocchio has the same frames.
+    ours = graspik.Model.from_urdf(UR5, attach=ALLEGRO, at="ee_link", mount=(0, 0, 0.095, 0, 0, 0), continuous_range_deg=360, contact_spheres=False)
+    back = graspik.Model.from_json(ours.to_json())
+    robot, _ = pin_ur5_allegro(pin)
     data = robot.createData()
     frames = [robot.getFrameId(t) for t in ours.tips]
     rng = np.random.default_rng(5)
@@ -336,16 +343,7 @@ def test_found_box_grasps_of_the_ur5_allegro_are_clear_by_pinocchio_and_coal(tmp
     allowed_on_table = {link for link, other in json.loads(scene.read_text())["allow"] if other == "table"}
     assert len(cases) == n and len(answers) == n
 
-    arm = pin.buildModelFromUrdf(str(UR5))
-    hand = pin.buildModelFromUrdf(str(ALLEGRO))
-    hand_geom = pin.buildGeomFromUrdf(hand, str(ALLEGRO), pin.GeometryType.COLLISION)
-    names = {f.name for f in arm.frames}
-    for i, f in enumerate(hand.frames):
-        if f.name in names and f.name != "universe":
-            f.name = f"{hand.name}/{f.name}"
-            hand.frames[i] = f
-    mount = pin.SE3(np.eye(3), np.array([0.0, 0.0, 0.095]))
-    robot, geom = pin.appendModel(arm, hand, pin.GeometryModel(), hand_geom, arm.getFrameId("ee_link"), mount)
+    robot, geom = pin_ur5_allegro(pin)
     data, gdata = robot.createData(), pin.GeometryData(geom)
 
     def se3(origin, scale=1e-3):
