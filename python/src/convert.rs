@@ -12,7 +12,8 @@ use numpy::ndarray::Axis;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::MM;
+/// Millimetres per metre.
+pub(crate) const MM: f64 = 1000.0;
 
 /// A solve's outcome and its wall time (seconds).
 pub(crate) type Timed = (graspik::Result<graspik::Solution>, f64);

@@ -20,14 +20,12 @@ use rayon::prelude::*;
 mod convert;
 mod reach;
 use convert::{
-    budget_of, lead, matrix_of, pool_of, pose_of, read_text, solve_timed, value_error, Timed,
+    budget_of, lead, matrix_of, pool_of, pose_of, read_text, solve_timed, value_error, Timed, MM,
 };
 
 /// A float64 array handed to Python.
 type Array<'py> = Bound<'py, PyArrayDyn<f64>>;
 
-/// Millimetres per metre.
-pub(crate) const MM: f64 = 1000.0;
 /// Grasps solved between two checks for Ctrl-C (KeyboardInterrupt).
 const CHUNK: usize = 64;
 

@@ -9,8 +9,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 
-use crate::convert::{pool_of, value_error};
-use crate::{PyModel, MM};
+use crate::convert::{pool_of, value_error, MM};
+use crate::PyModel;
 
 /// A reachability map of `model`'s grasp `targets` `(K, 4, 4)`, given in the object's frame:
 /// the object's frame at every (x, y, z) of the ranges (metres, `(a, b)`, `step` apart) turned
