@@ -88,7 +88,8 @@ impl Grid {
                 format!("must be from 1 to 3600, got {yaw_steps}"),
             ));
         }
-        let axis = |name: &str, (a, b): (f32, f32)| -> Result<Vec<f32>> {
+        // The steps of each axis, counted (and the cells) before anything is allocated.
+        let count = |name: &str, (a, b): (f32, f32)| -> Result<usize> {
             if !(a.is_finite() && b.is_finite() && a.abs() <= 1e5 && b.abs() <= 1e5) {
                 return Err(Error::params(
                     name,
@@ -106,18 +107,14 @@ impl Grid {
             if n > MAX_CELLS {
                 return Err(Error::params(name, format!("{n} steps is too many")));
             }
-            Ok((0..n).map(|i| a + i as f32 * step_mm).collect())
+            Ok(n)
         };
-        let grid = Grid {
-            x: axis("x", x)?,
-            y: axis("y", y)?,
-            z: axis("z", z)?,
-            yaw_deg: (0..yaw_steps)
-                .map(|i| 360.0 * i as f32 / yaw_steps as f32)
-                .collect(),
-        };
-        let cells = grid.x.len() * grid.y.len() * grid.z.len() * grid.yaw_deg.len();
-        if cells > MAX_CELLS {
+        let (nx, ny, nz) = (count("x", x)?, count("y", y)?, count("z", z)?);
+        // Each count is at most MAX_CELLS, so the product fits a u128.
+        let cells = [nx, ny, nz, yaw_steps as usize]
+            .iter()
+            .fold(1u128, |p, &n| p * n as u128);
+        if cells > MAX_CELLS as u128 {
             return Err(Error::params(
                 "grid",
                 format!(
@@ -125,6 +122,15 @@ impl Grid {
                 ),
             ));
         }
+        let axis = |a: f32, n: usize| (0..n).map(|i| a + i as f32 * step_mm).collect();
+        let grid = Grid {
+            x: axis(x.0, nx),
+            y: axis(y.0, ny),
+            z: axis(z.0, nz),
+            yaw_deg: (0..yaw_steps)
+                .map(|i| 360.0 * i as f32 / yaw_steps as f32)
+                .collect(),
+        };
         Ok(grid)
     }
 
@@ -287,7 +293,7 @@ impl ReachMap<'_> {
             CellStatus::Found
         } else if matches!(sol.ended, Ending::Unreachable(_)) {
             CellStatus::Unreachable
-        } else if self.collider.is_some() || grasp.object().is_some() {
+        } else if self.collider.is_some() {
             let plain = self.config.solve_within(
                 self.model,
                 &grasp.clone().with_object(None),

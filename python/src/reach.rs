@@ -82,37 +82,20 @@ pub(crate) fn reach_map<'py>(
             q.extend(model.to_python(row));
         }
     }
-    let cube =
-        |v: Vec<f64>, s: &[usize]| ArrayD::from_shape_vec(IxDyn(s), v).expect("the map's shape");
+    fn cube<T: numpy::Element>(v: Vec<T>, s: &[usize]) -> ArrayD<T> {
+        ArrayD::from_shape_vec(IxDyn(s), v).expect("the map's shape")
+    }
     let axis = |v: &[f32], scale: f64| Array1::from_iter(v.iter().map(|&t| f64::from(t) * scale));
+    let seconds = a.micros.iter().map(|&m| f64::from(m) * 1e-6).collect();
     let out = PyDict::new(py);
     out.set_item("x", axis(&grid.x, 1.0 / MM).into_pyarray(py))?;
     out.set_item("y", axis(&grid.y, 1.0 / MM).into_pyarray(py))?;
     out.set_item("z", axis(&grid.z, 1.0 / MM).into_pyarray(py))?;
-    out.set_item(
-        "yaw",
-        axis(&grid.yaw_deg, std::f64::consts::PI / 180.0).into_pyarray(py),
-    )?;
-    out.set_item(
-        "status",
-        ArrayD::from_shape_vec(IxDyn(&shape), a.status)
-            .expect("the map's shape")
-            .into_pyarray(py),
-    )?;
-    out.set_item(
-        "iterations",
-        ArrayD::from_shape_vec(IxDyn(&shape), a.iterations)
-            .expect("the map's shape")
-            .into_pyarray(py),
-    )?;
-    out.set_item(
-        "seconds",
-        cube(
-            a.micros.iter().map(|&m| f64::from(m) * 1e-6).collect(),
-            &shape,
-        )
-        .into_pyarray(py),
-    )?;
+    let yaw = axis(&grid.yaw_deg, std::f64::consts::PI / 180.0);
+    out.set_item("yaw", yaw.into_pyarray(py))?;
+    out.set_item("status", cube(a.status, &shape).into_pyarray(py))?;
+    out.set_item("iterations", cube(a.iterations, &shape).into_pyarray(py))?;
+    out.set_item("seconds", cube(seconds, &shape).into_pyarray(py))?;
     out.set_item("q", cube(q, &with_dof).into_pyarray(py))?;
     Ok(out)
 }

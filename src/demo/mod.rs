@@ -189,13 +189,7 @@ pub struct Demo {
 /// ends a hopeless solve; a student dragging a point onto a hard face wants the answer that
 /// more retrials find (`tests/opening_scene.rs`).
 pub(crate) fn page_config(method: Method, params: &Params) -> crate::SolverConfig {
-    match method.like(params) {
-        crate::SolverConfig::Fast(mut f) => {
-            f.give_up_after = 0;
-            crate::SolverConfig::Fast(f)
-        }
-        other => other,
-    }
+    method.like(params).with_give_up_after(0)
 }
 
 fn now_or(t: f64) -> f64 {

@@ -25,7 +25,7 @@ use std::sync::Arc;
 use super::{random_configuration, virtual_joints_to_mid, BOX_SOURCE_CLEARANCE_MM};
 use crate::collision::{Collider, Environment, Obstacle, Other};
 use crate::grasp::Grasp;
-use crate::kinematics::{Contact, HandArm, Pose};
+use crate::kinematics::{Contact, HandArm, Pose, TreeFrames};
 use crate::solver::sampling::SplitMix64;
 
 /// The share of each finger joint's range, from its lower limit, that the open hand's
@@ -68,15 +68,14 @@ pub(super) fn closed_grasps(
     seed: u64,
     n: usize,
 ) -> Vec<Made> {
+    let base = SplitMix64::new(seed ^ 0xC105_1A6E).next_u64();
     let chunk = |c: usize| {
-        let mut rng = SplitMix64::new(SplitMix64::new(seed ^ 0xC105_1A6E).next_u64() ^ c as u64);
+        let mut rng = SplitMix64::new(base ^ c as u64);
         let mut out = Vec::new();
         for _ in 0..CHUNK {
             let mut q = random_configuration(model, &mut rng);
             virtual_joints_to_mid(model, &mut q);
-            if let Some((grasp, source)) = close_on_box(model, collider, &q, table_z, &mut rng) {
-                out.push((grasp, source));
-            }
+            out.extend(close_on_box(model, collider, &q, table_z, &mut rng));
         }
         out
     };
@@ -111,7 +110,7 @@ fn run_chunks<F: Fn(usize) -> Vec<Made> + Sync>(
     threads: usize,
     chunk: &F,
 ) -> Vec<Vec<Made>> {
-    if threads <= 1 || cfg!(target_arch = "wasm32") {
+    if threads <= 1 {
         return window.iter().map(|&c| chunk(c)).collect();
     }
     let per = window.len().div_ceil(threads);
@@ -192,11 +191,11 @@ fn close_on_box(
     }) {
         return None;
     }
-    let tips = model.fingertips(&q);
-    let centres: Vec<Vec3> = tips
+    let frames = model.forward(&q);
+    let centres: Vec<Vec3> = radii
         .iter()
-        .zip(&radii)
-        .map(|(t, &r)| sphere_centre(t, r))
+        .enumerate()
+        .map(|(f, &r)| sphere_centre(frames.tip(f), r))
         .collect();
     // Across: from the thumb's sphere to the others' mean, level.
     let thumb = centres[k - 1];
@@ -227,7 +226,6 @@ fn close_on_box(
     // The top just above the highest fingertip sphere's centre, lowered below whatever
     // other link of the open hand it would hold; the spheres' centres stay below it, so that
     // they touch its side faces.
-    let frames = model.forward(&q);
     let mut z_top = centres
         .iter()
         .map(|c| c.z)
@@ -297,7 +295,7 @@ fn close_on_box(
     {
         return None;
     }
-    let targets = model.fingertips(&q);
+    let targets = (0..k).map(|f| *frames.tip(f)).collect();
     let grasp = Grasp::new(targets).ok()?.with_object(Some(object));
     Some((grasp, q))
 }
@@ -366,14 +364,15 @@ fn close_finger(
         .collect();
     let from: Vec<f32> = joints.iter().map(|&i| q[i]).collect();
     let mut trial = q.to_vec();
+    let mut frames = TreeFrames::default();
     // The gap between the fingertip sphere and the box at `t` along the line to `to`, with
     // the outward normal of the box's face nearest the sphere's centre.
-    let gap = |trial: &mut Vec<f32>, to: &[f32], t: f32| -> (f32, Vec3) {
+    let mut gap = |trial: &mut Vec<f32>, to: &[f32], t: f32| -> (f32, Vec3) {
         for ((&i, a), z) in joints.iter().zip(&from).zip(to) {
             trial[i] = a + (z - a) * t;
         }
-        let tip = &model.fingertips(trial)[f];
-        let (d, n) = b.sdf(sphere_centre(tip, radius));
+        model.forward_into(trial, &mut frames);
+        let (d, n) = b.sdf(sphere_centre(frames.tip(f), radius));
         (d - radius, n)
     };
     for _ in 0..CLOSING_DRAWS {
@@ -429,10 +428,12 @@ fn turn_contact(model: &HandArm, q: &mut [f32], f: usize, normal: Vec3) -> Optio
     let [ja, jb] = virtuals[..] else {
         return None;
     };
-    let cos = |q: &mut [f32], a: f32, b: f32| {
+    let mut frames = TreeFrames::default();
+    let mut cos = |q: &mut [f32], a: f32, b: f32| {
         q[ja] = a;
         q[jb] = b;
-        model.fingertips(q)[f].rot.z_axis.dot(normal)
+        model.forward_into(q, &mut frames);
+        frames.tip(f).rot.z_axis.dot(normal)
     };
     let ((alo, ahi), (blo, bhi)) = (model.limits(ja), model.limits(jb));
     let (mut best, mut a, mut b) = (f32::NEG_INFINITY, q[ja], q[jb]);

@@ -160,6 +160,19 @@ impl SolverConfig {
         }
     }
 
+    /// This configuration with the fast solver's [`FastParams::give_up_after`] set to `n`
+    /// (the other methods never give up early: unchanged).
+    #[must_use]
+    pub fn with_give_up_after(self, n: u32) -> SolverConfig {
+        match self {
+            SolverConfig::Fast(mut f) => {
+                f.give_up_after = n;
+                SolverConfig::Fast(f)
+            }
+            other => other,
+        }
+    }
+
     /// L, ε, δ and I_max.
     #[must_use]
     pub fn tolerances(&self) -> &Tolerances {

@@ -340,13 +340,9 @@ pub fn runners(
                 budget_ms,
             }),
             Method::Fast => out.push(Runner {
-                config: match method.config(fast, LimitMode::Exact) {
-                    graspik::SolverConfig::Fast(mut p) => {
-                        p.give_up_after = opts.fast_give_up_after;
-                        graspik::SolverConfig::Fast(p)
-                    }
-                    other => other,
-                },
+                config: method
+                    .config(fast, LimitMode::Exact)
+                    .with_give_up_after(opts.fast_give_up_after),
                 budget_ms,
             }),
         }

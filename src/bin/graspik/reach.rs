@@ -8,7 +8,7 @@ use std::time::Instant;
 use clap::Args;
 use graspik::io::parse_grasp_file;
 use graspik::map::{Arrays, CellStatus, Grid, ReachMap};
-use ndarray::{Array1, ArrayD, IxDyn};
+use ndarray::{ArrayD, IxDyn};
 use ndarray_npy::NpzWriter;
 use rayon::prelude::*;
 
@@ -90,8 +90,9 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
         .opts
         .scene
         .collider(&model, a.opts.max_input_mb, grasp.object().is_some())?;
-    // Fail early on a file that can't be written, not after the sweep.
-    std::fs::File::create(&a.out).map_err(|e| format!("cannot create {}: {e}", a.out.display()))?;
+    // Opened before the sweep: a file that can't be written fails at once, not after it.
+    let file = std::fs::File::create(&a.out)
+        .map_err(|e| format!("cannot create {}: {e}", a.out.display()))?;
     let map = ReachMap {
         model: &model,
         grasp: &grasp,
@@ -125,7 +126,7 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
             q.copy_from_slice(&model.to_units(q));
         }
     }
-    write_npz(a, &grid, dof, &arrays)?;
+    write_npz(file, a, &grid, dof, &arrays)?;
     let counts = arrays.counts();
     let found_micros: Vec<f64> = arrays
         .status
@@ -153,40 +154,38 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The map as `.npz`: the axes (float32), status (uint8), iterations (uint32), micros
-/// (float32) over `[nx, ny, nz, nyaw]`, joints (float32) over `[nx, ny, nz, nyaw, dof]`.
-fn write_npz(a: &ReachArgs, grid: &Grid, dof: usize, m: &Arrays) -> Result<(), String> {
+/// The map as `.npz` into `file`: the axes (float32), status (uint8), iterations (uint32),
+/// micros (float32) over `[nx, ny, nz, nyaw]`, joints (float32) over `[nx, ny, nz, nyaw, dof]`.
+fn write_npz(
+    file: std::fs::File,
+    a: &ReachArgs,
+    grid: &Grid,
+    dof: usize,
+    m: &Arrays,
+) -> Result<(), String> {
+    fn array<T: Clone>(v: &[T], shape: &[usize]) -> ArrayD<T> {
+        ArrayD::from_shape_vec(IxDyn(shape), v.to_vec()).expect("the map's shape")
+    }
     let fail = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", a.out.display());
-    let file = std::fs::File::create(&a.out).map_err(|e| fail(&e))?;
     let mut npz = NpzWriter::new(std::io::BufWriter::new(file));
-    let shape = grid.shape().to_vec();
-    let mut with_dof = shape.clone();
-    with_dof.push(dof);
-    let cube = |v: &[f32], s: &[usize]| {
-        ArrayD::from_shape_vec(IxDyn(s), v.to_vec()).expect("the map's shape")
-    };
+    let shape = grid.shape();
+    let with_dof = [shape[0], shape[1], shape[2], shape[3], dof];
     for (name, axis) in [
         ("x", &grid.x),
         ("y", &grid.y),
         ("z", &grid.z),
         ("yaw_deg", &grid.yaw_deg),
     ] {
-        npz.add_array(name, &Array1::from_vec(axis.clone()))
+        npz.add_array(name, &array(axis, &[axis.len()]))
             .map_err(|e| fail(&e))?;
     }
-    npz.add_array(
-        "status",
-        &ArrayD::from_shape_vec(IxDyn(&shape), m.status.clone()).expect("the map's shape"),
-    )
-    .map_err(|e| fail(&e))?;
-    npz.add_array(
-        "iterations",
-        &ArrayD::from_shape_vec(IxDyn(&shape), m.iterations.clone()).expect("the map's shape"),
-    )
-    .map_err(|e| fail(&e))?;
-    npz.add_array("micros", &cube(&m.micros, &shape))
+    npz.add_array("status", &array(&m.status, &shape))
         .map_err(|e| fail(&e))?;
-    npz.add_array("joints", &cube(&m.joints, &with_dof))
+    npz.add_array("iterations", &array(&m.iterations, &shape))
+        .map_err(|e| fail(&e))?;
+    npz.add_array("micros", &array(&m.micros, &shape))
+        .map_err(|e| fail(&e))?;
+    npz.add_array("joints", &array(&m.joints, &with_dof))
         .map_err(|e| fail(&e))?;
     npz.finish().map_err(|e| fail(&e))?;
     Ok(())
