@@ -12,10 +12,10 @@
 //! grasp (the targets are its fingertips' frames) and collision-free: no link but the
 //! fingertips touches the box, and nothing touches the table or itself.
 //!
-//! Most draws give nothing (about one grasp in 4,500 draws of the UR5 + Allegro: the open
-//! hand's palm or phalanges in the way of the box, a finger that cannot reach its face, a
-//! distal box through the face beside its sphere's contact), so the draws run in chunks on
-//! the machine's threads: about 0.3 s per grasp on 2 cores.
+//! Most draws give nothing (one grasp in 3,500 to 4,600 draws of the UR5 + Allegro in two
+//! runs: the open hand's palm or phalanges in the way of the box, a finger that cannot reach
+//! its face, a distal box through the face beside its sphere's contact), so the draws run in
+//! chunks on the machine's threads: about 0.3 s per grasp on 2 cores.
 
 use glam::{Mat3, Vec3};
 use serde_json::json;
