@@ -45,9 +45,10 @@ pub struct FastParams {
 /// costs a fraction of a collision-aware one.
 pub const KINEMATIC_FIRST: u32 = 300;
 
-/// The default [`FastParams::give_up_after`]. On `validate --boxes 1000` (RX90 + MA-I) 2, 3,
-/// 4 and 6 retrials found 889, 895, 904 and 906 of the 914 grasps found collision-free with
-/// 20× I_max and no giving up, at 698, 609, 579 and 489 collision-free grasps a second.
+/// The default [`FastParams::give_up_after`]. On `validate --boxes 1000` (RX90 + MA-I, one
+/// thread, measured with a 2 mm penalty margin) 2, 3, 4 and 6 retrials found 889, 895, 904
+/// and 906 of the 914 grasps found collision-free with 20× I_max and no giving up, at 698,
+/// 609, 579 and 489 collision-free grasps a second.
 pub const GIVE_UP_AFTER: u32 = 4;
 
 /// The gain of the best score that counts as progress for [`FastParams::give_up_after`].
