@@ -73,7 +73,7 @@ fn bounds(c: &mut Criterion) {
     g.bench_function("of_model_and_check", |b| {
         b.iter(|| {
             let bounds = ReachBounds::of(std::hint::black_box(&model));
-            std::hint::black_box(bounds.check(grasp.targets()))
+            std::hint::black_box(bounds.check(grasp.targets(), 0.0))
         });
     });
     let far = experiment::unreachable_grasps(&model, SEED, 1).remove(1).1;

@@ -130,7 +130,7 @@ fn the_bounds_never_reject_a_reachable_grasp() {
         for _ in 0..30_000 {
             let q = random_configuration(&model, &mut rng);
             let tips = model.fingertips(&q);
-            if let Some(why) = bounds.check(&tips) {
+            if let Some(why) = bounds.check(&tips, 0.0) {
                 panic!("{}: a reachable grasp rejected: {why}", model.name());
             }
             // How tight the bound is, for the record: the largest fingertip-to-base ratio.
@@ -157,9 +157,12 @@ fn a_time_budget_ends_a_long_solve() {
     let others = (t[0].pos + t[2].pos + t[3].pos) / 3.0;
     t[1].pos = others + (t[1].pos - others).normalize() * 600.0;
     let grasp = Grasp::new(t).unwrap();
-    assert!(ReachBounds::of(&model).check(grasp.targets()).is_none());
+    assert!(ReachBounds::of(&model)
+        .check(grasp.targets(), 0.0)
+        .is_none());
     for method in Method::ALL {
-        let mut config = method.default_config();
+        // The rigid palm would prove this grasp unreachable: the clock is what is tested.
+        let mut config = method.default_config().with_certify_after(0);
         let huge = graspik::solver::MAX_ITERATIONS;
         match &mut config {
             graspik::SolverConfig::Paper(p) => p.tolerances.max_iterations = huge,

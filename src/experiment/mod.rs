@@ -140,7 +140,13 @@ pub enum Unreachable {
     FingerMoved,
     /// A whole reachable grasp moved [`ARM_SHIFT_MM`] away from the base.
     OutOfReach,
+    /// One fingertip of a reachable grasp moved [`NUDGE_MM`] in a random direction, its
+    /// rotation kept: inside the distance bounds mostly, and unreachable mostly, not always.
+    FingerNudged,
 }
+
+/// How far [`Unreachable::FingerNudged`] moves a fingertip (mm, uniform).
+pub const NUDGE_MM: (f32, f32) = (100.0, 300.0);
 
 /// How far [`Unreachable::FingerMoved`] moves a fingertip (mm). The MA-I's fingertips are never
 /// more than about 400 mm apart (tested), so a fingertip this far from the others' centroid
@@ -152,7 +158,7 @@ pub const FINGER_SHIFT_MM: f32 = 1000.0;
 pub const ARM_SHIFT_MM: f32 = 5000.0;
 
 /// `n` grasps of each kind of [`Unreachable`], built from reachable grasps drawn with `seed`
-/// (only [`Unreachable::OutOfReach`] for a one-finger model). A moved grasp that would leave
+/// (no [`Unreachable::FingerMoved`] for a one-finger model). A moved grasp that would leave
 /// the accepted coordinates (±[`crate::grasp::MAX_POSITION_MM`], a model reaching near them)
 /// is left out: fewer than `n` of that kind then.
 #[must_use]
@@ -191,6 +197,25 @@ pub fn unreachable_grasps(model: &HandArm, seed: u64, n: usize) -> Vec<(Unreacha
             .map(|t| Pose::new(t.rot, t.pos + dir * ARM_SHIFT_MM))
             .collect();
         out.extend(grasp_of(moved).map(|g| (Unreachable::OutOfReach, g)));
+    }
+    // Its own stream, so that the other kinds' grasps stay what they were.
+    let mut rng = SplitMix64::new(seed ^ 0x6e75_6467_6564);
+    for _ in 0..n {
+        let q = random_configuration(model, &mut rng);
+        let mut tips = model.fingertips(&q);
+        let k = (rng.next_u64() % tips.len() as u64) as usize;
+        let dir = loop {
+            let v = Vec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            );
+            if (0.01..=1.0).contains(&v.length_squared()) {
+                break v.normalize();
+            }
+        };
+        tips[k].pos += dir * rng.range(NUDGE_MM.0, NUDGE_MM.1);
+        out.extend(grasp_of(tips).map(|g| (Unreachable::FingerNudged, g)));
     }
     out
 }

@@ -1,9 +1,11 @@
 //! Kinematics layer: DH rows and general joints, the hand-arm tree, forward kinematics, reach
 //! bounds and the preset.
 
+mod finger_hull;
 mod limits;
 mod links;
 mod model;
+mod palm_reach;
 mod pose;
 mod preset;
 mod reach;
@@ -16,6 +18,7 @@ pub(crate) use limits::MAX_LENGTH_MM;
 pub use limits::{MAX_CHAIN_JOINTS, MAX_DOF, MAX_FINGERS};
 pub use links::{check_link_radius, cover_points, default_links, default_links_with};
 pub use model::{Contact, DhRow, Finger, HandArm, Joint, Link, TreeFrames};
+pub use palm_reach::{PalmBounds, PalmVerdict, Slack};
 pub use pose::{orthonormality_error, orthonormalize, Pose};
 pub use preset::{rx90_mai, rx90_mai_spec, RX90_SHOULDER_HEIGHT_MM};
 pub use reach::{OutOfReach, ReachBounds};

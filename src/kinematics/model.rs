@@ -14,6 +14,7 @@
 
 use glam::Vec3;
 
+use super::palm_reach::PalmCache;
 use super::pose::Pose;
 use super::spec::{FrameRef, JointKind, ModelSpec};
 use crate::error::{Error, Result};
@@ -171,6 +172,8 @@ pub struct HandArm {
     names: Vec<String>,
     starts: Vec<usize>,
     owner: Vec<(usize, usize)>,
+    /// The rigid-palm certificate's bounds, computed on first use.
+    palm: PalmCache,
 }
 
 /// The frames of one configuration: everything the solver and the renderer need.
@@ -281,7 +284,12 @@ impl HandArm {
             names,
             starts,
             owner,
+            palm: PalmCache::default(),
         }
+    }
+
+    pub(crate) fn palm_cache(&self) -> &PalmCache {
+        &self.palm
     }
 
     /// Display name.

@@ -11,18 +11,47 @@
 //! * `|tip_k − o| ≤ R_k = Σ |p_F|` over finger k's links (its θA link included);
 //! * hence `|tip_k − base| ≤ R_arm + R_k` and `|tip_j − tip_k| ≤ R_j + R_k`.
 //!
-//! These are necessary conditions only: a grasp inside them may still be unreachable (the joint
-//! limits, the orientations), which the solvers' budgets then decide.
+//! These are necessary conditions only: a grasp inside them may still be unreachable. The
+//! rigid-palm certificate ([`PalmBounds`]) proves more grasps unreachable: the fingers' roots
+//! sit rigidly on one palm, whose pose it searches exhaustively. What it cannot prove, the
+//! solvers' budgets then decide.
+//!
+//! Every test allows the fingertips the position error that "found" allows (`slack_mm`: with
+//! the mean objective below ε, one fingertip may be `L·√(K·ε)` from its target).
 
 use glam::Vec3;
 
 use super::limits::MAX_LENGTH_MM;
-use super::model::{HandArm, Joint, Link};
+use super::model::HandArm;
+use super::palm_reach::{link_reach, travel, PalmBounds, PalmVerdict, Slack};
 use super::pose::Pose;
-use super::spec::JointKind;
 use crate::error::{shown, Error, Result};
 
 impl HandArm {
+    /// Why no configuration reaches `targets` (one frame per finger, base frame) within
+    /// `slack`, if a test proves it: the distance bounds ([`ReachBounds::check`]), then the
+    /// rigid palm ([`PalmBounds::certify`], computed once per model).
+    #[must_use]
+    pub fn out_of_reach(&self, targets: &[Pose], slack: Slack) -> Option<OutOfReach> {
+        let bounds = ReachBounds::of(self);
+        bounds.check(targets, slack.position_mm).or_else(|| {
+            let palm = self
+                .palm_cache()
+                .get_or_init(|| PalmBounds::of(self, bounds.arm_mm));
+            match palm.certify(targets, slack) {
+                PalmVerdict::Unreachable { cells } => Some(OutOfReach::Palm { cells }),
+                PalmVerdict::Possible | PalmVerdict::Undecided => None,
+            }
+        })
+    }
+
+    /// The rigid-palm certificate's view of this model (computed on first use).
+    #[must_use]
+    pub fn palm_bounds(&self) -> &PalmBounds {
+        self.palm_cache()
+            .get_or_init(|| PalmBounds::of(self, ReachBounds::of(self).arm_mm))
+    }
+
     /// The model, if every position it can reach lies within the coordinates grasps are
     /// accepted in (±[`crate::grasp::MAX_POSITION_MM`], the same bound as a model's lengths):
     /// its grasps made by forward kinematics are then
@@ -80,6 +109,12 @@ pub enum OutOfReach {
         /// `R_j + R_k` (mm).
         bound_mm: f32,
     },
+    /// No pose of the palm puts every fingertip within its finger's reach with the wrist within
+    /// the arm's: proved by [`PalmBounds::certify`] over this many rotation cubes.
+    Palm {
+        /// Rotation cubes tested.
+        cells: u32,
+    },
 }
 
 impl std::fmt::Display for OutOfReach {
@@ -104,20 +139,12 @@ impl std::fmt::Display for OutOfReach {
                 j + 1,
                 k + 1
             ),
+            OutOfReach::Palm { cells } => write!(
+                f,
+                "no pose of the palm puts every fingertip within its finger's reach with the wrist \
+                 within the arm's (proved over {cells} cells of palm orientations)"
+            ),
         }
-    }
-}
-
-/// How far one link can carry a point: its constant translation, plus the joint's travel for a
-/// prismatic joint.
-fn link_reach(link: &Link, travel: f32) -> f32 {
-    link.fixed.pos.length() + travel
-}
-
-fn travel(j: &Joint) -> f32 {
-    match j.link.kind {
-        JointKind::Revolute => 0.0,
-        JointKind::Prismatic => j.min.abs().max(j.max.abs()),
     }
 }
 
@@ -125,40 +152,52 @@ fn exceeds(distance: f32, bound: f32) -> bool {
     distance > bound * (1.0 + SLACK_REL) + SLACK_MM
 }
 
+/// The error of θA's link for finger k beyond its constant part: a prismatic θA moves it by
+/// `θA + δk + θ₀` (mm), a revolute one not at all.
+fn wrist_travel(model: &HandArm, k: usize) -> f32 {
+    let f = &model.fingers()[k];
+    model.arm().last().map_or(0.0, |j| {
+        if travel(j) == 0.0 {
+            0.0
+        } else {
+            travel(j) + (f.wrist_offset + f.mount_offset).abs()
+        }
+    })
+}
+
 impl ReachBounds {
     /// The bounds of `model`.
     #[must_use]
     pub fn of(model: &HandArm) -> ReachBounds {
         let a = model.arm_dof();
+        let arm_mm = model
+            .arm()
+            .iter()
+            .take(a.saturating_sub(1))
+            .map(link_reach)
+            .sum();
         ReachBounds {
             origin: model.base().pos,
-            arm_mm: model
-                .arm()
-                .iter()
-                .take(a.saturating_sub(1))
-                .map(|j| link_reach(&j.link, travel(j)))
-                .sum(),
+            arm_mm,
             finger_mm: model
                 .fingers()
                 .iter()
-                .map(|f| {
+                .enumerate()
+                .map(|(k, f)| {
                     f.mount.pos.length()
-                        + model.arm().last().map_or(0.0, travel)
-                        + f.joints
-                            .iter()
-                            .map(|j| link_reach(&j.link, travel(j)))
-                            .sum::<f32>()
+                        + wrist_travel(model, k)
+                        + f.joints.iter().map(link_reach).sum::<f32>()
                 })
                 .collect(),
         }
     }
 
-    /// The first bound the target frames break (one per finger, base frame, mm), if any:
-    /// first each fingertip's distance from the base, then each pair's distance.
+    /// The first distance bound the targets break, each fingertip allowed `slack_mm`: first
+    /// each fingertip's distance from the base, then each pair's distance.
     #[must_use]
-    pub fn check(&self, targets: &[Pose]) -> Option<OutOfReach> {
+    pub fn check(&self, targets: &[Pose], slack_mm: f32) -> Option<OutOfReach> {
         for (k, t) in targets.iter().enumerate() {
-            let bound = self.arm_mm + self.finger_mm[k];
+            let bound = self.arm_mm + self.finger_mm[k] + slack_mm;
             let distance = (t.pos - self.origin).length();
             if exceeds(distance, bound) {
                 return Some(OutOfReach::FromBase {
@@ -170,7 +209,7 @@ impl ReachBounds {
         }
         for j in 0..targets.len() {
             for k in j + 1..targets.len() {
-                let bound = self.finger_mm[j] + self.finger_mm[k];
+                let bound = self.finger_mm[j] + self.finger_mm[k] + 2.0 * slack_mm;
                 let distance = Vec3::distance(targets[j].pos, targets[k].pos);
                 if exceeds(distance, bound) {
                     return Some(OutOfReach::Apart {

@@ -8,7 +8,7 @@ use super::metric;
 use super::sampling::halton;
 use crate::collision::Environment;
 use crate::error::{Error, Result};
-use crate::kinematics::{HandArm, Pose};
+use crate::kinematics::{HandArm, Pose, Slack};
 
 /// The largest L accepted (mm): beyond any robot; larger values only hide position errors.
 pub const MAX_WEIGHT_L_MM: f32 = 1.0e6;
@@ -92,6 +92,18 @@ impl Tolerances {
             ));
         }
         Ok(())
+    }
+
+    /// How far one of `fingers` fingertip frames may be from its target in a found answer: the
+    /// mean objective below ε allows one fingertip `Δ²/L² < K·ε` and `(π²/4)·4·sin²(φ/2) < K·ε`
+    /// (rounded up).
+    #[must_use]
+    pub fn slack(&self, fingers: usize) -> Slack {
+        let root = libm::sqrtf(fingers as f32 * self.epsilon) * 1.001;
+        Slack {
+            position_mm: self.weight_l * root,
+            chord: root * 2.0 / std::f32::consts::PI,
+        }
     }
 
     /// 1/L² (mm⁻²), the weight of the position term of the objective.

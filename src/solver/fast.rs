@@ -179,7 +179,8 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             s.env = env;
         }
         // A grasp beyond the model's reach bounds is answered at once.
-        if let Some(why) = ReachBounds::of(s.model.borrow()).check(&s.targets) {
+        let slack = params.tolerances.slack(s.targets.len()).position_mm;
+        if let Some(why) = ReachBounds::of(s.model.borrow()).check(&s.targets, slack) {
             s.best_q = warm.unwrap_or_else(|| s.model.borrow().mid_configuration());
             s.unreachable = Some(why);
             s.status = Status::NotFound;
@@ -541,6 +542,15 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
     fn step(&mut self) -> Status {
         if self.status != Status::Running {
             return self.status;
+        }
+        if self.iterations == self.params.certify_after && self.params.certify_after > 0 {
+            // Not found yet: a grasp the rigid palm proves unreachable ends here.
+            let slack = self.params.tolerances.slack(self.targets.len());
+            if let Some(why) = self.model.borrow().out_of_reach(&self.targets, slack) {
+                self.unreachable = Some(why);
+                self.status = Status::NotFound;
+                return self.status;
+            }
         }
         if self.members.is_empty() {
             self.new_batch(Vec::new());

@@ -38,7 +38,15 @@ pub struct FastParams {
     /// In a scene: retrials in a row that lower the best score (F plus the penalty) by less
     /// than 1% before the solve gives up, `"ended": "stalled"` (0: only I_max ends it).
     pub give_up_after: u32,
+    /// Iterations after which a grasp not yet found is tested by the rigid-palm certificate
+    /// ([`HandArm::out_of_reach`]); one it proves unreachable ends at once, `"ended":
+    /// "unreachable"` (0: never). The distance bounds are tested before any iteration.
+    pub certify_after: u32,
 }
+
+/// The default [`FastParams::certify_after`]: most reachable grasps are found within it, so
+/// they never pay for the certificate (tens of µs to a few ms).
+pub const CERTIFY_AFTER: u32 = 60;
 
 /// The default [`FastParams::kinematic_first`]: most kinematic answers of the box grasps are
 /// collision-free already (three in four of the RX90 + MA-I's), and a kinematic iteration
@@ -76,6 +84,7 @@ impl FastParams {
             first_round: 3,
             grasp_starts: true,
             lead: 30,
+            certify_after: CERTIFY_AFTER,
             lambda_start: 1e-1,
             lambda_min: 1e-9,
             lambda_max: 1e4,

@@ -173,6 +173,19 @@ impl SolverConfig {
         }
     }
 
+    /// This configuration with the fast solver's [`FastParams::certify_after`] set to `n`
+    /// (the other methods run no certificate: unchanged).
+    #[must_use]
+    pub fn with_certify_after(self, n: u32) -> SolverConfig {
+        match self {
+            SolverConfig::Fast(mut f) => {
+                f.certify_after = n;
+                SolverConfig::Fast(f)
+            }
+            other => other,
+        }
+    }
+
     /// L, ε, δ and I_max.
     #[must_use]
     pub fn tolerances(&self) -> &Tolerances {

@@ -143,6 +143,10 @@ pub struct SolveOptions {
     /// before it gives up (`"ended": "stalled"`); 0: only its iteration budget ends it.
     #[arg(long, value_name = "N", default_value_t = FastParams::default().give_up_after)]
     pub fast_give_up_after: u32,
+    /// Iterations after which a grasp the fast solver has not found is tested by the
+    /// rigid-palm certificate (`"ended": "unreachable"` when it proves so); 0: never.
+    #[arg(long, value_name = "N", default_value_t = FastParams::default().certify_after)]
+    pub fast_certify_after: u32,
     /// Wall-clock budget of each solve (ms), beside the iteration budgets: a solve that runs
     /// out of it answers "not found" with `"ended": "time"`.
     #[arg(long, value_name = "MS")]
@@ -342,7 +346,8 @@ pub fn runners(
             Method::Fast => out.push(Runner {
                 config: method
                     .config(fast, LimitMode::Exact)
-                    .with_give_up_after(opts.fast_give_up_after),
+                    .with_give_up_after(opts.fast_give_up_after)
+                    .with_certify_after(opts.fast_certify_after),
                 budget_ms,
             }),
         }

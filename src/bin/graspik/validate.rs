@@ -14,6 +14,8 @@ use crate::cli::{
     load_model_within, pool, runners, Failure, LimitsArg, Runner, SolveOptions, SolverArg,
 };
 use crate::stats::{histogram, Dist, Table};
+
+mod unreachable;
 use rayon::prelude::*;
 use rayon::ThreadPool;
 
@@ -93,6 +95,8 @@ struct Record {
     #[serde(skip_serializing_if = "Option::is_none")]
     kind: Option<Unreachable>,
     found: bool,
+    /// Why the solve ended ("found", "unreachable", "iterations", ...).
+    ended: String,
     iterations: u32,
     retrials: u32,
     objective: f32,
@@ -187,6 +191,7 @@ fn record(runner: &Runner, case: usize, sol: &Solution, micros: f64) -> Record {
         step: None,
         kind: None,
         found: sol.found,
+        ended: sol.ended.name().to_owned(),
         iterations: sol.iterations,
         retrials: sol.retrials,
         objective: sol.objective,
@@ -272,8 +277,8 @@ pub fn run(a: &ValidateArgs) -> Result<ExitCode, Failure> {
         experiments.push(paths(a, &model, &runners, &pool)?);
     }
     if a.unreachable {
-        let e = unreachable(a, &model, &runners, &pool)?;
-        ok &= e.summaries.iter().all(|s| s.found == 0);
+        let (e, honest) = unreachable::run(a, &model, &runners, &pool)?;
+        ok &= honest;
         experiments.push(e);
     }
     if let Some(path) = &a.json {
@@ -580,107 +585,6 @@ fn paths(
             "{count} paths × {steps} steps, span {}°, seed {}",
             a.path_span_deg, a.seed
         ),
-        summaries,
-        records: per.into_iter().flatten().collect(),
-    })
-}
-
-fn unreachable(
-    a: &ValidateArgs,
-    model: &HandArm,
-    runners: &[Runner],
-    pool: &ThreadPool,
-) -> Result<Experiment, Failure> {
-    let cases = experiment::unreachable_grasps(model, a.seed, a.unreachable_n as usize);
-    let bar = progress((cases.len() * runners.len()) as u64, a.quiet, "unreachable");
-    let per: Vec<Vec<Record>> = runners
-        .iter()
-        .map(|runner| {
-            pool.install(|| {
-                cases
-                    .par_iter()
-                    .enumerate()
-                    .map(|(i, (kind, grasp))| {
-                        let (sol, us) = timed(runner, model, grasp, Start::Sequence)?;
-                        let mut rec = record(runner, i, &sol, us);
-                        rec.kind = Some(*kind);
-                        bar.inc(1);
-                        Ok(rec)
-                    })
-                    .collect::<Result<Vec<_>, String>>()
-            })
-        })
-        .collect::<Result<_, String>>()?;
-    bar.finish_and_clear();
-    let summaries: Vec<Summary> = runners
-        .iter()
-        .zip(&per)
-        .map(|(r, rec)| Summary::of(r.label(), rec))
-        .collect();
-    let of_kind = |k: experiment::Unreachable| cases.iter().filter(|(c, _)| *c == k).count();
-    crate::outln!(
-        "graspik validate --unreachable: {} grasps ({} asked of each kind; a moved grasp that \
-         would leave the accepted ±{:.0e} mm is left out): {} with one fingertip moved {} mm \
-         from the others' centroid; {} with the whole grasp moved {} mm away from the base; \
-         seed {}\n",
-        cases.len(),
-        a.unreachable_n,
-        graspik::grasp::MAX_POSITION_MM,
-        of_kind(experiment::Unreachable::FingerMoved),
-        experiment::FINGER_SHIFT_MM,
-        of_kind(experiment::Unreachable::OutOfReach),
-        experiment::ARM_SHIFT_MM,
-        a.seed
-    )?;
-    let mut t = Table::new(header(runners));
-    let cells = |f: &dyn Fn(&Summary) -> String| summaries.iter().map(f).collect::<Vec<_>>();
-    let by_kind = |kind: Unreachable| {
-        per.iter()
-            .map(|rec| {
-                let k: Vec<&Record> = rec.iter().filter(|r| r.kind == Some(kind)).collect();
-                format!("{}/{}", k.iter().filter(|r| r.found).count(), k.len())
-            })
-            .collect::<Vec<_>>()
-    };
-    t.row(
-        "found (must be 0)",
-        cells(&|s| format!("{}/{}", s.found, s.solves)),
-    );
-    t.row("  fingertip moved away", by_kind(Unreachable::FingerMoved));
-    t.row("  grasp out of reach", by_kind(Unreachable::OutOfReach));
-    t.row(
-        "iterations, mean",
-        cells(&|s| format!("{:.0}", s.iterations.mean)),
-    );
-    t.row(
-        "retrials, mean",
-        cells(&|s| format!("{:.1}", s.retrials.mean)),
-    );
-    t.row(
-        "time to \"not found\", mean (ms)",
-        cells(&|s| format!("{:.1}", s.millis.mean)),
-    );
-    t.row(
-        "time to \"not found\", max (ms)",
-        cells(&|s| format!("{:.1}", s.millis.max)),
-    );
-    t.row(
-        "total time (s)",
-        cells(&|s| format!("{:.2}", s.total_seconds)),
-    );
-    crate::outln!("{}", t.render())?;
-    let all = summaries.iter().all(|s| s.found == 0);
-    crate::outln!(
-        "{}",
-        if all {
-            "PASS: every unreachable grasp came back \"not found\""
-        } else {
-            "FAIL: some unreachable grasp was reported found"
-        }
-    )?;
-    Ok(Experiment {
-        name: "unreachable",
-        description: format!("{} unreachable grasps, seed {}", cases.len(), a.seed),
         summaries,
         records: per.into_iter().flatten().collect(),
     })
