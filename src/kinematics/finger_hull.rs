@@ -13,10 +13,10 @@
 
 use std::collections::BinaryHeap;
 
-use glam::{DMat3, DVec3};
+use glam::DVec3;
 
 use super::model::{Finger, Joint};
-use super::palm_reach::link_reach;
+use super::palm_data::{DPose, FingerHull};
 use super::spec::JointKind;
 
 /// The branch-and-bound of a face stops when its bound is this close to a value reached (mm).
@@ -26,69 +26,18 @@ const FACE_CELLS: u32 = 3_000;
 /// Configurations sampled for the faces' directions.
 const SAMPLES: u32 = 256;
 
-/// A rigid transform in `f64`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct DPose {
-    pub rot: DMat3,
-    pub pos: DVec3,
-}
-
-impl DPose {
-    pub(super) fn of(p: &super::pose::Pose) -> DPose {
-        DPose {
-            rot: super::palm_reach::dmat(&p.rot),
-            pos: super::palm_reach::dvec(p.pos),
-        }
-    }
-
-    fn mul(&self, rhs: &DPose) -> DPose {
-        DPose {
-            rot: self.rot * rhs.rot,
-            pos: self.rot * rhs.pos + self.pos,
-        }
-    }
-
-    fn inverse_point(&self, p: DVec3) -> DVec3 {
-        self.rot.transpose() * (p - self.pos)
-    }
-
-    /// `Rz(q)·self` or `Tz(q)·self`.
-    fn after(&self, kind: JointKind, q: f64) -> DPose {
-        match kind {
-            JointKind::Revolute => {
-                let (s, c) = (libm::sin(q), libm::cos(q));
-                let rz = |v: DVec3| DVec3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
-                DPose {
-                    rot: DMat3::from_cols(
-                        rz(self.rot.x_axis),
-                        rz(self.rot.y_axis),
-                        rz(self.rot.z_axis),
-                    ),
-                    pos: rz(self.pos),
-                }
-            }
-            JointKind::Prismatic => DPose {
-                rot: self.rot,
-                pos: self.pos + DVec3::new(0.0, 0.0, q),
-            },
-        }
+/// For a prismatic joint, a bound (mm) of both `|q|` and `|q + offset|` over its range; 0 for a
+/// revolute one.
+pub(super) fn travel(j: &Joint) -> f32 {
+    match j.link.kind {
+        JointKind::Revolute => 0.0,
+        JointKind::Prismatic => j.min.abs().max(j.max.abs()) + j.link.offset.abs(),
     }
 }
 
-/// What the certificate knows of one finger.
-#[derive(Clone, Debug, PartialEq)]
-pub(super) struct FingerHull {
-    /// The tracked point in the fingertip frame (mm).
-    pub in_tip: DVec3,
-    /// How far the point may be from `in_tip` (mm): a link after it whose axis passes within
-    /// a micrometre of it, not exactly through it.
-    pub wobble: f64,
-    /// `b_k`: a point fixed in H (mm).
-    pub centre: DVec3,
-    /// The point's distance from `centre` is at most this (mm).
-    pub radius: f64,
-    /// Faces `(d, h)` with `|d| = 1`: `d·y ≤ h` wherever the point can be (H, mm).
-    pub faces: Vec<(DVec3, f64)>,
+/// The length a joint's link can carry a point: its constant translation plus its travel.
+pub(super) fn link_reach(j: &Joint) -> f32 {
+    j.link.fixed.pos.length() + travel(j)
 }
 
 /// The finger's links: its θA link at `θA = 0` (`root`), then one per joint.

@@ -14,7 +14,7 @@
 
 use glam::Vec3;
 
-use super::palm_reach::PalmCache;
+use super::palm_data::PalmCache;
 use super::pose::Pose;
 use super::spec::{FrameRef, JointKind, ModelSpec};
 use crate::error::{Error, Result};

@@ -32,10 +32,10 @@ use std::collections::BinaryHeap;
 
 use glam::{DMat3, DQuat, DVec3};
 
-use super::finger_hull::{DPose, FingerHull};
-use super::model::{HandArm, Joint};
+use super::finger_hull::travel;
+use super::model::HandArm;
+use super::palm_data::{dmat, dvec, DPose, FingerHull, PalmBounds, PalmVerdict, Slack};
 use super::pose::Pose;
-use super::spec::JointKind;
 
 /// Cubes per axis of the first level (half-width π/4).
 const FIRST_LEVEL: i32 = 4;
@@ -45,86 +45,6 @@ const MAX_DEPTH: u8 = 5;
 const MAX_CELLS: u32 = 20_000;
 /// Frank–Wolfe iterations per test.
 const ITERATIONS: u32 = 100;
-
-/// What the test knows of one model.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PalmBounds {
-    /// The point of H rotations are taken about (mm, in H); the hulls are relative to it.
-    pivot: DVec3,
-    fingers: Vec<FingerHull>,
-    /// `W` (mm).
-    wrist: f64,
-    /// The base origin `o` (mm).
-    origin: DVec3,
-    /// H when the model has no arm joints (the fingers hang from the base frame).
-    fixed: Option<DPose>,
-    /// Each fingertip's rotation in H at the mid configuration: the rotations the targets
-    /// suggest for H are tried first.
-    tip_rot: Vec<DMat3>,
-}
-
-/// [`PalmBounds`] computed once per model, on first use (a clone carries it; models compare
-/// equal whether computed or not).
-#[derive(Clone, Debug, Default)]
-pub(crate) struct PalmCache(std::sync::OnceLock<PalmBounds>);
-
-impl PalmCache {
-    pub(crate) fn get_or_init(&self, f: impl FnOnce() -> PalmBounds) -> &PalmBounds {
-        self.0.get_or_init(f)
-    }
-}
-
-impl PartialEq for PalmCache {
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
-}
-
-/// What the test found.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PalmVerdict {
-    /// No pose of the palm satisfies every finger and the wrist: the grasp is unreachable.
-    Unreachable {
-        /// Rotation cubes tested.
-        cells: u32,
-    },
-    /// Some palm pose satisfies them all: the test proves nothing.
-    Possible,
-    /// The test gave up (smallest cubes or the cube budget reached): it proves nothing.
-    Undecided,
-}
-
-/// How far a found answer's fingertip frames may be from their targets: `position_mm` between
-/// origins, `chord` = `2·sin(φ/2)` of the angle φ between rotations.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Slack {
-    /// mm.
-    pub position_mm: f32,
-    /// Dimensionless.
-    pub chord: f32,
-}
-
-/// For a prismatic joint, a bound (mm) of both `|q|` and `|q + offset|` over its range; 0 for a
-/// revolute one.
-pub(super) fn travel(j: &Joint) -> f32 {
-    match j.link.kind {
-        JointKind::Revolute => 0.0,
-        JointKind::Prismatic => j.min.abs().max(j.max.abs()) + j.link.offset.abs(),
-    }
-}
-
-/// The length a joint's link can carry a point: its constant translation plus its travel.
-pub(super) fn link_reach(j: &Joint) -> f32 {
-    j.link.fixed.pos.length() + travel(j)
-}
-
-pub(super) fn dvec(v: glam::Vec3) -> DVec3 {
-    DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
-}
-
-pub(super) fn dmat(m: &glam::Mat3) -> DMat3 {
-    DMat3::from_cols(dvec(m.x_axis), dvec(m.y_axis), dvec(m.z_axis))
-}
 
 /// The rotation of rotation vector `w` (libm's trigonometry: the same on every target).
 fn rotation(w: DVec3) -> DMat3 {

@@ -21,9 +21,10 @@
 
 use glam::Vec3;
 
+use super::finger_hull::{link_reach, travel};
 use super::limits::MAX_LENGTH_MM;
 use super::model::HandArm;
-use super::palm_reach::{link_reach, travel, PalmBounds, PalmVerdict, Slack};
+use super::palm_data::{PalmBounds, PalmVerdict, Slack};
 use super::pose::Pose;
 use crate::error::{shown, Error, Result};
 

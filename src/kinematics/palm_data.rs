@@ -1,0 +1,138 @@
+//! The rigid-palm certificate's data, apart from how it is computed
+//! ([`super::finger_hull`], [`super::palm_reach`]): a model caches it.
+
+use glam::{DMat3, DVec3};
+
+use super::pose::Pose;
+use super::spec::JointKind;
+
+pub(super) fn dvec(v: glam::Vec3) -> DVec3 {
+    DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
+}
+
+pub(super) fn dmat(m: &glam::Mat3) -> DMat3 {
+    DMat3::from_cols(dvec(m.x_axis), dvec(m.y_axis), dvec(m.z_axis))
+}
+
+/// A rigid transform in `f64`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct DPose {
+    pub rot: DMat3,
+    pub pos: DVec3,
+}
+
+impl DPose {
+    pub(super) fn of(p: &Pose) -> DPose {
+        DPose {
+            rot: dmat(&p.rot),
+            pos: dvec(p.pos),
+        }
+    }
+
+    pub(super) fn mul(&self, rhs: &DPose) -> DPose {
+        DPose {
+            rot: self.rot * rhs.rot,
+            pos: self.rot * rhs.pos + self.pos,
+        }
+    }
+
+    pub(super) fn inverse_point(&self, p: DVec3) -> DVec3 {
+        self.rot.transpose() * (p - self.pos)
+    }
+
+    /// `Rz(q)·self` or `Tz(q)·self`.
+    pub(super) fn after(&self, kind: JointKind, q: f64) -> DPose {
+        match kind {
+            JointKind::Revolute => {
+                let (s, c) = (libm::sin(q), libm::cos(q));
+                let rz = |v: DVec3| DVec3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
+                DPose {
+                    rot: DMat3::from_cols(
+                        rz(self.rot.x_axis),
+                        rz(self.rot.y_axis),
+                        rz(self.rot.z_axis),
+                    ),
+                    pos: rz(self.pos),
+                }
+            }
+            JointKind::Prismatic => DPose {
+                rot: self.rot,
+                pos: self.pos + DVec3::new(0.0, 0.0, q),
+            },
+        }
+    }
+}
+
+/// What the certificate knows of one finger.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct FingerHull {
+    /// The tracked point in the fingertip frame (mm).
+    pub in_tip: DVec3,
+    /// How far the point may be from `in_tip` (mm): a link after it whose axis passes within
+    /// a micrometre of it, not exactly through it.
+    pub wobble: f64,
+    /// `b_k`: a point fixed in H (mm).
+    pub centre: DVec3,
+    /// The point's distance from `centre` is at most this (mm).
+    pub radius: f64,
+    /// Faces `(d, h)` with `|d| = 1`: `d·y ≤ h` wherever the point can be (H, mm).
+    pub faces: Vec<(DVec3, f64)>,
+}
+
+/// What the test knows of one model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PalmBounds {
+    /// The point of H rotations are taken about (mm, in H); the hulls are relative to it.
+    pub(super) pivot: DVec3,
+    pub(super) fingers: Vec<FingerHull>,
+    /// `W` (mm).
+    pub(super) wrist: f64,
+    /// The base origin `o` (mm).
+    pub(super) origin: DVec3,
+    /// H when the model has no arm joints (the fingers hang from the base frame).
+    pub(super) fixed: Option<DPose>,
+    /// Each fingertip's rotation in H at the mid configuration: the rotations the targets
+    /// suggest for H are tried first.
+    pub(super) tip_rot: Vec<DMat3>,
+}
+
+/// [`PalmBounds`] computed once per model, on first use (a clone carries it; models compare
+/// equal whether computed or not).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct PalmCache(std::sync::OnceLock<PalmBounds>);
+
+impl PalmCache {
+    pub(crate) fn get_or_init(&self, f: impl FnOnce() -> PalmBounds) -> &PalmBounds {
+        self.0.get_or_init(f)
+    }
+}
+
+impl PartialEq for PalmCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// What the test found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PalmVerdict {
+    /// No pose of the palm satisfies every finger and the wrist: the grasp is unreachable.
+    Unreachable {
+        /// Rotation cubes tested.
+        cells: u32,
+    },
+    /// Some palm pose satisfies them all: the test proves nothing.
+    Possible,
+    /// The test gave up (smallest cubes or the cube budget reached): it proves nothing.
+    Undecided,
+}
+
+/// How far a found answer's fingertip frames may be from their targets: `position_mm` between
+/// origins, `chord` = `2·sin(φ/2)` of the angle φ between rotations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Slack {
+    /// mm.
+    pub position_mm: f32,
+    /// Dimensionless.
+    pub chord: f32,
+}
