@@ -248,21 +248,13 @@ impl ReachMap<'_> {
     /// The cells of slab `s` (height `s / nyaw`, yaw `s % nyaw`), in the order `(ix, iy)`
     /// (row-major), solved along a serpentine, each warm-started from the last found one.
     pub fn slab(&self, s: usize) -> Result<Vec<Cell>> {
-        let nyaw = self.grid.yaw_deg.len();
-        let (iz, iyaw) = (s / nyaw, s % nyaw);
         let [nx, ny, _, _] = self.grid.shape();
         let mut cells: Vec<Option<Cell>> = vec![None; nx * ny];
-        let mut warm: Option<Vec<f32>> = None;
-        for ix in 0..nx {
-            for k in 0..ny {
-                let iy = if ix % 2 == 0 { k } else { ny - 1 - k };
-                let at = self.grid.pose(ix, iy, iz, iyaw);
-                let grasp = place(self.grasp, &at)?;
-                let cell = self.cell(&grasp, warm.clone())?;
-                if let Some(q) = &cell.joints {
-                    warm = Some(q.clone());
-                }
-                cells[ix * ny + iy] = Some(cell);
+        let mut sweep = Sweep::slab(s);
+        while let Some((ix, iy, _, _, cell)) = sweep.next_cell(self)? {
+            cells[ix * ny + iy] = Some(cell);
+            if sweep.slab != s {
+                break;
             }
         }
         Ok(cells
@@ -320,6 +312,54 @@ impl ReachMap<'_> {
     /// Every slab in order, on this thread (the command line runs them on threads).
     pub fn run(&self) -> Result<Vec<Vec<Cell>>> {
         (0..self.grid.slabs()).map(|s| self.slab(s)).collect()
+    }
+}
+
+/// A map solved a cell at a time, in the order [`ReachMap::slab`] solves it (slab after slab,
+/// each along its serpentine, warm-started from the last cell found in it): what a page
+/// painting the map as it fills, or any caller that wants to stop and go on, steps through.
+#[derive(Clone, Debug, Default)]
+pub struct Sweep {
+    /// The slab being solved.
+    pub slab: usize,
+    /// Cells of it solved so far.
+    pub done: usize,
+    warm: Option<Vec<f32>>,
+}
+
+impl Sweep {
+    /// A sweep from the first cell of slab `s`.
+    #[must_use]
+    pub fn slab(s: usize) -> Sweep {
+        Sweep {
+            slab: s,
+            done: 0,
+            warm: None,
+        }
+    }
+
+    /// Solves the next cell: `(ix, iy, iz, iyaw, cell)`, or `None` after the last slab.
+    pub fn next_cell(
+        &mut self,
+        map: &ReachMap,
+    ) -> Result<Option<(usize, usize, usize, usize, Cell)>> {
+        let [nx, ny, _, nyaw] = map.grid.shape();
+        if self.slab >= map.grid.slabs() || nx * ny == 0 {
+            return Ok(None);
+        }
+        let (iz, iyaw) = (self.slab / nyaw, self.slab % nyaw);
+        let (ix, k) = (self.done / ny, self.done % ny);
+        let iy = if ix % 2 == 0 { k } else { ny - 1 - k };
+        let grasp = place(map.grasp, &map.grid.pose(ix, iy, iz, iyaw))?;
+        let cell = map.cell(&grasp, self.warm.clone())?;
+        if let Some(q) = &cell.joints {
+            self.warm = Some(q.clone());
+        }
+        self.done += 1;
+        if self.done == nx * ny {
+            *self = Sweep::slab(self.slab + 1);
+        }
+        Ok(Some((ix, iy, iz, iyaw, cell)))
     }
 }
 

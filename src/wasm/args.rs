@@ -127,3 +127,22 @@ pub(crate) fn optional_floats(v: &JsValue, name: &str) -> Result<Option<Vec<f32>
         floats(v, name).map(Some)
     }
 }
+
+/// Every key of a JS object is one of `known`, or the error names the first that is not
+/// (serde-wasm-bindgen reads the fields it knows and would silently skip a misspelt one).
+pub(crate) fn known_keys(v: &JsValue, known: &[&str], at: &str) -> Result<(), JsError> {
+    if !v.is_object() {
+        return Err(JsError::new(&format!("{at}: expected an object")));
+    }
+    let object: &js_sys::Object = v.unchecked_ref();
+    for key in js_sys::Object::keys(object).iter() {
+        let key = key.as_string().unwrap_or_default();
+        if !known.contains(&key.as_str()) {
+            return Err(JsError::new(&format!(
+                "{at}: unknown option \"{key}\" (known: {})",
+                known.join(", ")
+            )));
+        }
+    }
+    Ok(())
+}

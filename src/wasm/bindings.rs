@@ -50,7 +50,7 @@ fn frames_to_flat(frames: &[Pose]) -> Vec<f32> {
     out
 }
 
-fn grasp_from_flat(model: &HandArm, flat: &[f32]) -> Result<Grasp, Error> {
+pub(crate) fn grasp_from_flat(model: &HandArm, flat: &[f32]) -> Result<Grasp, Error> {
     let k = model.finger_count();
     if flat.len() != k * FRAME_FLOATS {
         return Err(Error::Grasp {
@@ -77,7 +77,7 @@ fn grasp_from_flat(model: &HandArm, flat: &[f32]) -> Result<Grasp, Error> {
 }
 
 /// A grasped object from JavaScript (`undefined` or `null`: none); the error names `object`.
-fn object_of(v: Option<JsValue>) -> Result<Option<Obstacle>, JsError> {
+pub(crate) fn object_of(v: Option<JsValue>) -> Result<Option<Obstacle>, JsError> {
     let Some(v) = v.filter(|v| !v.is_undefined() && !v.is_null()) else {
         return Ok(None);
     };
@@ -208,7 +208,7 @@ impl Model {
 
     /// The collider of `options`' scene, if it has one (cached while the scene and the
     /// tolerances stay the same).
-    fn collider(
+    pub(crate) fn collider(
         &self,
         options: &SolveOptions,
         object: bool,

@@ -5,6 +5,7 @@
 use tsify::{Ts, Tsify};
 use wasm_bindgen::prelude::*;
 
+use super::args::known_keys;
 use super::bindings::{js, Model};
 use crate::kinematics::urdf::{from_urdf, from_urdf_mounted, Mount, UrdfOptions};
 use crate::kinematics::HandArm;
@@ -45,25 +46,6 @@ pub struct AttachOptions {
     #[tsify(optional)]
     #[serde(default)]
     pub mount: Option<[f64; 6]>,
-}
-
-/// Every key of a JS object is one of `known`, or the error names the first that is not
-/// (serde-wasm-bindgen reads the fields it knows and would silently skip a misspelt one).
-fn known_keys(v: &JsValue, known: &[&str], at: &str) -> Result<(), JsError> {
-    if !v.is_object() {
-        return Err(JsError::new(&format!("{at}: expected an object")));
-    }
-    let object: &js_sys::Object = v.unchecked_ref();
-    for key in js_sys::Object::keys(object).iter() {
-        let key = key.as_string().unwrap_or_default();
-        if !known.contains(&key.as_str()) {
-            return Err(JsError::new(&format!(
-                "{at}: unknown option \"{key}\" (known: {})",
-                known.join(", ")
-            )));
-        }
-    }
-    Ok(())
 }
 
 impl UrdfImportOptions {

@@ -7,12 +7,14 @@ mod args;
 pub mod bindings;
 #[cfg(feature = "urdf")]
 pub mod import;
+pub mod map;
 pub mod options;
 pub mod reports;
 #[cfg(all(feature = "viewer", target_arch = "wasm32"))]
 pub mod viewer;
 
 pub use bindings::{Model, SolveResult, Stepper};
+pub use map::{MapGrid, ReachMapRun};
 #[cfg(feature = "urdf")]
 pub use import::{AttachOptions, UrdfImportOptions};
 pub use options::{SolveOptions, SolveStatus, SolverMethod};

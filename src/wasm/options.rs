@@ -115,7 +115,7 @@ export interface SceneSpec {
 "#;
 
 /// The page's clock (ms), for time budgets.
-fn js_clock() -> f64 {
+pub(crate) fn js_clock() -> f64 {
     js_sys::Date::now()
 }
 

@@ -1,0 +1,222 @@
+//! `Model.reachMap`: a grasp reachability map over object poses, the computation of
+//! `graspik reach` ([`crate::map`]: the same cells, order, warm starts and classification),
+//! solved a few cells at a time so that a page, or its worker, paints the map as it fills.
+//!
+//! ```js
+//! const run = model.reachMap(targetsInObjectFrame, { x: [300, 700], y: [-200, 200],
+//!   z: [100, 100], stepMm: 20, yawSteps: 4 }, new SolveOptions(), box);
+//! while (!run.finished) paint(run.step(64), run.status());   // flat indices just solved
+//! ```
+
+use std::rc::Rc;
+use std::sync::Arc;
+
+use serde::Deserialize;
+use tsify::Tsify;
+use wasm_bindgen::prelude::*;
+
+use super::args::{floats, known_keys, whole};
+use super::bindings::{grasp_from_flat, js, object_of, Model};
+use super::options::{js_clock, SolveOptions};
+use crate::collision::Collider;
+use crate::kinematics::HandArm;
+use crate::map::{Grid, ReachMap, Sweep};
+use crate::solver::SolverConfig;
+use crate::Grasp;
+
+/// The object poses of a map (mm, degrees): the object's frame at every `(x, y, z)` of the
+/// box `x × y × z` on a grid of `stepMm`, turned by `yawSteps` yaws spread over 360° about
+/// the base's z axis.
+#[derive(Clone, Debug, Deserialize, Tsify)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct MapGrid {
+    /// `[from, to]` (mm).
+    pub x: [f32; 2],
+    /// `[from, to]` (mm).
+    pub y: [f32; 2],
+    /// `[from, to]` (mm).
+    pub z: [f32; 2],
+    /// The grid step (mm).
+    pub step_mm: f32,
+    /// Yaws (default 1: the object as given).
+    #[tsify(optional)]
+    #[serde(default)]
+    pub yaw_steps: Option<u32>,
+}
+
+#[wasm_bindgen]
+impl Model {
+    /// A reachability map of the grasp `targets` (flat fingertip frames, 12 floats a finger,
+    /// given in the object's frame) over the object poses of `grid`, solved with `options`
+    /// (its method, tolerances, time budget per cell and scene) and `object` (the grasped
+    /// object in its own frame, moved with it: collision-free answers only). Nothing is solved
+    /// until `step`.
+    #[wasm_bindgen(js_name = reachMap)]
+    pub fn reach_map(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Float32Array | number[]")] targets: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "MapGrid")] grid: JsValue,
+        options: &SolveOptions,
+        #[wasm_bindgen(unchecked_optional_param_type = "ObstacleSpec | null")] object: Option<
+            JsValue,
+        >,
+    ) -> Result<ReachMapRun, JsValue> {
+        let targets = floats(&targets, "Model.reachMap: targets")?;
+        let grasp = grasp_from_flat(&self.inner, &targets).map_err(js)?;
+        known_keys(&grid, &["x", "y", "z", "stepMm", "yawSteps"], "Model.reachMap: grid")?;
+        let g: MapGrid = serde_wasm_bindgen::from_value(grid)
+            .map_err(|e| JsError::new(&format!("Model.reachMap: grid: {e}")))?;
+        let grid = Grid::new(
+            (g.x[0], g.x[1]),
+            (g.y[0], g.y[1]),
+            (g.z[0], g.z[1]),
+            g.step_mm,
+            g.yaw_steps.unwrap_or(1),
+        )
+        .map_err(|e| js(e.within("Model.reachMap: grid")))?;
+        let object = object_of(object)?;
+        let collider = self.collider(options, object.is_some()).map_err(js)?;
+        let cells = grid.cells();
+        let dof = self.inner.dof();
+        Ok(ReachMapRun {
+            model: Rc::clone(&self.inner),
+            grasp: grasp.with_object(object),
+            grid,
+            config: options.config(),
+            collider,
+            budget_ms: options.budget_ms(),
+            sweep: Sweep::default(),
+            solved: 0,
+            status: vec![0; cells],
+            iterations: vec![0; cells],
+            micros: vec![0.0; cells],
+            joints: vec![f32::NAN; cells * dof],
+        })
+    }
+}
+
+/// A reachability map being solved: `step` it until `finished`, reading the arrays as they
+/// fill (C order over `shape` = `[nx, ny, nz, nyaw]`, as `graspik reach`'s `.npz`).
+#[wasm_bindgen]
+pub struct ReachMapRun {
+    model: Rc<HandArm>,
+    grasp: Grasp,
+    grid: Grid,
+    config: SolverConfig,
+    collider: Option<Arc<Collider>>,
+    budget_ms: Option<f64>,
+    sweep: Sweep,
+    solved: usize,
+    status: Vec<u8>,
+    iterations: Vec<u32>,
+    micros: Vec<f32>,
+    joints: Vec<f32>,
+}
+
+#[wasm_bindgen]
+impl ReachMapRun {
+    /// Solves up to `n` more cells; returns their flat indices, in the order solved.
+    pub fn step(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "number")] n: JsValue,
+    ) -> Result<Vec<u32>, JsValue> {
+        let n = whole(&n, "ReachMapRun.step: n", 0.0, 1e9)? as usize;
+        let map = ReachMap {
+            model: &self.model,
+            grasp: &self.grasp,
+            grid: &self.grid,
+            config: self.config,
+            collider: self.collider.clone(),
+            budget_ms: self.budget_ms,
+            clock: js_clock,
+        };
+        let dof = self.model.dof();
+        let mut out = Vec::new();
+        while out.len() < n {
+            let Some((ix, iy, iz, iyaw, cell)) = self.sweep.next_cell(&map).map_err(js)? else {
+                break;
+            };
+            let i = self.grid.index(ix, iy, iz, iyaw);
+            self.status[i] = cell.status as u8;
+            self.iterations[i] = cell.iterations;
+            self.micros[i] = cell.micros;
+            if let Some(q) = &cell.joints {
+                let deg = self.model.to_units(q);
+                self.joints[i * dof..(i + 1) * dof].copy_from_slice(&deg);
+            }
+            self.solved += 1;
+            out.push(i as u32);
+        }
+        Ok(out)
+    }
+
+    /// Whether every cell is solved.
+    #[wasm_bindgen(getter)]
+    pub fn finished(&self) -> bool {
+        self.solved == self.grid.cells()
+    }
+
+    /// Cells solved so far.
+    #[wasm_bindgen(getter)]
+    pub fn solved(&self) -> u32 {
+        self.solved as u32
+    }
+
+    /// `[nx, ny, nz, nyaw]`.
+    pub fn shape(&self) -> Vec<u32> {
+        self.grid.shape().iter().map(|&n| n as u32).collect()
+    }
+
+    /// The x axis (mm).
+    pub fn x(&self) -> Vec<f32> {
+        self.grid.x.clone()
+    }
+
+    /// The y axis (mm).
+    pub fn y(&self) -> Vec<f32> {
+        self.grid.y.clone()
+    }
+
+    /// The z axis (mm).
+    pub fn z(&self) -> Vec<f32> {
+        self.grid.z.clone()
+    }
+
+    /// The yaws (degrees).
+    #[wasm_bindgen(js_name = yawDeg)]
+    pub fn yaw_deg(&self) -> Vec<f32> {
+        self.grid.yaw_deg.clone()
+    }
+
+    /// Each cell's status: 0 not found (or not solved yet), 1 found, 2 unreachable (proved
+    /// before iterating or during the solve), 3 reaches but collides.
+    pub fn status(&self) -> Vec<u8> {
+        self.status.clone()
+    }
+
+    /// Iterations per cell.
+    pub fn iterations(&self) -> Vec<u32> {
+        self.iterations.clone()
+    }
+
+    /// Microseconds per cell.
+    pub fn micros(&self) -> Vec<f32> {
+        self.micros.clone()
+    }
+
+    /// Joints per cell (degrees; mm for a prismatic joint), `dof` a cell, NaN where not found.
+    #[wasm_bindgen(js_name = jointsDeg)]
+    pub fn joints_deg(&self) -> Vec<f32> {
+        self.joints.clone()
+    }
+
+    /// How many cells have each status so far (`[not found, found, unreachable, collides]`;
+    /// cells not solved yet count as not found).
+    pub fn counts(&self) -> Vec<u32> {
+        let mut c = vec![0u32; 4];
+        for &s in &self.status {
+            c[usize::from(s)] += 1;
+        }
+        c
+    }
+}

@@ -1,0 +1,179 @@
+//! `Model.reachMap` under Node.js: the map a page's worker paints is the library's map (the
+//! computation of `graspik reach`) cell for cell, every found cell checked by forward
+//! kinematics through the same API, and bad grids are errors naming what is wrong.
+#![cfg(all(target_arch = "wasm32", feature = "wasm"))]
+
+use glam::{Mat3, Vec3};
+use graspik::map::{Arrays, Grid, ReachMap};
+use graspik::wasm::{Model, SolveOptions};
+use graspik::{Grasp, Method, Pose};
+use wasm_bindgen::JsValue;
+use wasm_bindgen_test::wasm_bindgen_test;
+
+fn floats(v: &[f32]) -> JsValue {
+    js_sys::Float32Array::from(v).into()
+}
+
+fn message(e: JsValue) -> String {
+    js_sys::Error::from(e).message().into()
+}
+
+/// The mid configuration's fingertips, in a frame at their centroid (flat, 12 a finger), and
+/// that centroid.
+fn grasp_in_object_frame(model: &Model) -> (Vec<f32>, Vec3) {
+    let t = model
+        .fingertips(floats(&model.mid_configuration_deg()))
+        .unwrap();
+    let k = model.finger_count();
+    let c = (0..k)
+        .map(|f| Vec3::new(t[12 * f], t[12 * f + 1], t[12 * f + 2]))
+        .sum::<Vec3>()
+        / k as f32;
+    let mut local = t.clone();
+    for f in 0..k {
+        for i in 0..3 {
+            local[12 * f + i] -= c[i];
+        }
+    }
+    (local, c)
+}
+
+fn grid_js(c: Vec3) -> JsValue {
+    js_sys::JSON::parse(&format!(
+        r#"{{"x": [{}, {}], "y": [{}, {}], "z": [{}, {}], "stepMm": 50, "yawSteps": 2}}"#,
+        c.x - 50.0,
+        c.x + 50.0,
+        c.y - 50.0,
+        c.y + 50.0,
+        c.z,
+        c.z
+    ))
+    .unwrap()
+}
+
+#[wasm_bindgen_test]
+fn the_js_map_is_the_librarys_map_and_its_found_cells_reach() {
+    let model = Model::new();
+    let (local, c) = grasp_in_object_frame(&model);
+    let options = SolveOptions::new();
+    let mut run = model
+        .reach_map(floats(&local), grid_js(c), &options, None)
+        .unwrap();
+    assert_eq!(run.shape(), vec![3, 3, 1, 2]);
+    let mut seen = vec![false; 18];
+    while !run.finished() {
+        for i in run.step(JsValue::from(5)).unwrap() {
+            assert!(!seen[i as usize], "cell {i} solved twice");
+            seen[i as usize] = true;
+        }
+    }
+    assert!(seen.iter().all(|&s| s));
+    assert_eq!(run.solved(), 18);
+    let status = run.status();
+    let joints = run.joints_deg();
+    let dof = model.dof();
+    let (x, y, z, yaw) = (run.x(), run.y(), run.z(), run.yaw_deg());
+    let mut found = 0;
+    for ix in 0..3 {
+        for iy in 0..3 {
+            for iyaw in 0..2 {
+                let i = (ix * 3 + iy) * 2 + iyaw;
+                assert!(status[i] <= 2, "status {} without a scene", status[i]);
+                if status[i] != 1 {
+                    assert!(joints[i * dof].is_nan());
+                    continue;
+                }
+                found += 1;
+                // The targets placed by hand: Rz(yaw)·t + (x, y, z).
+                let r = Mat3::from_rotation_z(yaw[iyaw].to_radians());
+                let at = Vec3::new(x[ix], y[iy], z[0]);
+                let back = model
+                    .fingertips(floats(&joints[i * dof..(i + 1) * dof]))
+                    .unwrap();
+                for f in 0..model.finger_count() {
+                    let p = r * Vec3::from_slice(&local[12 * f..12 * f + 3]) + at;
+                    let d = Vec3::from_slice(&back[12 * f..12 * f + 3]).distance(p);
+                    assert!(d < 0.6, "cell {i} finger {f}: {d} mm off");
+                }
+            }
+        }
+    }
+    assert!(found >= 3, "only {found} cells found");
+    // The library's map of the same grasp and grid: the same classification and joints.
+    let targets: Vec<Pose> = local
+        .chunks_exact(12)
+        .map(|v| {
+            let rows = Mat3::from_cols(
+                Vec3::from_slice(&v[3..6]),
+                Vec3::from_slice(&v[6..9]),
+                Vec3::from_slice(&v[9..12]),
+            );
+            Pose::new(rows.transpose(), Vec3::from_slice(&v[0..3]))
+        })
+        .collect();
+    let inner = graspik::rx90_mai();
+    let grasp = Grasp::new(targets).unwrap();
+    let grid = Grid::new(
+        (c.x - 50.0, c.x + 50.0),
+        (c.y - 50.0, c.y + 50.0),
+        (c.z, c.z),
+        50.0,
+        2,
+    )
+    .unwrap();
+    let map = ReachMap {
+        model: &inner,
+        grasp: &grasp,
+        grid: &grid,
+        config: Method::Fast.default_config(),
+        collider: None,
+        budget_ms: None,
+        clock: || 0.0,
+    };
+    let arrays = Arrays::gather(&grid, dof, &map.run().unwrap());
+    assert_eq!(arrays.status, status);
+    for (i, q) in arrays.joints.chunks_exact(dof).enumerate() {
+        if status[i] == 1 {
+            assert_eq!(inner.to_units(q), joints[i * dof..(i + 1) * dof].to_vec());
+        }
+    }
+    assert_eq!(run.counts().iter().sum::<u32>(), 18);
+}
+
+#[wasm_bindgen_test]
+fn bad_maps_are_errors_naming_what_is_wrong() {
+    let model = Model::new();
+    let (local, c) = grasp_in_object_frame(&model);
+    let o = SolveOptions::new();
+    let bad = |json: &str| {
+        let g = js_sys::JSON::parse(json).unwrap();
+        message(model.reach_map(floats(&local), g, &o, None).err().unwrap())
+    };
+    let e = bad(r#"{"x": [0, 1], "y": [0, 1], "z": [0, 1], "stepmm": 5}"#);
+    assert!(e.contains("stepmm"), "{e}");
+    let e = bad(r#"{"x": [0, 1], "y": [0, 1], "z": [0, 1], "stepMm": 0}"#);
+    assert!(e.contains("step"), "{e}");
+    let e = bad(r#"{"x": [1, 0], "y": [0, 1], "z": [0, 1], "stepMm": 5}"#);
+    assert!(e.contains("x"), "{e}");
+    let e = bad(r#"{"x": [0, 1], "y": [0, 1], "z": [0, 1], "stepMm": 5, "yawSteps": 0}"#);
+    assert!(e.contains("yaw"), "{e}");
+    let e = message(
+        model
+            .reach_map(floats(&local[..12]), grid_js(c), &o, None)
+            .err()
+            .unwrap(),
+    );
+    assert!(e.contains("targets"), "{e}");
+    let e = message(
+        model
+            .reach_map(floats(&local), JsValue::from(3), &o, None)
+            .err()
+            .unwrap(),
+    );
+    assert!(e.contains("grid"), "{e}");
+    let mut run = model
+        .reach_map(floats(&local), grid_js(c), &o, None)
+        .unwrap();
+    let e = message(run.step(JsValue::from(-1)).err().unwrap());
+    assert!(e.contains("ReachMapRun.step: n"), "{e}");
+}
