@@ -9,6 +9,7 @@ import { attachTransport } from './transport.js';
 import { createPanel } from './panel.js';
 import { attachExperiment } from './experiment.js';
 import { attachRobot } from './robot.js';
+import { attachReach } from './reach.js';
 
 const $ = (id) => document.getElementById(id);
 const query = new URLSearchParams(location.search);
@@ -27,6 +28,7 @@ const scaleWanted = Number(query.get('scale'));
  *   history?: () => { iters: Uint32Array, f: Float32Array, retrials: Uint32Array },
  *   compared?: () => import('./pkg/graspik.js').MethodCurves | null,
  *   experiment?: { running: boolean, results: object | null, error: string | null },
+ *   reach?: { running: boolean, done: boolean, error: string | null, counts?: Uint32Array, tiles?: Uint32Array, wallMs?: number },
  *   robot?: { busy: boolean, lastError: string | null, loaded: string,
  *     loadExample: (name: string) => Promise<boolean>, addFiles: (files: Iterable<File>) => Promise<void> } }}
  */
@@ -92,6 +94,7 @@ async function main() {
   api.compared = () => panel.compared();
   api.robot = attachRobot($, demo, { showTransient, modelChanged: () => { panel.modelChanged(); refresh(true); } });
   attachExperiment($, api);
+  attachReach($, api);
   const transport = attachTransport($, demo, () => state);
   attachInput(canvas, demo, (action) => transport.key(action));
   $('view-grasp').addEventListener('click', () => demo.focus(true));

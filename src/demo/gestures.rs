@@ -24,6 +24,8 @@ pub(super) enum Gesture {
     Turn,
     /// Moving the obstacle on the table: the grabbed point's offset from its centre.
     Obstacle(Vec3),
+    /// Pressed on tile k of the map shown, at this pixel: a click takes it, a drag orbits.
+    Tile(usize, Vec2),
 }
 
 impl Demo {
@@ -81,6 +83,8 @@ impl Demo {
             }
         } else if shift {
             Gesture::Pan
+        } else if let Some(i) = self.pick_tile(px) {
+            Gesture::Tile(i, px)
         } else {
             Gesture::Orbit
         };
@@ -112,6 +116,13 @@ impl Demo {
                 };
             }
             Gesture::Orbit => self.camera.orbit(delta),
+            Gesture::Tile(_, down) => {
+                // Moved beyond a click: the press on the map was the start of an orbit.
+                if (px - down).length() > 4.0 {
+                    self.gesture = Gesture::Orbit;
+                    self.camera.orbit(px - down);
+                }
+            }
             Gesture::Pan => self.camera.pan(delta),
             Gesture::Point(k) => {
                 if let Some(hit) = self.scene.object.intersect(&self.camera.ray(px)) {
@@ -173,6 +184,12 @@ impl Demo {
             self.gesture,
             Gesture::Point(_) | Gesture::Move(_) | Gesture::Turn | Gesture::Obstacle(_)
         );
+        if let Gesture::Tile(i, _) = self.gesture {
+            self.gesture = Gesture::None;
+            let _ = self.take_tile(i, now);
+            self.dirty = true;
+            return;
+        }
         self.gesture = Gesture::None;
         // Released where the answer jumped: the student chose this point, take the answer.
         self.run.held = None;
@@ -258,6 +275,6 @@ impl Demo {
     }
 }
 
-fn wrap_deg(a: f32) -> f32 {
+pub(super) fn wrap_deg(a: f32) -> f32 {
     (a + 180.0).rem_euclid(360.0) - 180.0
 }

@@ -14,6 +14,7 @@ pub mod draw;
 mod edits;
 pub mod geometry;
 mod gestures;
+pub mod heat;
 pub mod meshes;
 mod playback;
 pub mod recording;
@@ -182,6 +183,8 @@ pub struct Demo {
     shown: Vec<f32>,
     /// Visual meshes loaded for imported models, by file name.
     pub meshes: meshes::MeshLibrary,
+    /// The reachability map painted on the table, if any.
+    heat: Option<heat::HeatMap>,
 }
 
 /// The configuration of `method` for the page's solves: as everywhere, except that the fast
@@ -296,6 +299,7 @@ impl Demo {
             dirty: true,
             shown,
             meshes: meshes::MeshLibrary::default(),
+            heat: None,
         })
     }
 
@@ -518,6 +522,9 @@ impl Demo {
             Err(_) => Contacts::default(),
         };
         geometry::add_world(list, &self.world);
+        if let Some(h) = self.heat() {
+            heat::add_heat(list, h);
+        }
         geometry::add_collision_geometry(
             list,
             self.world.collider().robot(),

@@ -270,3 +270,94 @@ fn a_drag_whose_answer_jumps_holds_the_last_good_configuration_until_release() {
     e.tick(16.0, &clock);
     assert!(e.run().held.is_none());
 }
+
+#[test]
+fn a_map_painted_on_the_table_is_the_librarys_and_a_click_takes_a_tile() {
+    use crate::map::{Arrays, Grid, ReachMap};
+    let mut d = Demo::preset(&clock);
+    d.camera.viewport = Vec2::new(1000.0, 700.0);
+    d.budget_ms = f64::INFINITY;
+    d.set_collisions(false, 0.0).unwrap();
+    d.tick(16.0, &clock);
+    // The library's map of the page's grasp (object frame: the box centre, base axes) over
+    // a few cells around the box, two yaws, as the page's worker computes it.
+    let c = d.scene.object.center;
+    let grasp = crate::Grasp::new(d.grasp_in_object_frame()).unwrap();
+    let step = 150.0;
+    let grid = Grid::new(
+        (c.x - step, c.x + step),
+        (c.y - step, c.y + step),
+        (c.z, c.z),
+        step,
+        2,
+    )
+    .unwrap();
+    let map = ReachMap {
+        model: d.model(),
+        grasp: &grasp,
+        grid: &grid,
+        config: crate::Method::Fast.default_config(),
+        collider: None,
+        budget_ms: None,
+        clock,
+    };
+    let dof = d.model().dof();
+    let a = Arrays::gather(&grid, dof, &map.run().unwrap());
+    let top = c.z - d.scene.object.half.z;
+    let mut heat = heat::HeatMap::of_cells(
+        top, step, &grid.x, &grid.y, &grid.yaw_deg, &a.status, &a.joints, dof,
+    )
+    .unwrap();
+    heat.made_for = Some(heat::MadeFor {
+        grasp: d.grasp_in_object_frame(),
+        box_z: c.z,
+        yaws: grid.yaw_deg.clone(),
+        obstacle: None,
+    });
+    assert_eq!(heat.tiles.len(), 9, "{:?}", heat.counts());
+    // Each tile is what its cells say, aggregated over the yaws by hand.
+    for (ix, &x) in grid.x.iter().enumerate() {
+        for (iy, &y) in grid.y.iter().enumerate() {
+            let codes: Vec<u8> = (0..2).map(|w| a.status[grid.index(ix, iy, 0, w)]).collect();
+            let (_, tile, _) = heat.tiles[heat.tile_at(Vec2::new(x, y)).unwrap()].clone();
+            assert_eq!(matches!(tile, heat::Tile::Found { .. }), codes.contains(&1));
+        }
+    }
+    // A found tile away from the box that nothing else covers on the screen.
+    let free = |d: &Demo, p: Vec2| {
+        let px = d.camera.project(glam::Vec3::new(p.x, p.y, top))?;
+        let ray = d.camera.ray(px);
+        (d.pick_point(px).is_none()
+            && d.pick_obstacle(px).is_none()
+            && d.scene.object.intersect(&ray).is_none())
+        .then_some(px)
+    };
+    let (target, px) = heat
+        .tiles
+        .iter()
+        .filter(|(p, t, _)| matches!(t, heat::Tile::Found { .. }) && p.distance(c.truncate()) > 1.0)
+        .find_map(|(p, _, _)| free(&d, *p).map(|px| (*p, px)))
+        .expect("a found tile away from the box, in view");
+    d.set_heat(Some(heat));
+    assert!(d.heat().is_some());
+    let mut list = DrawList::default();
+    d.build(&mut list);
+    // A click on the tile (press and release without moving) moves the box there and shows
+    // a found grasp; the map still holds for the moved box.
+    d.pointer_down(px, 0, false);
+    d.pointer_up(0.0);
+    d.tick(16.0, &clock);
+    assert!((d.scene.object.center.truncate() - target).length() < 1e-3);
+    let sol = d.run().solution.clone().expect("finished");
+    assert!(sol.found, "F = {}", sol.objective);
+    assert!(d.heat().is_some(), "the map still describes the moved box");
+    // Moving a grasp point makes it another grasp: the map is no longer shown.
+    let p = d.scene.points[0];
+    let moved = GraspPoint {
+        uv: p.uv + Vec2::new(10.0, 0.0),
+        ..p
+    };
+    d.set_point(0, moved, 0.0).unwrap();
+    assert!(d.heat().is_none());
+}
+

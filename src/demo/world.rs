@@ -144,6 +144,19 @@ impl World {
         })
     }
 
+    /// The table and the obstacle as a scene file's JSON (what the page's worker solves in).
+    #[must_use]
+    pub fn scene_json(&self) -> serde_json::Value {
+        let b = |name: &str, o: &BoxObject| {
+            let (yaw, pitch, roll) = euler_zyx(o.rot);
+            json!({"name": name, "box": {
+                "size_mm": (o.half * 2.0).to_array(),
+                "xyz_mm": o.center.to_array(),
+                "rpy_deg": [roll, pitch, yaw]}})
+        };
+        json!({"obstacles": [b(TABLE, &self.table), b(OBSTACLE, &self.obstacle)]})
+    }
+
     /// The collider again after the table or the obstacle moved (the robot's geometry kept).
     fn rescene(&mut self) -> Result<()> {
         let scene = World::scene_of(&self.table, &self.obstacle)?;

@@ -39,7 +39,7 @@ pub(crate) fn js(e: Error) -> JsError {
 /// Floats per fingertip frame in flat arrays: position xyz (mm), then the rotation's rows.
 pub const FRAME_FLOATS: usize = 12;
 
-fn frames_to_flat(frames: &[Pose]) -> Vec<f32> {
+pub(crate) fn frames_to_flat(frames: &[Pose]) -> Vec<f32> {
     let mut out = Vec::with_capacity(frames.len() * FRAME_FLOATS);
     for f in frames {
         out.extend_from_slice(&f.pos.to_array());

@@ -210,6 +210,18 @@ impl ReachMapRun {
         self.joints.clone()
     }
 
+    /// One cell's joints (degrees; mm for a prismatic joint), NaN where not found.
+    #[wasm_bindgen(js_name = cellJointsDeg)]
+    pub fn cell_joints_deg(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "number")] i: JsValue,
+    ) -> Result<Vec<f32>, JsValue> {
+        let cells = self.grid.cells();
+        let i = whole(&i, "ReachMapRun.cellJointsDeg: i", 0.0, cells as f64 - 1.0)? as usize;
+        let dof = self.model.dof();
+        Ok(self.joints[i * dof..(i + 1) * dof].to_vec())
+    }
+
     /// How many cells have each status so far (`[not found, found, unreachable, collides]`;
     /// cells not solved yet count as not found).
     pub fn counts(&self) -> Vec<u32> {

@@ -492,6 +492,57 @@ async function runBackend(browserName, url) {
     await waitFor(page, () => window.graspik.state().status !== 'running', null, 60000, 'the solve with I_max back');
     writeFileSync(join(outDir, `${browserName}-methods.png`), await page.screenshot({ fullPage: true }));
 
+    // ---- "Where can it grasp this?": the map in a worker, painted on the table as it fills ----
+    await page.fill('#reach input[name=n]', '16');
+    await page.fill('#reach input[name=yaws]', '2');
+    await page.fill('#reach input[name=budget]', '5');
+    await page.click('#reach button[type=submit]');
+    const tR = Date.now();
+    let reachGap = 0, reachPolls = 0, paintedWhileRunning = Infinity;
+    while (Date.now() - tR < 240000) {
+      const t = Date.now();
+      const q = await page.evaluate(() => { window.graspik.state(); const m = window.graspik.demo.mapCounts(); return { r: window.graspik.reach, shown: m ? Array.from(m).reduce((a, b) => a + b, 0) : 0 }; });
+      reachGap = Math.max(reachGap, Date.now() - t);
+      reachPolls++;
+      if (q.r.running && q.shown > 0) paintedWhileRunning = Math.min(paintedWhileRunning, q.shown);
+      if (q.r.done || q.r.error) break;
+      await page.waitForTimeout(50);
+    }
+    const reach = await page.evaluate(() => { const r = window.graspik.reach; return { ...r, counts: r.counts && Array.from(r.counts), tiles: r.tiles && Array.from(r.tiles) }; });
+    check(reach.done && !reach.error && reach.cells === reach.counts.reduce((a, b) => a + b, 0),
+      `the map's ${reach.cells} cells solved in ${reach.wallMs && reach.wallMs.toFixed(0)} ms (found ${reach.counts && reach.counts[1]}, unreachable ${reach.counts && reach.counts[2]}, not found ${reach.counts && reach.counts[0]}, collides ${reach.counts && reach.counts[3]}; ${reach.error || 'no error'})`);
+    const tilesTotal = reach.tiles ? reach.tiles.reduce((a, b) => a + b, 0) : 0;
+    check(tilesTotal * 2 === reach.cells && reach.tiles[0] > 0, `one tile per place on the table, ${reach.tiles && reach.tiles[0]} of ${tilesTotal} green`);
+    check(paintedWhileRunning < tilesTotal, `the map painted as it filled (${paintedWhileRunning} of ${tilesTotal} tiles shown at the first poll that saw any)`);
+    check(reachPolls > 3 && reachGap < 500, `the page answered ${reachPolls} polls during the sweep (slowest ${reachGap} ms)`);
+    const reachText = await page.textContent('#reach-status');
+    check(reach.counts && reachText.includes(`${reach.counts[1]} cells found`) && reachText.includes(`${reach.counts[2]} proved unreachable`) && reachText.includes(`${reach.tiles[0]} green`),
+      `the map's caption follows its cells ("${reachText.slice(0, 100)}…")`);
+    // A green tile is drawn green where the page says it is, and a click on it takes it.
+    const tile = await page.evaluate(() => { const p = window.graspik.demo.mapTileScreen(0); return p && Array.from(p); });
+    const cBox = await page.locator('#canvas').boundingBox();
+    const imgMap = decodePng(await page.screenshot());
+    const atMap = (x, y) => { const i = (Math.round(y) * imgMap.width + Math.round(x)) * 4; return [imgMap.data[i], imgMap.data[i + 1], imgMap.data[i + 2]]; };
+    const g = tile && atMap(cBox.x + tile[0], cBox.y + tile[1]);
+    check(g && g[1] > g[0] + 30 && g[1] > g[2] + 30, `a found tile is drawn green at its projection (${JSON.stringify(g)})`);
+    const boxBefore = (await page.evaluate(() => window.graspik.state())).object.center;
+    if (tile) {
+      await page.mouse.move(cBox.x + tile[0], cBox.y + tile[1]);
+      await page.mouse.down();
+      await page.mouse.up();
+    }
+    await waitFor(page, () => { const s = window.graspik.state(); return s.status !== 'running' && s.atEnd; }, null, 30000, 'the solve at the clicked tile');
+    const afterTile = await page.evaluate(() => { const s = window.graspik.state(); const m = window.graspik.demo.mapCounts(); return { s, shown: !!m }; });
+    const tileMoved = Math.hypot(afterTile.s.object.center[0] - boxBefore[0], afterTile.s.object.center[1] - boxBefore[1]);
+    check(afterTile.s.status === 'found' && afterTile.shown && Math.abs(afterTile.s.object.center[2] - boxBefore[2]) < 1e-3,
+      `clicking a green tile moved the box ${tileMoved.toFixed(0)} mm on the table and solved it there (${afterTile.s.status}); the map still holds`);
+    await page.evaluate(() => window.graspik.demo.setPoint(1, 0, 10, 5));
+    await settle('the grasp point moved after the map');
+    check(await page.evaluate(() => window.graspik.demo.mapCounts() === undefined), 'another grasp: the map is no longer shown');
+    r.reach = { cells: reach.cells, wallMs: reach.wallMs, counts: reach.counts, slowestPollMs: reachGap };
+    await page.click('#reset');
+    await waitFor(page, () => { const s = window.graspik.state(); return s.status === 'found' && s.atEnd; }, null, 30000, 'the reset scene after the map');
+
     // ---- another model: three fingers, longer links ----
     await page.evaluate(() => {
       const spec = JSON.parse(window.graspik.demo.modelJson());

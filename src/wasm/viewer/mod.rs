@@ -12,8 +12,10 @@ use tsify::{Ts, Tsify};
 use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
 
+mod heat;
 mod state;
 
+pub use heat::ReachRequestView;
 pub use state::{
     CameraView, DemoState, MethodCurveView, MethodCurves, ModelInfo, MoveView, ObjectPoseView,
     SolutionView, TargetView,
@@ -70,6 +72,8 @@ pub struct WebDemo {
     fps_window: (f64, u32),
     fps: f64,
     render_ms: f64,
+    /// The sweep asked for by the last `reachRequest`, painted by `paintMap`.
+    reach: Option<crate::demo::heat::ReachRequest>,
 }
 
 impl WebDemo {
@@ -251,6 +255,7 @@ impl WebDemo {
             adapter: format!("{} ({:?})", info.name, info.backend),
             software,
             last_frame: None,
+            reach: None,
             fps_window: (now(), 0),
             fps: 0.0,
             render_ms: 0.0,
