@@ -107,7 +107,11 @@ impl HeatMap {
         if joints.len() != n * dof {
             return Err(Error::params(
                 "joints",
-                format!("expected {} values ({n} cells × {dof} joints), got {}", n * dof, joints.len()),
+                format!(
+                    "expected {} values ({n} cells × {dof} joints), got {}",
+                    n * dof,
+                    joints.len()
+                ),
             ));
         }
         if status.len() != n {
@@ -123,7 +127,10 @@ impl HeatMap {
             ));
         }
         if !(z.is_finite() && step.is_finite() && step > 0.0) {
-            return Err(Error::params("step", "needs a finite z and a positive step"));
+            return Err(Error::params(
+                "step",
+                "needs a finite z and a positive step",
+            ));
         }
         let mut tiles = Vec::new();
         for (ix, &cx) in x.iter().enumerate() {
@@ -240,9 +247,9 @@ impl Demo {
             && now.len() == m.grasp.len()
             && m.yaws.iter().any(|yaw| {
                 let r = Mat3::from_rotation_z(yaw.to_radians());
-                now.iter().zip(&m.grasp).all(|(a, b)| {
-                    near(a.pos, r * b.pos) && a.rot.abs_diff_eq(r * b.rot, 1e-3)
-                })
+                now.iter()
+                    .zip(&m.grasp)
+                    .all(|(a, b)| near(a.pos, r * b.pos) && a.rot.abs_diff_eq(r * b.rot, 1e-3))
             })
     }
 
@@ -369,9 +376,11 @@ impl Demo {
     /// was found at, and the fast solver solves the grasp there, warm-started from the map's
     /// answer (a tile not found is solved from scratch by the page's method).
     pub fn take_tile(&mut self, i: usize, now: f64) -> Result<()> {
-        let Some((c, tile, answer)) = self.heat().and_then(|h| h.tiles.get(i)).cloned()
-        else {
-            return Err(Error::params("tile", format!("no tile {i} on the map shown")));
+        let Some((c, tile, answer)) = self.heat().and_then(|h| h.tiles.get(i)).cloned() else {
+            return Err(Error::params(
+                "tile",
+                format!("no tile {i} on the map shown"),
+            ));
         };
         self.pose.center = [c.x, c.y, self.pose.center[2]];
         if let Tile::Found { yaw_deg } = tile {

@@ -305,7 +305,14 @@ fn a_map_painted_on_the_table_is_the_librarys_and_a_click_takes_a_tile() {
     let a = Arrays::gather(&grid, dof, &map.run().unwrap());
     let top = c.z - d.scene.object.half.z;
     let mut heat = heat::HeatMap::of_cells(
-        top, step, &grid.x, &grid.y, &grid.yaw_deg, &a.status, &a.joints, dof,
+        top,
+        step,
+        &grid.x,
+        &grid.y,
+        &grid.yaw_deg,
+        &a.status,
+        &a.joints,
+        dof,
     )
     .unwrap();
     heat.made_for = Some(heat::MadeFor {
@@ -360,4 +367,3 @@ fn a_map_painted_on_the_table_is_the_librarys_and_a_click_takes_a_tile() {
     d.set_point(0, moved, 0.0).unwrap();
     assert!(d.heat().is_none());
 }
-

@@ -63,7 +63,11 @@ impl Model {
     ) -> Result<ReachMapRun, JsValue> {
         let targets = floats(&targets, "Model.reachMap: targets")?;
         let grasp = grasp_from_flat(&self.inner, &targets).map_err(js)?;
-        known_keys(&grid, &["x", "y", "z", "stepMm", "yawSteps"], "Model.reachMap: grid")?;
+        known_keys(
+            &grid,
+            &["x", "y", "z", "stepMm", "yawSteps"],
+            "Model.reachMap: grid",
+        )?;
         let g: MapGrid = serde_wasm_bindgen::from_value(grid)
             .map_err(|e| JsError::new(&format!("Model.reachMap: grid: {e}")))?;
         let grid = Grid::new(

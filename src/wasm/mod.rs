@@ -14,7 +14,7 @@ pub mod reports;
 pub mod viewer;
 
 pub use bindings::{Model, SolveResult, Stepper};
-pub use map::{MapGrid, ReachMapRun};
 #[cfg(feature = "urdf")]
 pub use import::{AttachOptions, UrdfImportOptions};
+pub use map::{MapGrid, ReachMapRun};
 pub use options::{SolveOptions, SolveStatus, SolverMethod};
