@@ -251,8 +251,8 @@ impl ReachMap<'_> {
         let [nx, ny, _, _] = self.grid.shape();
         let mut cells: Vec<Option<Cell>> = vec![None; nx * ny];
         let mut sweep = Sweep::slab(s);
-        while let Some((ix, iy, _, _, cell)) = sweep.next_cell(self)? {
-            cells[ix * ny + iy] = Some(cell);
+        while let Some(Swept { at, cell }) = sweep.next_cell(self)? {
+            cells[at[0] * ny + at[1]] = Some(cell);
             if sweep.slab != s {
                 break;
             }
@@ -338,11 +338,8 @@ impl Sweep {
         }
     }
 
-    /// Solves the next cell: `(ix, iy, iz, iyaw, cell)`, or `None` after the last slab.
-    pub fn next_cell(
-        &mut self,
-        map: &ReachMap,
-    ) -> Result<Option<(usize, usize, usize, usize, Cell)>> {
+    /// Solves the next cell, or `None` after the last slab.
+    pub fn next_cell(&mut self, map: &ReachMap) -> Result<Option<Swept>> {
         let [nx, ny, _, nyaw] = map.grid.shape();
         if self.slab >= map.grid.slabs() || nx * ny == 0 {
             return Ok(None);
@@ -359,8 +356,20 @@ impl Sweep {
         if self.done == nx * ny {
             *self = Sweep::slab(self.slab + 1);
         }
-        Ok(Some((ix, iy, iz, iyaw, cell)))
+        Ok(Some(Swept {
+            at: [ix, iy, iz, iyaw],
+            cell,
+        }))
     }
+}
+
+/// A cell a [`Sweep`] solved: where it is on the grid and what it gave.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Swept {
+    /// `[ix, iy, iz, iyaw]`.
+    pub at: [usize; 4],
+    /// What its solve gave.
+    pub cell: Cell,
 }
 
 /// The map's arrays from its slabs' cells (as [`ReachMap::slab`] gives them, slab order):

@@ -20,7 +20,7 @@ use super::bindings::{grasp_from_flat, js, object_of, Model};
 use super::options::{js_clock, SolveOptions};
 use crate::collision::Collider;
 use crate::kinematics::HandArm;
-use crate::map::{Grid, ReachMap, Sweep};
+use crate::map::{Grid, ReachMap, Sweep, Swept};
 use crate::solver::SolverConfig;
 use crate::Grasp;
 
@@ -137,10 +137,10 @@ impl ReachMapRun {
         let dof = self.model.dof();
         let mut out = Vec::new();
         while out.len() < n {
-            let Some((ix, iy, iz, iyaw, cell)) = self.sweep.next_cell(&map).map_err(js)? else {
+            let Some(Swept { at, cell }) = self.sweep.next_cell(&map).map_err(js)? else {
                 break;
             };
-            let i = self.grid.index(ix, iy, iz, iyaw);
+            let i = self.grid.index(at[0], at[1], at[2], at[3]);
             self.status[i] = cell.status as u8;
             self.iterations[i] = cell.iterations;
             self.micros[i] = cell.micros;
