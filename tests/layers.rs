@@ -5,7 +5,7 @@
 //! ```text
 //! wasm     (bindings, viewer)        → everything below
 //! render   (wgpu only)               → demo, kinematics, error
-//! demo     (GPU-free page state)     → solver, grasp, kinematics, error
+//! demo     (GPU-free page state)     → map, solver, grasp, kinematics, error
 //! io, experiment, map                → solver, grasp, kinematics, error
 //! solver                             → grasp, collision, kinematics, error
 //! grasp                              → collision (the grasped object), kinematics, error
@@ -34,7 +34,7 @@ fn allowed(layer: &str) -> &'static [&'static str] {
             "grasp",
             "solver",
         ],
-        "demo" => &["error", "kinematics", "collision", "grasp", "solver"],
+        "demo" => &["error", "kinematics", "collision", "grasp", "solver", "map"],
         "render" => &["error", "kinematics", "demo"],
         "wasm" => &[
             "error",

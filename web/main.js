@@ -10,6 +10,7 @@ import { createPanel } from './panel.js';
 import { attachExperiment } from './experiment.js';
 import { attachRobot } from './robot.js';
 import { attachReach } from './reach.js';
+import { attachPseudocode } from './pseudocode.js';
 
 const $ = (id) => document.getElementById(id);
 const query = new URLSearchParams(location.search);
@@ -95,6 +96,7 @@ async function main() {
   api.robot = attachRobot($, demo, { showTransient, modelChanged: () => { panel.modelChanged(); refresh(true); } });
   attachExperiment($, api);
   attachReach($, api);
+  const pseudo = attachPseudocode($, api);
   const transport = attachTransport($, demo, () => state);
   attachInput(canvas, demo, (action) => transport.key(action));
   $('view-grasp').addEventListener('click', () => demo.focus(true));
@@ -104,6 +106,7 @@ async function main() {
     state = demo.state();
     panel.refresh(state, force);
     transport.refresh(state);
+    pseudo.refresh();
     $('fps').textContent = api.drawFps >= 0.5 ? `${api.drawFps.toFixed(0)} fps` : 'idle';
     api.lastState = state;
   };

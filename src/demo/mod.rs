@@ -17,6 +17,7 @@ mod gestures;
 pub mod heat;
 pub mod meshes;
 mod playback;
+pub mod pseudocode;
 pub mod recording;
 pub mod scene;
 pub mod world;
@@ -371,6 +372,7 @@ impl Demo {
             Method::Paper => params.tolerances.max_iterations,
             other => other.default_max_iterations(),
         };
+        let warm = matches!(start, Start::From(_));
         let (solver, mut recording) = match method {
             Method::Paper => (
                 RunSolver::Paper(Box::new(PaperSolver::new(
@@ -395,6 +397,7 @@ impl Demo {
             }
         };
         recording.push(0, solver.joints(), solver.objective(), &[]);
+        recording.started_warm = warm;
         let done = solver.status() != Status::Running;
         let solution = done.then(|| answer(model, &solver, env.as_ref()));
         Ok(Run {

@@ -61,7 +61,11 @@ impl Demo {
                         quadratic: m.curve.quadratic,
                     });
                 }
-                (r.iteration, r.retrial, r.objective_after)
+                let out = (r.iteration, r.retrial, r.objective_after);
+                if self.run.recording.reports.len() < super::RECORD_CAP {
+                    self.run.recording.reports.push(r.clone());
+                }
+                out
             }
             RunSolver::Other(s) => (s.iterations(), s.retrials() > retrials, s.objective()),
         };

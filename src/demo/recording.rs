@@ -43,6 +43,11 @@ pub struct Recording {
     /// Iterations that ended with a retrial.
     pub retrials: Vec<u32>,
     moves_per_frame: usize,
+    /// The paper's method's step report of each of the first [`RECORD_CAP`] iterations (not
+    /// strided): what the pseudocode stepper shows.
+    pub reports: Vec<crate::solver::StepReport>,
+    /// Whether the run began from a given configuration rather than `StartConfiguration()`.
+    pub started_warm: bool,
 }
 
 impl Recording {

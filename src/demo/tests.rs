@@ -367,3 +367,67 @@ fn a_map_painted_on_the_table_is_the_librarys_and_a_click_takes_a_tile() {
     d.set_point(0, moved, 0.0).unwrap();
     assert!(d.heat().is_none());
 }
+
+#[test]
+fn the_pseudocode_lines_follow_the_algorithm_on_a_recorded_solve() {
+    use pseudocode::{line, LINES};
+    let mut d = Demo::preset(&clock);
+    d.budget_ms = f64::INFINITY;
+    d.method = Method::Paper;
+    d.solve(RunKind::Scratch, 0.0).unwrap();
+    d.tick(16.0, &clock);
+    let sol = d.run().solution.clone().expect("finished");
+    let n = d.pseudocode_iterations();
+    assert_eq!(n as u32, sol.iterations);
+    assert!(
+        sol.retrials >= 1,
+        "a solve with a retrial: {} retrials",
+        sol.retrials
+    );
+    let rec = &d.run().recording;
+    assert_eq!(rec.stride, 1);
+    let delta = d.params().tolerances.delta;
+    let arm = d.model().arm_dof();
+    let (mut trial, mut f_ant): (u32, Option<f32>) = (0, None);
+    let mut retrials_seen = 0;
+    for i in 1..=n {
+        let lines = d.pseudocode_lines(i).unwrap();
+        let lit = |l: u8| lines.iter().filter(|r| r.line == l).count();
+        assert!(lines
+            .iter()
+            .all(|r| (r.line as usize) < LINES.len() && r.iteration == i as u32));
+        // The algorithm, from the recorded F alone: the test every tenth iteration, a retrial
+        // when F fell by less than δ relative since the last test of the trial.
+        let f = rec.objective[i];
+        let tested = i % 10 == 0;
+        assert_eq!(lit(line::MOD10), 1);
+        assert_eq!(lit(line::DECREMENT), usize::from(tested), "iteration {i}");
+        let retry = tested && f_ant.is_some_and(|fa| (fa - f) / f < delta);
+        let last = i == n;
+        let found_here = last && sol.found;
+        assert_eq!(
+            lit(line::START),
+            usize::from(i == 1) + usize::from(retry && !last),
+            "iteration {i}: StartConfiguration lit exactly when a retrial begins"
+        );
+        assert_eq!(lines.last().unwrap().line == line::RETURN, found_here);
+        // The arm joint OptimizeArm chose is the one arm joint that changed in the recording.
+        let changed: Vec<usize> = (0..arm)
+            .filter(|&j| rec.frame(i)[j] != rec.frame(i - 1)[j])
+            .collect();
+        let shown = &lines.iter().find(|r| r.line == line::ARM).unwrap().watch[0].1;
+        if let [j] = changed[..] {
+            assert_eq!(*shown, d.model().joint_name(j), "iteration {i}");
+        }
+        assert!(lines.iter().all(|r| r.trial == trial));
+        if tested {
+            f_ant = Some(f);
+        }
+        if retry && !last {
+            trial += 1;
+            f_ant = None;
+            retrials_seen += 1;
+        }
+    }
+    assert_eq!(retrials_seen, sol.retrials);
+}

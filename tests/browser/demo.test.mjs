@@ -492,6 +492,39 @@ async function runBackend(browserName, url) {
     await waitFor(page, () => window.graspik.state().status !== 'running', null, 60000, 'the solve with I_max back');
     writeFileSync(join(outDir, `${browserName}-methods.png`), await page.screenshot({ fullPage: true }));
 
+    // ---- the pseudocode stepper: the lit line follows the paper's run ----
+    const ps = await page.evaluate(async () => {
+      const g = window.graspik;
+      const hist = g.history();
+      const n = g.demo.pseudocodeIterations();
+      const text = g.demo.pseudocodeText();
+      const retrialAt = Array.from(hist.retrials).filter((i) => i > 0);
+      g.pseudo.goTo(1, 0);
+      const lit = {};   // iteration → lines lit while stepping it, read from the DOM
+      let bad = 0, steps = 0;
+      const visit = () => {
+        const on = [...document.querySelectorAll('#pseudo-lines li.lit')];
+        if (on.length !== 1) bad++;
+        const i = [...document.querySelectorAll('#pseudo-lines li')].indexOf(on[0]);
+        if (on[0] && on[0].textContent !== text[i]) bad++;
+        (lit[g.pseudo.iteration] ||= []).push(i);
+        steps++;
+      };
+      visit();
+      while (g.pseudo.iteration <= 21) { document.getElementById('pseudo-next').click(); visit(); }
+      const r = retrialAt[0];
+      if (r) { g.pseudo.goTo(r, 0); visit(); for (let k = 0; k < 60 && g.pseudo.iteration === r; k++) { document.getElementById('pseudo-next').click(); visit(); } }
+      return { n, lit, bad, steps, retrialAt, cap: document.getElementById('pseudo-caption').textContent, decrement: text.indexOf('        IF (F_ant − F)/F < δ THEN retry = 1'), start: text.indexOf('    Θ_ini = StartConfiguration()') };
+    });
+    const decAt = Object.entries(ps.lit).filter(([, v]) => v.includes(ps.decrement)).map(([k]) => Number(k)).filter((k) => k <= 21);
+    check(ps.n > 0 && ps.bad === 0 && ps.decrement > 0, `the stepper lit exactly one line of the listing at each of ${ps.steps} steps, its own text (${ps.n} iterations recorded)`);
+    check(JSON.stringify(decAt) === '[10,20]', `the decrement test lit exactly on iterations 10 and 20 of the first 21 (${JSON.stringify(decAt)})`);
+    const startAt = Object.entries(ps.lit).filter(([, v]) => v.includes(ps.start)).map(([k]) => Number(k));
+    const wantStart = [1, ...ps.retrialAt.slice(0, 1)].filter((v, i, a) => a.indexOf(v) === i);
+    check(JSON.stringify(startAt) === JSON.stringify(wantStart), `StartConfiguration lit on iteration 1 and where the recording says a retrial began (${JSON.stringify(startAt)} vs ${JSON.stringify(wantStart)})`);
+    check(/the lit line has just run/.test(ps.cap), `the stepper says what its lit line is ("${ps.cap.slice(0, 80)}…")`);
+    r.pseudocode = { iterations: ps.n, steps: ps.steps, retrialAt: ps.retrialAt.slice(0, 3) };
+
     // ---- "Where can it grasp this?": the map in a worker, painted on the table as it fills ----
     await page.fill('#reach input[name=n]', '16');
     await page.fill('#reach input[name=yaws]', '2');

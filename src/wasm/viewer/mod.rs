@@ -14,6 +14,7 @@ use web_sys::HtmlCanvasElement;
 
 mod heat;
 mod state;
+mod steps;
 
 pub use heat::ReachRequestView;
 pub use state::{
