@@ -44,7 +44,7 @@ export function attachPseudocode($, api) {
     const after = st.k >= endFor;
     demo.seek(after ? st.it : st.it - 1);
     caption.textContent = `Iteration ${st.it} of ${st.n}, trial ${run.trial}: the lit line has just run ` +
-      `(line ${st.k + 1} of the ${st.lines.length} this iteration ran). The robot shows the configuration ` +
+      `(step ${st.k + 1} of the ${st.lines.length} lines this iteration ran). The robot shows the configuration ` +
       `${after ? 'after' : 'before'} iteration ${st.it}.`;
     scrub.value = String(st.it);
     Object.assign(api.pseudo, { iteration: st.it, step: st.k, line: run.line, watch: run.watch, trial: run.trial,
