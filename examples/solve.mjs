@@ -105,3 +105,26 @@ try {
 } catch (e) {
   console.log(`refused: ${e.message}`);
 }
+
+// Where can the robot take this grasp? A reachability map: the grasp (here the preset's
+// fingertips, in a frame at the base's origin) moved over a 3 × 3 grid, two yaws, solved a few
+// cells a step; every found cell checked here by forward kinematics.
+const map = model.reachMap(targets, { x: [-60, 60], y: [-60, 60], z: [0, 0], stepMm: 60, yawSteps: 2 }, new SolveOptions());
+while (!map.finished) map.step(4);
+const [nx, ny, , nyaw] = map.shape();
+const status = map.status(), joints = map.jointsDeg(), xs = map.x(), ys = map.y(), yaws = map.yawDeg();
+let worst = 0;
+for (let i = 0; i < status.length; i++) {
+  if (status[i] !== 1) continue;
+  const [ix, iy, iw] = [Math.floor(i / (ny * nyaw)), Math.floor(i / nyaw) % ny, i % nyaw];
+  const c = Math.cos((yaws[iw] * Math.PI) / 180), s = Math.sin((yaws[iw] * Math.PI) / 180);
+  const tips = model.fingertips(joints.subarray(i * model.dof, (i + 1) * model.dof));
+  for (let k = 0; k < model.fingerCount; k++) {
+    const [x, y, z] = [targets[12 * k], targets[12 * k + 1], targets[12 * k + 2]];
+    const want = [c * x - s * y + xs[ix], s * x + c * y + ys[iy], z];
+    worst = Math.max(worst, Math.hypot(...[0, 1, 2].map((j) => tips[12 * k + j] - want[j])));
+  }
+}
+const counts = map.counts();
+console.log(`map of ${nx} × ${ny} × ${nyaw} cells: ${counts[1]} found, ${counts[2]} proved unreachable, ${counts[0]} not found; worst found fingertip ${worst.toFixed(3)} mm`);
+if (counts[1] === 0 || worst > 1) process.exit(1);

@@ -1,6 +1,6 @@
 // The graspik npm package from TypeScript: this file is type-checked against the package's
 // generated .d.ts by tests/run.sh (`tsc --noEmit`), so the types a web developer sees stay true.
-import init, { Model, SolveOptions, type GraspAnswer, type ObstacleSpec, type SceneSpec, type SolveStatus, type StepView, type UrdfImportOptions } from 'graspik';
+import init, { Model, ReachMapRun, SolveOptions, type GraspAnswer, type MapGrid, type ObstacleSpec, type SceneSpec, type SolveStatus, type StepView, type UrdfImportOptions } from 'graspik';
 
 export async function demo(): Promise<number> {
   await init(); // fetches graspik_bg.wasm next to graspik.js
@@ -47,4 +47,19 @@ export function importRobot(armUrdf: string, handUrdf: string): Model {
   const radii: Float32Array = robot.contactRadiiMm();
   console.log(robot.dof, tips.join(), radii[0]);
   return robot;
+}
+
+/** A reachability map of one grasp over object poses, read as it fills. */
+export function reachability(model: Model, targets: Float32Array): number {
+  const grid: MapGrid = { x: [-60, 60], y: [-60, 60], z: [0, 0], stepMm: 60, yawSteps: 2 };
+  const run: ReachMapRun = model.reachMap(targets, grid, new SolveOptions());
+  while (!run.finished) {
+    const solved: Uint32Array = run.step(4);
+    const status: Uint8Array = run.status();
+    console.log(solved.length, status[solved[0] ?? 0]);
+  }
+  const joints: Float32Array = run.jointsDeg();
+  const shape: Uint32Array = run.shape();
+  console.log(`${shape.join(' × ')} cells, ${joints.length / model.dof} rows of joints`);
+  return run.counts()[1];
 }

@@ -6,7 +6,7 @@ mod support;
 
 use glam::Vec3;
 use graspik::experiment::{random_grasps, smooth_paths};
-use graspik::kinematics::{HandArmSpec, ReachBounds};
+use graspik::kinematics::ReachBounds;
 use graspik::solver::sampling::SplitMix64;
 use graspik::solver::{metric, solve_fast, Ending, FastParams};
 use graspik::{rx90_mai, Grasp, HandArm, Method, Pose, Start};
@@ -90,33 +90,6 @@ graspik_test! {
     }
 }
 
-/// Random models around the preset: lengths scaled, offsets and twists changed, fingers
-/// dropped, so that the property is not tuned to one robot.
-fn models() -> Vec<HandArm> {
-    let base = graspik::kinematics::rx90_mai_spec();
-    let mut out = vec![rx90_mai()];
-    let mut rng = SplitMix64::new(77);
-    for m in 0..3 {
-        let mut spec: HandArmSpec = base.clone();
-        for j in spec.arm.iter_mut() {
-            j.a *= f64::from(rng.range(0.3, 1.8));
-            j.d *= f64::from(rng.range(0.3, 1.8));
-            j.alpha += f64::from(rng.range(-20.0, 20.0));
-        }
-        for f in spec.fingers.iter_mut() {
-            f.wrist.a += f64::from(rng.range(-30.0, 30.0));
-            f.wrist.d += f64::from(rng.range(-30.0, 30.0));
-            for j in f.joints.iter_mut() {
-                j.a *= f64::from(rng.range(0.5, 2.0));
-                j.d *= f64::from(rng.range(0.5, 2.0));
-            }
-        }
-        spec.fingers.truncate(4 - m);
-        out.push(spec.build().unwrap());
-    }
-    out
-}
-
 #[cfg(not(target_arch = "wasm32"))]
 #[test]
 fn the_bounds_never_reject_a_reachable_grasp() {
@@ -124,7 +97,7 @@ fn the_bounds_never_reject_a_reachable_grasp() {
     // so no bound may reject it. 30,000 configurations of each of four models.
     let mut rng = SplitMix64::new(2026);
     let mut checked = 0;
-    for model in models() {
+    for model in support::varied_models(77, false) {
         let bounds = ReachBounds::of(&model);
         let mut closest = f32::INFINITY;
         for _ in 0..30_000 {

@@ -7,38 +7,10 @@ mod support;
 
 use glam::Vec3;
 use graspik::experiment::{unreachable_grasps, Unreachable};
-use graspik::kinematics::{HandArmSpec, PalmVerdict, ReachBounds, Slack};
+use graspik::kinematics::{PalmVerdict, ReachBounds, Slack};
 use graspik::solver::sampling::SplitMix64;
-use graspik::{rx90_mai, HandArm, Method, Start};
+use graspik::{rx90_mai, Method, Start};
 use support::random_configuration;
-
-/// The preset and three models around it (lengths scaled, offsets and twists changed, fingers
-/// dropped), so that the property is not tuned to one robot.
-fn models() -> Vec<HandArm> {
-    let base = graspik::kinematics::rx90_mai_spec();
-    let mut out = vec![rx90_mai()];
-    let mut rng = SplitMix64::new(78);
-    for m in 0..3 {
-        let mut spec: HandArmSpec = base.clone();
-        for j in spec.arm.iter_mut() {
-            j.a *= f64::from(rng.range(0.3, 1.8));
-            j.d *= f64::from(rng.range(0.3, 1.8));
-            j.alpha += f64::from(rng.range(-20.0, 20.0));
-        }
-        for f in spec.fingers.iter_mut() {
-            f.wrist.a += f64::from(rng.range(-30.0, 30.0));
-            f.wrist.d += f64::from(rng.range(-30.0, 30.0));
-            for j in f.joints.iter_mut() {
-                j.a *= f64::from(rng.range(0.5, 2.0));
-                j.d *= f64::from(rng.range(0.5, 2.0));
-                j.alpha += f64::from(rng.range(-15.0, 15.0));
-            }
-        }
-        spec.fingers.truncate(4 - m);
-        out.push(spec.build().unwrap());
-    }
-    out
-}
 
 #[test]
 fn the_rigid_palm_never_rejects_a_reachable_grasp() {
@@ -50,7 +22,7 @@ fn the_rigid_palm_never_rejects_a_reachable_grasp() {
     };
     let mut rng = SplitMix64::new(2027);
     let mut checked = 0;
-    for model in models() {
+    for model in support::varied_models(78, true) {
         let palm = model.palm_bounds();
         let mut undecided = 0;
         for _ in 0..30_000 {
