@@ -4,7 +4,8 @@
 //! Every finger hangs from the hand frame `H = F(A−1)·Rz(θA)` (θA in finger 1's convention),
 //! so whatever the joints, with `H = (R, p)`:
 //!
-//! * the wrist: `|p − o| ≤ W`, `o` the base origin and `W` the arm's reach to F(A−1) (plus
+//! * the wrist: `|p − o| ≤ W`, `o` where the reach bounds measure from (the base origin, or
+//!   the shoulder on the first joint's axis) and `W` the arm's reach to F(A−1) from there (plus
 //!   θA's travel for a prismatic θA);
 //! * finger k: a point of the finger fixed in its fingertip frame (the centre of its contact
 //!   sphere), which the target frame puts at `w_k`, lies at `p + R·y` with `y` in the finger's
@@ -58,9 +59,10 @@ fn rotation(w: DVec3) -> DMat3 {
 }
 
 impl PalmBounds {
-    /// The bounds of `model`, whose arm reaches F(A−1) within `arm_mm` of its base.
+    /// The bounds of `model`, whose arm keeps F(A−1)'s origin within `arm_mm` of `origin`
+    /// ([`super::ReachBounds`]).
     #[must_use]
-    pub fn of(model: &HandArm, arm_mm: f32) -> PalmBounds {
+    pub fn of(model: &HandArm, origin: glam::Vec3, arm_mm: f32) -> PalmBounds {
         let a = model.arm_dof();
         let wrist_kind = model.arm().last().map(|j| j.link.kind);
         let mid = model.mid_configuration();
@@ -91,7 +93,7 @@ impl PalmBounds {
             pivot,
             fingers,
             wrist: f64::from(arm_mm + last_travel),
-            origin: dvec(model.base().pos),
+            origin: dvec(origin),
             fixed: (a == 0).then(|| DPose::of(model.base())),
             tip_rot,
         }

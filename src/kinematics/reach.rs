@@ -25,6 +25,7 @@ use super::finger_hull::{link_reach, travel};
 use super::limits::MAX_LENGTH_MM;
 use super::model::HandArm;
 use super::palm_data::{PalmBounds, PalmVerdict, Slack};
+use super::spec::JointKind;
 use super::pose::Pose;
 use crate::error::{shown, Error, Result};
 
@@ -36,10 +37,7 @@ impl HandArm {
     pub fn out_of_reach(&self, targets: &[Pose], slack: Slack) -> Option<OutOfReach> {
         let bounds = ReachBounds::of(self);
         bounds.check(targets, slack.position_mm).or_else(|| {
-            let palm = self
-                .palm_cache()
-                .get_or_init(|| PalmBounds::of(self, bounds.arm_mm));
-            match palm.certify(targets, slack) {
+            match self.palm_bounds().certify(targets, slack) {
                 PalmVerdict::Unreachable { cells } => Some(OutOfReach::Palm { cells }),
                 PalmVerdict::Possible | PalmVerdict::Undecided => None,
             }
@@ -49,8 +47,10 @@ impl HandArm {
     /// The rigid-palm certificate's view of this model (computed on first use).
     #[must_use]
     pub fn palm_bounds(&self) -> &PalmBounds {
-        self.palm_cache()
-            .get_or_init(|| PalmBounds::of(self, ReachBounds::of(self).arm_mm))
+        self.palm_cache().get_or_init(|| {
+            let b = ReachBounds::of(self);
+            PalmBounds::of(self, b.origin, b.arm_mm)
+        })
     }
 
     /// The model, if every position it can reach lies within the coordinates grasps are
@@ -81,7 +81,8 @@ const SLACK_MM: f32 = 1e-3;
 /// The bounds of one model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReachBounds {
-    /// The origin of frame F0, where distances from the base are measured (mm).
+    /// Where distances from the base are measured (mm): the origin of frame F0, or, when the
+    /// first arm joint is revolute, the point of its axis level with the next frame's origin.
     pub origin: Vec3,
     /// `R_arm` (mm): how far the fingers' common frame can be from the base.
     pub arm_mm: f32,
@@ -127,7 +128,7 @@ impl std::fmt::Display for OutOfReach {
                 bound_mm,
             } => write!(
                 f,
-                "fingertip {} is {distance_mm:.0} mm from the base; the arm and that finger reach at most {bound_mm:.0} mm",
+                "fingertip {} is {distance_mm:.0} mm from the base (its shoulder point); the arm and that finger reach at most {bound_mm:.0} mm",
                 finger + 1
             ),
             OutOfReach::Apart {
@@ -171,14 +172,21 @@ impl ReachBounds {
     #[must_use]
     pub fn of(model: &HandArm) -> ReachBounds {
         let a = model.arm_dof();
-        let arm_mm = model
-            .arm()
-            .iter()
-            .take(a.saturating_sub(1))
-            .map(link_reach)
-            .sum();
+        let links = &model.arm()[..a.saturating_sub(1)];
+        // A first revolute joint keeps the next frame's origin at the height `p.z` on its
+        // axis, `|p.xy|` from it (the RX90's shoulder): distances are measured from there.
+        let (origin, first) = match links.first() {
+            Some(j) if j.link.kind == JointKind::Revolute => {
+                let p = j.link.fixed.pos;
+                let b = model.base();
+                (b.pos + b.rot * Vec3::new(0.0, 0.0, p.z), p.truncate().length())
+            }
+            Some(j) => (model.base().pos, link_reach(j)),
+            None => (model.base().pos, 0.0),
+        };
+        let arm_mm = first + links.iter().skip(1).map(link_reach).sum::<f32>();
         ReachBounds {
-            origin: model.base().pos,
+            origin,
             arm_mm,
             finger_mm: model
                 .fingers()
