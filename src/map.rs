@@ -263,69 +263,49 @@ impl ReachMap<'_> {
             .collect())
     }
 
-    /// One cell, from `warm` or the sequence. Without a scene: one solve. With one: the cell is
-    /// solved kinematically first (without the scene, the grasped object left out); a cell no
-    /// configuration reaches (proved, or not found within the budget) ends there, and one that
-    /// is reached is solved in the scene from that answer: found clear, or "collides".
+    /// One cell: solved (in the scene, when there is one) from `warm` or the sequence; a cell
+    /// not found in the scene is solved again without it to tell "collides" from "not found".
     pub fn cell(&self, grasp: &Grasp, warm: Option<Vec<f32>>) -> Result<Cell> {
         let t0 = (self.clock)();
+        let start = || warm.clone().map_or(Start::Sequence, Start::From);
         let deadline = || {
             self.budget_ms
                 .map(|ms| Deadline::after_ms(ms, self.clock))
                 .transpose()
         };
-        let start = warm.map_or(Start::Sequence, Start::From);
-        let (status, iterations, joints) = if self.collider.is_some() {
+        let sol = self.config.solve_in(
+            self.model,
+            grasp,
+            start(),
+            self.collider.as_ref(),
+            deadline()?.as_ref(),
+        )?;
+        let mut iterations = sol.iterations;
+        let status = if sol.found {
+            CellStatus::Found
+        } else if matches!(sol.ended, Ending::Unreachable(_)) {
+            CellStatus::Unreachable
+        } else if self.collider.is_some() {
             let plain = self.config.solve_within(
                 self.model,
                 &grasp.clone().with_object(None),
-                start,
+                start(),
                 deadline()?.as_ref(),
             )?;
-            if !plain.found {
-                let status = if matches!(plain.ended, Ending::Unreachable(_)) {
-                    CellStatus::Unreachable
-                } else {
-                    CellStatus::NotFound
-                };
-                (status, plain.iterations, None)
-            } else {
-                let sol = self.config.solve_in(
-                    self.model,
-                    grasp,
-                    Start::From(plain.joints.clone()),
-                    self.collider.as_ref(),
-                    deadline()?.as_ref(),
-                )?;
-                let status = if sol.found {
-                    CellStatus::Found
-                } else {
-                    CellStatus::Collides
-                };
-                (
-                    status,
-                    plain.iterations + sol.iterations,
-                    sol.found.then_some(sol.joints),
-                )
-            }
-        } else {
-            let sol = self
-                .config
-                .solve_within(self.model, grasp, start, deadline()?.as_ref())?;
-            let status = if sol.found {
-                CellStatus::Found
-            } else if matches!(sol.ended, Ending::Unreachable(_)) {
-                CellStatus::Unreachable
+            iterations += plain.iterations;
+            if plain.found {
+                CellStatus::Collides
             } else {
                 CellStatus::NotFound
-            };
-            (status, sol.iterations, sol.found.then_some(sol.joints))
+            }
+        } else {
+            CellStatus::NotFound
         };
         Ok(Cell {
             status,
             iterations,
             micros: (((self.clock)() - t0) * 1000.0) as f32,
-            joints,
+            joints: sol.found.then_some(sol.joints),
         })
     }
 
