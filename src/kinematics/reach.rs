@@ -25,8 +25,8 @@ use super::finger_hull::{link_reach, travel};
 use super::limits::MAX_LENGTH_MM;
 use super::model::HandArm;
 use super::palm_data::{PalmBounds, PalmVerdict, Slack};
-use super::spec::JointKind;
 use super::pose::Pose;
+use super::spec::JointKind;
 use crate::error::{shown, Error, Result};
 
 impl HandArm {
@@ -179,7 +179,10 @@ impl ReachBounds {
             Some(j) if j.link.kind == JointKind::Revolute => {
                 let p = j.link.fixed.pos;
                 let b = model.base();
-                (b.pos + b.rot * Vec3::new(0.0, 0.0, p.z), p.truncate().length())
+                (
+                    b.pos + b.rot * Vec3::new(0.0, 0.0, p.z),
+                    p.truncate().length(),
+                )
             }
             Some(j) => (model.base().pos, link_reach(j)),
             None => (model.base().pos, 0.0),
