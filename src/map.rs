@@ -391,27 +391,36 @@ impl Arrays {
     /// Gathers `slabs` (slab `s` = height `s / nyaw`, yaw `s % nyaw`, cells `(ix, iy)`).
     #[must_use]
     pub fn gather(grid: &Grid, dof: usize, slabs: &[Vec<Cell>]) -> Arrays {
-        let n = grid.cells();
-        let mut a = Arrays {
-            status: vec![0; n],
-            iterations: vec![0; n],
-            micros: vec![0.0; n],
-            joints: vec![f32::NAN; n * dof],
-        };
+        let mut a = Arrays::empty(grid.cells(), dof);
         let [_, ny, _, nyaw] = grid.shape();
         for (s, cells) in slabs.iter().enumerate() {
             let (iz, iyaw) = (s / nyaw, s % nyaw);
             for (k, c) in cells.iter().enumerate() {
-                let i = grid.index(k / ny, k % ny, iz, iyaw);
-                a.status[i] = c.status as u8;
-                a.iterations[i] = c.iterations;
-                a.micros[i] = c.micros;
-                if let Some(q) = &c.joints {
-                    a.joints[i * dof..(i + 1) * dof].copy_from_slice(q);
-                }
+                a.put(grid.index(k / ny, k % ny, iz, iyaw), dof, c);
             }
         }
         a
+    }
+
+    /// The arrays of `cells` cells not solved yet: status 0 (not found), NaN joints.
+    #[must_use]
+    pub fn empty(cells: usize, dof: usize) -> Arrays {
+        Arrays {
+            status: vec![0; cells],
+            iterations: vec![0; cells],
+            micros: vec![0.0; cells],
+            joints: vec![f32::NAN; cells * dof],
+        }
+    }
+
+    /// Writes cell `c` at flat index `i`.
+    pub fn put(&mut self, i: usize, dof: usize, c: &Cell) {
+        self.status[i] = c.status as u8;
+        self.iterations[i] = c.iterations;
+        self.micros[i] = c.micros;
+        if let Some(q) = &c.joints {
+            self.joints[i * dof..(i + 1) * dof].copy_from_slice(q);
+        }
     }
 
     /// How many cells have each status, by code.

@@ -6,14 +6,6 @@ use glam::{DMat3, DVec3};
 use super::pose::Pose;
 use super::spec::JointKind;
 
-pub(super) fn dvec(v: glam::Vec3) -> DVec3 {
-    DVec3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
-}
-
-pub(super) fn dmat(m: &glam::Mat3) -> DMat3 {
-    DMat3::from_cols(dvec(m.x_axis), dvec(m.y_axis), dvec(m.z_axis))
-}
-
 /// A rigid transform in `f64`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct DPose {
@@ -24,8 +16,8 @@ pub(super) struct DPose {
 impl DPose {
     pub(super) fn of(p: &Pose) -> DPose {
         DPose {
-            rot: dmat(&p.rot),
-            pos: dvec(p.pos),
+            rot: p.rot.as_dmat3(),
+            pos: p.pos.as_dvec3(),
         }
     }
 
@@ -87,7 +79,7 @@ pub struct PalmBounds {
     pub(super) fingers: Vec<FingerHull>,
     /// `W` (mm).
     pub(super) wrist: f64,
-    /// The base origin `o` (mm).
+    /// `o`: where the reach bounds measure from (mm; [`super::ReachBounds::origin`]).
     pub(super) origin: DVec3,
     /// H when the model has no arm joints (the fingers hang from the base frame).
     pub(super) fixed: Option<DPose>,

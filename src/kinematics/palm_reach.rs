@@ -35,7 +35,7 @@ use glam::{DMat3, DQuat, DVec3};
 
 use super::finger_hull::travel;
 use super::model::HandArm;
-use super::palm_data::{dmat, dvec, DPose, FingerHull, PalmBounds, PalmVerdict, Slack};
+use super::palm_data::{DPose, FingerHull, PalmBounds, PalmVerdict, Slack};
 use super::pose::Pose;
 
 /// Cubes per axis of the first level (half-width π/4).
@@ -77,7 +77,7 @@ impl PalmBounds {
                 Some(kind) => kind.then(f.wrist_offset + f.mount_offset, &f.mount),
             };
             fingers.push(FingerHull::of(f, DPose::of(&root)));
-            tip_rot.push(dmat(&(to_hand.rot * frames.tip(k).rot)));
+            tip_rot.push((to_hand.rot * frames.tip(k).rot).as_dmat3());
         }
         // Rotations are taken about the fingers' mean centre, not H's origin (the wrist): the
         // levers, and so the cubes' margins, are then the hand's size, not the hand's length.
@@ -93,7 +93,7 @@ impl PalmBounds {
             pivot,
             fingers,
             wrist: f64::from(arm_mm + last_travel),
-            origin: dvec(origin),
+            origin: origin.as_dvec3(),
             fixed: (a == 0).then(|| DPose::of(model.base())),
             tip_rot,
         }
@@ -109,8 +109,8 @@ impl PalmBounds {
             .iter()
             .zip(targets)
             .map(|(hull, t)| {
-                let rot = dmat(&t.rot);
-                let w = dvec(t.pos) - self.origin + rot * hull.in_tip;
+                let rot = t.rot.as_dmat3();
+                let w = t.pos.as_dvec3() - self.origin + rot * hull.in_tip;
                 let s = f64::from(slack.position_mm)
                     + f64::from(slack.chord) * hull.in_tip.length()
                     + hull.wobble
@@ -137,7 +137,7 @@ impl PalmBounds {
         // with the finger at mid-range.
         for (k, t) in fingers.iter().enumerate() {
             let r = orthonormal(t.rot * self.tip_rot[k].transpose());
-            test.set(self, &fingers, &r, wrist, 0.0);
+            test.set(self, &fingers, &r, wrist);
             if test.solve() == Outcome::Meet {
                 return PalmVerdict::Possible;
             }
@@ -202,11 +202,12 @@ impl PalmBounds {
         *cells += 1;
         let r = rotation(cube.centre);
         let theta = (3f64.sqrt() * cube.half).min(std::f64::consts::PI);
-        test.set(self, fingers, &r, wrist, 2.0 * libm::sin(0.5 * theta));
+        test.set(self, fingers, &r, wrist);
+        test.grow(2.0 * libm::sin(0.5 * theta));
         if test.solve() == Outcome::Disjoint {
             return Visit::Done;
         }
-        test.set(self, fingers, &r, wrist, 0.0);
+        test.grow(0.0);
         match test.solve() {
             Outcome::Meet => Visit::Possible,
             _ => Visit::Open(test.violation),
@@ -277,34 +278,52 @@ enum Outcome {
 }
 
 /// The constraints on H's position for one rotation: balls `(c, r)` and half-spaces
-/// `n·p ≤ β` (`|n| = 1`), with Frank–Wolfe on their weights.
+/// `n·p ≤ β` (`|n| = 1`), with Frank–Wolfe on their weights. Each keeps its value at the
+/// rotation itself and its lever, so that one rotation serves a cube's grown test and its
+/// centre's exact one.
 #[derive(Default)]
 struct Test {
     balls: Vec<(DVec3, f64)>,
     planes: Vec<(DVec3, f64)>,
+    /// Per ball and per plane: the radius or β at the rotation, and the lever that grows it.
+    ball_base: Vec<(f64, f64)>,
+    plane_base: Vec<(f64, f64, f64)>,
     /// The largest violation at the last minimiser (mm).
     violation: f64,
 }
 
 impl Test {
-    /// The constraints for H's rotation `r`, each finger's grown by `grow`·(its lever) for the
-    /// rotations within a cube.
-    fn set(&mut self, bounds: &PalmBounds, fingers: &[Target], r: &DMat3, wrist: f64, grow: f64) {
+    /// The constraints for H's rotation `r`, not grown (see [`Test::grow`]).
+    fn set(&mut self, bounds: &PalmBounds, fingers: &[Target], r: &DMat3, wrist: f64) {
         self.balls.clear();
         self.planes.clear();
+        self.ball_base.clear();
+        self.plane_base.clear();
         // H's origin, `p − R·pivot` with p the pivot's position, within the arm's reach.
-        self.balls
-            .push((*r * bounds.pivot, wrist + grow * bounds.pivot.length()));
+        self.balls.push((*r * bounds.pivot, 0.0));
+        self.ball_base.push((wrist, bounds.pivot.length()));
         for (hull, t) in bounds.fingers.iter().zip(fingers) {
             let lever = hull.centre.length();
-            self.balls
-                .push((t.w - *r * hull.centre, hull.radius + t.s + grow * lever));
+            self.balls.push((t.w - *r * hull.centre, 0.0));
+            self.ball_base.push((hull.radius + t.s, lever));
             let reach = lever + hull.radius + t.s;
             for (d, h) in &hull.faces {
                 // (R·d)·(w − p) ≤ h: −a·p ≤ h' − a·w.
                 let a = *r * *d;
-                self.planes.push((-a, h + t.s + grow * reach - a.dot(t.w)));
+                self.planes.push((-a, 0.0));
+                self.plane_base.push((h + t.s, reach, a.dot(t.w)));
             }
+        }
+        self.grow(0.0);
+    }
+
+    /// Grows each constraint by `grow`·(its lever): the rotations within a cube of the set one.
+    fn grow(&mut self, grow: f64) {
+        for (b, &(r, lever)) in self.balls.iter_mut().zip(&self.ball_base) {
+            b.1 = r + grow * lever;
+        }
+        for (p, &(h, reach, aw)) in self.planes.iter_mut().zip(&self.plane_base) {
+            p.1 = h + grow * reach - aw;
         }
     }
 

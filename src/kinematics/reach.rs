@@ -24,26 +24,12 @@ use glam::Vec3;
 use super::finger_hull::{link_reach, travel};
 use super::limits::MAX_LENGTH_MM;
 use super::model::HandArm;
-use super::palm_data::{PalmBounds, PalmVerdict, Slack};
+use super::palm_data::{PalmBounds, PalmVerdict};
 use super::pose::Pose;
 use super::spec::JointKind;
 use crate::error::{shown, Error, Result};
 
 impl HandArm {
-    /// Why no configuration reaches `targets` (one frame per finger, base frame) within
-    /// `slack`, if a test proves it: the distance bounds ([`ReachBounds::check`]), then the
-    /// rigid palm ([`PalmBounds::certify`], computed once per model).
-    #[must_use]
-    pub fn out_of_reach(&self, targets: &[Pose], slack: Slack) -> Option<OutOfReach> {
-        let bounds = ReachBounds::of(self);
-        bounds.check(targets, slack.position_mm).or_else(|| {
-            match self.palm_bounds().certify(targets, slack) {
-                PalmVerdict::Unreachable { cells } => Some(OutOfReach::Palm { cells }),
-                PalmVerdict::Possible | PalmVerdict::Undecided => None,
-            }
-        })
-    }
-
     /// The rigid-palm certificate's view of this model (computed on first use).
     #[must_use]
     pub fn palm_bounds(&self) -> &PalmBounds {
@@ -71,6 +57,17 @@ impl HandArm {
                 shown(f64::from(far))
             ),
         ))
+    }
+}
+
+impl PalmVerdict {
+    /// The reason to give when this verdict proves a grasp unreachable.
+    #[must_use]
+    pub fn proof(self) -> Option<OutOfReach> {
+        match self {
+            PalmVerdict::Unreachable { cells } => Some(OutOfReach::Palm { cells }),
+            PalmVerdict::Possible | PalmVerdict::Undecided => None,
+        }
     }
 }
 

@@ -544,9 +544,15 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
             return self.status;
         }
         if self.iterations == self.params.certify_after && self.params.certify_after > 0 {
-            // Not found yet: a grasp the rigid palm proves unreachable ends here.
+            // Not found yet: a grasp the rigid palm proves unreachable ends here (the distance
+            // bounds were tested before the first iteration).
             let slack = self.params.tolerances.slack(self.targets.len());
-            if let Some(why) = self.model.borrow().out_of_reach(&self.targets, slack) {
+            let verdict = self
+                .model
+                .borrow()
+                .palm_bounds()
+                .certify(&self.targets, slack);
+            if let Some(why) = verdict.proof() {
                 self.unreachable = Some(why);
                 self.status = Status::NotFound;
                 return self.status;

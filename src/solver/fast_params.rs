@@ -39,7 +39,7 @@ pub struct FastParams {
     /// than 1% before the solve gives up, `"ended": "stalled"` (0: only I_max ends it).
     pub give_up_after: u32,
     /// Iterations after which a grasp not yet found is tested by the rigid-palm certificate
-    /// ([`HandArm::out_of_reach`]); one it proves unreachable ends at once, `"ended":
+    /// ([`crate::kinematics::PalmBounds::certify`]); one it proves unreachable ends at once, `"ended":
     /// "unreachable"` (0: never). The distance bounds are tested before any iteration.
     pub certify_after: u32,
 }

@@ -20,7 +20,7 @@ use super::bindings::{grasp_from_flat, js, object_of, Model};
 use super::options::{js_clock, SolveOptions};
 use crate::collision::Collider;
 use crate::kinematics::HandArm;
-use crate::map::{Grid, ReachMap, Sweep, Swept};
+use crate::map::{Arrays, Grid, ReachMap, Sweep, Swept};
 use crate::solver::SolverConfig;
 use crate::Grasp;
 
@@ -90,11 +90,7 @@ impl Model {
             collider,
             budget_ms: options.budget_ms(),
             sweep: Sweep::default(),
-            solved: 0,
-            status: vec![0; cells],
-            iterations: vec![0; cells],
-            micros: vec![0.0; cells],
-            joints: vec![f32::NAN; cells * dof],
+            arrays: Arrays::empty(cells, dof),
         })
     }
 }
@@ -110,11 +106,8 @@ pub struct ReachMapRun {
     collider: Option<Arc<Collider>>,
     budget_ms: Option<f64>,
     sweep: Sweep,
-    solved: usize,
-    status: Vec<u8>,
-    iterations: Vec<u32>,
-    micros: Vec<f32>,
-    joints: Vec<f32>,
+    /// The cells so far (radians), as `graspik reach` gathers them.
+    arrays: Arrays,
 }
 
 #[wasm_bindgen]
@@ -141,14 +134,7 @@ impl ReachMapRun {
                 break;
             };
             let i = self.grid.index(at[0], at[1], at[2], at[3]);
-            self.status[i] = cell.status as u8;
-            self.iterations[i] = cell.iterations;
-            self.micros[i] = cell.micros;
-            if let Some(q) = &cell.joints {
-                let deg = self.model.to_units(q);
-                self.joints[i * dof..(i + 1) * dof].copy_from_slice(&deg);
-            }
-            self.solved += 1;
+            self.arrays.put(i, dof, &cell);
             out.push(i as u32);
         }
         Ok(out)
@@ -157,13 +143,14 @@ impl ReachMapRun {
     /// Whether every cell is solved.
     #[wasm_bindgen(getter)]
     pub fn finished(&self) -> bool {
-        self.solved == self.grid.cells()
+        self.solved() as usize == self.grid.cells()
     }
 
     /// Cells solved so far.
     #[wasm_bindgen(getter)]
     pub fn solved(&self) -> u32 {
-        self.solved as u32
+        let [nx, ny, _, _] = self.grid.shape();
+        (self.sweep.slab * nx * ny + self.sweep.done) as u32
     }
 
     /// `[nx, ny, nz, nyaw]`.
@@ -195,23 +182,28 @@ impl ReachMapRun {
     /// Each cell's status: 0 not found (or not solved yet), 1 found, 2 unreachable (proved
     /// before iterating or during the solve), 3 reaches but collides.
     pub fn status(&self) -> Vec<u8> {
-        self.status.clone()
+        self.arrays.status.clone()
     }
 
     /// Iterations per cell.
     pub fn iterations(&self) -> Vec<u32> {
-        self.iterations.clone()
+        self.arrays.iterations.clone()
     }
 
     /// Microseconds per cell.
     pub fn micros(&self) -> Vec<f32> {
-        self.micros.clone()
+        self.arrays.micros.clone()
     }
 
     /// Joints per cell (degrees; mm for a prismatic joint), `dof` a cell, NaN where not found.
     #[wasm_bindgen(js_name = jointsDeg)]
     pub fn joints_deg(&self) -> Vec<f32> {
-        self.joints.clone()
+        let dof = self.model.dof().max(1);
+        self.arrays
+            .joints
+            .chunks(dof)
+            .flat_map(|q| self.model.to_units(q))
+            .collect()
     }
 
     /// One cell's joints (degrees; mm for a prismatic joint), NaN where not found.
@@ -223,16 +215,14 @@ impl ReachMapRun {
         let cells = self.grid.cells();
         let i = whole(&i, "ReachMapRun.cellJointsDeg: i", 0.0, cells as f64 - 1.0)? as usize;
         let dof = self.model.dof();
-        Ok(self.joints[i * dof..(i + 1) * dof].to_vec())
+        Ok(self
+            .model
+            .to_units(&self.arrays.joints[i * dof..(i + 1) * dof]))
     }
 
     /// How many cells have each status so far (`[not found, found, unreachable, collides]`;
     /// cells not solved yet count as not found).
     pub fn counts(&self) -> Vec<u32> {
-        let mut c = vec![0u32; 4];
-        for &s in &self.status {
-            c[usize::from(s)] += 1;
-        }
-        c
+        self.arrays.counts().iter().map(|&c| c as u32).collect()
     }
 }

@@ -146,6 +146,15 @@ impl Summary {
         }
     }
 
+    /// One summary per runner, of its records.
+    fn per_runner(runners: &[Runner], per: &[Vec<Record>]) -> Vec<Summary> {
+        runners
+            .iter()
+            .zip(per)
+            .map(|(r, rec)| Summary::of(r.label(), rec))
+            .collect()
+    }
+
     fn with_wall(mut self, seconds: f64) -> Summary {
         self.wall_seconds = Some(seconds);
         self.grasps_per_second = Some(self.solves as f64 / seconds.max(1e-9));
@@ -500,11 +509,7 @@ fn paths(
         }
     }
     bar.finish_and_clear();
-    let summaries: Vec<Summary> = runners
-        .iter()
-        .zip(&per)
-        .map(|(r, rec)| Summary::of(r.label(), rec))
-        .collect();
+    let summaries = Summary::per_runner(runners, &per);
     crate::outln!(
         "graspik validate --paths: {count} smooth joint-space paths × {steps} configurations \
          (every joint moves at most {}° from start to end, smoothstep{}), seed {}",

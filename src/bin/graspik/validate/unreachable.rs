@@ -79,11 +79,7 @@ pub(super) fn run(
         })
         .collect::<Result<_, String>>()?;
     bar.finish_and_clear();
-    let summaries: Vec<Summary> = runners
-        .iter()
-        .zip(&per)
-        .map(|(r, rec)| Summary::of(r.label(), rec))
-        .collect();
+    let summaries = Summary::per_runner(runners, &per);
     let of_kind = |k: Unreachable| cases.iter().filter(|(c, _)| *c == k).count();
     crate::outln!(
         "graspik validate --unreachable: {} grasps ({} asked of each kind; a moved grasp that \
