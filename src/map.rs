@@ -33,7 +33,8 @@ pub enum CellStatus {
     NotFound = 0,
     /// Found: the fingertips meet ε (and, with a scene, no checked pair penetrates).
     Found = 1,
-    /// Certified unreachable by the reach bounds before any iteration.
+    /// Certified unreachable: by the distance bounds before any iteration, or by the rigid
+    /// palm's certificate during a solve ([`crate::kinematics::PalmBounds`]).
     Unreachable = 2,
     /// A kinematic answer exists, but no collision-free one was found (with a scene).
     Collides = 3,
@@ -266,6 +267,21 @@ impl ReachMap<'_> {
     /// One cell: solved (in the scene, when there is one) from `warm` or the sequence; a cell
     /// not found in the scene is solved again without it to tell "collides" from "not found".
     pub fn cell(&self, grasp: &Grasp, warm: Option<Vec<f32>>) -> Result<Cell> {
+        self.cell_after(grasp, warm, None)
+    }
+
+    /// [`ReachMap::cell`] for a cell that follows `previous` on its serpentine. With a scene,
+    /// a cell after one that nothing reached (not found or unreachable) is solved without the
+    /// scene first, so that where nothing reaches a cell costs one budget, not two; only when
+    /// that solve reaches is it solved in the scene (from the same start). Elsewhere the scene
+    /// solve comes first, started from the last clear answer. Without a scene `previous`
+    /// changes nothing.
+    pub fn cell_after(
+        &self,
+        grasp: &Grasp,
+        warm: Option<Vec<f32>>,
+        previous: Option<CellStatus>,
+    ) -> Result<Cell> {
         let t0 = (self.clock)();
         let start = || warm.clone().map_or(Start::Sequence, Start::From);
         let deadline = || {
@@ -273,39 +289,68 @@ impl ReachMap<'_> {
                 .map(|ms| Deadline::after_ms(ms, self.clock))
                 .transpose()
         };
-        let sol = self.config.solve_in(
-            self.model,
-            grasp,
-            start(),
-            self.collider.as_ref(),
-            deadline()?.as_ref(),
-        )?;
-        let mut iterations = sol.iterations;
-        let status = if sol.found {
-            CellStatus::Found
-        } else if matches!(sol.ended, Ending::Unreachable(_)) {
-            CellStatus::Unreachable
-        } else if self.collider.is_some() {
-            let plain = self.config.solve_within(
+        let in_scene = || {
+            self.config.solve_in(
+                self.model,
+                grasp,
+                start(),
+                self.collider.as_ref(),
+                deadline()?.as_ref(),
+            )
+        };
+        let plain = || {
+            self.config.solve_within(
                 self.model,
                 &grasp.clone().with_object(None),
                 start(),
                 deadline()?.as_ref(),
-            )?;
-            iterations += plain.iterations;
-            if plain.found {
-                CellStatus::Collides
+            )
+        };
+        let missed = |sol: &crate::Solution| {
+            if matches!(sol.ended, Ending::Unreachable(_)) {
+                CellStatus::Unreachable
             } else {
                 CellStatus::NotFound
             }
+        };
+        let nothing_reached = matches!(
+            previous,
+            Some(CellStatus::NotFound | CellStatus::Unreachable)
+        );
+        let (status, iterations, joints) = if self.collider.is_some() && nothing_reached {
+            let kinematic = plain()?;
+            if kinematic.found {
+                let sol = in_scene()?;
+                let iterations = kinematic.iterations + sol.iterations;
+                if sol.found {
+                    (CellStatus::Found, iterations, Some(sol.joints))
+                } else {
+                    (CellStatus::Collides, iterations, None)
+                }
+            } else {
+                (missed(&kinematic), kinematic.iterations, None)
+            }
         } else {
-            CellStatus::NotFound
+            let sol = in_scene()?;
+            if sol.found {
+                (CellStatus::Found, sol.iterations, Some(sol.joints))
+            } else if self.collider.is_none() || matches!(sol.ended, Ending::Unreachable(_)) {
+                (missed(&sol), sol.iterations, None)
+            } else {
+                let kinematic = plain()?;
+                let iterations = sol.iterations + kinematic.iterations;
+                if kinematic.found {
+                    (CellStatus::Collides, iterations, None)
+                } else {
+                    (missed(&kinematic), iterations, None)
+                }
+            }
         };
         Ok(Cell {
             status,
             iterations,
             micros: (((self.clock)() - t0) * 1000.0) as f32,
-            joints: sol.found.then_some(sol.joints),
+            joints,
         })
     }
 
@@ -325,6 +370,8 @@ pub struct Sweep {
     /// Cells of it solved so far.
     pub done: usize,
     warm: Option<Vec<f32>>,
+    /// The status of the slab's last cell solved.
+    previous: Option<CellStatus>,
 }
 
 impl Sweep {
@@ -335,6 +382,7 @@ impl Sweep {
             slab: s,
             done: 0,
             warm: None,
+            previous: None,
         }
     }
 
@@ -348,7 +396,8 @@ impl Sweep {
         let (ix, k) = (self.done / ny, self.done % ny);
         let iy = if ix % 2 == 0 { k } else { ny - 1 - k };
         let grasp = place(map.grasp, &map.grid.pose(ix, iy, iz, iyaw))?;
-        let cell = map.cell(&grasp, self.warm.clone())?;
+        let cell = map.cell_after(&grasp, self.warm.clone(), self.previous)?;
+        self.previous = Some(cell.status);
         if let Some(q) = &cell.joints {
             self.warm = Some(q.clone());
         }

@@ -174,14 +174,14 @@ fn map_cells_agree_with_independent_checks() {
     );
 }
 
-#[test]
-fn a_map_in_a_scene_marks_cells_that_reach_but_collide() {
+/// The grasp at (400, 0, 300) on a 3 × 3 grid of 300 mm, and a post around its first
+/// fingertip's target at the grasp's own cell (1, 1): it reaches there, but only through the
+/// post.
+fn post_scene() -> (graspik::HandArm, Grasp, Grid, Arc<Collider>) {
     let model = rx90_mai();
     let object = Pose::new(Mat3::IDENTITY, Vec3::new(400.0, 0.0, 300.0));
     let (grasp, _) = local_grasp(&object);
     let grid = Grid::new((100.0, 700.0), (-300.0, 300.0), (300.0, 300.0), 300.0, 1).unwrap();
-    // A post around the first fingertip's target at the grasp's own cell (1, 1): it reaches
-    // there, but only through the post.
     let home = place(&grasp, &grid.pose(1, 1, 0, 0)).unwrap();
     let c = home.targets()[0].pos;
     let scene = Scene::from_json(&format!(
@@ -190,6 +190,12 @@ fn a_map_in_a_scene_marks_cells_that_reach_but_collide() {
     ))
     .unwrap();
     let collider = Arc::new(Collider::new(&model, scene, CollisionTolerances::default()).unwrap());
+    (model, grasp, grid, collider)
+}
+
+#[test]
+fn a_map_in_a_scene_marks_cells_that_reach_but_collide() {
+    let (model, grasp, grid, collider) = post_scene();
     let map = ReachMap {
         model: &model,
         grasp: &grasp,
@@ -213,5 +219,64 @@ fn a_map_in_a_scene_marks_cells_that_reach_but_collide() {
             let c = env.clearance(&model.forward(q)).min_mm;
             assert!(c >= -1.0, "cell {i} found but {c} mm deep");
         }
+    }
+}
+
+#[test]
+fn after_a_cell_nothing_reached_the_kinematic_solve_first_classifies_alike() {
+    // A cell after one nothing reached is solved without the scene first (one budget where
+    // nothing reaches): on every cell of the post's grid it gives what the scene-first order
+    // gives, found cells clear of the post; and a grasp the rigid palm proves unreachable is
+    // "unreachable" in either order, in the scene.
+    let (model, grasp, grid, collider) = post_scene();
+    let map = ReachMap {
+        model: &model,
+        grasp: &grasp,
+        grid: &grid,
+        config: Method::Fast.default_config(),
+        collider: Some(collider.clone()),
+        budget_ms: None,
+        clock,
+    };
+    let env = graspik::collision::Environment::new(collider, None);
+    let mut seen = Vec::new();
+    for ix in 0..3 {
+        for iy in 0..3 {
+            let g = place(&grasp, &grid.pose(ix, iy, 0, 0)).unwrap();
+            let first = map.cell(&g, None).unwrap();
+            let after = map
+                .cell_after(&g, None, Some(CellStatus::NotFound))
+                .unwrap();
+            assert_eq!(first.status, after.status, "cell ({ix}, {iy})");
+            if let Some(q) = &after.joints {
+                let c = env.clearance(&model.forward(q)).min_mm;
+                assert!(c >= -1.0, "cell ({ix}, {iy}) found but {c} mm deep");
+                let worst = finger_errors(&model, g.targets(), q, 80.0)
+                    .iter()
+                    .map(|e| e.position_mm)
+                    .fold(0.0, f32::max);
+                assert!(worst < 0.6, "cell ({ix}, {iy}) {worst} mm off");
+            }
+            seen.push(after.status);
+        }
+    }
+    assert!(seen.contains(&CellStatus::Found) && seen.contains(&CellStatus::Collides));
+    let slack = graspik::solver::Tolerances::default().slack(model.finger_count());
+    let bounds = graspik::kinematics::ReachBounds::of(&model);
+    let (_, proved) = graspik::experiment::unreachable_grasps(&model, 3, 60)
+        .into_iter()
+        .find(|(kind, g)| {
+            *kind == graspik::experiment::Unreachable::FingerNudged
+                && bounds.check(g.targets(), slack.position_mm).is_none()
+                && model
+                    .palm_bounds()
+                    .certify(g.targets(), slack)
+                    .proof()
+                    .is_some()
+        })
+        .expect("a nudged grasp the palm proves");
+    for previous in [None, Some(CellStatus::NotFound)] {
+        let cell = map.cell_after(&proved, None, previous).unwrap();
+        assert_eq!(cell.status, CellStatus::Unreachable, "after {previous:?}");
     }
 }

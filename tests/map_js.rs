@@ -141,6 +141,63 @@ fn the_js_map_is_the_librarys_map_and_its_found_cells_reach() {
 }
 
 #[wasm_bindgen_test]
+fn workers_that_split_the_slabs_paint_the_whole_map() {
+    // Slab 0 in one run, slab 1 in another (as the page's workers share a map): each solves
+    // only its own cells, and together they are the whole map, cell for cell.
+    let model = Model::new();
+    let (local, c) = grasp_in_object_frame(&model);
+    let options = SolveOptions::new();
+    let solve = |grid: JsValue| {
+        let mut run = model
+            .reach_map(floats(&local), grid, &options, None)
+            .unwrap();
+        let mut cells = Vec::new();
+        while !run.finished() {
+            cells.extend(run.step(JsValue::from(4)).unwrap());
+        }
+        assert_eq!(run.solved(), run.cells());
+        (cells, run.status(), run.joints_deg())
+    };
+    let part = |first: u32, end: u32| {
+        let g = grid_js(c);
+        js_sys::Reflect::set(
+            &g,
+            &"slabs".into(),
+            &js_sys::JSON::parse(&format!("[{first}, {end}]")).unwrap(),
+        )
+        .unwrap();
+        g
+    };
+    let (all, status, joints) = solve(grid_js(c));
+    let (a, sa, ja) = solve(part(0, 1));
+    let (b, sb, jb) = solve(part(1, 2));
+    assert_eq!((a.len(), b.len(), all.len()), (9, 9, 18));
+    // Slab s holds the cells with iyaw = s (flat index i = (ix·3 + iy)·2 + iyaw).
+    assert!(a.iter().all(|i| i % 2 == 0) && b.iter().all(|i| i % 2 == 1));
+    let dof = model.dof();
+    for i in 0..18 {
+        let (s, j) = if i % 2 == 0 { (&sa, &ja) } else { (&sb, &jb) };
+        assert_eq!(s[i], status[i], "cell {i}");
+        let q = |v: &Vec<f32>| {
+            v[i * dof..(i + 1) * dof]
+                .iter()
+                .map(|x| x.to_bits())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(q(j), q(&joints), "cell {i}");
+    }
+    for (first, end) in [(1, 1), (0, 3), (2, 2)] {
+        let e = message(
+            model
+                .reach_map(floats(&local), part(first, end), &options, None)
+                .err()
+                .unwrap(),
+        );
+        assert!(e.contains("grid.slabs"), "{e}");
+    }
+}
+
+#[wasm_bindgen_test]
 fn bad_maps_are_errors_naming_what_is_wrong() {
     let model = Model::new();
     let (local, c) = grasp_in_object_frame(&model);

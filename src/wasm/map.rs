@@ -42,6 +42,12 @@ pub struct MapGrid {
     #[tsify(optional)]
     #[serde(default)]
     pub yaw_steps: Option<u32>,
+    /// Solve only slabs `[first, end)` (slab `s` is height `s / yawSteps`, yaw
+    /// `s % yawSteps`), so that several workers can share one map, each its own slabs (default
+    /// every slab). The other cells stay unsolved (status 0).
+    #[tsify(optional)]
+    #[serde(default)]
+    pub slabs: Option<[u32; 2]>,
 }
 
 #[wasm_bindgen]
@@ -65,7 +71,7 @@ impl Model {
         let grasp = grasp_from_flat(&self.inner, &targets).map_err(js)?;
         known_keys(
             &grid,
-            &["x", "y", "z", "stepMm", "yawSteps"],
+            &["x", "y", "z", "stepMm", "yawSteps", "slabs"],
             "Model.reachMap: grid",
         )?;
         let g: MapGrid = serde_wasm_bindgen::from_value(grid)
@@ -78,6 +84,20 @@ impl Model {
             g.yaw_steps.unwrap_or(1),
         )
         .map_err(|e| js(e.within("Model.reachMap: grid")))?;
+        let all = grid.slabs();
+        let (first, end) = match g.slabs {
+            None => (0, all),
+            Some([first, end]) if first < end && end as usize <= all => {
+                (first as usize, end as usize)
+            }
+            Some([first, end]) => {
+                return Err(JsError::new(&format!(
+                    "Model.reachMap: grid.slabs: [{first}, {end}] is not a range of the grid's \
+                     {all} slabs (first < end <= {all})"
+                ))
+                .into())
+            }
+        };
         let object = object_of(object)?;
         let collider = self.collider(options, object.is_some()).map_err(js)?;
         let cells = grid.cells();
@@ -89,7 +109,9 @@ impl Model {
             config: options.config(),
             collider,
             budget_ms: options.budget_ms(),
-            sweep: Sweep::default(),
+            sweep: Sweep::slab(first),
+            first,
+            end,
             arrays: Arrays::empty(cells, dof),
         })
     }
@@ -106,6 +128,9 @@ pub struct ReachMapRun {
     collider: Option<Arc<Collider>>,
     budget_ms: Option<f64>,
     sweep: Sweep,
+    /// The slabs it solves: `[first, end)`.
+    first: usize,
+    end: usize,
     /// The cells so far (radians), as `graspik reach` gathers them.
     arrays: Arrays,
 }
@@ -129,7 +154,7 @@ impl ReachMapRun {
         };
         let dof = self.model.dof();
         let mut out = Vec::new();
-        while out.len() < n {
+        while out.len() < n && self.sweep.slab < self.end {
             let Some(Swept { at, cell }) = self.sweep.next_cell(&map).map_err(js)? else {
                 break;
             };
@@ -140,17 +165,25 @@ impl ReachMapRun {
         Ok(out)
     }
 
-    /// Whether every cell is solved.
+    /// Whether every cell of its slabs is solved.
     #[wasm_bindgen(getter)]
     pub fn finished(&self) -> bool {
-        self.solved() as usize == self.grid.cells()
+        self.sweep.slab >= self.end
     }
 
-    /// Cells solved so far.
+    /// Cells solved so far (of its slabs).
     #[wasm_bindgen(getter)]
     pub fn solved(&self) -> u32 {
         let [nx, ny, _, _] = self.grid.shape();
-        (self.sweep.slab * nx * ny + self.sweep.done) as u32
+        let slab = self.sweep.slab.min(self.end);
+        ((slab - self.first) * nx * ny + self.sweep.done) as u32
+    }
+
+    /// The cells it solves: its slabs' cells.
+    #[wasm_bindgen(getter)]
+    pub fn cells(&self) -> u32 {
+        let [nx, ny, _, _] = self.grid.shape();
+        ((self.end - self.first) * nx * ny) as u32
     }
 
     /// `[nx, ny, nz, nyaw]`.
