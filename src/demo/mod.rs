@@ -16,6 +16,7 @@ pub mod geometry;
 mod gestures;
 pub mod heat;
 pub mod meshes;
+pub mod outline;
 mod playback;
 pub mod pseudocode;
 pub mod recording;

@@ -67,7 +67,14 @@ impl Demo {
                 }
                 out
             }
-            RunSolver::Other(s) => (s.iterations(), s.retrials() > retrials, s.objective()),
+            RunSolver::Other(s) => {
+                if let Some(r) = s.fast_step() {
+                    if self.run.recording.fast_steps.len() < super::RECORD_CAP {
+                        self.run.recording.fast_steps.push(r.clone());
+                    }
+                }
+                (s.iterations(), s.retrials() > retrials, s.objective())
+            }
         };
         if retrial {
             self.run.recording.retrials.push(iteration);

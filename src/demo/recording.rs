@@ -48,6 +48,9 @@ pub struct Recording {
     pub reports: Vec<crate::solver::StepReport>,
     /// Whether the run began from a given configuration rather than `StartConfiguration()`.
     pub started_warm: bool,
+    /// The fast solver's report of each of its first [`RECORD_CAP`] steps (not strided): what
+    /// the stepper shows of its outline.
+    pub fast_steps: Vec<crate::solver::FastStep>,
 }
 
 impl Recording {

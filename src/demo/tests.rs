@@ -431,3 +431,131 @@ fn the_pseudocode_lines_follow_the_algorithm_on_a_recorded_solve() {
     }
     assert_eq!(retrials_seen, sol.retrials);
 }
+
+#[test]
+fn the_fast_outline_follows_the_fast_solvers_run() {
+    use outline::{fast_line, FAST_LINES};
+    let mut d = Demo::preset(&clock);
+    d.budget_ms = f64::INFINITY;
+    d.method = Method::Fast;
+    // A grasp point moved far along its face: a solve of several trials.
+    let p = d.scene.points[0];
+    d.set_point(
+        0,
+        GraspPoint {
+            uv: p.uv + Vec2::new(60.0, 0.0),
+            ..p
+        },
+        0.0,
+    )
+    .unwrap();
+    d.solve(RunKind::Scratch, 0.0).unwrap();
+    d.tick(16.0, &clock);
+    let sol = d.run().solution.clone().expect("finished");
+    assert_eq!(d.pseudocode_text(), &FAST_LINES[..]);
+    let n = d.pseudocode_iterations();
+    assert_eq!(n as u32, sol.iterations, "one recorded step per iteration");
+    let rec = &d.run().recording;
+    let (mut newest, mut trials) = (0u32, 0u32);
+    for i in 1..=n {
+        let lines = d.pseudocode_lines(i).unwrap();
+        let lit = |l: u8| lines.iter().filter(|r| r.line == l).count();
+        assert!(lines
+            .iter()
+            .all(|r| (r.line as usize) < FAST_LINES.len() && r.iteration == i as u32));
+        assert_eq!(lit(fast_line::INCREMENT), 1, "step {i}: i = i + 1 once");
+        assert_eq!(lit(fast_line::REPEAT), 1);
+        // A new trial's line exactly where the solver's retrial count rose (and at the start).
+        let begun: Vec<u32> = lines
+            .iter()
+            .filter(|r| r.line == fast_line::TRIAL)
+            .map(|r| r.watch[0].1.parse().unwrap())
+            .filter(|&t| t > newest)
+            .collect();
+        if let Some(&t) = begun.last() {
+            newest = t;
+            trials += 1;
+        }
+        let retrial_here = rec.retrials.contains(&(i as u32));
+        assert_eq!(
+            !begun.is_empty(),
+            i == 1 || retrial_here,
+            "step {i}: a new trial shown exactly when one began"
+        );
+        // What the step shows of its LM iteration agrees with the values it shows.
+        let keep = lines.iter().find(|r| r.line == fast_line::KEEP).unwrap();
+        let value = |k: &str| -> f32 {
+            keep.watch
+                .iter()
+                .find(|(n, _)| n == k)
+                .unwrap()
+                .1
+                .parse()
+                .unwrap()
+        };
+        let kept = keep.watch[1].1 == "yes";
+        if kept {
+            assert!(value("F_s now") <= value("F_s before"), "step {i}");
+        } else {
+            assert_eq!(value("F_s now"), value("F_s before"), "step {i}");
+        }
+        let last = i == n;
+        let returned = lines
+            .iter()
+            .any(|r| r.line == fast_line::RETURN && r.watch.iter().any(|(_, v)| v == "true"));
+        assert_eq!(returned, last && sol.found, "step {i}");
+        assert_eq!(lit(fast_line::NOT_FOUND), usize::from(last && !sol.found));
+    }
+    assert_eq!(trials, sol.retrials + 1, "every trial shown once");
+    assert!(sol.retrials >= 1, "a run with a retrial");
+    assert!(sol.found);
+}
+
+#[test]
+fn the_fast_outline_shows_the_rigid_palm_ending_a_run() {
+    // A grasp the rigid palm proves unreachable: the palm's test is said to run exactly once,
+    // at the step after C iterations, and to end the run there.
+    use crate::experiment::{unreachable_grasps, Unreachable};
+    use crate::solver::{FastParams, FastSolver, IkSolver};
+    use outline::{fast_iteration_lines, fast_line};
+    let model = crate::rx90_mai();
+    let params = FastParams::default();
+    let slack = params.tolerances.slack(model.finger_count());
+    let bounds = crate::kinematics::ReachBounds::of(&model);
+    let (_, grasp) = unreachable_grasps(&model, 3, 60)
+        .into_iter()
+        .find(|(k, g)| {
+            *k == Unreachable::FingerNudged
+                && bounds.check(g.targets(), slack.position_mm).is_none()
+                && model
+                    .palm_bounds()
+                    .certify(g.targets(), slack)
+                    .proof()
+                    .is_some()
+        })
+        .unwrap();
+    let mut s = FastSolver::new(&model, &grasp, params, crate::Start::Sequence).unwrap();
+    let mut steps = Vec::new();
+    while s.status() == crate::Status::Running {
+        s.step();
+        steps.push(s.last_step().clone());
+    }
+    assert_eq!(s.iterations(), params.certify_after);
+    assert_eq!(steps.len() as u32, params.certify_after + 1);
+    for (k, step) in steps.iter().enumerate() {
+        let lines = fast_iteration_lines(step, &params, k == 0, 0);
+        let ran: Vec<_> = lines
+            .iter()
+            .filter(|r| r.line == fast_line::PALM)
+            .map(|r| r.watch[2].1.clone())
+            .collect();
+        assert_eq!(ran.len(), 1);
+        let last = k + 1 == steps.len();
+        assert_eq!(ran[0].starts_with("yes"), last, "step {}", k + 1);
+        if last {
+            let proves = &lines.last().unwrap().watch[3].1;
+            assert!(proves.starts_with("yes"), "{proves}");
+        }
+    }
+    assert!(!s.solution().found);
+}

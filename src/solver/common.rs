@@ -379,6 +379,11 @@ pub trait IkSolver {
     /// The answer so far: the current configuration when found, otherwise the best one seen,
     /// judged by a fresh forward kinematics.
     fn solution(&self) -> Solution;
+    /// What the last step did, for the fast solver ([`super::FastSolver::last_step`]); `None`
+    /// for the other methods.
+    fn fast_step(&self) -> Option<&super::FastStep> {
+        None
+    }
     /// Steps until found or out of iterations, and answers.
     fn run(&mut self) -> Solution {
         while self.status() == Status::Running {

@@ -23,7 +23,10 @@ use std::borrow::Borrow;
 
 use super::arrowhead::{dot, solve_step, Workspace};
 use super::common::{Ending, IkSolver, Solution, Start, Status};
-use super::fast_params::{race_start, GAIN};
+use super::fast_outline::{FastEvent, FastStep};
+
+mod race;
+use super::fast_params::GAIN;
 pub use super::fast_params::{FastParams, FAST_MAX_ITERATIONS, GIVE_UP_AFTER, KINEMATIC_FIRST};
 use super::lsq::{errors, ROWS};
 use super::palm::grasp_starts;
@@ -97,6 +100,8 @@ pub struct FastSolver<M: Borrow<HandArm>> {
     gain_ref: f32,
     stale: u32,
     gave_up: bool,
+    /// What the last step did ([`FastSolver::last_step`]).
+    outline: FastStep,
 }
 
 impl<M: Borrow<HandArm>> FastSolver<M> {
@@ -172,6 +177,7 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             gain_ref: f32::INFINITY,
             stale: 0,
             gave_up: false,
+            outline: FastStep::default(),
         };
         if params.kinematic_first > 0 {
             s.pending = env;
@@ -204,98 +210,10 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         Ok(s)
     }
 
-    /// The collision-aware race after the kinematic one: the race begins again (the start
-    /// sequence from its first point), led by `lead` (the kinematic answer that collides) and
-    /// then the grasp's starts; the iterations run on.
-    fn restart_in_scene(&mut self, lead: Option<Vec<f32>>) {
-        self.status = Status::Running;
-        self.best_f = f32::INFINITY;
-        self.next_start = 1;
-        self.members.clear();
-        self.carried = false;
-        self.leading = false;
-        let first = match lead {
-            Some(q) => {
-                self.deferred = self.params.grasp_starts;
-                vec![q]
-            }
-            None if self.params.grasp_starts => {
-                self.deferred = false;
-                self.grasp_starts()
-            }
-            None => Vec::new(),
-        };
-        if first.is_empty() || self.params.lead == 0 {
-            self.new_batch(first);
-        } else {
-            self.start_lead(first);
-        }
-    }
-
-    /// Starts a batch: `first` (if any), then points of the start sequence up to the batch
-    /// size. The pool's slots are reused: no allocation after the first batch but the starts'.
-    fn new_batch(&mut self, first: Vec<Vec<f32>>) {
-        if self.env.is_some() && self.params.give_up_after > 0 {
-            // In a scene: a grasp whose retrials keep ending in the same compromise (most
-            // often a pair pinned at the margin) is given up.
-            if self.best_f < self.gain_ref * (1.0 - GAIN) {
-                self.gain_ref = self.best_f;
-                self.stale = 0;
-            } else {
-                self.stale += 1;
-                if self.stale >= self.params.give_up_after {
-                    self.gave_up = true;
-                    self.status = Status::NotFound;
-                    return;
-                }
-            }
-        }
-        let size = (self.params.batch as usize).max(first.len());
-        self.members.clear();
-        // The lead's survivor, if any, is in slot 0 and races with the new starts.
-        let from = usize::from(self.carried);
-        if self.carried {
-            self.members.push(0);
-        }
-        self.load_starts(from, &first, size);
-        self.carried = false;
-        self.begin(false, self.params.first_round);
-    }
-
-    /// The lead: the warm start and the starts fitted to the grasp run alone first, each for
-    /// [`FastParams::lead`] iterations; the best of them then joins the race.
-    fn start_lead(&mut self, first: Vec<Vec<f32>>) {
-        self.members.clear();
-        self.load_starts(0, &first, first.len());
-        self.begin(true, self.params.lead);
-    }
-
-    /// Loads pool slots `from..size`: the `given` starts first, then points of the race's
-    /// sequence; the live ones join the members.
-    fn load_starts(&mut self, from: usize, given: &[Vec<f32>], size: usize) {
-        for slot in from..size {
-            match given.get(slot - from) {
-                Some(q) => self.load(slot, q),
-                None => {
-                    self.next_start += 1;
-                    let q = race_start(self.model.borrow(), self.next_start - 1);
-                    self.load(slot, &q);
-                }
-            }
-            if !self.candidates[slot].stalled {
-                self.members.push(slot);
-            }
-            self.keep_best(slot);
-        }
-    }
-
-    /// A new trial (lead or race) begins, its members getting `round` iterations each.
-    fn begin(&mut self, leading: bool, round: u32) {
-        self.batches += 1;
-        self.leading = leading;
-        self.round = round;
-        self.cursor = 0;
-        self.used = 0;
+    /// What the last step did, in order (the first step's also holds the first trial).
+    #[must_use]
+    pub fn last_step(&self) -> &FastStep {
+        &self.outline
     }
 
     /// The starts fitted to the grasp ([`grasp_starts`]).
@@ -496,45 +414,6 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             false
         }
     }
-
-    /// Ends a round: the better half of the members (by F, ties by order) goes on with twice
-    /// the iterations; one left runs to the end.
-    fn end_round(&mut self) {
-        let cands = &self.candidates;
-        self.members.retain(|&i| !cands[i].stalled);
-        self.members
-            .sort_by(|&x, &y| cands[x].score.total_cmp(&cands[y].score).then(x.cmp(&y)));
-        if self.leading && self.deferred {
-            // The warm start's lead is over: the grasp's starts lead next, in the same trial.
-            self.deferred = false;
-            let starts = self.grasp_starts();
-            if !starts.is_empty() {
-                self.batches -= 1;
-                self.start_lead(starts);
-                return;
-            }
-        }
-        if self.leading {
-            // The lead is over: its best start, moved to slot 0, races with a new batch.
-            self.leading = false;
-            if let Some(&best) = self.members.first() {
-                self.candidates.swap(0, best);
-                self.carried = true;
-            }
-            self.batches -= 1; // the lead and its race are one trial
-            self.new_batch(Vec::new());
-            return;
-        }
-        let keep = self.members.len().div_ceil(2);
-        self.members.truncate(keep);
-        self.round = if self.members.len() <= 1 {
-            0
-        } else {
-            self.round.saturating_mul(2)
-        };
-        self.cursor = 0;
-        self.used = 0;
-    }
 }
 
 impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
@@ -542,6 +421,9 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
     fn step(&mut self) -> Status {
         if self.status != Status::Running {
             return self.status;
+        }
+        if self.iterations > 0 {
+            self.outline.events.clear();
         }
         if self.iterations == self.params.certify_after && self.params.certify_after > 0 {
             // Not found yet: a grasp the rigid palm proves unreachable ends here (the distance
@@ -552,9 +434,14 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
                 .borrow()
                 .palm_bounds()
                 .certify(&self.targets, slack);
-            if let Some(why) = verdict.proof() {
+            let proved = verdict.proof();
+            self.outline.events.push(FastEvent::Certificate {
+                proved: proved.is_some(),
+            });
+            if let Some(why) = proved {
                 self.unreachable = Some(why);
                 self.status = Status::NotFound;
+                self.outline.iteration = self.iterations;
                 return self.status;
             }
         }
@@ -565,8 +452,21 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
             }
         }
         let i = self.members[self.cursor];
-        self.lm_step(i);
+        let (before, lambda) = (self.candidates[i].score, self.candidates[i].lambda);
+        let accepted = self.lm_step(i);
         self.iterations += 1;
+        self.outline.iteration = self.iterations;
+        self.outline.events.push(FastEvent::Lm {
+            slot: i,
+            racing: self.members.len(),
+            used: self.used,
+            round: self.round,
+            lambda,
+            lambda_after: self.candidates[i].lambda,
+            accepted,
+            before,
+            after: self.candidates[i].score,
+        });
         let delta = self.params.tolerances.delta;
         let lambda_max = self.params.lambda_max;
         {
@@ -576,12 +476,16 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
                 c.stalled = true;
             }
             if c.age % 10 == 0 {
-                if let Some(fa) = c.f_ant {
-                    if (fa - c.score) / c.score < delta {
-                        c.stalled = true;
-                    }
+                let relative = c.f_ant.map(|fa| (fa - c.score) / c.score);
+                let stalls = relative.is_some_and(|r| r < delta);
+                if stalls {
+                    c.stalled = true;
                 }
                 c.f_ant = Some(c.score);
+                self.outline.events.push(FastEvent::Decrement {
+                    relative,
+                    stalled: stalls,
+                });
             }
         }
         // F < ε makes it the best seen (nothing before was below ε) and the answer.
@@ -596,6 +500,7 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
                 let free = clear >= env.tolerances().required_mm();
                 self.env = Some(env);
                 if free {
+                    self.outline.events.push(FastEvent::Found);
                     return self.status;
                 }
                 let q = self.best_q.clone();
@@ -611,9 +516,11 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
             }
         }
         if self.status == Status::Found {
+            self.outline.events.push(FastEvent::Found);
             return self.status;
         }
         if self.iterations >= self.params.tolerances.max_iterations {
+            self.outline.events.push(FastEvent::Exhausted);
             self.status = Status::NotFound;
             return self.status;
         }
@@ -625,6 +532,7 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
                 self.members.clear(); // the last one left stalled: a new batch next step
             }
         } else if stalled || self.used >= self.round {
+            self.outline.events.push(FastEvent::NextStart);
             self.cursor += 1;
             self.used = 0;
             if self.cursor >= self.members.len() {
@@ -636,6 +544,10 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
 
     fn status(&self) -> Status {
         self.status
+    }
+
+    fn fast_step(&self) -> Option<&FastStep> {
+        Some(&self.outline)
     }
 
     fn iterations(&self) -> u32 {

@@ -10,6 +10,7 @@ mod arrowhead;
 mod common;
 pub mod dls;
 pub mod fast;
+mod fast_outline;
 mod fast_params;
 mod lsq;
 pub mod metric;
@@ -31,6 +32,7 @@ pub use common::{
 };
 pub use dls::{solve_dls, DlsParams, DlsSolver};
 pub use fast::{solve_fast, FastParams, FastSolver};
+pub use fast_outline::{FastEvent, FastStep};
 pub use objective::{Curve, Fingertip, Harmonic, LimitMode};
 pub use palm::grasp_starts;
 pub(crate) use palm::solve_arm;

@@ -524,6 +524,31 @@ async function runBackend(browserName, url) {
     check(JSON.stringify(startAt) === JSON.stringify(wantStart), `StartConfiguration lit on iteration 1 and where the recording says a retrial began (${JSON.stringify(startAt)} vs ${JSON.stringify(wantStart)})`);
     check(/the lit line has just run/.test(ps.cap), `the stepper says what its lit line is ("${ps.cap.slice(0, 80)}…")`);
     r.pseudocode = { iterations: ps.n, steps: ps.steps, retrialAt: ps.retrialAt.slice(0, 3) };
+    // The fast solver's run: the stepper shows its own outline, lit from its step reports.
+    await page.evaluate(() => { const d = window.graspik.demo; d.setMethod('fast', false); d.solveFromScratch(); });
+    await waitFor(page, () => { const s = window.graspik.state(); return s.status !== 'running' && s.atEnd && window.graspik.pseudo.kind === 'fast'; }, null, 60000, 'the fast solve for the stepper');
+    const fo = await page.evaluate(() => {
+      const g = window.graspik;
+      const text = g.demo.pseudocodeText();
+      const n = g.demo.pseudocodeIterations();
+      const dom = [...document.querySelectorAll('#pseudo-lines li')].map((li) => li.textContent);
+      const inc = text.indexOf('    i = i + 1'), ret = text.indexOf('    IF F_s < ε (and clear of the scene) THEN RETURN θ_s');
+      const perIt = {};
+      g.pseudo.goTo(1, 0);
+      let steps = 0;
+      const visit = () => { steps++; const on = [...document.querySelectorAll('#pseudo-lines li.lit')]; const i = [...document.querySelectorAll('#pseudo-lines li')].indexOf(on[0]); (perIt[g.pseudo.iteration] ||= []).push(on.length === 1 ? i : -1); };
+      visit();
+      for (let k = 0; k < 5000 && !(g.pseudo.iteration === n && g.pseudo.step === g.demo.pseudocodeLines(n).length - 1); k++) { document.getElementById('pseudo-next').click(); visit(); }
+      const last = (g.demo.pseudocodeLines(n) || []).at(-1);
+      return { n, text0: text[0], dom0: dom[0], domN: dom.length, textN: text.length, inc, ret, perIt, steps, found: g.state().status === 'found', lastWatch: last && last.watch, cap: document.getElementById('pseudo-caption').textContent };
+    });
+    const incOnce = Object.entries(fo.perIt).every(([, v]) => v.filter((x) => x === fo.inc).length === 1 && !v.includes(-1));
+    check(fo.text0.startsWith('FastSolve') && fo.dom0 === fo.text0 && fo.domN === fo.textN && fo.n > 0 && incOnce && Object.keys(fo.perIt).length === fo.n,
+      `after a fast solve the stepper lists the fast solver's outline and lights i = i + 1 exactly once in each of its ${fo.n} iterations (${fo.steps} lines stepped)`);
+    check(fo.found && (fo.perIt[fo.n] || []).includes(fo.ret) && /The fast solver/.test(fo.cap),
+      `its last iteration lights the RETURN (${JSON.stringify(fo.lastWatch)}), and the caption names the fast solver ("${fo.cap.slice(0, 60)}…")`);
+    await page.evaluate(() => { const d = window.graspik.demo; d.setMethod('paper', false); d.solveFromScratch(); });
+    await waitFor(page, () => { const s = window.graspik.state(); return s.status !== 'running' && s.atEnd && window.graspik.pseudo.kind === 'paper'; }, null, 120000, 'the paper solve again');
 
     // ---- "Where can it grasp this?": the map in a worker, painted on the table as it fills ----
     await page.fill('#reach input[name=n]', '16');

@@ -5,17 +5,34 @@
 use wasm_bindgen::prelude::*;
 
 use super::WebDemo;
-use crate::demo::pseudocode::LINES;
 
 #[wasm_bindgen(js_class = Demo)]
 impl WebDemo {
-    /// The algorithm's lines, as the stepper shows them.
+    /// The listing the stepper shows for the current run: the paper's algorithm, or the fast
+    /// solver's outline when the fast solver ran.
     #[wasm_bindgen(js_name = pseudocodeText)]
     pub fn pseudocode_text(&self) -> Vec<String> {
-        LINES.iter().map(|l| (*l).to_string()).collect()
+        self.demo
+            .pseudocode_text()
+            .iter()
+            .map(|l| (*l).to_string())
+            .collect()
     }
 
-    /// Iterations of the current run whose lines can be shown (0 unless the paper's method ran).
+    /// Which listing the stepper shows: `"paper"`, `"fast"` (the fast solver's outline) or
+    /// `"none"` (DLS ran: no listing).
+    #[wasm_bindgen(js_name = pseudocodeKind)]
+    pub fn pseudocode_kind(&self) -> String {
+        if self.demo.pseudocode_iterations() == 0 {
+            "none".into()
+        } else if self.demo.pseudocode_is_fast() {
+            "fast".into()
+        } else {
+            "paper".into()
+        }
+    }
+
+    /// Iterations of the current run whose lines can be shown (0 for DLS's run).
     #[wasm_bindgen(js_name = pseudocodeIterations)]
     pub fn pseudocode_iterations(&self) -> u32 {
         self.demo.pseudocode_iterations() as u32
@@ -35,7 +52,7 @@ impl WebDemo {
 
 #[wasm_bindgen(typescript_custom_section)]
 const PSEUDOCODE_TS: &'static str = r#"
-/** One line of the paper's algorithm that has just run, with the values it used. */
+/** One line of the listing (the paper's algorithm or the fast solver's outline) that has just run, with the values it used. */
 export interface PseudocodeLine {
   /** Index into `Demo.pseudocodeText()`. */
   line: number;
