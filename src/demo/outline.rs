@@ -11,22 +11,22 @@ use crate::solver::{FastEvent, FastParams, FastStep};
 /// The fast solver's outline, line by line.
 pub const FAST_LINES: [&str; 17] = [
     "FastSolve(F*₁, …, F*_K)",
-    "  IF a distance bound fails THEN RETURN unreachable",
+    "  IF a bound fails RETURN unreachable",
     "  i = 0",
     "  REPEAT",
-    "    IF i = C AND the rigid palm admits no pose THEN RETURN unreachable",
-    "    IF no start is racing THEN a new trial: its starts, round = R₀",
-    "    s = the racing start whose turn it is",
-    "    Δθ = (JᵀJ + λI)⁻¹ Jᵀe  (limits held)",
-    "    IF |e(θ_s + Δθ)| < |e(θ_s)| THEN θ_s = θ_s + Δθ, λ = λ/3 ELSE λ = 4λ",
+    "    IF i = C AND no palm pose: unreachable",
+    "    IF none racing: new trial, round = R₀",
+    "    s = the start whose turn it is",
+    "    Δθ = (JᵀJ + λI)⁻¹ Jᵀe",
+    "    keep Δθ IF it lowers |e|: λ/3, else 4λ",
     "    i = i + 1",
-    "    IF 10 more iterations of s THEN IF (F_ant − F)/F < δ THEN s stalls; F_ant = F",
-    "    IF F_s < ε (and clear of the scene) THEN RETURN θ_s",
-    "    IF s has had its round OR stalls THEN the next start's turn",
-    "    IF every start has had its round THEN keep the better half, round = 2·round",
+    "    10th of s: (F_ant−F)/F < δ ⇒ s stalls",
+    "    IF F_s < ε (clear) THEN RETURN θ_s",
+    "    IF its round is done: next start",
+    "    IF all had their round: keep best half",
     "  UNTIL i ≥ I_max",
     "  RETURN solution not found",
-    "  (in a scene) the kinematic answer collides: the race begins again in the scene",
+    "  (scene) collides: race again in the scene",
 ];
 
 /// Indices into [`FAST_LINES`], each named after its line.

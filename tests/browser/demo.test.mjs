@@ -532,7 +532,7 @@ async function runBackend(browserName, url) {
       const text = g.demo.pseudocodeText();
       const n = g.demo.pseudocodeIterations();
       const dom = [...document.querySelectorAll('#pseudo-lines li')].map((li) => li.textContent);
-      const inc = text.indexOf('    i = i + 1'), ret = text.indexOf('    IF F_s < ε (and clear of the scene) THEN RETURN θ_s');
+      const inc = text.indexOf('    i = i + 1'), ret = text.indexOf('    IF F_s < ε (clear) THEN RETURN θ_s');
       const perIt = {};
       g.pseudo.goTo(1, 0);
       let steps = 0;
