@@ -53,6 +53,56 @@ fn reach_writes_a_map_and_a_summary() {
 }
 
 #[test]
+fn reach_audits_its_not_found_and_unreachable_cells() {
+    // A map solved with one iteration a cell marks reachable cells "not found"; the audit's
+    // heavy solves find them solvable after all, and none of the cells the bounds certified.
+    let grasp = scratch_in("reach-audit", "g.json");
+    let out = scratch_in("reach-audit", "map.npz");
+    succeed(&[
+        "gen",
+        "--n",
+        "1",
+        "--seed",
+        "4",
+        "-o",
+        grasp.to_str().unwrap(),
+    ]);
+    let run = succeed(&[
+        "reach",
+        "--grasp",
+        grasp.to_str().unwrap(),
+        "--x",
+        "-100:2900",
+        "--y",
+        "0:0",
+        "--z",
+        "0:0",
+        "--step",
+        "1500",
+        "--yaw-steps",
+        "2",
+        "--fast-max-iterations",
+        "1",
+        "--audit",
+        "2",
+        "--audit-ms",
+        "300",
+        "-q",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let s: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let audit = &s["audit"];
+    let nf = &audit["not_found"];
+    assert_eq!(nf["of"], s["not_found"], "{s}");
+    assert!(nf["cells"].as_u64().unwrap() <= 2, "{s}");
+    assert!(nf["solvable"].as_u64().unwrap() >= 1, "{s}");
+    let un = &audit["unreachable"];
+    assert!(un["cells"].as_u64().unwrap() >= 1, "{s}");
+    assert_eq!(un["solvable"], 0, "{s}");
+}
+
+#[test]
 fn reach_names_what_is_wrong() {
     let grasp = scratch_in("reach", "g2.json");
     succeed(&["gen", "--n", "1", "-o", grasp.to_str().unwrap()]);

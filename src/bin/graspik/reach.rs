@@ -50,6 +50,15 @@ pub struct ReachArgs {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+    /// After the map, re-solve up to N of its "not found" cells and N of its "unreachable"
+    /// cells (evenly spread over them) with every method, many more starts and `--audit-ms`
+    /// each: how many "not found" cells were solvable after all (and that no "unreachable"
+    /// one is), in the summary's `audit`.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    audit: usize,
+    /// The time budget of each method's solve of an audited cell (ms).
+    #[arg(long, value_name = "MS", default_value_t = 1000.0)]
+    audit_ms: f64,
     #[command(flatten)]
     opts: SolveOptions,
 }
@@ -127,6 +136,14 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
         }
     }
     write_npz(file, a, &grid, dof, &arrays)?;
+    let audit = if a.audit > 0 {
+        let bar = crate::validate::progress(2 * a.audit as u64, a.quiet, "audit");
+        let out = pool(a.opts.threads)?.install(|| audit(&map, &arrays.status, a, &bar))?;
+        bar.finish_and_clear();
+        Some(out)
+    } else {
+        None
+    };
     let counts = arrays.counts();
     let found_micros: Vec<f64> = arrays
         .status
@@ -149,9 +166,92 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
         },
         "threads": a.opts.threads,
         "out": a.out.display().to_string(),
+        "audit": audit,
     });
     println!("{summary}");
     Ok(ExitCode::SUCCESS)
+}
+
+/// Re-solves up to `a.audit` cells of each of the statuses "not found" and "unreachable"
+/// (every k-th of them, in index order) with every method: ten times its iterations (the fast
+/// solver: more trials, no certificate) and `a.audit_ms` each, in the map's scene. A cell is
+/// solvable when any method finds it.
+fn audit(
+    map: &ReachMap,
+    status: &[u8],
+    a: &ReachArgs,
+    bar: &indicatif::ProgressBar,
+) -> Result<serde_json::Value, Failure> {
+    let [_, ny, nz, nyaw] = map.grid.shape();
+    let heavy: Vec<graspik::SolverConfig> = graspik::Method::ALL
+        .iter()
+        .map(|m| {
+            let mut c = m.default_config().with_certify_after(0);
+            let budget = 10 * m.default_max_iterations();
+            match &mut c {
+                graspik::SolverConfig::Paper(p) => p.tolerances.max_iterations = budget,
+                graspik::SolverConfig::Dls(p) => p.tolerances.max_iterations = budget,
+                graspik::SolverConfig::Fast(p) => p.tolerances.max_iterations = budget,
+            }
+            c
+        })
+        .collect();
+    let mut out = serde_json::Map::new();
+    for (code, name) in [
+        (CellStatus::NotFound, "not_found"),
+        (CellStatus::Unreachable, "unreachable"),
+    ] {
+        let cells: Vec<usize> = (0..status.len())
+            .filter(|&i| status[i] == code as u8)
+            .collect();
+        let every = cells.len().div_ceil(a.audit.max(1)).max(1);
+        let picked: Vec<usize> = cells.iter().copied().step_by(every).take(a.audit).collect();
+        let solved = picked
+            .par_iter()
+            .map(|&i| {
+                let (iyaw, rest) = (i % nyaw, i / nyaw);
+                let (iz, rest) = (rest % nz, rest / nz);
+                let (iy, ix) = (rest % ny, rest / ny);
+                let grasp = graspik::map::place(map.grasp, &map.grid.pose(ix, iy, iz, iyaw))?;
+                let mut by = None;
+                for (m, config) in graspik::Method::ALL.iter().zip(&heavy) {
+                    let deadline = graspik::solver::Deadline::after_ms(a.audit_ms, map.clock)?;
+                    let sol = config.solve_in(
+                        map.model,
+                        &grasp,
+                        graspik::Start::Sequence,
+                        map.collider.as_ref(),
+                        Some(&deadline),
+                    )?;
+                    if sol.found {
+                        by = Some(m.name());
+                        break;
+                    }
+                }
+                bar.inc(1);
+                Ok(by.map(|m| (i, m)))
+            })
+            .collect::<graspik::Result<Vec<_>>>()
+            .map_err(|e| e.to_string())?;
+        let found: Vec<_> = solved.into_iter().flatten().collect();
+        out.insert(
+            name.into(),
+            serde_json::json!({
+                "cells": picked.len(),
+                "of": cells.len(),
+                "solvable": found.len(),
+                "solvable_cells": found.iter().map(|(i, m)| serde_json::json!([i, m])).collect::<Vec<_>>(),
+            }),
+        );
+        if code == CellStatus::Unreachable && !found.is_empty() {
+            eprintln!(
+                "graspik reach: {} cells marked unreachable were solved: the certificate is wrong",
+                found.len()
+            );
+        }
+    }
+    out.insert("ms_per_method".into(), a.audit_ms.into());
+    Ok(serde_json::Value::Object(out))
 }
 
 /// The map as `.npz` into `file`: the axes (float32), status (uint8), iterations (uint32),
