@@ -193,18 +193,28 @@ fn post_scene() -> (graspik::HandArm, Grasp, Grid, Arc<Collider>) {
     (model, grasp, grid, collider)
 }
 
-#[test]
-fn a_map_in_a_scene_marks_cells_that_reach_but_collide() {
-    let (model, grasp, grid, collider) = post_scene();
-    let map = ReachMap {
-        model: &model,
-        grasp: &grasp,
-        grid: &grid,
+/// The fast solver's map of `grasp` over `grid` in `collider`'s scene, without a time budget.
+fn fast_map_in<'a>(
+    model: &'a graspik::HandArm,
+    grasp: &'a Grasp,
+    grid: &'a Grid,
+    collider: &Arc<Collider>,
+) -> ReachMap<'a> {
+    ReachMap {
+        model,
+        grasp,
+        grid,
         config: Method::Fast.default_config(),
         collider: Some(collider.clone()),
         budget_ms: None,
         clock,
-    };
+    }
+}
+
+#[test]
+fn a_map_in_a_scene_marks_cells_that_reach_but_collide() {
+    let (model, grasp, grid, collider) = post_scene();
+    let map = fast_map_in(&model, &grasp, &grid, &collider);
     let arrays = Arrays::gather(&grid, model.dof(), &map.run().unwrap());
     assert_eq!(
         arrays.status[grid.index(1, 1, 0, 0)],
@@ -229,15 +239,7 @@ fn after_a_cell_nothing_reached_the_kinematic_solve_first_classifies_alike() {
     // gives, found cells clear of the post; and a grasp the rigid palm proves unreachable is
     // "unreachable" in either order, in the scene.
     let (model, grasp, grid, collider) = post_scene();
-    let map = ReachMap {
-        model: &model,
-        grasp: &grasp,
-        grid: &grid,
-        config: Method::Fast.default_config(),
-        collider: Some(collider.clone()),
-        budget_ms: None,
-        clock,
-    };
+    let map = fast_map_in(&model, &grasp, &grid, &collider);
     let env = graspik::collision::Environment::new(collider, None);
     let mut seen = Vec::new();
     for ix in 0..3 {

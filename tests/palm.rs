@@ -43,15 +43,12 @@ fn the_rigid_palm_never_rejects_a_reachable_grasp() {
     assert_eq!(checked, 120_000);
 }
 
-#[test]
-fn what_the_rigid_palm_proves_no_method_reaches() {
-    // Nudged grasps (one fingertip moved 100-300 mm) inside the distance bounds that the palm
-    // proves unreachable: the paper's method, DLS and the fast solver without the certificate,
-    // each with ten times its iteration budget, find none of them.
-    let model = rx90_mai();
+/// Up to `take` nudged grasps (one fingertip moved 100-300 mm) inside the distance bounds that
+/// the rigid palm proves unreachable.
+fn proved_nudges(model: &graspik::HandArm, take: usize) -> Vec<graspik::Grasp> {
     let slack = graspik::solver::Tolerances::default().slack(model.finger_count());
-    let bounds = ReachBounds::of(&model);
-    let proved: Vec<_> = unreachable_grasps(&model, 3, 60)
+    let bounds = ReachBounds::of(model);
+    unreachable_grasps(model, 3, 60)
         .into_iter()
         .filter(|(kind, g)| {
             *kind == Unreachable::FingerNudged
@@ -61,18 +58,25 @@ fn what_the_rigid_palm_proves_no_method_reaches() {
                     PalmVerdict::Unreachable { .. }
                 )
         })
-        .take(6)
-        .collect();
+        .map(|(_, g)| g)
+        .take(take)
+        .collect()
+}
+
+#[test]
+fn what_the_rigid_palm_proves_no_method_reaches() {
+    // Nudged grasps (one fingertip moved 100-300 mm) inside the distance bounds that the palm
+    // proves unreachable: the paper's method, DLS and the fast solver without the certificate,
+    // each with ten times its iteration budget, find none of them.
+    let model = rx90_mai();
+    let proved = proved_nudges(&model, 6);
     assert!(proved.len() >= 4, "only {} proved", proved.len());
-    for (_, grasp) in &proved {
+    for grasp in &proved {
         for method in Method::ALL {
-            let mut config = method.default_config().with_certify_after(0);
-            let budget = 10 * method.default_max_iterations();
-            match &mut config {
-                graspik::SolverConfig::Paper(p) => p.tolerances.max_iterations = budget,
-                graspik::SolverConfig::Dls(p) => p.tolerances.max_iterations = budget,
-                graspik::SolverConfig::Fast(p) => p.tolerances.max_iterations = budget,
-            }
+            let config = method
+                .default_config()
+                .with_certify_after(0)
+                .with_max_iterations(10 * method.default_max_iterations());
             let sol = config.solve(&model, grasp, Start::Sequence).unwrap();
             assert!(
                 !sol.found,
@@ -112,4 +116,40 @@ fn a_fingertip_far_outside_its_finger_is_proved_unreachable() {
         model.palm_bounds().certify(&tips, slack),
         PalmVerdict::Unreachable { .. }
     ));
+}
+
+#[test]
+fn the_fast_outline_shows_the_rigid_palm_ending_a_run() {
+    // On a grasp the rigid palm proves unreachable, the stepper's outline of the fast solver's
+    // run says the palm's test ran exactly once, at the step after C iterations, and ended the
+    // run there.
+    use graspik::demo::outline::{fast_iteration_lines, fast_line};
+    use graspik::solver::{FastParams, FastSolver, IkSolver};
+    let model = rx90_mai();
+    let grasp = proved_nudges(&model, 1).remove(0);
+    let params = FastParams::default();
+    let mut s = FastSolver::new(&model, &grasp, params, Start::Sequence).unwrap();
+    let mut steps = Vec::new();
+    while s.status() == graspik::Status::Running {
+        s.step();
+        steps.push(s.last_step().clone());
+    }
+    assert_eq!(s.iterations(), params.certify_after);
+    assert_eq!(steps.len() as u32, params.certify_after + 1);
+    for (k, step) in steps.iter().enumerate() {
+        let lines = fast_iteration_lines(step, &params, k == 0, 0);
+        let ran: Vec<_> = lines
+            .iter()
+            .filter(|r| r.line == fast_line::PALM)
+            .map(|r| r.watch[2].1.clone())
+            .collect();
+        assert_eq!(ran.len(), 1);
+        let last = k + 1 == steps.len();
+        assert_eq!(ran[0].starts_with("yes"), last, "step {}", k + 1);
+        if last {
+            let proves = &lines.last().unwrap().watch[3].1;
+            assert!(proves.starts_with("yes"), "{proves}");
+        }
+    }
+    assert!(!s.solution().found);
 }

@@ -7,10 +7,11 @@
 mod cli_support;
 use cli_support::{graspik, scratch_in, succeed};
 
-#[test]
-fn reach_writes_a_map_and_a_summary() {
-    let grasp = scratch_in("reach", "g.json");
-    let out = scratch_in("reach", "map.npz");
+/// `graspik reach` of `gen`'s seed-4 grasp over x = -100, 1400, 2900 mm and 2 yaws, with
+/// `extra` flags, in scratch directory `dir`: its summary and the map's path.
+fn reach_map(dir: &str, extra: &[&str]) -> (serde_json::Value, std::path::PathBuf) {
+    let grasp = scratch_in(dir, "g.json");
+    let out = scratch_in(dir, "map.npz");
     succeed(&[
         "gen",
         "--n",
@@ -20,7 +21,7 @@ fn reach_writes_a_map_and_a_summary() {
         "-o",
         grasp.to_str().unwrap(),
     ]);
-    let run = succeed(&[
+    let mut args = vec![
         "reach",
         "--grasp",
         grasp.to_str().unwrap(),
@@ -37,8 +38,15 @@ fn reach_writes_a_map_and_a_summary() {
         "-q",
         "-o",
         out.to_str().unwrap(),
-    ]);
-    let s: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    ];
+    args.extend_from_slice(extra);
+    let run = succeed(&args);
+    (serde_json::from_slice(&run.stdout).unwrap(), out)
+}
+
+#[test]
+fn reach_writes_a_map_and_a_summary() {
+    let (s, out) = reach_map("reach", &[]);
     assert_eq!(s["cells"], 6);
     assert_eq!(s["shape"], serde_json::json!([3, 1, 1, 2]));
     let sum: u64 = ["found", "unreachable", "collides", "not_found"]
@@ -56,42 +64,17 @@ fn reach_writes_a_map_and_a_summary() {
 fn reach_audits_its_not_found_and_unreachable_cells() {
     // A map solved with one iteration a cell marks reachable cells "not found"; the audit's
     // heavy solves find them solvable after all, and none of the cells the bounds certified.
-    let grasp = scratch_in("reach-audit", "g.json");
-    let out = scratch_in("reach-audit", "map.npz");
-    succeed(&[
-        "gen",
-        "--n",
-        "1",
-        "--seed",
-        "4",
-        "-o",
-        grasp.to_str().unwrap(),
-    ]);
-    let run = succeed(&[
-        "reach",
-        "--grasp",
-        grasp.to_str().unwrap(),
-        "--x",
-        "-100:2900",
-        "--y",
-        "0:0",
-        "--z",
-        "0:0",
-        "--step",
-        "1500",
-        "--yaw-steps",
-        "2",
-        "--fast-max-iterations",
-        "1",
-        "--audit",
-        "2",
-        "--audit-ms",
-        "300",
-        "-q",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    let s: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let (s, _) = reach_map(
+        "reach-audit",
+        &[
+            "--fast-max-iterations",
+            "1",
+            "--audit",
+            "2",
+            "--audit-ms",
+            "300",
+        ],
+    );
     let audit = &s["audit"];
     let nf = &audit["not_found"];
     assert_eq!(nf["of"], s["not_found"], "{s}");

@@ -188,6 +188,17 @@ impl SolverConfig {
         }
     }
 
+    /// This configuration with its iteration budget (I_max) set to `n`.
+    #[must_use]
+    pub fn with_max_iterations(mut self, n: u32) -> SolverConfig {
+        match &mut self {
+            SolverConfig::Paper(p) => p.tolerances.max_iterations = n,
+            SolverConfig::Dls(p) => p.tolerances.max_iterations = n,
+            SolverConfig::Fast(p) => p.tolerances.max_iterations = n,
+        }
+        self
+    }
+
     /// L, ε, δ and I_max.
     #[must_use]
     pub fn tolerances(&self) -> &Tolerances {

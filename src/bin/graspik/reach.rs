@@ -186,14 +186,9 @@ fn audit(
     let heavy: Vec<graspik::SolverConfig> = graspik::Method::ALL
         .iter()
         .map(|m| {
-            let mut c = m.default_config().with_certify_after(0);
-            let budget = 10 * m.default_max_iterations();
-            match &mut c {
-                graspik::SolverConfig::Paper(p) => p.tolerances.max_iterations = budget,
-                graspik::SolverConfig::Dls(p) => p.tolerances.max_iterations = budget,
-                graspik::SolverConfig::Fast(p) => p.tolerances.max_iterations = budget,
-            }
-            c
+            m.default_config()
+                .with_certify_after(0)
+                .with_max_iterations(10 * m.default_max_iterations())
         })
         .collect();
     let mut out = serde_json::Map::new();
