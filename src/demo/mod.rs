@@ -21,6 +21,7 @@ mod playback;
 pub mod pseudocode;
 pub mod recording;
 pub mod scene;
+mod stepper;
 pub mod world;
 
 use camera::OrbitCamera;

@@ -53,12 +53,7 @@ impl super::Demo {
                     _ => None,
                 })
                 .unwrap_or(0);
-            return Some(outline::fast_iteration_lines(
-                r,
-                &params,
-                i == 1,
-                trial,
-            ));
+            return Some(outline::fast_iteration_lines(r, &params, i == 1, trial));
         }
         let reports = &self.run.recording.reports;
         let r = reports.get(i.checked_sub(1)?)?;
