@@ -160,6 +160,15 @@ impl Grid {
         ((ix * ny + iy) * nz + iz) * nyaw + iyaw
     }
 
+    /// `[ix, iy, iz, iyaw]` of flat index `i` (the inverse of [`Grid::index`]).
+    #[must_use]
+    pub fn at(&self, i: usize) -> [usize; 4] {
+        let [_, ny, nz, nyaw] = self.shape();
+        let (iyaw, rest) = (i % nyaw, i / nyaw);
+        let (iz, rest) = (rest % nz, rest / nz);
+        [rest / ny, rest % ny, iz, iyaw]
+    }
+
     /// The pose of the object's frame at a cell.
     #[must_use]
     pub fn pose(&self, ix: usize, iy: usize, iz: usize, iyaw: usize) -> Pose {
@@ -334,7 +343,7 @@ impl ReachMap<'_> {
             let sol = in_scene()?;
             if sol.found {
                 (CellStatus::Found, sol.iterations, Some(sol.joints))
-            } else if self.collider.is_none() || matches!(sol.ended, Ending::Unreachable(_)) {
+            } else if self.collider.is_none() || missed(&sol) == CellStatus::Unreachable {
                 (missed(&sol), sol.iterations, None)
             } else {
                 let kinematic = plain()?;

@@ -282,3 +282,19 @@ fn after_a_cell_nothing_reached_the_kinematic_solve_first_classifies_alike() {
         assert_eq!(cell.status, CellStatus::Unreachable, "after {previous:?}");
     }
 }
+
+#[test]
+fn a_flat_index_gives_back_its_cell() {
+    let grid = Grid::new((0.0, 200.0), (0.0, 100.0), (0.0, 300.0), 100.0, 3).unwrap();
+    let [nx, ny, nz, nyaw] = grid.shape();
+    for ix in 0..nx {
+        for iy in 0..ny {
+            for iz in 0..nz {
+                for iyaw in 0..nyaw {
+                    let i = grid.index(ix, iy, iz, iyaw);
+                    assert_eq!(grid.at(i), [ix, iy, iz, iyaw]);
+                }
+            }
+        }
+    }
+}

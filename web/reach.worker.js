@@ -1,8 +1,9 @@
 // "Where can it grasp this?" off the main thread: a module worker that loads the page's wasm
-// package, builds the page's robot and solves the sweep the page asked for with
-// Model.reachMap (the library's map, the computation of `graspik reach`: cells along a
-// serpentine per yaw, each warm-started from the last found, the fast solver with a time
-// budget per cell), posting the cells as they are solved and, at the end, the whole map.
+// package, builds the page's robot and solves its share of the sweep (the slabs the page gave
+// it) with Model.reachMap (the library's map, the computation of `graspik reach`: cells along
+// a serpentine per yaw, each warm-started from the last found, the fast solver with a time
+// budget per cell), posting the cells as they are solved and, at the end, that it is done
+// (the page counts the cells of every worker).
 import init, { Model, SolveOptions } from './pkg/graspik.js';
 
 self.onmessage = async (e) => {
@@ -15,14 +16,13 @@ self.onmessage = async (e) => {
     if (request.scene) options.scene = request.scene;
     const run = model.reachMap(request.targets, request.grid, options, request.object);
     self.postMessage({ type: 'start', shape: run.shape(), x: run.x(), y: run.y(), yawDeg: run.yawDeg() });
-    const t0 = performance.now();
     while (!run.finished) {
       const idx = run.step(chunk);
       const status = run.status();
       const cells = Array.from(idx, (i) => ({ i, status: status[i], joints: status[i] === 1 ? run.cellJointsDeg(i) : null }));
       self.postMessage({ type: 'cells', cells, solved: run.solved });
     }
-    self.postMessage({ type: 'done', counts: run.counts(), micros: run.micros(), ms: performance.now() - t0 });
+    self.postMessage({ type: 'done' });
     run.free();
   } catch (err) {
     self.postMessage({ type: 'error', message: err && err.message ? err.message : String(err) });

@@ -40,12 +40,11 @@ pub enum FastEvent {
         slot: usize,
         /// Starts racing this round.
         racing: usize,
-        /// Its iterations this round so far (before this one) and the round's length (0: to
-        /// the end).
+        /// Its iterations this round before this one.
         used: u32,
-        /// The round's length.
+        /// The round's length (0: the one start left runs to the end).
         round: u32,
-        /// λ used, and λ after.
+        /// λ used.
         lambda: f32,
         /// λ after the step.
         lambda_after: f32,

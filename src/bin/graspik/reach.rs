@@ -182,7 +182,6 @@ fn audit(
     a: &ReachArgs,
     bar: &indicatif::ProgressBar,
 ) -> Result<serde_json::Value, Failure> {
-    let [_, ny, nz, nyaw] = map.grid.shape();
     let heavy: Vec<graspik::SolverConfig> = graspik::Method::ALL
         .iter()
         .map(|m| {
@@ -204,9 +203,7 @@ fn audit(
         let solved = picked
             .par_iter()
             .map(|&i| {
-                let (iyaw, rest) = (i % nyaw, i / nyaw);
-                let (iz, rest) = (rest % nz, rest / nz);
-                let (iy, ix) = (rest % ny, rest / ny);
+                let [ix, iy, iz, iyaw] = map.grid.at(i);
                 let grasp = graspik::map::place(map.grasp, &map.grid.pose(ix, iy, iz, iyaw))?;
                 let mut by = None;
                 for (m, config) in graspik::Method::ALL.iter().zip(&heavy) {
