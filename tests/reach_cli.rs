@@ -78,7 +78,8 @@ fn reach_audits_its_not_found_and_unreachable_cells() {
     let audit = &s["audit"];
     let nf = &audit["not_found"];
     assert_eq!(nf["of"], s["not_found"], "{s}");
-    assert!(nf["cells"].as_u64().unwrap() <= 2, "{s}");
+    let asked = s["not_found"].as_u64().unwrap().min(2);
+    assert_eq!(nf["cells"].as_u64().unwrap(), asked, "{s}");
     assert!(nf["solvable"].as_u64().unwrap() >= 1, "{s}");
     let un = &audit["unreachable"];
     assert!(un["cells"].as_u64().unwrap() >= 1, "{s}");

@@ -173,7 +173,7 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
 }
 
 /// Re-solves up to `a.audit` cells of each of the statuses "not found" and "unreachable"
-/// (every k-th of them, in index order) with every method: ten times its iterations (the fast
+/// (spread evenly over them in index order, [`spread`]) with every method: ten times its iterations (the fast
 /// solver: more trials, no certificate) and `a.audit_ms` each, in the map's scene. A cell is
 /// solvable when any method finds it.
 fn audit(
@@ -198,8 +198,7 @@ fn audit(
         let cells: Vec<usize> = (0..status.len())
             .filter(|&i| status[i] == code as u8)
             .collect();
-        let every = cells.len().div_ceil(a.audit.max(1)).max(1);
-        let picked: Vec<usize> = cells.iter().copied().step_by(every).take(a.audit).collect();
+        let picked = spread(&cells, a.audit);
         let solved = picked
             .par_iter()
             .map(|&i| {
@@ -281,4 +280,29 @@ fn write_npz(
         .map_err(|e| fail(&e))?;
     npz.finish().map_err(|e| fail(&e))?;
     Ok(())
+}
+
+/// `n` of `cells` (all of them when there are fewer), evenly spread: the `⌊i·len/n⌋`-th for
+/// `i < n`.
+fn spread(cells: &[usize], n: usize) -> Vec<usize> {
+    let n = n.min(cells.len());
+    (0..n).map(|i| cells[i * cells.len() / n]).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::spread;
+
+    #[test]
+    fn the_audit_takes_as_many_cells_as_asked() {
+        // 14,559 cells asked 500: stepping every ⌈14,559/500⌉ = 30th gave 486.
+        let cells: Vec<usize> = (0..14_559).map(|i| 3 * i + 1).collect();
+        let picked = spread(&cells, 500);
+        assert_eq!(picked.len(), 500);
+        assert!(picked.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!(picked[0], cells[0]);
+        assert!(*picked.last().unwrap() >= cells[cells.len() - 30]);
+        assert_eq!(spread(&cells[..7], 500), cells[..7].to_vec());
+        assert!(spread(&cells, 0).is_empty());
+    }
 }
