@@ -54,7 +54,7 @@ lint() {
     (cd python && cargo fmt -- --check && cargo clippy --quiet --release -- -D warnings)
 }
 # Plain `cargo test` (the core, the GPU-free demo layer, the layers check), then the CLI's.
-native() { cargo test --quiet && cargo test --quiet --features cli --test cli --test hostile --test scene_cli --test reach_cli; }
+native() { cargo test --quiet && cargo test --quiet --features cli --bin graspik --test cli --test hostile --test scene_cli --test reach_cli; }
 wasm() { wasm-pack test --node -- --features wasm; }
 determinism() { bash tests/determinism.sh; }
 # A short run of every fuzz target (cargo-fuzz, nightly), from the corpora in fuzz/corpus:
