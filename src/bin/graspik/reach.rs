@@ -173,9 +173,9 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
 }
 
 /// Re-solves up to `a.audit` cells of each of the statuses "not found" and "unreachable"
-/// (spread evenly over them in index order, [`spread`]) with every method: ten times its iterations (the fast
-/// solver: more trials, no certificate) and `a.audit_ms` each, in the map's scene. A cell is
-/// solvable when any method finds it.
+/// (spread evenly over them in index order, [`spread`]) with every method: ten times its
+/// iterations (the fast solver: more trials, no certificate) and `a.audit_ms` each, in the
+/// map's scene. A cell is solvable when any method finds it.
 fn audit(
     map: &ReachMap,
     status: &[u8],
