@@ -1,6 +1,6 @@
 //! The rigid-palm certificate: it never rejects a reachable grasp (120,000 configurations of
-//! four models, by forward kinematics), and what it proves unreachable no method reaches with
-//! ten times its budget.
+//! four models, by forward kinematics), and what it proves unreachable, with or without the
+//! fingers' contact normals, no method reaches with ten times its budget.
 #![cfg(not(target_arch = "wasm32"))]
 
 mod support;
@@ -29,7 +29,7 @@ fn the_rigid_palm_never_rejects_a_reachable_grasp() {
             let q = random_configuration(&model, &mut rng);
             let tips = model.fingertips(&q);
             match palm.certify(&tips, none) {
-                PalmVerdict::Unreachable { cells } => panic!(
+                PalmVerdict::Unreachable { cells, .. } => panic!(
                     "{}: a reachable grasp proved unreachable over {cells} cells: {q:?}",
                     model.name()
                 ),
@@ -44,8 +44,17 @@ fn the_rigid_palm_never_rejects_a_reachable_grasp() {
 }
 
 /// Up to `take` nudged grasps (one fingertip moved 100-300 mm) inside the distance bounds that
-/// the rigid palm proves unreachable.
+/// the rigid palm proves unreachable (`normals`: only those whose proof needed the contact
+/// normals).
 fn proved_nudges(model: &graspik::HandArm, take: usize) -> Vec<graspik::Grasp> {
+    proved_nudges_where(model, take, false)
+}
+
+fn proved_nudges_where(
+    model: &graspik::HandArm,
+    take: usize,
+    normals: bool,
+) -> Vec<graspik::Grasp> {
     let slack = graspik::solver::Tolerances::default().slack(model.finger_count());
     let bounds = ReachBounds::of(model);
     unreachable_grasps(model, 3, 60)
@@ -55,7 +64,7 @@ fn proved_nudges(model: &graspik::HandArm, take: usize) -> Vec<graspik::Grasp> {
                 && bounds.check(g.targets(), slack.position_mm).is_none()
                 && matches!(
                     model.palm_bounds().certify(g.targets(), slack),
-                    PalmVerdict::Unreachable { .. }
+                    PalmVerdict::Unreachable { normals: n, .. } if n || !normals
                 )
         })
         .map(|(_, g)| g)
@@ -94,6 +103,36 @@ fn what_the_rigid_palm_proves_no_method_reaches() {
             "{:?}",
             sol.ended
         );
+    }
+}
+
+#[test]
+fn what_the_contact_normals_prove_no_method_reaches() {
+    // Nudged grasps that only the second search, with each finger's point coupled to its
+    // target's contact normal, proves unreachable: no method finds them with ten times its
+    // budget either, and the fast solver's reason says the normals were used.
+    let model = rx90_mai();
+    let proved = proved_nudges_where(&model, 3, true);
+    assert!(proved.len() >= 3, "only {} proved", proved.len());
+    for grasp in &proved {
+        for method in Method::ALL {
+            let config = method
+                .default_config()
+                .with_certify_after(0)
+                .with_max_iterations(10 * method.default_max_iterations());
+            let sol = config.solve(&model, grasp, Start::Sequence).unwrap();
+            assert!(
+                !sol.found,
+                "{method:?} found a grasp the normals proved unreachable"
+            );
+        }
+        let sol = Method::Fast
+            .default_config()
+            .solve(&model, grasp, Start::Sequence)
+            .unwrap();
+        assert_eq!(sol.ended.name(), "unreachable");
+        let reason = sol.ended.reason().unwrap();
+        assert!(reason.contains("contact normal"), "{reason}");
     }
 }
 

@@ -15,8 +15,9 @@ use std::collections::BinaryHeap;
 
 use glam::DVec3;
 
+use super::dpose::DPose;
 use super::model::{Finger, Joint};
-use super::palm_data::{DPose, FingerHull};
+use super::palm_data::FingerHull;
 use super::spec::JointKind;
 
 /// The branch-and-bound of a face stops when its bound is this close to a value reached (mm).
@@ -61,7 +62,7 @@ impl Chain<'_> {
 
 /// The deepest frame `m` whose origin is fixed in the fingertip frame, that origin there, and
 /// its wobble: every link after it must be revolute about an axis through it.
-fn tracked_point(joints: &[Joint], fixed: &[DPose]) -> (usize, DVec3, f64) {
+pub(super) fn tracked_point(joints: &[Joint], fixed: &[DPose]) -> (usize, DVec3, f64) {
     let n = joints.len();
     let mut best = (n, DVec3::ZERO, 0.0);
     'frames: for m in (0..n).rev() {

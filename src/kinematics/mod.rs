@@ -1,6 +1,8 @@
 //! Kinematics layer: DH rows and general joints, the hand-arm tree, forward kinematics, reach
 //! bounds and the preset.
 
+mod cube_map;
+mod dpose;
 mod finger_hull;
 mod limits;
 mod links;
@@ -11,6 +13,9 @@ mod pose;
 mod preset;
 mod reach;
 mod spec;
+mod tip_bins;
+#[cfg(test)]
+mod tip_tests;
 mod tree;
 #[cfg(feature = "urdf")]
 pub mod urdf;

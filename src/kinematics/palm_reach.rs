@@ -28,22 +28,38 @@
 //! others are split in eight. When every cube is done the grasp is proved unreachable; when
 //! the balls meet at some cube's centre rotation the test proves nothing and stops at once
 //! (the answer for every reachable grasp, found first from the rotations the targets suggest).
+//!
+//! A grasp that search leaves undecided is searched again with each finger's point coupled to
+//! its target's contact normal ([`super::tip_bins`]): in every cube within 19.5° of its centre,
+//! a finger's hull is cut to where its point can be while its tip's z axis is within the
+//! cube's angle of the target's (in H), and a cube in which some finger cannot point its tip
+//! there at all is done. The centre tests stay uncoupled, so "possible" is said as soon as
+//! the positions alone allow; this pass goes one split deeper.
 
 use std::collections::BinaryHeap;
 
 use glam::{DMat3, DQuat, DVec3};
 
-use super::finger_hull::travel;
-use super::model::HandArm;
-use super::palm_data::{DPose, FingerHull, PalmBounds, PalmVerdict, Slack};
+use super::dpose::DPose;
+use super::finger_hull::{link_reach, tracked_point, travel};
+use super::model::{Finger, HandArm};
+use super::palm_data::{FingerHull, PalmBounds, PalmVerdict, Slack};
 use super::pose::Pose;
+use super::tip_bins::{ChainJoint, FieldCache, TipBins, TipChain, TipSource};
 
 /// Cubes per axis of the first level (half-width π/4).
 const FIRST_LEVEL: i32 = 4;
-/// Splits below the first level: the smallest cube has half-width π/64 (θ ≈ 4.9°).
+/// Splits below the first level: the smallest cube has half-width π/128 (θ ≈ 2.4°).
 const MAX_DEPTH: u8 = 5;
+/// The search with the tip-axis bins goes one split deeper (θ ≈ 1.2°): its tests stay
+/// informative there.
+const COUPLED_DEPTH: u8 = MAX_DEPTH + 1;
 /// At most this many cubes are tested before the certificate gives up.
 const MAX_CELLS: u32 = 20_000;
+/// Cubes within this angle (radians, 19.5°: depth 2 and deeper) of their centre use the
+/// fingers' tip-axis bins; larger ones meet nearly every bin, which would cost more than it
+/// cuts.
+const BINS_BELOW: f64 = 0.341;
 /// Frank–Wolfe iterations per test.
 const ITERATIONS: u32 = 100;
 
@@ -69,6 +85,7 @@ impl PalmBounds {
         let frames = model.forward(&mid);
         let to_hand = model.hand_frame(&frames.arm, &mid).inverse();
         let mut fingers = Vec::new();
+        let mut tips = Vec::new();
         let mut tip_rot = Vec::new();
         for (k, f) in model.fingers().iter().enumerate() {
             // The finger's root in H: its θA link at θA = 0 in finger 1's convention.
@@ -77,6 +94,7 @@ impl PalmBounds {
                 Some(kind) => kind.then(f.wrist_offset + f.mount_offset, &f.mount),
             };
             fingers.push(FingerHull::of(f, DPose::of(&root)));
+            tips.push(tip_chain(f, DPose::of(&root)));
             tip_rot.push((to_hand.rot * frames.tip(k).rot).as_dmat3());
         }
         // Rotations are taken about the fingers' mean centre, not H's origin (the wrist): the
@@ -96,16 +114,84 @@ impl PalmBounds {
             origin: origin.as_dvec3(),
             fixed: (a == 0).then(|| DPose::of(model.base())),
             tip_rot,
+            tips: TipSource {
+                fingers: tips,
+                bins: std::sync::OnceLock::new(),
+            },
         }
+    }
+
+    /// Each finger's tip-axis bins, in the hulls' coordinates (computed on first use).
+    fn tip_bins(&self) -> &[Option<TipBins>] {
+        self.tips.bins.get_or_init(|| {
+            let mut fields = FieldCache::default();
+            self.tips
+                .fingers
+                .iter()
+                .zip(&self.fingers)
+                .map(|(chain, hull)| {
+                    let directions: Vec<DVec3> = hull.faces.iter().map(|(d, _)| *d).collect();
+                    let mut bins = TipBins::of(chain, &directions, &mut fields)?;
+                    bins.shift(self.pivot, &directions);
+                    Some(bins)
+                })
+                .collect()
+        })
     }
 
     /// Whether any palm pose lets every finger reach its target (`targets`, one per finger,
     /// base frame) within `slack` and the wrist stay within the arm's reach.
     #[must_use]
     pub fn certify(&self, targets: &[Pose], slack: Slack) -> PalmVerdict {
-        let mut test = Test::default();
-        let fingers: Vec<Target> = self
-            .fingers
+        let fingers = self.targets(targets, slack);
+        if let Some(h) = self.fixed {
+            // No arm joint: H is the base frame.
+            let inside = |bins: Option<&[Option<TipBins>]>| {
+                self.fingers
+                    .iter()
+                    .zip(&fingers)
+                    .enumerate()
+                    .all(|(k, (hull, t))| {
+                        let y = h.rot.transpose() * (t.w + self.origin - h.pos) - self.pivot;
+                        let cut = bins
+                            .and_then(|b| b[k].as_ref())
+                            .and_then(|b| b.union(h.rot.transpose() * t.z, t.phi));
+                        let in_bins = cut.is_none_or(|u| {
+                            u.is_some_and(|u| {
+                                y.distance(u.centre) <= u.radius + t.s
+                                    && hull
+                                        .faces
+                                        .iter()
+                                        .zip(&u.tops)
+                                        .all(|((d, _), top)| d.dot(y) <= top + t.s)
+                            })
+                        });
+                        in_bins
+                            && y.distance(hull.centre) <= hull.radius + t.s
+                            && hull.faces.iter().all(|(d, top)| d.dot(y) <= top + t.s)
+                    })
+            };
+            return if inside(None) && inside(Some(self.tip_bins())) {
+                PalmVerdict::Possible
+            } else {
+                PalmVerdict::Unreachable {
+                    cells: 1,
+                    normals: !inside(None),
+                }
+            };
+        }
+        let wrist = self.wrist * (1.0 + 1e-5) + 1e-3;
+        // The positions alone first; a grasp they leave undecided is searched again with each
+        // finger's point coupled to where its tip's z axis points.
+        match self.search(&fingers, wrist, None) {
+            PalmVerdict::Undecided => self.search(&fingers, wrist, Some(self.tip_bins())),
+            verdict => verdict,
+        }
+    }
+
+    /// Each finger's target for `targets` (base frame) and `slack`.
+    fn targets(&self, targets: &[Pose], slack: Slack) -> Vec<Target> {
+        self.fingers
             .iter()
             .zip(targets)
             .map(|(hull, t)| {
@@ -116,28 +202,27 @@ impl PalmBounds {
                     + hull.wobble
                     + 1e-3
                     + 1e-5 * (w.length() + hull.radius);
-                Target { w, s, rot }
+                // The angle the found answer's tip may turn from the target, plus f32 rounding.
+                let phi = 2.0 * libm::asin((0.5 * f64::from(slack.chord)).min(1.0)) + 1e-4;
+                let z = rot.z_axis.normalize_or(DVec3::Z);
+                Target { w, s, rot, z, phi }
             })
-            .collect();
-        if let Some(h) = self.fixed {
-            // No arm joint: H is the base frame.
-            let inside = self.fingers.iter().zip(&fingers).all(|(hull, t)| {
-                let y = h.rot.transpose() * (t.w + self.origin - h.pos) - self.pivot;
-                y.distance(hull.centre) <= hull.radius + t.s
-                    && hull.faces.iter().all(|(d, top)| d.dot(y) <= top + t.s)
-            });
-            return if inside {
-                PalmVerdict::Possible
-            } else {
-                PalmVerdict::Unreachable { cells: 1 }
-            };
-        }
-        let wrist = self.wrist * (1.0 + 1e-5) + 1e-3;
+            .collect()
+    }
+
+    /// The branch-and-bound over H's rotations, the cubes' tests cut by `bins` when given.
+    fn search(
+        &self,
+        fingers: &[Target],
+        wrist: f64,
+        bins: Option<&[Option<TipBins>]>,
+    ) -> PalmVerdict {
+        let mut test = Test::default();
         // The rotations the targets suggest: H's rotation if fingertip k were at its target
         // with the finger at mid-range.
         for (k, t) in fingers.iter().enumerate() {
             let r = orthonormal(t.rot * self.tip_rot[k].transpose());
-            test.set(self, &fingers, &r, wrist);
+            test.set(self, fingers, &r, wrist, None);
             if test.solve() == Outcome::Meet {
                 return PalmVerdict::Possible;
             }
@@ -160,16 +245,24 @@ impl PalmBounds {
         }
         loop {
             for cube in queue.drain(..) {
-                match self.visit(&cube, &fingers, wrist, &mut test, &mut cells) {
+                match self.visit(&cube, fingers, wrist, bins, &mut test, &mut cells) {
                     Visit::Possible => return PalmVerdict::Possible,
                     Visit::Open(key) => heap.push(Open { key, cube }),
                     Visit::Done => {}
                 }
             }
             let Some(Open { cube, .. }) = heap.pop() else {
-                return PalmVerdict::Unreachable { cells };
+                return PalmVerdict::Unreachable {
+                    cells,
+                    normals: bins.is_some(),
+                };
             };
-            if cube.depth >= MAX_DEPTH || cells >= MAX_CELLS {
+            let depth = if bins.is_some() {
+                COUPLED_DEPTH
+            } else {
+                MAX_DEPTH
+            };
+            if cube.depth >= depth || cells >= MAX_CELLS {
                 return PalmVerdict::Undecided;
             }
             let half = 0.5 * cube.half;
@@ -191,6 +284,7 @@ impl PalmBounds {
         cube: &Cube,
         fingers: &[Target],
         wrist: f64,
+        bins: Option<&[Option<TipBins>]>,
         test: &mut Test,
         cells: &mut u32,
     ) -> Visit {
@@ -202,12 +296,17 @@ impl PalmBounds {
         *cells += 1;
         let r = rotation(cube.centre);
         let theta = (3f64.sqrt() * cube.half).min(std::f64::consts::PI);
-        test.set(self, fingers, &r, wrist);
+        // The cube's test couples each finger's point with where its tip's z axis points; the
+        // centre's does not, so that "possible" comes as soon as the positions alone allow.
+        let cut = bins.filter(|_| theta <= BINS_BELOW).map(|b| (b, theta));
+        if !test.set(self, fingers, &r, wrist, cut) {
+            return Visit::Done;
+        }
         test.grow(2.0 * libm::sin(0.5 * theta));
         if test.solve() == Outcome::Disjoint {
             return Visit::Done;
         }
-        test.grow(0.0);
+        test.set(self, fingers, &r, wrist, None);
         match test.solve() {
             Outcome::Meet => Visit::Possible,
             _ => Visit::Open(test.violation),
@@ -215,12 +314,37 @@ impl PalmBounds {
     }
 }
 
+/// Finger `f` as the tip-axis bins see it, its θA link at θA = 0 being `root` (H).
+pub(super) fn tip_chain(f: &Finger, root: DPose) -> TipChain {
+    let fixed: Vec<DPose> = f.joints.iter().map(|j| DPose::of(&j.link.fixed)).collect();
+    let (tracked, _, _) = tracked_point(&f.joints, &fixed);
+    TipChain {
+        joints: f
+            .joints
+            .iter()
+            .zip(fixed)
+            .map(|(j, fixed)| ChainJoint {
+                kind: j.link.kind,
+                offset: f64::from(j.link.offset),
+                min: f64::from(j.min),
+                max: f64::from(j.max),
+                fixed,
+                reach: f64::from(link_reach(j)),
+            })
+            .collect(),
+        root,
+        tracked,
+    }
+}
+
 /// One finger's target: its tracked point `w` (base origin at 0), its slack, the target's
-/// rotation.
+/// rotation, its z axis and how far (radians) the answer's z axis may be from it.
 struct Target {
     w: DVec3,
     s: f64,
     rot: DMat3,
+    z: DVec3,
+    phi: f64,
 }
 
 /// Gram–Schmidt on the columns (a target's rotation is orthonormal to f32 rounding).
@@ -293,8 +417,17 @@ struct Test {
 }
 
 impl Test {
-    /// The constraints for H's rotation `r`, not grown (see [`Test::grow`]).
-    fn set(&mut self, bounds: &PalmBounds, fingers: &[Target], r: &DMat3, wrist: f64) {
+    /// The constraints for H's rotation `r`, not grown (see [`Test::grow`]). With `gamma`,
+    /// each finger's hull is cut by its bins of the directions within `gamma` (radians) of its
+    /// target's z axis in H; false when some finger can point its tip in none of them.
+    fn set(
+        &mut self,
+        bounds: &PalmBounds,
+        fingers: &[Target],
+        r: &DMat3,
+        wrist: f64,
+        cut: Option<(&[Option<TipBins>], f64)>,
+    ) -> bool {
         self.balls.clear();
         self.planes.clear();
         self.ball_base.clear();
@@ -302,19 +435,32 @@ impl Test {
         // H's origin, `p − R·pivot` with p the pivot's position, within the arm's reach.
         self.balls.push((*r * bounds.pivot, 0.0));
         self.ball_base.push((wrist, bounds.pivot.length()));
-        for (hull, t) in bounds.fingers.iter().zip(fingers) {
+        for (k, (hull, t)) in bounds.fingers.iter().zip(fingers).enumerate() {
             let lever = hull.centre.length();
             self.balls.push((t.w - *r * hull.centre, 0.0));
             self.ball_base.push((hull.radius + t.s, lever));
             let reach = lever + hull.radius + t.s;
-            for (d, h) in &hull.faces {
+            let bins = cut.and_then(|(bins, gamma)| Some((bins[k].as_ref()?, gamma)));
+            let union =
+                match bins.and_then(|(b, gamma)| b.union(r.transpose() * t.z, gamma + t.phi)) {
+                    Some(Some(u)) => Some(u),
+                    Some(None) => return false,
+                    None => None,
+                };
+            if let Some(u) = union.as_ref().filter(|u| u.radius.is_finite()) {
+                self.balls.push((t.w - *r * u.centre, 0.0));
+                self.ball_base.push((u.radius + t.s, u.centre.length()));
+            }
+            for (i, (d, h)) in hull.faces.iter().enumerate() {
                 // (R·d)·(w − p) ≤ h: −a·p ≤ h' − a·w.
+                let h = union.as_ref().map_or(*h, |u| h.min(u.tops[i]));
                 let a = *r * *d;
                 self.planes.push((-a, 0.0));
                 self.plane_base.push((h + t.s, reach, a.dot(t.w)));
             }
         }
         self.grow(0.0);
+        true
     }
 
     /// Grows each constraint by `grow`·(its lever): the rotations within a cube of the set one.
@@ -411,6 +557,78 @@ impl Test {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_tip_axis_bins_never_cut_the_cubes_holding_a_reachable_grasps_palm() {
+        // Forward kinematics of random configurations: at every depth the bins are used, the
+        // rotation cube that holds the true palm rotation passes the binned, grown test.
+        use std::f64::consts::PI;
+        let mut models = vec![crate::kinematics::rx90_mai()];
+        #[cfg(feature = "urdf")]
+        {
+            use crate::kinematics::urdf::{from_urdf_mounted, Mount, UrdfOptions};
+            let allegro = from_urdf_mounted(
+                include_str!("../../robots/ur5/ur5.urdf"),
+                include_str!("../../robots/allegro_hand_right/allegro_hand_description_right.urdf"),
+                &Mount {
+                    link: "ee_link".into(),
+                    xyz_mm: [0.0, 0.0, 95.0],
+                    rpy_deg: [0.0; 3],
+                },
+                &UrdfOptions::default(),
+            )
+            .and_then(|s| s.build())
+            .expect("the UR5 + Allegro");
+            models.push(allegro);
+        }
+        let none = Slack {
+            position_mm: 0.0,
+            chord: 0.0,
+        };
+        let mut seed = 5u64;
+        let mut test = Test::default();
+        let mut checked = 0;
+        for model in &models {
+            let bounds = model.palm_bounds();
+            let bins = bounds.tip_bins();
+            assert!(bins.iter().all(Option::is_some), "{}", model.name());
+            let wrist = bounds.wrist * (1.0 + 1e-5) + 1e-3;
+            for _ in 0..3_000 {
+                let q: Vec<f32> = (0..model.dof())
+                    .map(|j| {
+                        seed = seed
+                            .wrapping_mul(6_364_136_223_846_793_005)
+                            .wrapping_add(1_442_695_040_888_963_407);
+                        let u = (seed >> 40) as f32 / (1u32 << 24) as f32;
+                        let (lo, hi) = model.limits(j);
+                        (lo + u * (hi - lo)).clamp(lo, hi)
+                    })
+                    .collect();
+                let fingers = bounds.targets(&model.fingertips(&q), none);
+                let frames = model.forward(&q);
+                let h = model.hand_frame(&frames.arm, &q).rot.as_dmat3();
+                let (axis, angle) = DQuat::from_mat3(&orthonormal(h)).to_axis_angle();
+                let w = axis * angle;
+                for depth in 0..=COUPLED_DEPTH {
+                    let half = PI / f64::from(FIRST_LEVEL) / f64::from(1u32 << depth);
+                    let theta = 3f64.sqrt() * half;
+                    if theta > BINS_BELOW {
+                        continue;
+                    }
+                    let c = |x: f64| -PI + half * (2.0 * ((x + PI) / (2.0 * half)).floor() + 1.0);
+                    let r = rotation(DVec3::new(c(w.x), c(w.y), c(w.z)));
+                    assert!(
+                        test.set(bounds, &fingers, &r, wrist, Some((bins, theta))),
+                        "a finger's bins exclude its own tip axis: {q:?}"
+                    );
+                    test.grow(2.0 * libm::sin(0.5 * theta));
+                    assert_ne!(test.solve(), Outcome::Disjoint, "depth {depth}: {q:?}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked >= 3_000 * 4 * models.len(), "{checked}");
+    }
 
     #[test]
     fn the_convex_test_agrees_with_brute_force() {

@@ -65,7 +65,9 @@ impl PalmVerdict {
     #[must_use]
     pub fn proof(self) -> Option<OutOfReach> {
         match self {
-            PalmVerdict::Unreachable { cells } => Some(OutOfReach::Palm { cells }),
+            PalmVerdict::Unreachable { cells, normals } => {
+                Some(OutOfReach::Palm { cells, normals })
+            }
             PalmVerdict::Possible | PalmVerdict::Undecided => None,
         }
     }
@@ -113,6 +115,8 @@ pub enum OutOfReach {
     Palm {
         /// Rotation cubes tested.
         cells: u32,
+        /// Whether the proof needed the fingers' contact normals (the tip-axis bins).
+        normals: bool,
     },
 }
 
@@ -138,10 +142,15 @@ impl std::fmt::Display for OutOfReach {
                 j + 1,
                 k + 1
             ),
-            OutOfReach::Palm { cells } => write!(
+            OutOfReach::Palm { cells, normals } => write!(
                 f,
                 "no pose of the palm puts every fingertip within its finger's reach with the wrist \
-                 within the arm's (proved over {cells} cells of palm orientations)"
+                 within the arm's (proved over {cells} cells of palm orientations{})",
+                if *normals {
+                    ", each fingertip with its target's contact normal"
+                } else {
+                    ""
+                }
             ),
         }
     }
