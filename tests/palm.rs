@@ -72,6 +72,32 @@ fn proved_nudges_where(
         .collect()
 }
 
+/// No method finds any of `proved` with ten times its iteration budget (the fast solver
+/// without the certificate), and the fast solver with it ends each "unreachable" for a reason
+/// that contains `reason`.
+fn assert_no_method_reaches(model: &graspik::HandArm, proved: &[graspik::Grasp], reason: &str) {
+    for grasp in proved {
+        for method in Method::ALL {
+            let config = method
+                .default_config()
+                .with_certify_after(0)
+                .with_max_iterations(10 * method.default_max_iterations());
+            let sol = config.solve(model, grasp, Start::Sequence).unwrap();
+            assert!(
+                !sol.found,
+                "{method:?} found a grasp the palm proved unreachable"
+            );
+        }
+        let sol = Method::Fast
+            .default_config()
+            .solve(model, grasp, Start::Sequence)
+            .unwrap();
+        assert_eq!(sol.ended.name(), "unreachable");
+        let said = sol.ended.reason().unwrap();
+        assert!(said.contains(reason), "{said}");
+    }
+}
+
 #[test]
 fn what_the_rigid_palm_proves_no_method_reaches() {
     // Nudged grasps (one fingertip moved 100-300 mm) inside the distance bounds that the palm
@@ -80,30 +106,7 @@ fn what_the_rigid_palm_proves_no_method_reaches() {
     let model = rx90_mai();
     let proved = proved_nudges(&model, 6);
     assert!(proved.len() >= 4, "only {} proved", proved.len());
-    for grasp in &proved {
-        for method in Method::ALL {
-            let config = method
-                .default_config()
-                .with_certify_after(0)
-                .with_max_iterations(10 * method.default_max_iterations());
-            let sol = config.solve(&model, grasp, Start::Sequence).unwrap();
-            assert!(
-                !sol.found,
-                "{method:?} found a grasp the palm proved unreachable"
-            );
-        }
-        // And the fast solver with the certificate says so, with the reason.
-        let sol = Method::Fast
-            .default_config()
-            .solve(&model, grasp, Start::Sequence)
-            .unwrap();
-        assert_eq!(sol.ended.name(), "unreachable");
-        assert!(
-            sol.ended.reason().unwrap().contains("palm"),
-            "{:?}",
-            sol.ended
-        );
-    }
+    assert_no_method_reaches(&model, &proved, "palm");
 }
 
 #[test]
@@ -114,26 +117,7 @@ fn what_the_contact_normals_prove_no_method_reaches() {
     let model = rx90_mai();
     let proved = proved_nudges_where(&model, 3, true);
     assert!(proved.len() >= 3, "only {} proved", proved.len());
-    for grasp in &proved {
-        for method in Method::ALL {
-            let config = method
-                .default_config()
-                .with_certify_after(0)
-                .with_max_iterations(10 * method.default_max_iterations());
-            let sol = config.solve(&model, grasp, Start::Sequence).unwrap();
-            assert!(
-                !sol.found,
-                "{method:?} found a grasp the normals proved unreachable"
-            );
-        }
-        let sol = Method::Fast
-            .default_config()
-            .solve(&model, grasp, Start::Sequence)
-            .unwrap();
-        assert_eq!(sol.ended.name(), "unreachable");
-        let reason = sol.ended.reason().unwrap();
-        assert!(reason.contains("contact normal"), "{reason}");
-    }
+    assert_no_method_reaches(&model, &proved, "contact normal");
 }
 
 #[test]

@@ -276,6 +276,19 @@ fn face(chain: &Chain, m: usize, d: DVec3, lo: &[f64], hi: &[f64], rho: &[f64]) 
     best
 }
 
+/// Joint values drawn uniformly inside `joints`' ranges (a test's own generator).
+#[cfg(test)]
+pub(super) fn random_joints(joints: &[Joint], seed: &mut u64) -> Vec<f64> {
+    joints
+        .iter()
+        .map(|j| {
+            *seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            let u = (*seed >> 11) as f64 / (1u64 << 53) as f64;
+            f64::from(j.min) + u * f64::from(j.max - j.min)
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -297,14 +310,7 @@ mod tests {
         let mut seed = 7u64;
         let mut gaps = vec![f64::INFINITY; hull.faces.len()];
         for _ in 0..20000 {
-            let q: Vec<f64> = f.joints[..m]
-                .iter()
-                .map(|j| {
-                    seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
-                    let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
-                    f64::from(j.min) + u * f64::from(j.max - j.min)
-                })
-                .collect();
+            let q = random_joints(&f.joints[..m], &mut seed);
             let y = chain.point(m, &q);
             assert!(y.distance(hull.centre) <= hull.radius + 1e-6);
             for (i, (d, h)) in hull.faces.iter().enumerate() {

@@ -5,6 +5,7 @@ use glam::DVec3;
 
 use super::cube_map::CubeMap;
 use super::dpose::DPose;
+use super::finger_hull::random_joints;
 use super::palm_data::FingerHull;
 use super::palm_reach::tip_chain;
 use super::spec::JointKind;
@@ -22,15 +23,7 @@ fn every_configuration_is_inside_the_bin_of_its_tip_axis() {
         let bins = TipBins::of(&chain, &directions, &mut FieldCache::default()).expect("bins");
         let mut seed = 11u64;
         for _ in 0..20_000 {
-            let q: Vec<f64> = f
-                .joints
-                .iter()
-                .map(|j| {
-                    seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
-                    let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
-                    f64::from(j.min) + u * f64::from(j.max - j.min)
-                })
-                .collect();
+            let q = random_joints(&f.joints, &mut seed);
             let tip = chain_frame(root, &chain.joints, &q);
             let y = tip.pos + tip.rot * hull.in_tip;
             let z = tip.rot * DVec3::Z;
