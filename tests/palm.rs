@@ -121,6 +121,21 @@ fn what_the_contact_normals_prove_no_method_reaches() {
 }
 
 #[test]
+fn without_the_normals_the_fast_solver_does_not_prove_them() {
+    // FastParams::certify_normals off: a grasp only the coupled search proves is no longer
+    // answered "unreachable" (it runs out its budget instead).
+    let model = rx90_mai();
+    let grasp = proved_nudges_where(&model, 1, true).remove(0);
+    let off = Method::Fast.default_config().with_certify_normals(false);
+    let sol = off.solve(&model, &grasp, Start::Sequence).unwrap();
+    assert!(!sol.found);
+    assert_ne!(sol.ended.name(), "unreachable", "{:?}", sol.ended);
+    let on = Method::Fast.default_config().with_certify_normals(true);
+    let sol = on.solve(&model, &grasp, Start::Sequence).unwrap();
+    assert_eq!(sol.ended.name(), "unreachable");
+}
+
+#[test]
 fn a_fingertip_far_outside_its_finger_is_proved_unreachable() {
     // Every fingertip where a reachable grasp has it but one, pushed 150 mm along the palm's
     // normal direction out of its finger's plane: the distance bounds allow it (the fingers

@@ -143,6 +143,13 @@ impl PalmBounds {
     /// base frame) within `slack` and the wrist stay within the arm's reach.
     #[must_use]
     pub fn certify(&self, targets: &[Pose], slack: Slack) -> PalmVerdict {
+        self.certify_with(targets, slack, true)
+    }
+
+    /// [`PalmBounds::certify`], the second search with the contact normals only when
+    /// `normals`.
+    #[must_use]
+    pub fn certify_with(&self, targets: &[Pose], slack: Slack, normals: bool) -> PalmVerdict {
         let fingers = self.targets(targets, slack);
         if let Some(h) = self.fixed {
             // No arm joint: H is the base frame.
@@ -171,7 +178,7 @@ impl PalmBounds {
                             && hull.faces.iter().all(|(d, top)| d.dot(y) <= top + t.s)
                     })
             };
-            return if inside(None) && inside(Some(self.tip_bins())) {
+            return if inside(None) && (!normals || inside(Some(self.tip_bins()))) {
                 PalmVerdict::Possible
             } else {
                 PalmVerdict::Unreachable {
@@ -184,7 +191,9 @@ impl PalmBounds {
         // The positions alone first; a grasp they leave undecided is searched again with each
         // finger's point coupled to where its tip's z axis points.
         match self.search(&fingers, wrist, None) {
-            PalmVerdict::Undecided => self.search(&fingers, wrist, Some(self.tip_bins())),
+            PalmVerdict::Undecided if normals => {
+                self.search(&fingers, wrist, Some(self.tip_bins()))
+            }
             verdict => verdict,
         }
     }

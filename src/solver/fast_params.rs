@@ -42,6 +42,11 @@ pub struct FastParams {
     /// ([`crate::kinematics::PalmBounds::certify`]); one it proves unreachable ends at once, `"ended":
     /// "unreachable"` (0: never). The distance bounds are tested before any iteration.
     pub certify_after: u32,
+    /// Whether a grasp the rigid palm leaves undecided is searched again with each fingertip
+    /// coupled to its contact normal ([`crate::kinematics::PalmBounds::certify_with`]): more
+    /// proofs, each costing up to tens of ms (worth it with the default budget, not always
+    /// with a small one).
+    pub certify_normals: bool,
 }
 
 /// The default [`FastParams::certify_after`]: most reachable grasps are found within it, so
@@ -85,6 +90,7 @@ impl FastParams {
             grasp_starts: true,
             lead: 30,
             certify_after: CERTIFY_AFTER,
+            certify_normals: true,
             lambda_start: 1e-1,
             lambda_min: 1e-9,
             lambda_max: 1e4,

@@ -188,6 +188,19 @@ impl SolverConfig {
         }
     }
 
+    /// The fast solver with its rigid palm's second, contact-normal search on or off
+    /// ([`FastParams::certify_normals`]); other methods unchanged.
+    #[must_use]
+    pub fn with_certify_normals(self, on: bool) -> SolverConfig {
+        match self {
+            SolverConfig::Fast(mut f) => {
+                f.certify_normals = on;
+                SolverConfig::Fast(f)
+            }
+            other => other,
+        }
+    }
+
     /// This configuration with its iteration budget (I_max) set to `n`.
     #[must_use]
     pub fn with_max_iterations(mut self, n: u32) -> SolverConfig {

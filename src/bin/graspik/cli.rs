@@ -147,6 +147,11 @@ pub struct SolveOptions {
     /// rigid-palm certificate (`"ended": "unreachable"` when it proves so); 0: never.
     #[arg(long, value_name = "N", default_value_t = FastParams::default().certify_after)]
     pub fast_certify_after: u32,
+    /// Whether a grasp the rigid palm leaves undecided is searched again with each fingertip
+    /// coupled to its contact normal (more proofs, up to tens of ms each; `false` for fast maps
+    /// with a small budget).
+    #[arg(long, value_name = "BOOL", default_value_t = FastParams::default().certify_normals, action = clap::ArgAction::Set)]
+    pub fast_certify_normals: bool,
     /// Wall-clock budget of each solve (ms), beside the iteration budgets: a solve that runs
     /// out of it answers "not found" with `"ended": "time"`.
     #[arg(long, value_name = "MS")]
@@ -347,7 +352,8 @@ pub fn runners(
                 config: method
                     .config(fast, LimitMode::Exact)
                     .with_give_up_after(opts.fast_give_up_after)
-                    .with_certify_after(opts.fast_certify_after),
+                    .with_certify_after(opts.fast_certify_after)
+                    .with_certify_normals(opts.fast_certify_normals),
                 budget_ms,
             }),
         }

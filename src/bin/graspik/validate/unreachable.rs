@@ -51,7 +51,9 @@ pub(super) fn run(
             .map(|(_, g)| {
                 if bounds.check(g.targets(), slack.position_mm).is_some() {
                     Proof::Distances
-                } else if let PalmVerdict::Unreachable { .. } = palm.certify(g.targets(), slack) {
+                } else if let PalmVerdict::Unreachable { .. } =
+                    palm.certify_with(g.targets(), slack, a.opts.fast_certify_normals)
+                {
                     Proof::Palm
                 } else {
                     Proof::None
