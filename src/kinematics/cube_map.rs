@@ -41,8 +41,7 @@ impl CubeMap {
             let t = ((x / m + 1.0) * 0.5 * self.edge as f64).floor();
             (t.max(0.0) as usize).min(self.edge - 1)
         };
-        let (i, j) = (cell(v[(axis + 1) % 3]), cell(v[(axis + 2) % 3]));
-        (face * self.edge + i) * self.edge + j
+        self.cell(face, cell(v[(axis + 1) % 3]), cell(v[(axis + 2) % 3]))
     }
 
     /// The point of the cube's face at grid coordinates `(s, t)` ∈ [0, edge]² of `face`.
@@ -54,6 +53,11 @@ impl CubeMap {
         v[(axis + 1) % 3] = -1.0 + 2.0 * s / self.edge as f64;
         v[(axis + 2) % 3] = -1.0 + 2.0 * t / self.edge as f64;
         DVec3::from_array(v).normalize()
+    }
+
+    /// The cell at `(i, j)` of `face`: the inverse of [`CubeMap::split`].
+    pub(super) fn cell(&self, face: usize, i: usize, j: usize) -> usize {
+        (face * self.edge + i) * self.edge + j
     }
 
     pub(super) fn split(&self, cell: usize) -> (usize, usize, usize) {

@@ -178,13 +178,18 @@ impl PalmBounds {
                             && hull.faces.iter().all(|(d, top)| d.dot(y) <= top + t.s)
                     })
             };
-            return if inside(None) && (!normals || inside(Some(self.tip_bins()))) {
-                PalmVerdict::Possible
-            } else {
+            return if !inside(None) {
                 PalmVerdict::Unreachable {
                     cells: 1,
-                    normals: !inside(None),
+                    normals: false,
                 }
+            } else if normals && !inside(Some(self.tip_bins())) {
+                PalmVerdict::Unreachable {
+                    cells: 1,
+                    normals: true,
+                }
+            } else {
+                PalmVerdict::Possible
             };
         }
         let wrist = self.wrist * (1.0 + 1e-5) + 1e-3;
@@ -315,7 +320,11 @@ impl PalmBounds {
         if test.solve() == Outcome::Disjoint {
             return Visit::Done;
         }
-        test.set(self, fingers, &r, wrist, None);
+        if cut.is_some() {
+            test.set(self, fingers, &r, wrist, None);
+        } else {
+            test.grow(0.0);
+        }
         match test.solve() {
             Outcome::Meet => Visit::Possible,
             _ => Visit::Open(test.violation),

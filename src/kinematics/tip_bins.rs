@@ -77,7 +77,8 @@ impl PartialEq for TipSource {
     }
 }
 
-/// What one bin bounds: the tracked point (H, mm) lies within `radius` of `centre` and
+/// What one bin, or the union of several, bounds: the tracked point (H, mm) lies within
+/// `radius` of `centre` (unbounded where the faces have no orthogonal axes) and
 /// `d·y ≤ tops[i]` for the hull's face directions `d`.
 #[derive(Clone, Debug, PartialEq)]
 pub(super) struct Bin {
@@ -94,25 +95,16 @@ pub(super) struct TipBins {
     /// Per bin: `None` where no configuration points the tip's z axis.
     pub bins: Vec<Option<Bin>>,
     /// Per level, then per bin: the union (`None`: no bin there is reachable).
-    unions: Vec<Option<Union>>,
+    unions: Vec<Option<Bin>>,
 }
 
 /// The cap radii (radians) unions are kept for: the rigid palm's cubes of depth 5, 4, 3 and
 /// 2 (√3·π/2^(d+2)) plus 0.5° for the target's own slack.
 pub(super) const LEVELS: [f64; 4] = [0.051_3, 0.093_8, 0.178_8, 0.349_0];
 
-/// The union of the bins a cap of directions meets: the tracked point lies within `radius`
-/// of `centre` (unbounded where the faces have no orthogonal axes) and `d·y ≤ tops[i]`.
-#[derive(Clone, Debug, PartialEq)]
-pub(super) struct Union {
-    pub centre: DVec3,
-    pub radius: f64,
-    pub tops: Vec<f64>,
-}
-
 impl TipBins {
-    /// The bins of finger `f`, whose θA link at θA = 0 is `root` (H), for the face
-    /// directions `faces`.
+    /// The bins of finger `chain` for the face directions `faces` (H); `None` for a finger
+    /// with no faces or no joint that moves its tracked point.
     pub(super) fn of(
         chain: &TipChain,
         faces: &[DVec3],
@@ -169,7 +161,7 @@ impl TipBins {
                 })
             })
             .map(|(face, i, j)| {
-                let first = (face * BIN_EDGE + i) * BIN_EDGE + j;
+                let first = map.cell(face, i, j);
                 let size = BLOCK.min(BIN_EDGE - i).min(BIN_EDGE - j);
                 let centre = map.point(
                     face,
@@ -223,7 +215,7 @@ impl TipBins {
                 let (face, i0, j0) = map.split(first);
                 for i in i0..(i0 + BLOCK).min(BIN_EDGE) {
                     for j in j0..(j0 + BLOCK).min(BIN_EDGE) {
-                        let b = (face * BIN_EDGE + i) * BIN_EDGE + j;
+                        let b = map.cell(face, i, j);
                         let (u, r) = dirs[b];
                         if field.lower(rt * u) > r + slack {
                             continue;
@@ -260,7 +252,7 @@ impl TipBins {
                         bin.as_ref().filter(|_| near)
                     },
                 );
-                unions.push(Union::of(members, axes.as_ref(), faces));
+                unions.push(Bin::union(members, axes.as_ref(), faces));
             }
         }
         Some(TipBins { map, bins, unions })
@@ -269,7 +261,7 @@ impl TipBins {
     /// What the finger's point may be when its tip's z axis is within `gamma` (radians) of
     /// direction `u` (H): `Some(None)` when it can point it nowhere there, `None` when `gamma`
     /// is beyond the levels kept (no bound).
-    pub(super) fn union(&self, u: DVec3, gamma: f64) -> Option<Option<&Union>> {
+    pub(super) fn union(&self, u: DVec3, gamma: f64) -> Option<Option<&Bin>> {
         let level = LEVELS.iter().position(|&l| gamma <= l)?;
         Some(self.unions[level * self.bins.len() + self.map.index(u)].as_ref())
     }
@@ -282,19 +274,9 @@ impl TipBins {
 
     /// Moves every bound by `−pivot` (the hull's coordinates).
     pub(super) fn shift(&mut self, pivot: DVec3, faces: &[DVec3]) {
-        let bins = self
-            .bins
-            .iter_mut()
-            .flatten()
-            .map(|b| (&mut b.centre, &mut b.tops));
-        let unions = self
-            .unions
-            .iter_mut()
-            .flatten()
-            .map(|u| (&mut u.centre, &mut u.tops));
-        for (centre, tops) in bins.chain(unions) {
-            *centre -= pivot;
-            for (t, d) in tops.iter_mut().zip(faces) {
+        for bin in self.bins.iter_mut().chain(&mut self.unions).flatten() {
+            bin.centre -= pivot;
+            for (t, d) in bin.tops.iter_mut().zip(faces) {
                 *t -= d.dot(pivot);
             }
         }
@@ -329,15 +311,15 @@ impl Bin {
     }
 }
 
-impl Union {
+impl Bin {
     /// The union of `members`: the largest of each face's tops, and the smaller of two balls
     /// holding it: the one about the box of the orthogonal axes' faces and the one about the
     /// bins' mean holding their balls.
-    fn of<'a>(
+    fn union<'a>(
         members: impl Iterator<Item = &'a Bin>,
         axes: Option<&[(usize, usize); 3]>,
         faces: &[DVec3],
-    ) -> Option<Union> {
+    ) -> Option<Bin> {
         let members: Vec<&Bin> = members.collect();
         let mut tops = members.first()?.tops.clone();
         for b in &members[1..] {
@@ -356,7 +338,7 @@ impl Union {
         } else {
             (mean, around)
         };
-        Some(Union {
+        Some(Bin {
             centre,
             radius,
             tops,
@@ -397,7 +379,12 @@ pub(super) fn chain_frame(root: DPose, joints: &[ChainJoint], q: &[f64]) -> DPos
 
 /// Per joint, how many grid boxes (at most `budget` in all): revolute joints get boxes of one
 /// common angular width, prismatic ones of 10 mm (at most 16).
-fn grid_counts(lo: &[f64], hi: &[f64], kinds: &[JointKind], budget: usize) -> Vec<usize> {
+pub(super) fn grid_counts(
+    lo: &[f64],
+    hi: &[f64],
+    kinds: &[JointKind],
+    budget: usize,
+) -> Vec<usize> {
     let count = |w: f64| -> Vec<usize> {
         lo.iter()
             .zip(hi)
@@ -418,6 +405,14 @@ fn grid_counts(lo: &[f64], hi: &[f64], kinds: &[JointKind], budget: usize) -> Ve
         let total = c.iter().try_fold(1usize, |a, &n| a.checked_mul(n));
         if total.is_some_and(|t| t <= budget) {
             return c;
+        }
+        let revolute_done = c
+            .iter()
+            .zip(kinds)
+            .all(|(&n, k)| n == 1 || *k == JointKind::Prismatic);
+        if revolute_done {
+            // Prismatic joints alone exceed the budget: one box each.
+            return vec![1; c.len()];
         }
         w *= 1.1;
     }

@@ -9,7 +9,7 @@ use super::finger_hull::random_joints;
 use super::palm_data::FingerHull;
 use super::palm_reach::tip_chain;
 use super::spec::JointKind;
-use super::tip_bins::{chain_frame, Field, FieldCache, TipBins, LEVELS};
+use super::tip_bins::{chain_frame, grid_counts, Field, FieldCache, TipBins, LEVELS};
 use crate::kinematics::rx90_mai;
 
 #[test]
@@ -77,4 +77,24 @@ fn the_field_is_zero_on_every_direction_the_contact_joints_give() {
         .filter(|&c| field.lower(cells.centre(c)) > 1.0)
         .count();
     assert!(far > cells.cells() / 10, "{far}");
+}
+
+#[test]
+fn the_grid_fits_its_budget_even_for_prismatic_joints_alone() {
+    // Five 200 mm rails would need 16⁵ boxes of 10 mm: more than any budget allows, and no
+    // angular width can shrink them, so each gets one box. Revolute joints share the budget.
+    let rails = [JointKind::Prismatic; 5];
+    assert_eq!(
+        grid_counts(&[0.0; 5], &[200.0; 5], &rails, 40_000),
+        vec![1; 5]
+    );
+    let mixed = [
+        JointKind::Revolute,
+        JointKind::Revolute,
+        JointKind::Prismatic,
+    ];
+    let counts = grid_counts(&[0.0; 3], &[1.5, 1.5, 100.0], &mixed, 40_000);
+    assert!(counts.iter().product::<usize>() <= 40_000, "{counts:?}");
+    assert_eq!(counts[2], 10);
+    assert!(counts[0] > 1 && counts[0] == counts[1], "{counts:?}");
 }
