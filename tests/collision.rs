@@ -499,3 +499,58 @@ fn without_a_scene_nothing_changes() {
         }
     }
 }
+
+#[test]
+fn in_a_scene_every_other_start_drawn_is_a_turn_of_the_fitted_palm_and_none_without() {
+    // The solver's own report of each trial: in the collision-aware race the starts drawn
+    // alternate between turns of the fitted palm and the start sequence; the kinematic race
+    // and a solve without a scene draw no turn.
+    use graspik::solver::{FastEvent, FastParams, FastSolver, IkSolver};
+    let model = rx90_mai();
+    let z = -(graspik::kinematics::RX90_SHOULDER_HEIGHT_MM as f32);
+    let (collider, made) =
+        graspik::experiment::box_test_set(&model, z, CollisionTolerances::default(), 2, 40)
+            .unwrap();
+    let (mut turns, mut scene_trials) = (0, 0);
+    for (i, b) in made.iter().enumerate() {
+        for scene in [true, false] {
+            let env = scene.then(|| Environment::new(collider.clone(), b.grasp.object().cloned()));
+            let params = FastParams::default();
+            let mut s = FastSolver::new_in(&model, &b.grasp, params, Start::Sequence, env).unwrap();
+            let mut in_scene = false;
+            while s.status() == graspik::Status::Running {
+                s.step();
+                for e in &s.last_step().events {
+                    match *e {
+                        FastEvent::IntoScene { .. } => in_scene = true,
+                        FastEvent::Trial {
+                            lead,
+                            starts,
+                            drawn,
+                            turned,
+                            ..
+                        } => {
+                            assert!(drawn + turned <= starts, "grasp {i}");
+                            if !in_scene || lead {
+                                assert_eq!(turned, 0, "grasp {i}: a turn outside the scene's race");
+                            } else {
+                                scene_trials += 1;
+                                turns += turned;
+                                assert!(
+                                    drawn.abs_diff(turned) <= 1,
+                                    "grasp {i}: {drawn} vs {turned}"
+                                );
+                            }
+                        }
+                        _ => {}
+                    }
+                }
+            }
+            assert!(scene || !in_scene);
+        }
+    }
+    assert!(
+        scene_trials > 0 && turns > 0,
+        "{scene_trials} race trials in a scene, {turns} turns"
+    );
+}

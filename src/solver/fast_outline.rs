@@ -21,8 +21,12 @@ pub enum FastEvent {
         lead: bool,
         /// Starts racing in it.
         starts: usize,
-        /// Of them, points of the start sequence (the rest: the lead's best, given starts).
+        /// Of them, points of the start sequence (the rest: the lead's best, given starts,
+        /// turns of the fitted palm).
         drawn: usize,
+        /// Of them, in a scene, turns of the palm pose fitted to the grasp (about the
+        /// targets' centroid, up to 86°).
+        turned: usize,
         /// Iterations each start gets in the first round (0: the one start runs to the end).
         round: u32,
     },

@@ -6,6 +6,7 @@ use std::borrow::Borrow;
 
 use super::super::fast_outline::FastEvent;
 use super::super::fast_params::race_start;
+use super::super::palm::PalmFit;
 use super::{FastSolver, GAIN};
 use crate::kinematics::HandArm;
 use crate::solver::common::Status;
@@ -23,6 +24,8 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         self.members.clear();
         self.carried = false;
         self.leading = false;
+        self.next_turn = 1;
+        self.fit_palm();
         let first = match lead {
             Some(q) => {
                 self.deferred = self.params.grasp_starts;
@@ -42,7 +45,8 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
     }
 
     /// Starts a batch: `first` (if any), then points of the start sequence up to the batch
-    /// size. The pool's slots are reused: no allocation after the first batch but the starts'.
+    /// size (in a scene, every other one a turn of the fitted palm). The pool's slots are
+    /// reused: no allocation after the first batch but the starts'.
     pub(super) fn new_batch(&mut self, first: Vec<Vec<f32>>) {
         if self.env.is_some() && self.params.give_up_after > 0 {
             // In a scene: a grasp whose retrials keep ending in the same compromise (most
@@ -78,9 +82,23 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             trial: self.batches,
             lead,
             starts: self.members.len(),
-            drawn,
+            drawn: drawn - self.turned.min(drawn),
+            turned: self.turned,
             round: self.round,
         });
+        self.turned = 0;
+    }
+
+    /// In a scene, with the grasp's starts on: fits the palm to the grasp once, for the
+    /// turned-palm starts of the collision-aware race.
+    pub(super) fn fit_palm(&mut self) {
+        if self.env.is_some() && self.params.grasp_starts && self.palm_fit.is_none() {
+            self.palm_fit = PalmFit::of(
+                self.model.borrow(),
+                &self.targets,
+                self.params.tolerances.weight_l,
+            );
+        }
     }
 
     /// The lead: the warm start and the starts fitted to the grasp run alone first, each for
@@ -99,8 +117,22 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             match given.get(slot - from) {
                 Some(q) => self.load(slot, q),
                 None => {
-                    self.next_start += 1;
-                    let q = race_start(self.model.borrow(), self.next_start - 1);
+                    // In a scene, every other slot takes the next turn of the fitted palm.
+                    let q = match &self.palm_fit {
+                        Some(fit) if self.env.is_some() && slot % 2 == 1 => {
+                            self.next_turn += 1;
+                            self.turned += 1;
+                            fit.turned(
+                                self.model.borrow(),
+                                self.params.tolerances.weight_l,
+                                self.next_turn - 1,
+                            )
+                        }
+                        _ => {
+                            self.next_start += 1;
+                            race_start(self.model.borrow(), self.next_start - 1)
+                        }
+                    };
                     self.load(slot, &q);
                 }
             }
