@@ -6,11 +6,14 @@ use crate::collision::{Environment, Other, Proximity, RobotGeometry};
 use crate::kinematics::{HandArm, TreeFrames};
 
 /// The scale (mm) of a collision residual: a pair `d` mm apart inside the activation margin
-/// `m` contributes `((m − d)/COLLISION_SCALE_MM)²`, as a fingertip `L·(m − d)/20` mm off its
-/// target would. Chosen on `validate --boxes 30`: 4, 10, 20 and 40 mm found the same or
-/// fewer grasps collision-free (20, 22, 22, 22 of 30) with medians of 3.7, 2.7, 1.0 and
-/// 1.2 ms.
-pub const COLLISION_SCALE_MM: f32 = 20.0;
+/// `m` contributes `((m − d)/COLLISION_SCALE_MM)²`, as a fingertip `L·(m − d)/60` mm off its
+/// target would. A weak push: the race meets the targets first and slides off the 1 mm
+/// allowed penetration, instead of trading the targets for clearance. On the 1,000 box
+/// grasps of `graspik gen --boxes --n 1000` (seed 1) solved in their scenes, 5, 10, 20, 40,
+/// 60, 80, 120 and 200 mm found 762, 864, 896, 916, 916, 919, 923 and 921 of the UR5 +
+/// Allegro's collision-free (2.25 s of solving at 60 mm, 2.88 s at 20) and 878, 900, 898,
+/// 897, 899, 897, 895 and 893 of the RX90 + MA-I's.
+pub const COLLISION_SCALE_MM: f32 = 60.0;
 /// The activation margin beyond the clearance asked for (mm): pairs closer than
 /// `clearance + COLLISION_BUFFER_MM` are pushed apart. 0: only pairs that touch or penetrate,
 /// so that a grasp whose exact answer has a phalanx within a few mm of the object (the
