@@ -501,17 +501,18 @@ fn without_a_scene_nothing_changes() {
 }
 
 #[test]
-fn in_a_scene_every_other_start_drawn_is_a_turn_of_the_fitted_palm_and_none_without() {
+fn in_a_scene_the_race_draws_palm_turns_and_arm_branches_and_none_without() {
     // The solver's own report of each trial: in the collision-aware race the starts drawn
-    // alternate between turns of the fitted palm and the start sequence; the kinematic race
-    // and a solve without a scene draw no turn.
+    // alternate between turns of the fitted palm and the start sequence, and its lead holds
+    // at most two other arm branches of the colliding kinematic answer; the kinematic race
+    // and a solve without a scene draw no turn and no branch.
     use graspik::solver::{FastEvent, FastParams, FastSolver, IkSolver};
     let model = rx90_mai();
     let z = -(graspik::kinematics::RX90_SHOULDER_HEIGHT_MM as f32);
     let (collider, made) =
         graspik::experiment::box_test_set(&model, z, CollisionTolerances::default(), 2, 40)
             .unwrap();
-    let (mut turns, mut scene_trials) = (0, 0);
+    let (mut turns, mut scene_trials, mut lead_branches) = (0, 0, 0);
     for (i, b) in made.iter().enumerate() {
         for scene in [true, false] {
             let env = scene.then(|| Environment::new(collider.clone(), b.grasp.object().cloned()));
@@ -528,9 +529,18 @@ fn in_a_scene_every_other_start_drawn_is_a_turn_of_the_fitted_palm_and_none_with
                             starts,
                             drawn,
                             turned,
+                            branches,
                             ..
                         } => {
-                            assert!(drawn + turned <= starts, "grasp {i}");
+                            assert!(drawn + turned + branches <= starts, "grasp {i}");
+                            assert!(branches <= 2, "grasp {i}: {branches} branches");
+                            if branches > 0 {
+                                assert!(
+                                    in_scene && lead,
+                                    "grasp {i}: branches outside the scene's lead"
+                                );
+                                lead_branches += branches;
+                            }
                             if !in_scene || lead {
                                 assert_eq!(turned, 0, "grasp {i}: a turn outside the scene's race");
                             } else {
@@ -550,7 +560,7 @@ fn in_a_scene_every_other_start_drawn_is_a_turn_of_the_fitted_palm_and_none_with
         }
     }
     assert!(
-        scene_trials > 0 && turns > 0,
-        "{scene_trials} race trials in a scene, {turns} turns"
+        scene_trials > 0 && turns > 0 && lead_branches > 0,
+        "{scene_trials} race trials in a scene, {turns} turns, {lead_branches} branches"
     );
 }

@@ -302,10 +302,17 @@ fn trial_lines(s: &mut Lines, e: &FastEvent) {
             starts,
             drawn,
             turned,
+            branches,
             round,
         } => {
             s.trial = trial;
-            let what = if lead {
+            let what = if lead && branches > 0 {
+                format!(
+                    "the lead: {starts} starts (the colliding kinematic answer and {branches} \
+                     other branch{} of its arm, the hand where it is), each run alone",
+                    if branches == 1 { "" } else { "es" }
+                )
+            } else if lead {
                 format!(
                     "the lead: {starts} start{} (a warm start, the starts fitted to the grasp), \
                      each run alone",

@@ -29,8 +29,8 @@ use super::common::{Ending, IkSolver, Solution, Start, Status};
 use super::fast_outline::{FastEvent, FastStep};
 
 mod race;
-use super::fast_params::GAIN;
 pub use super::fast_params::{FastParams, FAST_MAX_ITERATIONS, GIVE_UP_AFTER, KINEMATIC_FIRST};
+use super::fast_params::{BRANCH_STARTS, GAIN};
 use super::lsq::{errors, ROWS};
 use super::palm::{grasp_starts, PalmFit};
 use super::penalty::{collision_rows, penalty};
@@ -110,6 +110,8 @@ pub struct FastSolver<M: Borrow<HandArm>> {
     palm_fit: Option<PalmFit>,
     next_turn: u64,
     turned: usize,
+    /// Other arm branches of the colliding kinematic answer in the trial being loaded.
+    branches: usize,
 }
 
 impl<M: Borrow<HandArm>> FastSolver<M> {
@@ -189,6 +191,7 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             palm_fit: None,
             next_turn: 1,
             turned: 0,
+            branches: 0,
         };
         if params.kinematic_first > 0 {
             s.pending = env;

@@ -27,6 +27,8 @@ pub enum FastEvent {
         /// Of them, in a scene, turns of the palm pose fitted to the grasp (about the
         /// targets' centroid, up to 86°).
         turned: usize,
+        /// Of them, in a scene's lead, other arm branches of the colliding kinematic answer.
+        branches: usize,
         /// Iterations each start gets in the first round (0: the one start runs to the end).
         round: u32,
     },

@@ -95,6 +95,28 @@ fn arm_starts(model: &HandArm, palm: &Pose, mid: &[f32], weight_l: f32) -> Vec<(
     found
 }
 
+/// The other arm branches of configuration `q`: arm configurations that put the hand frame
+/// where `q` has it (to 1 mm), the fingers as in `q`, each unlike `q`'s arm and each other.
+/// With the fingertips where `q` has them, only the arm's links move: a kinematic answer
+/// whose elbow or forearm goes through the table often has a branch that does not.
+#[must_use]
+pub fn arm_branches(model: &HandArm, q: &[f32], weight_l: f32) -> Vec<Vec<f32>> {
+    let a = model.arm_dof();
+    if a == 0 {
+        return Vec::new();
+    }
+    let frames = model.forward(q);
+    let palm = model.hand_frame(&frames.arm, q);
+    let tolerance = (1.0 / weight_l).powi(2);
+    arm_starts(model, &palm, q, weight_l)
+        .into_iter()
+        .filter(|(e2, b)| {
+            *e2 < tolerance && !b.iter().zip(q).take(a).all(|(x, y)| (x - y).abs() < 0.2)
+        })
+        .map(|(_, b)| b)
+        .collect()
+}
+
 /// The fitted palm pose of a grasp, for the turned-palm starts of the collision-aware race.
 #[derive(Clone, Debug)]
 pub struct PalmFit {
@@ -421,6 +443,42 @@ mod tests {
         assert!(
             reached * 2 > tried,
             "the arm reached {reached} of {tried} turned palms"
+        );
+    }
+
+    #[test]
+    fn other_arm_branches_keep_the_fingertips_where_they_are() {
+        // FK of each branch: the same fingertips (the hand where q has it), another arm.
+        let model = rx90_mai();
+        let mut with_branches = 0;
+        let grasps = random_grasps(&model, 21, 12);
+        for (q, tips) in &grasps {
+            let branches = arm_branches(&model, q, 80.0);
+            with_branches += usize::from(!branches.is_empty());
+            for b in &branches {
+                model.check_joints(b, 0.0).unwrap();
+                let arm_change = b
+                    .iter()
+                    .zip(q)
+                    .take(6)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f32::max);
+                assert!(arm_change >= 0.2, "a branch {arm_change} rad from q's arm");
+                assert_eq!(&b[6..], &q[6..], "the fingers as in q");
+                for (t, u) in model.fingertips(b).iter().zip(tips) {
+                    assert!(
+                        (t.pos - u.pos).length() < 1.5,
+                        "a fingertip {} mm off",
+                        (t.pos - u.pos).length()
+                    );
+                    assert!(rotation_log(t.rot * u.rot.transpose()).length() < 0.02);
+                }
+            }
+        }
+        assert!(
+            with_branches * 2 >= grasps.len(),
+            "{with_branches} of {} have another branch",
+            grasps.len()
         );
     }
 }

@@ -6,8 +6,9 @@ use std::borrow::Borrow;
 
 use super::super::fast_outline::FastEvent;
 use super::super::fast_params::race_start;
-use super::super::palm::PalmFit;
-use super::{FastSolver, GAIN};
+use super::super::palm::{arm_branches, PalmFit};
+use super::super::penalty::penalty;
+use super::{FastSolver, BRANCH_STARTS, GAIN};
 use crate::kinematics::HandArm;
 use crate::solver::common::Status;
 
@@ -29,7 +30,10 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         let first = match lead {
             Some(q) => {
                 self.deferred = self.params.grasp_starts;
-                vec![q]
+                let mut first = self.branch_starts(&q);
+                self.branches = first.len();
+                first.insert(0, q);
+                first
             }
             None if self.params.grasp_starts => {
                 self.deferred = false;
@@ -84,9 +88,32 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             starts: self.members.len(),
             drawn: drawn - self.turned.min(drawn),
             turned: self.turned,
+            branches: self.branches,
             round: self.round,
         });
         self.turned = 0;
+        self.branches = 0;
+    }
+
+    /// The [`BRANCH_STARTS`] other arm branches of `q` ([`arm_branches`]) that the penalty
+    /// likes best (ties by order).
+    fn branch_starts(&self, q: &[f32]) -> Vec<Vec<f32>> {
+        let model: &HandArm = self.model.borrow();
+        let Some(env) = &self.env else {
+            return Vec::new();
+        };
+        let mut prox = Vec::new();
+        let mut scored: Vec<(f32, Vec<f32>)> =
+            arm_branches(model, q, self.params.tolerances.weight_l)
+                .into_iter()
+                .map(|b| (penalty(env, &model.forward(&b), &mut prox).0, b))
+                .collect();
+        scored.sort_by(|x, y| x.0.total_cmp(&y.0));
+        scored
+            .into_iter()
+            .take(BRANCH_STARTS)
+            .map(|(_, b)| b)
+            .collect()
     }
 
     /// In a scene, with the grasp's starts on: fits the palm to the grasp once, for the
