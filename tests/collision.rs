@@ -501,66 +501,60 @@ fn without_a_scene_nothing_changes() {
 }
 
 #[test]
-fn in_a_scene_the_race_draws_palm_turns_and_arm_branches_and_none_without() {
-    // The solver's own report of each trial: in the collision-aware race the starts drawn
-    // alternate between turns of the fitted palm and the start sequence, and its lead holds
-    // at most two other arm branches of the colliding kinematic answer; the kinematic race
-    // and a solve without a scene draw no turn and no branch.
+fn in_a_scene_a_colliding_answer_leads_with_other_arm_branches_and_none_without() {
+    // The solver's own report of each trial: the collision-aware race's lead holds the
+    // colliding kinematic answer and at most two other branches of its arm, and nothing else
+    // does (the kinematic race, the later trials, a solve without a scene).
     use graspik::solver::{FastEvent, FastParams, FastSolver, IkSolver};
     let model = rx90_mai();
     let z = -(graspik::kinematics::RX90_SHOULDER_HEIGHT_MM as f32);
     let (collider, made) =
         graspik::experiment::box_test_set(&model, z, CollisionTolerances::default(), 2, 40)
             .unwrap();
-    let (mut turns, mut scene_trials, mut lead_branches) = (0, 0, 0);
+    let mut lead_branches = 0;
     for (i, b) in made.iter().enumerate() {
         for scene in [true, false] {
             let env = scene.then(|| Environment::new(collider.clone(), b.grasp.object().cloned()));
             let params = FastParams::default();
             let mut s = FastSolver::new_in(&model, &b.grasp, params, Start::Sequence, env).unwrap();
-            let mut in_scene = false;
+            let (mut led, mut trials_in_scene) = (false, 0);
             while s.status() == graspik::Status::Running {
                 s.step();
                 for e in &s.last_step().events {
                     match *e {
-                        FastEvent::IntoScene { .. } => in_scene = true,
+                        FastEvent::IntoScene { led: l } => {
+                            led = l;
+                            trials_in_scene = 0;
+                        }
                         FastEvent::Trial {
                             lead,
                             starts,
                             drawn,
-                            turned,
                             branches,
                             ..
                         } => {
-                            assert!(drawn + turned + branches <= starts, "grasp {i}");
+                            trials_in_scene += 1;
+                            assert!(drawn + branches <= starts, "grasp {i}");
                             assert!(branches <= 2, "grasp {i}: {branches} branches");
                             if branches > 0 {
                                 assert!(
-                                    in_scene && lead,
+                                    led && lead && trials_in_scene == 1,
                                     "grasp {i}: branches outside the scene's lead"
                                 );
-                                lead_branches += branches;
-                            }
-                            if !in_scene || lead {
-                                assert_eq!(turned, 0, "grasp {i}: a turn outside the scene's race");
-                            } else {
-                                scene_trials += 1;
-                                turns += turned;
-                                assert!(
-                                    drawn.abs_diff(turned) <= 1,
-                                    "grasp {i}: {drawn} vs {turned}"
+                                assert_eq!(
+                                    starts,
+                                    branches + 1,
+                                    "grasp {i}: the answer and its branches"
                                 );
+                                lead_branches += branches;
                             }
                         }
                         _ => {}
                     }
                 }
             }
-            assert!(scene || !in_scene);
+            assert!(scene || !led);
         }
     }
-    assert!(
-        scene_trials > 0 && turns > 0 && lead_branches > 0,
-        "{scene_trials} race trials in a scene, {turns} turns, {lead_branches} branches"
-    );
+    assert!(lead_branches > 0, "no lead with branches in 40 box grasps");
 }

@@ -301,7 +301,6 @@ fn trial_lines(s: &mut Lines, e: &FastEvent) {
             lead,
             starts,
             drawn,
-            turned,
             branches,
             round,
         } => {
@@ -319,17 +318,8 @@ fn trial_lines(s: &mut Lines, e: &FastEvent) {
                     if starts == 1 { "" } else { "s" }
                 )
             } else {
-                let turns = if turned > 0 {
-                    format!(
-                        ", {turned} the palm fitted to the grasp turned (the next turn{})",
-                        if turned == 1 { "" } else { "s" }
-                    )
-                } else {
-                    String::new()
-                };
                 format!(
-                    "a race of {starts} starts, {drawn} of them the start sequence's next \
-                     points{turns}"
+                    "a race of {starts} starts, {drawn} of them the start sequence's next points"
                 )
             };
             s.push(

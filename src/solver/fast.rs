@@ -12,9 +12,8 @@
 //!   method on the fingertips of a few finger postures), the arm alone solved for that pose,
 //!   fingers at mid-range: for any model with three fingers or more. Then points of the start
 //!   sequence (Halton, as the paper's retrials). A warm start comes first when given. In a
-//!   scene every other start drawn is instead the fitted palm turned about the targets'
-//!   centroid (axis and angle from the Halton sequence), the arm solved for it: collision-free
-//!   answers that the kinematic one misses often have the palm turned away from the object.
+//!   scene a colliding kinematic answer leads with other branches of its arm, the hand
+//!   where it is.
 //! * **Race.** A batch of starts gets a few iterations each; the better half goes on with
 //!   twice as many, and so on until one is left, which runs until it converges or stalls (λ
 //!   past its maximum, or the paper's relative-decrement test every ten of its iterations).
@@ -32,7 +31,7 @@ mod race;
 pub use super::fast_params::{FastParams, FAST_MAX_ITERATIONS, GIVE_UP_AFTER, KINEMATIC_FIRST};
 use super::fast_params::{BRANCH_STARTS, GAIN};
 use super::lsq::{errors, ROWS};
-use super::palm::{grasp_starts, PalmFit};
+use super::palm::grasp_starts;
 use super::penalty::{collision_rows, penalty};
 use crate::collision::{Environment, Proximity};
 use crate::error::Result;
@@ -105,11 +104,6 @@ pub struct FastSolver<M: Borrow<HandArm>> {
     gave_up: bool,
     /// What the last step did ([`FastSolver::last_step`]).
     outline: FastStep,
-    /// In a scene: the palm pose fitted to the grasp, whose turns ([`PalmFit::turned`]) are
-    /// every other start drawn; the next turn's index; turns drawn for the trial being loaded.
-    palm_fit: Option<PalmFit>,
-    next_turn: u64,
-    turned: usize,
     /// Other arm branches of the colliding kinematic answer in the trial being loaded.
     branches: usize,
 }
@@ -188,16 +182,12 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             stale: 0,
             gave_up: false,
             outline: FastStep::default(),
-            palm_fit: None,
-            next_turn: 1,
-            turned: 0,
             branches: 0,
         };
         if params.kinematic_first > 0 {
             s.pending = env;
         } else {
             s.env = env;
-            s.fit_palm();
         }
         // A grasp beyond the model's reach bounds is answered at once.
         let slack = params.tolerances.slack(s.targets.len()).position_mm;

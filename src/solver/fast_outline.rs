@@ -21,12 +21,8 @@ pub enum FastEvent {
         lead: bool,
         /// Starts racing in it.
         starts: usize,
-        /// Of them, points of the start sequence (the rest: the lead's best, given starts,
-        /// turns of the fitted palm).
+        /// Of them, points of the start sequence (the rest: the lead's best, given starts).
         drawn: usize,
-        /// Of them, in a scene, turns of the palm pose fitted to the grasp (about the
-        /// targets' centroid, up to 86°).
-        turned: usize,
         /// Of them, in a scene's lead, other arm branches of the colliding kinematic answer.
         branches: usize,
         /// Iterations each start gets in the first round (0: the one start runs to the end).

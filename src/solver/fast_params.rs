@@ -67,9 +67,9 @@ pub const GIVE_UP_AFTER: u32 = 4;
 /// In a scene, the other arm branches of a colliding kinematic answer (the hand where it
 /// is, so the fingertips on their targets) that lead the collision-aware race beside it, the
 /// penalty's favourites first. On the 1,000 box grasps of `graspik gen --boxes --n 1000`
-/// (seed 1) in their scenes, 0, 1, 2, 3 and all (up to 8) found 916, 978, 980, 980 and 980
-/// of the UR5 + Allegro's collision-free (p95 12.3, 2.2, 2.2, 2.5 and 2.2 ms) and 899, 900,
-/// 900, 900 and 900 of the RX90 + MA-I's.
+/// (seed 1) in their scenes, 0, 1, 2, 3 and all (up to 8) found 922, 976, 977, 977 and 977
+/// of the UR5 + Allegro's collision-free (p95 15.2, 2.4, 2.4, 2.6 and 2.5 ms) and 904, 905,
+/// 905, 905 and 905 of the RX90 + MA-I's.
 pub const BRANCH_STARTS: usize = 2;
 
 /// The gain of the best score that counts as progress for [`FastParams::give_up_after`].

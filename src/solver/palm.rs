@@ -14,7 +14,6 @@ use glam::{DQuat, DVec3, Mat3, Quat, Vec3};
 
 use super::common::start_configuration;
 use super::lsq::{cholesky_solve, motion, rotation_log};
-use super::sampling::halton;
 use crate::kinematics::{HandArm, Pose};
 
 /// How far along a fingertip's z axis (the contact normal) the second point of each finger is
@@ -26,11 +25,6 @@ const ARM_STARTS: u64 = 8;
 const ARM_ITERATIONS: u32 = 15;
 /// At most this many grasp starts are returned.
 const MAX_STARTS: usize = 3;
-/// The largest turn of the fitted palm ([`PalmFit::turned`], radians: 86°). On
-/// `graspik gen --boxes --n 1000` (seed 1) in its scene, with every other start drawn a
-/// turn, the UR5 + Allegro found 888, 896 and 891 (max 1.0, 1.5 and 2.5 rad; 885 with no
-/// turns), the RX90 + MA-I 895, 898 and 903 (899 with none).
-pub const TURN_MAX: f32 = 1.5;
 
 /// Starts for the grasp `targets`: arm configurations that put the palm where the fitted pose
 /// says, fingers at mid-range, best first. Empty for hands of fewer than three fingers.
@@ -115,51 +109,6 @@ pub fn arm_branches(model: &HandArm, q: &[f32], weight_l: f32) -> Vec<Vec<f32>> 
         })
         .map(|(_, b)| b)
         .collect()
-}
-
-/// The fitted palm pose of a grasp, for the turned-palm starts of the collision-aware race.
-#[derive(Clone, Debug)]
-pub struct PalmFit {
-    palm: Pose,
-    centre: Vec3,
-    seed: Vec<f32>,
-}
-
-impl PalmFit {
-    /// The palm pose fitted to `targets` and the best arm configuration for it; `None` where
-    /// [`grasp_starts`] has none.
-    #[must_use]
-    pub fn of(model: &HandArm, targets: &[Pose], weight_l: f32) -> Option<PalmFit> {
-        let (palm, mid) = fitted_palm(model, targets)?;
-        let (_, seed) = arm_starts(model, &palm, &mid, weight_l)
-            .into_iter()
-            .next()?;
-        let centre = targets.iter().map(|t| t.pos).sum::<Vec3>() / targets.len() as f32;
-        Some(PalmFit { palm, centre, seed })
-    }
-
-    /// Turned start `index` (from 1): the fitted palm turned about the targets' centroid by
-    /// an angle up to [`TURN_MAX`] about an axis, both from the Halton sequence (bases 2, 3, 5:
-    /// the axis uniform on the sphere), the arm solved for it from the fit's arm
-    /// configuration, the fingers at mid-range. A kinematic answer whose palm or phalanges go
-    /// through the object often has a collision-free neighbour with the palm turned away
-    /// from it, near the grasp, where the sequence's starts (the arm anywhere) rarely land.
-    #[must_use]
-    pub fn turned(&self, model: &HandArm, weight_l: f32, index: u64) -> Vec<f32> {
-        let u: Vec<f64> = halton(index, 3).collect();
-        let z = (2.0 * u[0] - 1.0) as f32;
-        let phi = (std::f64::consts::TAU * u[1]) as f32;
-        let r = (1.0 - z * z).max(0.0).sqrt();
-        let axis = Vec3::new(r * phi.cos(), r * phi.sin(), z);
-        let turn = Mat3::from_axis_angle(axis, TURN_MAX * u[2] as f32);
-        let turned = Pose::new(
-            turn * self.palm.rot,
-            self.centre + turn * (self.palm.pos - self.centre),
-        );
-        let mut q = self.seed.clone();
-        solve_arm(model, &turned, weight_l, &mut q, 2 * ARM_ITERATIONS);
-        q
-    }
 }
 
 /// The rigid motion `x ↦ R x + p` that best takes `from` onto `to` (least squares), by Horn's
@@ -404,46 +353,6 @@ mod tests {
                 model.check_joints(&s, 0.0).unwrap();
             }
         }
-    }
-
-    #[test]
-    fn turned_starts_turn_the_fitted_palm_about_the_grasp() {
-        // FK of each turned start: its hand frame is the fitted palm turned about the
-        // targets' centroid (same distance from it) by at most TURN_MAX, where the arm gets
-        // there; the turns differ from each other and stay inside the limits.
-        let model = rx90_mai();
-        let mut reached = 0;
-        let mut tried = 0;
-        for (_, targets) in random_grasps(&model, 13, 8) {
-            let fit = PalmFit::of(&model, &targets, 80.0).unwrap();
-            let mut seen: Vec<Vec<f32>> = Vec::new();
-            for index in 1..=6 {
-                let q = fit.turned(&model, 80.0, index);
-                model.check_joints(&q, 0.0).unwrap();
-                assert_eq!(q, fit.turned(&model, 80.0, index), "deterministic");
-                assert!(!seen.contains(&q), "turn {index} repeats an earlier one");
-                seen.push(q.clone());
-                let frames = model.forward(&q);
-                let hand = model.hand_frame(&frames.arm, &q);
-                let turn = hand.rot * fit.palm.rot.transpose();
-                let angle = rotation_log(turn).length();
-                let moved = turn * (fit.palm.pos - fit.centre) + fit.centre;
-                tried += 1;
-                if (hand.pos - moved).length() < 1.0 {
-                    reached += 1;
-                    assert!(angle <= TURN_MAX + 1e-3, "turned {angle} rad");
-                    let (r0, r1) = (
-                        (fit.palm.pos - fit.centre).length(),
-                        (hand.pos - fit.centre).length(),
-                    );
-                    assert!((r0 - r1).abs() < 1.0, "{r0} vs {r1} mm from the centroid");
-                }
-            }
-        }
-        assert!(
-            reached * 2 > tried,
-            "the arm reached {reached} of {tried} turned palms"
-        );
     }
 
     #[test]

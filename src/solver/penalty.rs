@@ -9,10 +9,11 @@ use crate::kinematics::{HandArm, TreeFrames};
 /// `m` contributes `((m − d)/COLLISION_SCALE_MM)²`, as a fingertip `L·(m − d)/60` mm off its
 /// target would. A weak push: the race meets the targets first and slides off the 1 mm
 /// allowed penetration, instead of trading the targets for clearance. On the 1,000 box
-/// grasps of `graspik gen --boxes --n 1000` (seed 1) solved in their scenes, 5, 10, 20, 40,
-/// 60, 80, 120 and 200 mm found 762, 864, 896, 916, 916, 919, 923 and 921 of the UR5 +
-/// Allegro's collision-free (2.25 s of solving at 60 mm, 2.88 s at 20) and 878, 900, 898,
-/// 897, 899, 897, 895 and 893 of the RX90 + MA-I's.
+/// grasps of `graspik gen --boxes --n 1000` (seed 1) solved in their scenes (with the arm
+/// branches' lead of the fast solver's `BRANCH_STARTS`), 10, 20, 40, 60, 80 and 120 mm
+/// found 897, 959, 977, 977, 980 and 985 of the UR5 + Allegro's collision-free (2.7, 1.5,
+/// 1.2, 1.2, 1.2 and 1.1 s of solving) and 894, 900, 899, 905, 899 and 899 of the RX90 +
+/// MA-I's.
 pub const COLLISION_SCALE_MM: f32 = 60.0;
 /// The activation margin beyond the clearance asked for (mm): pairs closer than
 /// `clearance + COLLISION_BUFFER_MM` are pushed apart. 0: only pairs that touch or penetrate,

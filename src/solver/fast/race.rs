@@ -6,7 +6,7 @@ use std::borrow::Borrow;
 
 use super::super::fast_outline::FastEvent;
 use super::super::fast_params::race_start;
-use super::super::palm::{arm_branches, PalmFit};
+use super::super::palm::arm_branches;
 use super::super::penalty::penalty;
 use super::{FastSolver, BRANCH_STARTS, GAIN};
 use crate::kinematics::HandArm;
@@ -25,8 +25,6 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         self.members.clear();
         self.carried = false;
         self.leading = false;
-        self.next_turn = 1;
-        self.fit_palm();
         let first = match lead {
             Some(q) => {
                 self.deferred = self.params.grasp_starts;
@@ -49,8 +47,8 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
     }
 
     /// Starts a batch: `first` (if any), then points of the start sequence up to the batch
-    /// size (in a scene, every other one a turn of the fitted palm). The pool's slots are
-    /// reused: no allocation after the first batch but the starts'.
+    /// size. The pool's slots are reused: no allocation after the first batch but the
+    /// starts'.
     pub(super) fn new_batch(&mut self, first: Vec<Vec<f32>>) {
         if self.env.is_some() && self.params.give_up_after > 0 {
             // In a scene: a grasp whose retrials keep ending in the same compromise (most
@@ -86,12 +84,10 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             trial: self.batches,
             lead,
             starts: self.members.len(),
-            drawn: drawn - self.turned.min(drawn),
-            turned: self.turned,
+            drawn,
             branches: self.branches,
             round: self.round,
         });
-        self.turned = 0;
         self.branches = 0;
     }
 
@@ -116,18 +112,6 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             .collect()
     }
 
-    /// In a scene, with the grasp's starts on: fits the palm to the grasp once, for the
-    /// turned-palm starts of the collision-aware race.
-    pub(super) fn fit_palm(&mut self) {
-        if self.env.is_some() && self.params.grasp_starts && self.palm_fit.is_none() {
-            self.palm_fit = PalmFit::of(
-                self.model.borrow(),
-                &self.targets,
-                self.params.tolerances.weight_l,
-            );
-        }
-    }
-
     /// The lead: the warm start and the starts fitted to the grasp run alone first, each for
     /// [`FastParams::lead`] iterations; the best of them then joins the race.
     pub(super) fn start_lead(&mut self, first: Vec<Vec<f32>>) {
@@ -144,22 +128,8 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             match given.get(slot - from) {
                 Some(q) => self.load(slot, q),
                 None => {
-                    // In a scene, every other slot takes the next turn of the fitted palm.
-                    let q = match &self.palm_fit {
-                        Some(fit) if self.env.is_some() && slot % 2 == 1 => {
-                            self.next_turn += 1;
-                            self.turned += 1;
-                            fit.turned(
-                                self.model.borrow(),
-                                self.params.tolerances.weight_l,
-                                self.next_turn - 1,
-                            )
-                        }
-                        _ => {
-                            self.next_start += 1;
-                            race_start(self.model.borrow(), self.next_start - 1)
-                        }
-                    };
+                    self.next_start += 1;
+                    let q = race_start(self.model.borrow(), self.next_start - 1);
                     self.load(slot, &q);
                 }
             }
