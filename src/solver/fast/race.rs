@@ -28,9 +28,8 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         let first = match lead {
             Some(q) => {
                 self.deferred = self.params.grasp_starts;
-                let mut first = self.branch_starts(&q);
-                self.branches = first.len();
-                first.insert(0, q);
+                let first = self.with_branches(q);
+                self.branches = first.len() - 1;
                 first
             }
             None if self.params.grasp_starts => {
@@ -91,25 +90,27 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         self.branches = 0;
     }
 
-    /// The [`BRANCH_STARTS`] other arm branches of `q` ([`arm_branches`]) that the penalty
-    /// likes best (ties by order).
-    fn branch_starts(&self, q: &[f32]) -> Vec<Vec<f32>> {
+    /// `q` and the [`BRANCH_STARTS`] other arm branches of it ([`arm_branches`]) that the
+    /// penalty likes best, all three in the penalty's order (`q` first on a tie): the lead
+    /// runs them one after the other.
+    fn with_branches(&self, q: Vec<f32>) -> Vec<Vec<f32>> {
         let model: &HandArm = self.model.borrow();
         let Some(env) = &self.env else {
-            return Vec::new();
+            return vec![q];
         };
         let mut prox = Vec::new();
+        let mut pen = |b: &[f32]| penalty(env, &model.forward(b), &mut prox).0;
         let mut scored: Vec<(f32, Vec<f32>)> =
-            arm_branches(model, q, self.params.tolerances.weight_l)
+            arm_branches(model, &q, self.params.tolerances.weight_l)
                 .into_iter()
-                .map(|b| (penalty(env, &model.forward(&b), &mut prox).0, b))
+                .map(|b| (pen(&b), b))
                 .collect();
         scored.sort_by(|x, y| x.0.total_cmp(&y.0));
-        scored
-            .into_iter()
-            .take(BRANCH_STARTS)
-            .map(|(_, b)| b)
-            .collect()
+        scored.truncate(BRANCH_STARTS);
+        scored.insert(0, (pen(&q), q));
+        // A stable sort: q, first, stays ahead of a branch the penalty rates the same.
+        scored.sort_by(|x, y| x.0.total_cmp(&y.0));
+        scored.into_iter().map(|(_, b)| b).collect()
     }
 
     /// The lead: the warm start and the starts fitted to the grasp run alone first, each for
