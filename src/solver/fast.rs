@@ -106,6 +106,8 @@ pub struct FastSolver<M: Borrow<HandArm>> {
     outline: FastStep,
     /// Other arm branches of the colliding kinematic answer in the trial being loaded.
     branches: usize,
+    /// Whether the solve began from a given configuration.
+    warm: bool,
 }
 
 impl<M: Borrow<HandArm>> FastSolver<M> {
@@ -183,6 +185,7 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             gave_up: false,
             outline: FastStep::default(),
             branches: 0,
+            warm: warm.is_some(),
         };
         if params.kinematic_first > 0 {
             s.pending = env;

@@ -91,8 +91,9 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
     }
 
     /// `q` and the [`BRANCH_STARTS`] other arm branches of it ([`arm_branches`]) that the
-    /// penalty likes best, all three in the penalty's order (`q` first on a tie): the lead
-    /// runs them one after the other.
+    /// penalty likes best, in the penalty's order (`q` first on a tie), the lead running them
+    /// one after the other. A warm-started solve (a drag in the page, a path) keeps `q`
+    /// first, so that an answer near the last one is taken before the arm changes branch.
     fn with_branches(&self, q: Vec<f32>) -> Vec<Vec<f32>> {
         let model: &HandArm = self.model.borrow();
         let Some(env) = &self.env else {
@@ -108,8 +109,10 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         scored.sort_by(|x, y| x.0.total_cmp(&y.0));
         scored.truncate(BRANCH_STARTS);
         scored.insert(0, (pen(&q), q));
-        // A stable sort: q, first, stays ahead of a branch the penalty rates the same.
-        scored.sort_by(|x, y| x.0.total_cmp(&y.0));
+        if !self.warm {
+            // A stable sort: q, first, stays ahead of a branch the penalty rates the same.
+            scored.sort_by(|x, y| x.0.total_cmp(&y.0));
+        }
         scored.into_iter().map(|(_, b)| b).collect()
     }
 
