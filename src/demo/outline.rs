@@ -172,7 +172,7 @@ pub fn fast_iteration_lines(
     for e in events {
         match *e {
             FastEvent::Certificate { proved } => s.push(l::PALM, palm(Some(proved))),
-            FastEvent::Trial { .. } | FastEvent::GaveUp => {
+            FastEvent::Trial { .. } | FastEvent::GaveUp { .. } => {
                 s.checks_before(2);
                 trial_lines(&mut s, e);
             }
@@ -278,7 +278,7 @@ pub fn fast_iteration_lines(
             e,
             FastEvent::Found
                 | FastEvent::Exhausted
-                | FastEvent::GaveUp
+                | FastEvent::GaveUp { .. }
                 | FastEvent::Certificate { proved: true }
         )
     });
@@ -331,15 +331,19 @@ fn trial_lines(s: &mut Lines, e: &FastEvent) {
                 ],
             );
         }
-        FastEvent::GaveUp => {
-            let n = s.params.give_up_after;
-            s.push(
-                fast_line::TRIAL,
-                vec![kv(
-                    "gave up",
-                    format!("the last {n} trials ended in the same compromise: not found"),
-                )],
-            );
+        FastEvent::GaveUp { trials, kinematic } => {
+            let why = if kinematic {
+                format!(
+                    "the last {trials} trials of the kinematic race came no closer to the \
+                     targets (F down by less than 1%): not found"
+                )
+            } else {
+                format!(
+                    "the last {trials} trials ended in the same compromise (F + penalty/K \
+                     down by less than 1%): not found"
+                )
+            };
+            s.push(fast_line::TRIAL, vec![kv("gave up", why)]);
         }
         _ => {}
     }

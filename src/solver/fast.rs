@@ -29,7 +29,7 @@ use super::fast_outline::{FastEvent, FastStep};
 
 mod race;
 pub use super::fast_params::{FastParams, FAST_MAX_ITERATIONS, GIVE_UP_AFTER, KINEMATIC_FIRST};
-use super::fast_params::{BRANCH_STARTS, GAIN};
+use super::fast_params::{BRANCH_STARTS, GAIN, KINEMATIC_PATIENCE};
 use super::lsq::{errors, ROWS};
 use super::palm::grasp_starts;
 use super::penalty::{collision_rows, penalty};

@@ -34,8 +34,15 @@ pub enum FastEvent {
         /// Whether the colliding answer leads.
         led: bool,
     },
-    /// In a scene, the last trials kept ending in the same compromise: the solve gave up.
-    GaveUp,
+    /// In a scene, the last `trials` trials lowered the best score by less than 1%: the
+    /// solve gave up, in the kinematic race (F alone: the targets out of its reach) or in
+    /// the collision-aware one (F plus the penalty: the same compromise again).
+    GaveUp {
+        /// How many trials in a row.
+        trials: u32,
+        /// Whether it was the kinematic race.
+        kinematic: bool,
+    },
     /// One LM iteration of start `slot`.
     Lm {
         /// The pool slot of the start stepped.

@@ -30,13 +30,15 @@ pub struct FastParams {
     pub lambda_min: f32,
     /// A start whose λ grows past this has stalled.
     pub lambda_max: f32,
-    /// In a scene: iterations of a kinematic race (no penalty) first. A kinematic answer
-    /// that is collision-free is the answer; one that collides, or none within these
-    /// iterations, starts the collision-aware race (the colliding answer leading). 0: the
-    /// collision-aware race from the start.
+    /// In a scene: at most this many iterations of a kinematic race (no penalty) first. A
+    /// kinematic answer that is collision-free is the answer; one that collides, or none
+    /// within these iterations, starts the collision-aware race (the colliding answer
+    /// leading). 0: the collision-aware race from the start.
     pub kinematic_first: u32,
     /// In a scene: retrials in a row that lower the best score (F plus the penalty) by less
-    /// than 1% before the solve gives up, `"ended": "stalled"` (0: only I_max ends it).
+    /// than 1% before the solve gives up, `"ended": "stalled"`; the kinematic race that comes
+    /// first gives up after twice as many (of F alone), since no race finds a clear answer
+    /// where it finds none at all (0: neither gives up, only I_max ends the solve).
     pub give_up_after: u32,
     /// Iterations after which a grasp not yet found is tested by the rigid-palm certificate
     /// ([`crate::kinematics::PalmBounds::certify`]); one it proves unreachable ends at once, `"ended":
@@ -53,10 +55,19 @@ pub struct FastParams {
 /// they never pay for the certificate (tens of µs to a few ms).
 pub const CERTIFY_AFTER: u32 = 60;
 
-/// The default [`FastParams::kinematic_first`]: most kinematic answers of the box grasps are
-/// collision-free already (three in four of the RX90 + MA-I's), and a kinematic iteration
-/// costs a fraction of a collision-aware one.
-pub const KINEMATIC_FIRST: u32 = 300;
+/// The default [`FastParams::kinematic_first`]: the whole budget, the kinematic race ending
+/// with an answer or by giving up ([`FastParams::give_up_after`]). Most kinematic answers
+/// of the box grasps are collision-free already (three in four of the RX90 + MA-I's), a
+/// kinematic iteration costs a fraction of a collision-aware one, and a grasp the kinematic
+/// race cannot reach is seldom reached by the collision-aware one: on the 1,000 box grasps of
+/// `graspik gen --boxes --n 1000` (seed 1) in their scenes, the RX90 + MA-I found 905
+/// collision-free in 1.11 s of solving with 300 kinematic iterations and then the
+/// collision-aware race, 901, 909, 912 and 913 in 0.71, 0.79, 0.84 and 0.97 s with the
+/// kinematic race giving up after 4, 6, 8 and 12 retrials; the UR5 + Allegro 977 each time.
+pub const KINEMATIC_FIRST: u32 = FAST_MAX_ITERATIONS;
+
+/// How many times [`FastParams::give_up_after`] the kinematic race of a scene's solve waits.
+pub(super) const KINEMATIC_PATIENCE: u32 = 2;
 
 /// The default [`FastParams::give_up_after`]. On `validate --boxes 1000` (RX90 + MA-I, one
 /// thread, measured with a 2 mm penalty margin) 2, 3, 4 and 6 retrials found 889, 895, 904

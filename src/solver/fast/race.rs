@@ -8,7 +8,7 @@ use super::super::fast_outline::FastEvent;
 use super::super::fast_params::race_start;
 use super::super::palm::arm_branches;
 use super::super::penalty::penalty;
-use super::{FastSolver, BRANCH_STARTS, GAIN};
+use super::{FastSolver, BRANCH_STARTS, GAIN, KINEMATIC_PATIENCE};
 use crate::kinematics::HandArm;
 use crate::solver::common::Status;
 
@@ -21,6 +21,9 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         self.outline.events.push(FastEvent::IntoScene { led });
         self.status = Status::Running;
         self.best_f = f32::INFINITY;
+        // The collision-aware race's progress is counted afresh.
+        self.gain_ref = f32::INFINITY;
+        self.stale = 0;
         self.next_start = 1;
         self.members.clear();
         self.carried = false;
@@ -49,16 +52,25 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
     /// size. The pool's slots are reused: no allocation after the first batch but the
     /// starts'.
     pub(super) fn new_batch(&mut self, first: Vec<Vec<f32>>) {
-        if self.env.is_some() && self.params.give_up_after > 0 {
+        if self.params.give_up_after > 0 && (self.env.is_some() || self.pending.is_some()) {
             // In a scene: a grasp whose retrials keep ending in the same compromise (most
-            // often a pair pinned at the margin) is given up.
+            // often a pair pinned at the margin) is given up, and so is one whose kinematic
+            // race keeps failing to reach it at all.
+            let patience = if self.env.is_some() {
+                self.params.give_up_after
+            } else {
+                self.params.give_up_after.saturating_mul(KINEMATIC_PATIENCE)
+            };
             if self.best_f < self.gain_ref * (1.0 - GAIN) {
                 self.gain_ref = self.best_f;
                 self.stale = 0;
             } else {
                 self.stale += 1;
-                if self.stale >= self.params.give_up_after {
-                    self.outline.events.push(FastEvent::GaveUp);
+                if self.stale >= patience {
+                    self.outline.events.push(FastEvent::GaveUp {
+                        trials: patience,
+                        kinematic: self.env.is_none(),
+                    });
                     self.gave_up = true;
                     self.status = Status::NotFound;
                     return;
