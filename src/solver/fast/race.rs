@@ -31,7 +31,13 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         let first = match lead {
             Some(q) => {
                 self.deferred = self.params.grasp_starts;
-                let first = self.with_branches(q);
+                // A warm-started solve (a page drag, a path step) stays on its arm's branch:
+                // continuity matters there, and its lead seldom needs another.
+                let first = if self.warm {
+                    vec![q]
+                } else {
+                    self.with_branches(q)
+                };
                 self.branches = first.len() - 1;
                 first
             }
@@ -104,8 +110,7 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
 
     /// `q` and the [`BRANCH_STARTS`] other arm branches of it ([`arm_branches`]) that the
     /// penalty likes best, in the penalty's order (`q` first on a tie), the lead running them
-    /// one after the other. A warm-started solve (a drag in the page, a path) keeps `q`
-    /// first, so that an answer near the last one is taken before the arm changes branch.
+    /// one after the other.
     fn with_branches(&self, q: Vec<f32>) -> Vec<Vec<f32>> {
         let model: &HandArm = self.model.borrow();
         let Some(env) = &self.env else {
@@ -121,10 +126,8 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         scored.sort_by(|x, y| x.0.total_cmp(&y.0));
         scored.truncate(BRANCH_STARTS);
         scored.insert(0, (pen(&q), q));
-        if !self.warm {
-            // A stable sort: q, first, stays ahead of a branch the penalty rates the same.
-            scored.sort_by(|x, y| x.0.total_cmp(&y.0));
-        }
+        // A stable sort: q, first, stays ahead of a branch the penalty rates the same.
+        scored.sort_by(|x, y| x.0.total_cmp(&y.0));
         scored.into_iter().map(|(_, b)| b).collect()
     }
 
