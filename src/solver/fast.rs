@@ -104,8 +104,6 @@ pub struct FastSolver<M: Borrow<HandArm>> {
     gave_up: bool,
     /// What the last step did ([`FastSolver::last_step`]).
     outline: FastStep,
-    /// Other arm branches of the colliding kinematic answer in the trial being loaded.
-    branches: usize,
     /// Whether the solve began from a given configuration.
     warm: bool,
 }
@@ -184,7 +182,6 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             stale: 0,
             gave_up: false,
             outline: FastStep::default(),
-            branches: 0,
             warm: warm.is_some(),
         };
         if params.kinematic_first > 0 {
@@ -210,11 +207,7 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             None if params.grasp_starts => s.grasp_starts(),
             None => Vec::new(),
         };
-        if first.is_empty() || params.lead == 0 {
-            s.new_batch(first);
-        } else {
-            s.start_lead(first);
-        }
+        s.open(first, 0);
         Ok(s)
     }
 
@@ -454,7 +447,7 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
             }
         }
         if self.members.is_empty() {
-            self.new_batch(Vec::new());
+            self.new_batch(Vec::new(), 0);
             if self.status != Status::Running {
                 return self.status;
             }

@@ -55,8 +55,10 @@ pub struct FastParams {
 /// they never pay for the certificate (tens of µs to a few ms).
 pub const CERTIFY_AFTER: u32 = 60;
 
-/// The default [`FastParams::kinematic_first`]: the whole budget, the kinematic race ending
-/// with an answer or by giving up ([`FastParams::give_up_after`]). Most kinematic answers
+/// The default [`FastParams::kinematic_first`]: the default budget
+/// ([`FAST_MAX_ITERATIONS`]), so that with it the kinematic race ends with an answer or by
+/// giving up ([`FastParams::give_up_after`]); a larger I_max leaves the rest to the
+/// collision-aware race. Most kinematic answers
 /// of the box grasps are collision-free already (three in four of the RX90 + MA-I's), a
 /// kinematic iteration costs a fraction of a collision-aware one, and a grasp the kinematic
 /// race cannot reach is seldom reached by the collision-aware one: on the 1,000 box grasps of

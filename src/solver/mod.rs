@@ -166,35 +166,28 @@ impl SolverConfig {
     /// (the other methods never give up early: unchanged).
     #[must_use]
     pub fn with_give_up_after(self, n: u32) -> SolverConfig {
-        match self {
-            SolverConfig::Fast(mut f) => {
-                f.give_up_after = n;
-                SolverConfig::Fast(f)
-            }
-            other => other,
-        }
+        self.with_fast(|f| f.give_up_after = n)
     }
 
     /// This configuration with the fast solver's [`FastParams::certify_after`] set to `n`
     /// (the other methods run no certificate: unchanged).
     #[must_use]
     pub fn with_certify_after(self, n: u32) -> SolverConfig {
-        match self {
-            SolverConfig::Fast(mut f) => {
-                f.certify_after = n;
-                SolverConfig::Fast(f)
-            }
-            other => other,
-        }
+        self.with_fast(|f| f.certify_after = n)
     }
 
     /// The fast solver with its rigid palm's second, contact-normal search on or off
     /// ([`FastParams::certify_normals`]); other methods unchanged.
     #[must_use]
     pub fn with_certify_normals(self, on: bool) -> SolverConfig {
+        self.with_fast(|f| f.certify_normals = on)
+    }
+
+    /// The fast solver with `change` made to its parameters; other methods unchanged.
+    fn with_fast(self, change: impl FnOnce(&mut FastParams)) -> SolverConfig {
         match self {
             SolverConfig::Fast(mut f) => {
-                f.certify_normals = on;
+                change(&mut f);
                 SolverConfig::Fast(f)
             }
             other => other,

@@ -33,13 +33,11 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
                 self.deferred = self.params.grasp_starts;
                 // A warm-started solve (a page drag, a path step) stays on its arm's branch:
                 // continuity matters there, and its lead seldom needs another.
-                let first = if self.warm {
+                if self.warm {
                     vec![q]
                 } else {
                     self.with_branches(q)
-                };
-                self.branches = first.len() - 1;
-                first
+                }
             }
             None if self.params.grasp_starts => {
                 self.deferred = false;
@@ -47,17 +45,24 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             }
             None => Vec::new(),
         };
+        let branches = if led { first.len() - 1 } else { 0 };
+        self.open(first, branches);
+    }
+
+    /// The first trial: the lead when there are starts to lead (and the lead is on), else a
+    /// batch; `branches` of the starts are other arm branches of the first.
+    pub(super) fn open(&mut self, first: Vec<Vec<f32>>, branches: usize) {
         if first.is_empty() || self.params.lead == 0 {
-            self.new_batch(first);
+            self.new_batch(first, branches);
         } else {
-            self.start_lead(first);
+            self.start_lead(first, branches);
         }
     }
 
     /// Starts a batch: `first` (if any), then points of the start sequence up to the batch
     /// size. The pool's slots are reused: no allocation after the first batch but the
     /// starts'.
-    pub(super) fn new_batch(&mut self, first: Vec<Vec<f32>>) {
+    pub(super) fn new_batch(&mut self, first: Vec<Vec<f32>>, branches: usize) {
         if self.params.give_up_after > 0 && (self.env.is_some() || self.pending.is_some()) {
             // In a scene: a grasp whose retrials keep ending in the same compromise (most
             // often a pair pinned at the margin) is given up, and so is one whose kinematic
@@ -93,19 +98,18 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         self.load_starts(from, &first, size);
         self.carried = false;
         self.begin(false, self.params.first_round);
-        self.trial_event(false, (size - from).saturating_sub(first.len()));
+        self.trial_event(false, (size - from).saturating_sub(first.len()), branches);
     }
 
-    pub(super) fn trial_event(&mut self, lead: bool, drawn: usize) {
+    pub(super) fn trial_event(&mut self, lead: bool, drawn: usize, branches: usize) {
         self.outline.events.push(FastEvent::Trial {
             trial: self.batches,
             lead,
             starts: self.members.len(),
             drawn,
-            branches: self.branches,
+            branches,
             round: self.round,
         });
-        self.branches = 0;
     }
 
     /// `q` and the [`BRANCH_STARTS`] other arm branches of it ([`arm_branches`]) that the
@@ -133,11 +137,11 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
 
     /// The lead: the warm start and the starts fitted to the grasp run alone first, each for
     /// [`FastParams::lead`] iterations; the best of them then joins the race.
-    pub(super) fn start_lead(&mut self, first: Vec<Vec<f32>>) {
+    pub(super) fn start_lead(&mut self, first: Vec<Vec<f32>>, branches: usize) {
         self.members.clear();
         self.load_starts(0, &first, first.len());
         self.begin(true, self.params.lead);
-        self.trial_event(true, 0);
+        self.trial_event(true, 0, branches);
     }
 
     /// Loads pool slots `from..size`: the `given` starts first, then points of the race's
@@ -181,7 +185,7 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             let starts = self.grasp_starts();
             if !starts.is_empty() {
                 self.batches -= 1;
-                self.start_lead(starts);
+                self.start_lead(starts, 0);
                 return;
             }
         }
@@ -193,7 +197,7 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
                 self.carried = true;
             }
             self.batches -= 1; // the lead and its race are one trial
-            self.new_batch(Vec::new());
+            self.new_batch(Vec::new(), 0);
             return;
         }
         let keep = self.members.len().div_ceil(2);
