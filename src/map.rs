@@ -8,8 +8,10 @@
 //! found), or not found within the budget. The cells of one slab (a height and a yaw) are
 //! solved along a serpentine over x and y, each warm-started from the last cell found before
 //! it, so that most cells cost a few iterations; slabs are independent, so that threads can
-//! split them and the map is the same for any number of threads. The command line
-//! (`graspik reach`) runs the slabs on threads and writes the map as `.npz`.
+//! split them and the map is the same for any number of threads. A second pass ([`Flood`])
+//! then retries every cell not found from each neighbour that was found, round after round.
+//! The command line (`graspik reach`) runs the slabs and the rounds on threads and writes the
+//! map as `.npz`.
 
 use std::sync::Arc;
 
@@ -21,6 +23,9 @@ use crate::error::{Error, Result};
 use crate::grasp::Grasp;
 use crate::kinematics::{HandArm, Pose};
 use crate::solver::{Deadline, Ending, SolverConfig, Start};
+
+mod flood;
+pub use flood::{Flood, Retried, Retry, RETRY_ITERATIONS};
 
 /// The most cells a map may have.
 pub const MAX_CELLS: usize = 50_000_000;
@@ -292,6 +297,20 @@ impl ReachMap<'_> {
         previous: Option<CellStatus>,
     ) -> Result<Cell> {
         let t0 = (self.clock)();
+        let nothing_reached = matches!(
+            previous,
+            Some(CellStatus::NotFound | CellStatus::Unreachable)
+        );
+        // After a cell nothing reached this one most likely is out of reach too: the fast
+        // solver's certificate runs after its first iteration, not after `certify_after`
+        // (what it proves is the same, sooner; a cell it cannot prove loses nothing).
+        let config = match self.config {
+            SolverConfig::Fast(mut f) if nothing_reached && f.certify_after > 1 => {
+                f.certify_after = 1;
+                SolverConfig::Fast(f)
+            }
+            c => c,
+        };
         let start = || warm.clone().map_or(Start::Sequence, Start::From);
         let deadline = || {
             self.budget_ms
@@ -299,7 +318,7 @@ impl ReachMap<'_> {
                 .transpose()
         };
         let in_scene = || {
-            self.config.solve_in(
+            config.solve_in(
                 self.model,
                 grasp,
                 start(),
@@ -308,7 +327,7 @@ impl ReachMap<'_> {
             )
         };
         let plain = || {
-            self.config.solve_within(
+            config.solve_within(
                 self.model,
                 &grasp.clone().with_object(None),
                 start(),
@@ -322,10 +341,6 @@ impl ReachMap<'_> {
                 CellStatus::NotFound
             }
         };
-        let nothing_reached = matches!(
-            previous,
-            Some(CellStatus::NotFound | CellStatus::Unreachable)
-        );
         let (status, iterations, joints) = if self.collider.is_some() && nothing_reached {
             let kinematic = plain()?;
             if kinematic.found {

@@ -69,6 +69,7 @@ fn reach_audits_its_not_found_and_unreachable_cells() {
         &[
             "--fast-max-iterations",
             "1",
+            "--no-flood",
             "--audit",
             "2",
             "--audit-ms",

@@ -70,7 +70,15 @@ pub(crate) fn reach_map<'py>(
         })
         .map_err(value_error)?;
     let dof = inner.dof();
-    let a = Arrays::gather(&grid, dof, &slabs);
+    let mut a = Arrays::gather(&grid, dof, &slabs);
+    // The second pass, as `graspik reach` runs it: each cell not found retried from its
+    // found neighbours, a round at a time.
+    py.detach(|| {
+        map.flood_with(&mut a, |round| {
+            pool.install(|| round.par_iter().map(|r| map.retry(r)).collect())
+        })
+    })
+    .map_err(value_error)?;
     let shape = grid.shape().to_vec();
     let mut with_dof = shape.clone();
     with_dof.push(dof);

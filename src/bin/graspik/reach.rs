@@ -59,6 +59,11 @@ pub struct ReachArgs {
     /// The time budget of each method's solve of an audited cell (ms).
     #[arg(long, value_name = "MS", default_value_t = 1000.0)]
     audit_ms: f64,
+    /// No second pass: by default every cell not found is retried from each neighbour found
+    /// (one step along x, y, z or the yaw), in rounds until a round finds none
+    /// (`graspik::map::Flood`).
+    #[arg(long)]
+    no_flood: bool,
     #[command(flatten)]
     opts: SolveOptions,
 }
@@ -126,9 +131,19 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
     });
     bar.finish_and_clear();
     let slabs = slabs.map_err(|e| e.to_string())?;
-    let seconds = t0.elapsed().as_secs_f64();
     let dof = model.dof();
     let mut arrays = Arrays::gather(&grid, dof, &slabs);
+    let first_pass = arrays.counts()[CellStatus::Found as usize];
+    let rounds = if a.no_flood {
+        0
+    } else {
+        let pool = pool(a.opts.threads)?;
+        map.flood_with(&mut arrays, |round| {
+            pool.install(|| round.par_iter().map(|r| map.retry(r)).collect())
+        })
+        .map_err(|e| e.to_string())?
+    };
+    let seconds = t0.elapsed().as_secs_f64();
     // Joints in the command line's units (degrees, mm), NaN kept where not found.
     for q in arrays.joints.chunks_mut(dof) {
         if q[0].is_finite() {
@@ -165,6 +180,8 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
             Some(found_micros.iter().sum::<f64>() / found_micros.len() as f64)
         },
         "threads": a.opts.threads,
+        "found_first_pass": first_pass,
+        "flood_rounds": rounds,
         "out": a.out.display().to_string(),
         "audit": audit,
     });

@@ -1,0 +1,209 @@
+//! A map's second pass: every cell its slab's serpentine did not find is tried again from
+//! each of its neighbours that was found (one step along x, y, z or the yaw), and every cell
+//! found so opens its own neighbours to the next round, until a round finds nothing.
+//!
+//! The grasp is the same in every cell, in the object's frame, so a neighbour's answer holds
+//! the hand nearly as this cell needs it; what the serpentine misses is mostly a neighbour it
+//! never started from (the one above, or at the next yaw, or on the other side of the row).
+//! Each retry is a short warm-started solve without the certificate (the first pass ran it).
+//! A round's retries start only from answers found before the round, so the threads that
+//! share a round out cannot change its answers: the map is the same for any number.
+
+use super::{Arrays, CellStatus, Grid, ReachMap};
+use crate::error::Result;
+
+/// Iterations of each retry: the warm start's lead alone and a short race after it.
+pub const RETRY_ITERATIONS: u32 = 30;
+
+/// One retry: a cell and, in order, the found neighbours' answers it starts from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Retry {
+    /// The cell's flat index.
+    pub cell: usize,
+    /// The found neighbours (flat index) and their answers (radians), in order.
+    pub starts: Vec<(usize, Vec<f32>)>,
+}
+
+/// What a retry gave: the cell, whether found (its answer) and its cost.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Retried {
+    /// The cell's flat index.
+    pub cell: usize,
+    /// The configuration found, if any.
+    pub joints: Option<Vec<f32>>,
+    /// Iterations of its solves.
+    pub iterations: u32,
+    /// Their wall time (µs).
+    pub micros: f32,
+}
+
+/// The rounds of the second pass: which neighbours each cell has been retried from, and the
+/// cells of the next round.
+#[derive(Clone, Debug, Default)]
+pub struct Flood {
+    /// Per cell, a bit per neighbour (in [`Grid::neighbours`] order) already started from.
+    tried: Vec<u8>,
+    frontier: Vec<usize>,
+}
+
+/// Whether a cell may be found by a retry: not found, or (in a scene) reaching but colliding.
+fn open(status: u8) -> bool {
+    status == CellStatus::NotFound as u8 || status == CellStatus::Collides as u8
+}
+
+impl Grid {
+    /// Cell `i`'s neighbours one step along ±x, ±y, ±z and ±yaw (the yaws wrap around 360°),
+    /// each once, as (its bit, its flat index).
+    #[must_use]
+    pub fn neighbours(&self, i: usize) -> Vec<(u8, usize)> {
+        let [ix, iy, iz, iw] = self.at(i);
+        let shape = self.shape();
+        let mut out: Vec<(u8, usize)> = Vec::with_capacity(8);
+        let mut at = [ix, iy, iz, iw];
+        for axis in 0..4 {
+            let n = shape[axis];
+            for (k, up) in [false, true].into_iter().enumerate() {
+                let c = [ix, iy, iz, iw][axis];
+                let next = match (up, axis == 3) {
+                    (false, false) if c > 0 => c - 1,
+                    (true, false) if c + 1 < n => c + 1,
+                    (false, true) if n > 1 => (c + n - 1) % n,
+                    (true, true) if n > 1 => (c + 1) % n,
+                    _ => continue,
+                };
+                at[axis] = next;
+                let j = self.index(at[0], at[1], at[2], at[3]);
+                at[axis] = c;
+                if j != i && !out.iter().any(|&(_, o)| o == j) {
+                    out.push(((2 * axis + k) as u8, j));
+                }
+            }
+        }
+        out
+    }
+}
+
+impl Flood {
+    /// The first round: every open cell with a found neighbour.
+    #[must_use]
+    pub fn new(grid: &Grid, status: &[u8]) -> Flood {
+        let frontier = (0..status.len())
+            .filter(|&i| {
+                open(status[i])
+                    && grid
+                        .neighbours(i)
+                        .iter()
+                        .any(|&(_, j)| status[j] == CellStatus::Found as u8)
+            })
+            .collect();
+        Flood {
+            tried: vec![0; status.len()],
+            frontier,
+        }
+    }
+
+    /// The next round's retries (none: the pass is over), each from the found neighbours
+    /// it has not been started from yet, which are marked tried.
+    pub fn round(&mut self, grid: &Grid, m: &Arrays) -> Vec<Retry> {
+        let dof = m.joints.len() / m.status.len().max(1);
+        let mut out = Vec::new();
+        for &i in &std::mem::take(&mut self.frontier) {
+            let mut starts = Vec::new();
+            for (bit, j) in grid.neighbours(i) {
+                if m.status[j] == CellStatus::Found as u8 && self.tried[i] & (1 << bit) == 0 {
+                    self.tried[i] |= 1 << bit;
+                    starts.push((j, m.joints[j * dof..(j + 1) * dof].to_vec()));
+                }
+            }
+            if !starts.is_empty() {
+                out.push(Retry { cell: i, starts });
+            }
+        }
+        out
+    }
+
+    /// Writes a round's answers into `m` (costs added to the first pass's); the open
+    /// neighbours of the cells found make the next round, in index order.
+    pub fn apply(&mut self, grid: &Grid, m: &mut Arrays, done: &[Retried]) {
+        let dof = m.joints.len() / m.status.len().max(1);
+        let mut next = Vec::new();
+        for r in done {
+            m.iterations[r.cell] = m.iterations[r.cell].saturating_add(r.iterations);
+            m.micros[r.cell] += r.micros;
+            if let Some(q) = &r.joints {
+                m.status[r.cell] = CellStatus::Found as u8;
+                m.joints[r.cell * dof..(r.cell + 1) * dof].copy_from_slice(q);
+                next.extend(
+                    grid.neighbours(r.cell)
+                        .into_iter()
+                        .filter(|&(_, j)| open(m.status[j]))
+                        .map(|(_, j)| j),
+                );
+            }
+        }
+        next.sort_unstable();
+        next.dedup();
+        // A neighbour found in this very round is not open any more.
+        next.retain(|&j| open(m.status[j]));
+        self.frontier = next;
+    }
+}
+
+impl ReachMap<'_> {
+    /// One retry: a solve of the cell from each found neighbour's answer in turn,
+    /// [`RETRY_ITERATIONS`] each (at most the map's budget) and no certificate, until one is
+    /// found.
+    pub fn retry(&self, r: &Retry) -> Result<Retried> {
+        let [ix, iy, iz, iyaw] = self.grid.at(r.cell);
+        let grasp = super::place(self.grasp, &self.grid.pose(ix, iy, iz, iyaw))?;
+        let budget = self.config.tolerances().max_iterations;
+        let short = ReachMap {
+            config: self
+                .config
+                .with_certify_after(0)
+                .with_max_iterations(RETRY_ITERATIONS.min(budget)),
+            collider: self.collider.clone(),
+            ..*self
+        };
+        let mut out = Retried {
+            cell: r.cell,
+            joints: None,
+            iterations: 0,
+            micros: 0.0,
+        };
+        for (_, q) in &r.starts {
+            let cell = short.cell(&grasp, Some(q.clone()))?;
+            out.iterations = out.iterations.saturating_add(cell.iterations);
+            out.micros += cell.micros;
+            if cell.status == CellStatus::Found {
+                out.joints = cell.joints;
+                break;
+            }
+        }
+        Ok(out)
+    }
+
+    /// The whole second pass, each round's retries solved by `solve` (in order; the command
+    /// line shares them out to threads): the number of rounds.
+    pub fn flood_with<F>(&self, m: &mut Arrays, mut solve: F) -> Result<usize>
+    where
+        F: FnMut(&[Retry]) -> Result<Vec<Retried>>,
+    {
+        let mut flood = Flood::new(self.grid, &m.status);
+        let mut rounds = 0;
+        loop {
+            let round = flood.round(self.grid, m);
+            if round.is_empty() {
+                return Ok(rounds);
+            }
+            rounds += 1;
+            let done = solve(&round)?;
+            flood.apply(self.grid, m, &done);
+        }
+    }
+
+    /// The whole second pass on this thread: the number of rounds.
+    pub fn flood(&self, m: &mut Arrays) -> Result<usize> {
+        self.flood_with(m, |round| round.iter().map(|r| self.retry(r)).collect())
+    }
+}

@@ -1,0 +1,174 @@
+//! A map's second pass (`graspik::map::Flood`): each cell not found is retried from its
+//! found neighbours, round after round. Checked against brute force (the neighbours), a fresh
+//! forward kinematics (every cell it finds), the first pass (which it never overrules) and
+//! itself solved in another order (what threads change).
+#![cfg(not(target_arch = "wasm32"))]
+
+use glam::{Mat3, Vec3};
+use graspik::map::{place, Arrays, CellStatus, Grid, ReachMap, Retried};
+use graspik::solver::{finger_errors, Method};
+use graspik::{rx90_mai, Grasp, Pose};
+
+fn clock() -> f64 {
+    0.0
+}
+
+#[test]
+fn neighbours_are_one_step_along_one_axis_and_the_yaw_wraps_around() {
+    for yaws in [1, 2, 4] {
+        let grid = Grid::new((0.0, 200.0), (0.0, 100.0), (0.0, 100.0), 100.0, yaws).unwrap();
+        let shape = grid.shape();
+        for i in 0..grid.cells() {
+            let a = grid.at(i);
+            let mut want: Vec<usize> = (0..grid.cells())
+                .filter(|&j| {
+                    let b = grid.at(j);
+                    let steps: Vec<usize> = (0..4)
+                        .map(|k| {
+                            let d = a[k].abs_diff(b[k]);
+                            if k == 3 {
+                                d.min(shape[3] - d)
+                            } else {
+                                d
+                            }
+                        })
+                        .collect();
+                    steps.iter().sum::<usize>() == 1
+                })
+                .collect();
+            let mut got: Vec<usize> = grid.neighbours(i).into_iter().map(|(_, j)| j).collect();
+            got.sort_unstable();
+            want.sort_unstable();
+            assert_eq!(got, want, "cell {a:?} of {shape:?}");
+            let bits: Vec<u8> = grid.neighbours(i).into_iter().map(|(b, _)| b).collect();
+            assert!(bits.iter().all(|&b| b < 8), "{bits:?}");
+        }
+    }
+}
+
+/// A forward-kinematics grasp in an object frame at (400, 0, 300), a 9 × 9 grid of 150 mm
+/// around it at 4 yaws, and the fast solver with `iterations` a cell.
+fn setup(iterations: u32) -> (graspik::HandArm, Grasp, Grid, graspik::SolverConfig) {
+    let model = rx90_mai();
+    let object = Pose::new(Mat3::IDENTITY, Vec3::new(400.0, 0.0, 300.0));
+    let (_, g) = graspik::experiment::random_grasps(&model, 4, 1).remove(0);
+    let inv = object.inverse();
+    let grasp = Grasp::new(g.targets().iter().map(|t| inv.mul(t)).collect()).unwrap();
+    let grid = Grid::new((-200.0, 1000.0), (-600.0, 600.0), (300.0, 300.0), 150.0, 4).unwrap();
+    let config = Method::Fast
+        .default_config()
+        .with_max_iterations(iterations);
+    (model, grasp, grid, config)
+}
+
+#[test]
+fn the_second_pass_finds_cells_the_first_missed_by_forward_kinematics_and_overrules_nothing() {
+    // Five iterations a cell: the serpentine misses reachable cells that a neighbour's
+    // answer reaches.
+    let (model, grasp, grid, config) = setup(5);
+    let map = ReachMap {
+        model: &model,
+        grasp: &grasp,
+        grid: &grid,
+        config,
+        collider: None,
+        budget_ms: None,
+        clock,
+    };
+    let dof = model.dof();
+    let first = Arrays::gather(&grid, dof, &map.run().unwrap());
+    let mut second = first.clone();
+    let rounds = map.flood(&mut second).unwrap();
+    let (before, after) = (first.counts(), second.counts());
+    let gained = after[CellStatus::Found as usize] - before[CellStatus::Found as usize];
+    assert!(
+        gained >= 30 && rounds >= 2,
+        "{before:?} -> {after:?} in {rounds} rounds"
+    );
+    assert_eq!(
+        before[CellStatus::Unreachable as usize],
+        after[CellStatus::Unreachable as usize]
+    );
+    let mut retried = 0;
+    for i in 0..grid.cells() {
+        let q = &second.joints[i * dof..(i + 1) * dof];
+        match (first.status[i], second.status[i]) {
+            (a, b) if a == CellStatus::Found as u8 || a == CellStatus::Unreachable as u8 => {
+                // The first pass's answers and proofs stand, joints and cost alike.
+                assert_eq!(a, b, "cell {i}");
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&first.joints[i * dof..(i + 1) * dof]),
+                    bits(q),
+                    "cell {i}"
+                );
+                assert_eq!(first.iterations[i], second.iterations[i], "cell {i}");
+            }
+            (_, b) => {
+                if second.iterations[i] > first.iterations[i] {
+                    retried += 1;
+                }
+                if b == CellStatus::Found as u8 {
+                    // Found by the second pass: a neighbour was found, the retry cost more,
+                    // and a fresh forward kinematics puts the fingertips on the cell's targets.
+                    assert!(grid
+                        .neighbours(i)
+                        .iter()
+                        .any(|&(_, j)| second.status[j] == CellStatus::Found as u8));
+                    assert!(second.iterations[i] > first.iterations[i], "cell {i}");
+                    let [ix, iy, iz, iw] = grid.at(i);
+                    let g = place(&grasp, &grid.pose(ix, iy, iz, iw)).unwrap();
+                    let err = finger_errors(&model, g.targets(), q, 80.0);
+                    let f = err.iter().map(|e| e.objective).sum::<f32>() / err.len() as f32;
+                    assert!(f < 1e-5, "cell {i} found by the second pass with F = {f}");
+                } else {
+                    assert!(
+                        q.iter().all(|v| v.is_nan()),
+                        "cell {i}: joints where not found"
+                    );
+                }
+            }
+        }
+    }
+    assert!(retried >= gained, "{retried} retried, {gained} found");
+}
+
+#[test]
+fn a_rounds_answers_do_not_depend_on_the_order_its_retries_are_solved_in() {
+    // Threads share a round out: solving each round backwards (and putting the answers back
+    // in order) gives the same map as solving it forwards.
+    let (model, grasp, grid, config) = setup(5);
+    let map = ReachMap {
+        model: &model,
+        grasp: &grasp,
+        grid: &grid,
+        config,
+        collider: None,
+        budget_ms: None,
+        clock,
+    };
+    let first = Arrays::gather(&grid, model.dof(), &map.run().unwrap());
+    let mut forwards = first.clone();
+    let mut backwards = first.clone();
+    let a = map.flood(&mut forwards).unwrap();
+    let b = map
+        .flood_with(&mut backwards, |round| {
+            let mut done: Vec<Retried> = round
+                .iter()
+                .rev()
+                .map(|r| map.retry(r))
+                .collect::<graspik::Result<_>>()?;
+            done.reverse();
+            Ok(done)
+        })
+        .unwrap();
+    assert_eq!(a, b);
+    assert_eq!(forwards.status, backwards.status);
+    assert_eq!(forwards.iterations, backwards.iterations);
+    let same = forwards
+        .joints
+        .iter()
+        .zip(&backwards.joints)
+        .all(|(x, y)| x.to_bits() == y.to_bits());
+    assert!(same, "the joints differ");
+}
