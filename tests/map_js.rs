@@ -4,7 +4,7 @@
 #![cfg(all(target_arch = "wasm32", feature = "wasm"))]
 
 use glam::{Mat3, Vec3};
-use graspik::map::{Arrays, Grid, ReachMap};
+use graspik::map::{Arrays, Flood, Grid, ReachMap};
 use graspik::wasm::{Model, SolveOptions};
 use graspik::{Grasp, Method, Pose};
 use wasm_bindgen::JsValue;
@@ -38,6 +38,21 @@ fn grasp_in_object_frame(model: &Model) -> (Vec<f32>, Vec3) {
     (local, c)
 }
 
+/// Flat fingertip frames (12 floats a finger: position, then the rotation's rows) as poses.
+fn targets_of(local: &[f32]) -> Vec<Pose> {
+    local
+        .chunks_exact(12)
+        .map(|v| {
+            let rows = Mat3::from_cols(
+                Vec3::from_slice(&v[3..6]),
+                Vec3::from_slice(&v[6..9]),
+                Vec3::from_slice(&v[9..12]),
+            );
+            Pose::new(rows.transpose(), Vec3::from_slice(&v[0..3]))
+        })
+        .collect()
+}
+
 fn grid_js(c: Vec3) -> JsValue {
     js_sys::JSON::parse(&format!(
         r#"{{"x": [{}, {}], "y": [{}, {}], "z": [{}, {}], "stepMm": 50, "yawSteps": 2}}"#,
@@ -62,9 +77,15 @@ fn the_js_map_is_the_librarys_map_and_its_found_cells_reach() {
     assert_eq!(run.shape(), vec![3, 3, 1, 2]);
     let mut seen = vec![false; 18];
     while !run.finished() {
-        for i in run.step(JsValue::from(5)).unwrap() {
-            assert!(!seen[i as usize], "cell {i} solved twice");
-            seen[i as usize] = true;
+        // A step solves the sweep's cells first, then retries (the second pass).
+        let sweep_left = (run.cells() - run.solved()) as usize;
+        for (k, i) in run.step(JsValue::from(5)).unwrap().into_iter().enumerate() {
+            if k < sweep_left {
+                assert!(!seen[i as usize], "cell {i} solved twice");
+                seen[i as usize] = true;
+            } else {
+                assert!(seen[i as usize], "cell {i} retried before it was solved");
+            }
         }
     }
     assert!(seen.iter().all(|&s| s));
@@ -100,17 +121,7 @@ fn the_js_map_is_the_librarys_map_and_its_found_cells_reach() {
     }
     assert!(found >= 3, "only {found} cells found");
     // The library's map of the same grasp and grid: the same classification and joints.
-    let targets: Vec<Pose> = local
-        .chunks_exact(12)
-        .map(|v| {
-            let rows = Mat3::from_cols(
-                Vec3::from_slice(&v[3..6]),
-                Vec3::from_slice(&v[6..9]),
-                Vec3::from_slice(&v[9..12]),
-            );
-            Pose::new(rows.transpose(), Vec3::from_slice(&v[0..3]))
-        })
-        .collect();
+    let targets = targets_of(&local);
     let inner = graspik::rx90_mai();
     let grasp = Grasp::new(targets).unwrap();
     let grid = Grid::new(
@@ -130,7 +141,10 @@ fn the_js_map_is_the_librarys_map_and_its_found_cells_reach() {
         budget_ms: None,
         clock: || 0.0,
     };
-    let arrays = Arrays::gather(&grid, dof, &map.run().unwrap());
+    // The library's map and its second pass (a round at a time; the page retries a cell a
+    // step).
+    let mut arrays = Arrays::gather(&grid, dof, &map.run().unwrap());
+    map.flood(&mut arrays).unwrap();
     assert_eq!(arrays.status, status);
     for (i, q) in arrays.joints.chunks_exact(dof).enumerate() {
         if status[i] == 1 {
@@ -143,7 +157,8 @@ fn the_js_map_is_the_librarys_map_and_its_found_cells_reach() {
 #[wasm_bindgen_test]
 fn workers_that_split_the_slabs_paint_the_whole_map() {
     // Slab 0 in one run, slab 1 in another (as the page's workers share a map): each solves
-    // only its own cells, and together they are the whole map, cell for cell.
+    // only its own cells, and retries them from its own cells alone; together they are the
+    // library's first pass and its second pass over each slab, cell for cell.
     let model = Model::new();
     let (local, c) = grasp_in_object_frame(&model);
     let options = SolveOptions::new();
@@ -168,13 +183,51 @@ fn workers_that_split_the_slabs_paint_the_whole_map() {
         .unwrap();
         g
     };
-    let (all, status, joints) = solve(grid_js(c));
+    let (all, _, _) = solve(grid_js(c));
     let (a, sa, ja) = solve(part(0, 1));
     let (b, sb, jb) = solve(part(1, 2));
-    assert_eq!((a.len(), b.len(), all.len()), (9, 9, 18));
-    // Slab s holds the cells with iyaw = s (flat index i = (ix·3 + iy)·2 + iyaw).
-    assert!(a.iter().all(|i| i % 2 == 0) && b.iter().all(|i| i % 2 == 1));
+    // Each run's first pass and its second over its own slabs, by the library.
+    let inner = graspik::rx90_mai();
+    let grasp = Grasp::new(targets_of(&local)).unwrap();
+    let grid = Grid::new(
+        (c.x - 50.0, c.x + 50.0),
+        (c.y - 50.0, c.y + 50.0),
+        (c.z, c.z),
+        50.0,
+        2,
+    )
+    .unwrap();
+    let map = ReachMap {
+        model: &inner,
+        grasp: &grasp,
+        grid: &grid,
+        config: Method::Fast.default_config(),
+        collider: None,
+        budget_ms: None,
+        clock: || 0.0,
+    };
     let dof = model.dof();
+    let mut lib = Arrays::gather(&grid, dof, &map.run().unwrap());
+    for slab in 0..2 {
+        let mut flood = Flood::within(&grid, &lib.status, (slab, slab + 1));
+        loop {
+            let round = flood.round(&grid, &lib);
+            if round.is_empty() {
+                break;
+            }
+            let done: Vec<_> = round.iter().map(|r| map.retry(r).unwrap()).collect();
+            flood.apply(&grid, &mut lib, &done);
+        }
+    }
+    let status = lib.status.clone();
+    let joints: Vec<f32> = lib
+        .joints
+        .chunks_exact(dof)
+        .flat_map(|q| inner.to_units(q))
+        .collect();
+    assert!(all.len() >= 18 && a.len() >= 9 && b.len() >= 9);
+    // Slab s holds the cells with iyaw = s (flat index i = (ix·3 + iy)·2 + iyaw), retries too.
+    assert!(a.iter().all(|i| i % 2 == 0) && b.iter().all(|i| i % 2 == 1));
     for i in 0..18 {
         let (s, j) = if i % 2 == 0 { (&sa, &ja) } else { (&sb, &jb) };
         assert_eq!(s[i], status[i], "cell {i}");

@@ -2,8 +2,9 @@
 // package, builds the page's robot and solves its share of the sweep (the slabs the page gave
 // it) with Model.reachMap (the library's map, the computation of `graspik reach`: cells along
 // a serpentine per yaw, each warm-started from the last found, the fast solver with a time
-// budget per cell), posting the cells as they are solved and, at the end, that it is done
-// (the page counts the cells of every worker).
+// budget per cell, then every cell not found retried from its found neighbours among these
+// slabs), posting the cells as they are solved or retried and, at the end, that it is done
+// and how many cells its retries found (the page counts the cells of every worker).
 import init, { Model, SolveOptions } from './pkg/graspik.js';
 
 self.onmessage = async (e) => {
@@ -22,7 +23,7 @@ self.onmessage = async (e) => {
       const cells = Array.from(idx, (i) => ({ i, status: status[i], joints: status[i] === 1 ? run.cellJointsDeg(i) : null }));
       self.postMessage({ type: 'cells', cells, solved: run.solved });
     }
-    self.postMessage({ type: 'done' });
+    self.postMessage({ type: 'done', retried: run.retried, foundByRetry: run.foundByRetry });
     run.free();
   } catch (err) {
     self.postMessage({ type: 'error', message: err && err.message ? err.message : String(err) });

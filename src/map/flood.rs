@@ -11,6 +11,7 @@
 
 use super::{Arrays, CellStatus, Grid, ReachMap};
 use crate::error::Result;
+use crate::kinematics::{HandArm, JointKind};
 
 /// Iterations of each retry: the warm start's lead alone and a short race after it.
 pub const RETRY_ITERATIONS: u32 = 30;
@@ -43,12 +44,36 @@ pub struct Retried {
 pub struct Flood {
     /// Per cell, a bit per neighbour (in [`Grid::neighbours`] order) already started from.
     tried: Vec<u8>,
-    frontier: Vec<usize>,
+    /// The cells of the next round so far (unsorted, maybe repeated or found since).
+    next: Vec<usize>,
+    /// The slabs it may retry cells of: `[first, end)`.
+    slabs: (usize, usize),
 }
 
 /// Whether a cell may be found by a retry: not found, or (in a scene) reaching but colliding.
 fn open(status: u8) -> bool {
     status == CellStatus::NotFound as u8 || status == CellStatus::Collides as u8
+}
+
+/// `q` with each revolute joint beyond ±π turned a whole turn toward zero where its limits
+/// allow: the same configuration by other joint values. A joint that spans more than a turn
+/// (the UR5's ±360°) may hold a neighbour's answer near its limit where this cell needs it
+/// past the limit; the other value has room. `None` when no joint turns.
+fn unwound(model: &HandArm, q: &[f32]) -> Option<Vec<f32>> {
+    let mut out = q.to_vec();
+    let mut turned = false;
+    for (j, v) in out.iter_mut().enumerate() {
+        if model.kind(j) != JointKind::Revolute || v.abs() <= std::f32::consts::PI {
+            continue;
+        }
+        let w = *v - std::f32::consts::TAU * v.signum();
+        let (lo, hi) = model.limits(j);
+        if (lo..=hi).contains(&w) {
+            *v = w;
+            turned = true;
+        }
+    }
+    turned.then_some(out)
 }
 
 impl Grid {
@@ -87,30 +112,53 @@ impl Flood {
     /// The first round: every open cell with a found neighbour.
     #[must_use]
     pub fn new(grid: &Grid, status: &[u8]) -> Flood {
-        let frontier = (0..status.len())
+        Flood::within(grid, status, (0, grid.slabs()))
+    }
+
+    /// [`Flood::new`] for the cells of slabs `[first, end)` alone (slab `iz · nyaw + iyaw`),
+    /// retried from their neighbours in those slabs alone: what a page's worker that solves
+    /// those slabs has.
+    #[must_use]
+    pub fn within(grid: &Grid, status: &[u8], slabs: (usize, usize)) -> Flood {
+        let mut flood = Flood {
+            tried: vec![0; status.len()],
+            next: Vec::new(),
+            slabs,
+        };
+        flood.next = (0..status.len())
             .filter(|&i| {
-                open(status[i])
+                flood.holds(grid, i)
+                    && open(status[i])
                     && grid
                         .neighbours(i)
                         .iter()
-                        .any(|&(_, j)| status[j] == CellStatus::Found as u8)
+                        .any(|&(_, j)| flood.holds(grid, j) && status[j] == CellStatus::Found as u8)
             })
             .collect();
-        Flood {
-            tried: vec![0; status.len()],
-            frontier,
-        }
+        flood
     }
 
-    /// The next round's retries (none: the pass is over), each from the found neighbours
-    /// it has not been started from yet, which are marked tried.
+    /// Whether cell `i` is in its slabs.
+    fn holds(&self, grid: &Grid, i: usize) -> bool {
+        let [_, _, iz, iyaw] = grid.at(i);
+        let slab = iz * grid.yaw_deg.len() + iyaw;
+        (self.slabs.0..self.slabs.1).contains(&slab)
+    }
+
+    /// The next round's retries in index order (none: the pass is over), each from the found
+    /// neighbours it has not been started from yet, which are marked tried.
     pub fn round(&mut self, grid: &Grid, m: &Arrays) -> Vec<Retry> {
         let dof = m.joints.len() / m.status.len().max(1);
+        let mut cells = std::mem::take(&mut self.next);
+        cells.sort_unstable();
+        cells.dedup();
         let mut out = Vec::new();
-        for &i in &std::mem::take(&mut self.frontier) {
+        // A cell found since it was added is not open any more.
+        for i in cells.into_iter().filter(|&i| open(m.status[i])) {
             let mut starts = Vec::new();
             for (bit, j) in grid.neighbours(i) {
-                if m.status[j] == CellStatus::Found as u8 && self.tried[i] & (1 << bit) == 0 {
+                let found = m.status[j] == CellStatus::Found as u8 && self.holds(grid, j);
+                if found && self.tried[i] & (1 << bit) == 0 {
                     self.tried[i] |= 1 << bit;
                     starts.push((j, m.joints[j * dof..(j + 1) * dof].to_vec()));
                 }
@@ -122,30 +170,24 @@ impl Flood {
         out
     }
 
-    /// Writes a round's answers into `m` (costs added to the first pass's); the open
-    /// neighbours of the cells found make the next round, in index order.
+    /// Writes answers of the current round into `m` (costs added to the first pass's); the
+    /// open neighbours of the cells found join the next round. A round's answers may be
+    /// written all at once or one by one: its retries' starts were taken when it began.
     pub fn apply(&mut self, grid: &Grid, m: &mut Arrays, done: &[Retried]) {
         let dof = m.joints.len() / m.status.len().max(1);
-        let mut next = Vec::new();
         for r in done {
             m.iterations[r.cell] = m.iterations[r.cell].saturating_add(r.iterations);
             m.micros[r.cell] += r.micros;
             if let Some(q) = &r.joints {
                 m.status[r.cell] = CellStatus::Found as u8;
                 m.joints[r.cell * dof..(r.cell + 1) * dof].copy_from_slice(q);
-                next.extend(
-                    grid.neighbours(r.cell)
-                        .into_iter()
-                        .filter(|&(_, j)| open(m.status[j]))
-                        .map(|(_, j)| j),
-                );
+                for (_, j) in grid.neighbours(r.cell) {
+                    if open(m.status[j]) && self.holds(grid, j) {
+                        self.next.push(j);
+                    }
+                }
             }
         }
-        next.sort_unstable();
-        next.dedup();
-        // A neighbour found in this very round is not open any more.
-        next.retain(|&j| open(m.status[j]));
-        self.frontier = next;
     }
 }
 
@@ -172,12 +214,14 @@ impl ReachMap<'_> {
             micros: 0.0,
         };
         for (_, q) in &r.starts {
-            let cell = short.cell(&grasp, Some(q.clone()))?;
-            out.iterations = out.iterations.saturating_add(cell.iterations);
-            out.micros += cell.micros;
-            if cell.status == CellStatus::Found {
-                out.joints = cell.joints;
-                break;
+            for start in std::iter::once(q.clone()).chain(unwound(self.model, q)) {
+                let cell = short.cell(&grasp, Some(start))?;
+                out.iterations = out.iterations.saturating_add(cell.iterations);
+                out.micros += cell.micros;
+                if cell.status == CellStatus::Found {
+                    out.joints = cell.joints;
+                    return Ok(out);
+                }
             }
         }
         Ok(out)

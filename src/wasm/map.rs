@@ -1,6 +1,7 @@
 //! `Model.reachMap`: a grasp reachability map over object poses, the computation of
-//! `graspik reach` ([`crate::map`]: the same cells, order, warm starts and classification),
-//! solved a few cells at a time so that a page, or its worker, paints the map as it fills.
+//! `graspik reach` ([`crate::map`]: the same cells, order, warm starts and classification,
+//! then the same second pass over its slabs, [`Flood::within`]), solved a few cells at a time
+//! so that a page, or its worker, paints the map as it fills.
 //!
 //! ```js
 //! const run = model.reachMap(targetsInObjectFrame, { x: [300, 700], y: [-200, 200],
@@ -20,7 +21,7 @@ use super::bindings::{grasp_from_flat, js, object_of, Model};
 use super::options::{js_clock, SolveOptions};
 use crate::collision::Collider;
 use crate::kinematics::HandArm;
-use crate::map::{Arrays, Grid, ReachMap, Sweep, Swept};
+use crate::map::{Arrays, Flood, Grid, ReachMap, Retry, Sweep, Swept};
 use crate::solver::SolverConfig;
 use crate::Grasp;
 
@@ -113,6 +114,11 @@ impl Model {
             first,
             end,
             arrays: Arrays::empty(cells, dof),
+            flood: None,
+            round: Vec::new(),
+            retried: 0,
+            found_by_retry: 0,
+            flooded: false,
         })
     }
 }
@@ -133,6 +139,14 @@ pub struct ReachMapRun {
     end: usize,
     /// The cells so far (radians), as `graspik reach` gathers them.
     arrays: Arrays,
+    /// The second pass over its slabs, once the sweep is over ([`Flood::within`]), and the
+    /// retries of its round still to solve (last first).
+    flood: Option<Flood>,
+    round: Vec<Retry>,
+    retried: u32,
+    found_by_retry: u32,
+    /// Whether the second pass is over.
+    flooded: bool,
 }
 
 #[wasm_bindgen]
@@ -162,13 +176,47 @@ impl ReachMapRun {
             self.arrays.put(i, dof, &cell);
             out.push(i as u32);
         }
+        // Then the second pass, as `graspik reach` runs it, over these slabs: a retry a step.
+        while out.len() < n && self.sweep.slab >= self.end && !self.flooded {
+            let flood = self.flood.get_or_insert_with(|| {
+                Flood::within(&self.grid, &self.arrays.status, (self.first, self.end))
+            });
+            if self.round.is_empty() {
+                self.round = flood.round(&self.grid, &self.arrays);
+                self.round.reverse();
+                if self.round.is_empty() {
+                    self.flooded = true;
+                    break;
+                }
+            }
+            let retry = self.round.pop().expect("a retry");
+            let done = map.retry(&retry).map_err(js)?;
+            self.retried += 1;
+            if done.joints.is_some() {
+                self.found_by_retry += 1;
+            }
+            flood.apply(&self.grid, &mut self.arrays, &[done]);
+            out.push(retry.cell as u32);
+        }
         Ok(out)
     }
 
-    /// Whether every cell of its slabs is solved.
+    /// Whether every cell of its slabs is solved and the second pass is over.
     #[wasm_bindgen(getter)]
     pub fn finished(&self) -> bool {
-        self.sweep.slab >= self.end
+        self.sweep.slab >= self.end && self.flooded
+    }
+
+    /// Cells of the second pass retried so far (each from its found neighbours).
+    #[wasm_bindgen(getter)]
+    pub fn retried(&self) -> u32 {
+        self.retried
+    }
+
+    /// Cells of the second pass found so far: not found by the sweep, found from a neighbour.
+    #[wasm_bindgen(getter, js_name = foundByRetry)]
+    pub fn found_by_retry(&self) -> u32 {
+        self.found_by_retry
     }
 
     /// Cells solved so far (of its slabs).
