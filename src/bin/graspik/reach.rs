@@ -172,6 +172,14 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
         "shape": grid.shape(),
         "found": counts[CellStatus::Found as usize],
         "unreachable": counts[CellStatus::Unreachable as usize],
+        // Proved before any iteration (the distance bounds), the rest during the solve (the
+        // rigid palm).
+        "unreachable_by_bounds": arrays
+            .status
+            .iter()
+            .zip(&arrays.iterations)
+            .filter(|(s, i)| **s == CellStatus::Unreachable as u8 && **i == 0)
+            .count(),
         "collides": counts[CellStatus::Collides as usize],
         "not_found": counts[CellStatus::NotFound as usize],
         "seconds": seconds,
