@@ -58,8 +58,14 @@ fn reach_writes_a_map_and_a_summary() {
     assert!(s["unreachable"].as_u64().unwrap() >= 2, "{s}");
     // By the distance bounds, before any iteration; the second pass only adds found cells.
     let by_bounds = s["unreachable_by_bounds"].as_u64().unwrap();
-    assert!(by_bounds >= 2 && by_bounds <= s["unreachable"].as_u64().unwrap(), "{s}");
-    assert!(s["found_first_pass"].as_u64().unwrap() <= s["found"].as_u64().unwrap(), "{s}");
+    assert!(
+        by_bounds >= 2 && by_bounds <= s["unreachable"].as_u64().unwrap(),
+        "{s}"
+    );
+    assert!(
+        s["found_first_pass"].as_u64().unwrap() <= s["found"].as_u64().unwrap(),
+        "{s}"
+    );
     let bytes = std::fs::read(&out).unwrap();
     assert_eq!(&bytes[..2], b"PK", "an .npz is a zip archive");
 }
