@@ -257,6 +257,12 @@ pub struct ReachMap<'a> {
     pub budget_ms: Option<f64>,
     /// The clock (ms) that times the cells and their budgets.
     pub clock: fn() -> f64,
+    /// Whether a cell after one not found is tested by the fast solver's rigid-palm
+    /// certificate too. Off, such a cell is not: few of them are proved (the certificate
+    /// proves cells beside ones it or the distance bounds proved) and the test of the rest is
+    /// a third of a fast map's time; a cell after a found one is tested after
+    /// `certify_after` iterations, one after an unreachable one after its first.
+    pub certify_every_cell: bool,
 }
 
 impl ReachMap<'_> {
@@ -303,10 +309,12 @@ impl ReachMap<'_> {
         );
         // After a cell nothing reached this one most likely is out of reach too: the fast
         // solver's certificate runs after its first iteration, not after `certify_after`
-        // (what it proves is the same, sooner; a cell it cannot prove loses nothing).
+        // (what it proves is the same, sooner), or, after a cell not found and unless every
+        // cell is to be tested, not at all.
         let config = match self.config {
-            SolverConfig::Fast(mut f) if nothing_reached && f.certify_after > 1 => {
-                f.certify_after = 1;
+            SolverConfig::Fast(mut f) if nothing_reached && f.certify_after > 0 => {
+                let skip = previous == Some(CellStatus::NotFound) && !self.certify_every_cell;
+                f.certify_after = if skip { 0 } else { 1 };
                 SolverConfig::Fast(f)
             }
             c => c,

@@ -109,6 +109,7 @@ fn map_cells_agree_with_independent_checks() {
         collider: None,
         budget_ms: None,
         clock,
+        certify_every_cell: false,
     };
     let slabs = map.run().unwrap();
     let arrays = Arrays::gather(&grid, model.dof(), &slabs);
@@ -208,6 +209,7 @@ fn fast_map_in<'a>(
         collider: Some(collider.clone()),
         budget_ms: None,
         clock,
+        certify_every_cell: false,
     }
 }
 
@@ -277,10 +279,23 @@ fn after_a_cell_nothing_reached_the_kinematic_solve_first_classifies_alike() {
                     .is_some()
         })
         .expect("a nudged grasp the palm proves");
-    for previous in [None, Some(CellStatus::NotFound)] {
+    for previous in [None, Some(CellStatus::Unreachable)] {
         let cell = map.cell_after(&proved, None, previous).unwrap();
         assert_eq!(cell.status, CellStatus::Unreachable, "after {previous:?}");
     }
+    // After a cell not found the certificate is skipped unless every cell is to be tested.
+    let after = |every: bool| {
+        let map = ReachMap {
+            certify_every_cell: every,
+            collider: map.collider.clone(),
+            ..map
+        };
+        map.cell_after(&proved, None, Some(CellStatus::NotFound))
+            .unwrap()
+            .status
+    };
+    assert_eq!(after(false), CellStatus::NotFound);
+    assert_eq!(after(true), CellStatus::Unreachable);
 }
 
 #[test]

@@ -74,6 +74,7 @@ fn the_second_pass_finds_cells_the_first_missed_by_forward_kinematics_and_overru
         collider: None,
         budget_ms: None,
         clock,
+        certify_every_cell: false,
     };
     let dof = model.dof();
     let first = Arrays::gather(&grid, dof, &map.run().unwrap());
@@ -146,6 +147,7 @@ fn a_rounds_answers_do_not_depend_on_the_order_its_retries_are_solved_in() {
         collider: None,
         budget_ms: None,
         clock,
+        certify_every_cell: false,
     };
     let first = Arrays::gather(&grid, model.dof(), &map.run().unwrap());
     let mut forwards = first.clone();

@@ -140,6 +140,7 @@ fn the_js_map_is_the_librarys_map_and_its_found_cells_reach() {
         collider: None,
         budget_ms: None,
         clock: || 0.0,
+        certify_every_cell: false,
     };
     // The library's map and its second pass (a round at a time; the page retries a cell a
     // step).
@@ -205,6 +206,7 @@ fn workers_that_split_the_slabs_paint_the_whole_map() {
         collider: None,
         budget_ms: None,
         clock: || 0.0,
+        certify_every_cell: false,
     };
     let dof = model.dof();
     let mut lib = Arrays::gather(&grid, dof, &map.run().unwrap());

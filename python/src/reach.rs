@@ -58,6 +58,7 @@ pub(crate) fn reach_map<'py>(
         collider,
         budget_ms,
         clock: graspik::solver::system_clock_ms,
+        certify_every_cell: false,
     };
     let slabs = py
         .detach(|| {

@@ -165,6 +165,7 @@ impl ReachMapRun {
             collider: self.collider.clone(),
             budget_ms: self.budget_ms,
             clock: js_clock,
+            certify_every_cell: false,
         };
         let dof = self.model.dof();
         let mut out = Vec::new();

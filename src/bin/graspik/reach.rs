@@ -64,6 +64,10 @@ pub struct ReachArgs {
     /// (`graspik::map::Flood`).
     #[arg(long)]
     no_flood: bool,
+    /// Test every cell not found by the rigid palm's certificate, also those after a cell not
+    /// found (by default they are not: few are proved, at a third of the map's time).
+    #[arg(long)]
+    certify_every_cell: bool,
     #[command(flatten)]
     opts: SolveOptions,
 }
@@ -115,6 +119,7 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
         collider,
         budget_ms: runner.budget_ms,
         clock: graspik::solver::system_clock_ms,
+        certify_every_cell: a.certify_every_cell,
     };
     let bar = crate::validate::progress(grid.cells() as u64, a.quiet, "cells");
     let per_slab = (grid.x.len() * grid.y.len()) as u64;
