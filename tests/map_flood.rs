@@ -61,21 +61,31 @@ fn setup(iterations: u32) -> (graspik::HandArm, Grasp, Grid, graspik::SolverConf
     (model, grasp, grid, config)
 }
 
-#[test]
-fn the_second_pass_finds_cells_the_first_missed_by_forward_kinematics_and_overrules_nothing() {
-    // Five iterations a cell: the serpentine misses reachable cells that a neighbour's
-    // answer reaches.
-    let (model, grasp, grid, config) = setup(5);
-    let map = ReachMap {
-        model: &model,
-        grasp: &grasp,
-        grid: &grid,
+/// The map of `grasp` over `grid` with `config`, no scene and no time budget.
+fn map_of<'a>(
+    model: &'a graspik::HandArm,
+    grasp: &'a Grasp,
+    grid: &'a Grid,
+    config: graspik::SolverConfig,
+) -> ReachMap<'a> {
+    ReachMap {
+        model,
+        grasp,
+        grid,
         config,
         collider: None,
         budget_ms: None,
         clock,
         certify_every_cell: false,
-    };
+    }
+}
+
+#[test]
+fn the_second_pass_finds_cells_the_first_missed_by_forward_kinematics_and_overrules_nothing() {
+    // Five iterations a cell: the serpentine misses reachable cells that a neighbour's
+    // answer reaches.
+    let (model, grasp, grid, config) = setup(5);
+    let map = map_of(&model, &grasp, &grid, config);
     let dof = model.dof();
     let first = Arrays::gather(&grid, dof, &map.run().unwrap());
     let mut second = first.clone();
@@ -139,16 +149,7 @@ fn a_rounds_answers_do_not_depend_on_the_order_its_retries_are_solved_in() {
     // Threads share a round out: solving each round backwards (and putting the answers back
     // in order) gives the same map as solving it forwards.
     let (model, grasp, grid, config) = setup(5);
-    let map = ReachMap {
-        model: &model,
-        grasp: &grasp,
-        grid: &grid,
-        config,
-        collider: None,
-        budget_ms: None,
-        clock,
-        certify_every_cell: false,
-    };
+    let map = map_of(&model, &grasp, &grid, config);
     let first = Arrays::gather(&grid, model.dof(), &map.run().unwrap());
     let mut forwards = first.clone();
     let mut backwards = first.clone();

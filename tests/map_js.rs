@@ -53,6 +53,32 @@ fn targets_of(local: &[f32]) -> Vec<Pose> {
         .collect()
 }
 
+/// The grid of [`grid_js`], for the library.
+fn library_grid(c: Vec3) -> Grid {
+    Grid::new(
+        (c.x - 50.0, c.x + 50.0),
+        (c.y - 50.0, c.y + 50.0),
+        (c.z, c.z),
+        50.0,
+        2,
+    )
+    .unwrap()
+}
+
+/// The library's map of `grasp` over `grid`, as `Model.reachMap` solves it by default.
+fn library_map<'a>(inner: &'a graspik::HandArm, grasp: &'a Grasp, grid: &'a Grid) -> ReachMap<'a> {
+    ReachMap {
+        model: inner,
+        grasp,
+        grid,
+        config: Method::Fast.default_config(),
+        collider: None,
+        budget_ms: None,
+        clock: || 0.0,
+        certify_every_cell: false,
+    }
+}
+
 fn grid_js(c: Vec3) -> JsValue {
     js_sys::JSON::parse(&format!(
         r#"{{"x": [{}, {}], "y": [{}, {}], "z": [{}, {}], "stepMm": 50, "yawSteps": 2}}"#,
@@ -124,24 +150,8 @@ fn the_js_map_is_the_librarys_map_and_its_found_cells_reach() {
     let targets = targets_of(&local);
     let inner = graspik::rx90_mai();
     let grasp = Grasp::new(targets).unwrap();
-    let grid = Grid::new(
-        (c.x - 50.0, c.x + 50.0),
-        (c.y - 50.0, c.y + 50.0),
-        (c.z, c.z),
-        50.0,
-        2,
-    )
-    .unwrap();
-    let map = ReachMap {
-        model: &inner,
-        grasp: &grasp,
-        grid: &grid,
-        config: Method::Fast.default_config(),
-        collider: None,
-        budget_ms: None,
-        clock: || 0.0,
-        certify_every_cell: false,
-    };
+    let grid = library_grid(c);
+    let map = library_map(&inner, &grasp, &grid);
     // The library's map and its second pass (a round at a time; the page retries a cell a
     // step).
     let mut arrays = Arrays::gather(&grid, dof, &map.run().unwrap());
@@ -190,24 +200,8 @@ fn workers_that_split_the_slabs_paint_the_whole_map() {
     // Each run's first pass and its second over its own slabs, by the library.
     let inner = graspik::rx90_mai();
     let grasp = Grasp::new(targets_of(&local)).unwrap();
-    let grid = Grid::new(
-        (c.x - 50.0, c.x + 50.0),
-        (c.y - 50.0, c.y + 50.0),
-        (c.z, c.z),
-        50.0,
-        2,
-    )
-    .unwrap();
-    let map = ReachMap {
-        model: &inner,
-        grasp: &grasp,
-        grid: &grid,
-        config: Method::Fast.default_config(),
-        collider: None,
-        budget_ms: None,
-        clock: || 0.0,
-        certify_every_cell: false,
-    };
+    let grid = library_grid(c);
+    let map = library_map(&inner, &grasp, &grid);
     let dof = model.dof();
     let mut lib = Arrays::gather(&grid, dof, &map.run().unwrap());
     for slab in 0..2 {
