@@ -494,6 +494,12 @@ impl Arrays {
         }
     }
 
+    /// Joints per cell (the model's degrees of freedom).
+    #[must_use]
+    pub fn dof(&self) -> usize {
+        self.joints.len() / self.status.len().max(1)
+    }
+
     /// Writes cell `c` at flat index `i`.
     pub fn put(&mut self, i: usize, dof: usize, c: &Cell) {
         self.status[i] = c.status as u8;

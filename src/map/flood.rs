@@ -21,8 +21,8 @@ pub const RETRY_ITERATIONS: u32 = 30;
 pub struct Retry {
     /// The cell's flat index.
     pub cell: usize,
-    /// The found neighbours (flat index) and their answers (radians), in order.
-    pub starts: Vec<(usize, Vec<f32>)>,
+    /// The found neighbours' answers (radians), in order.
+    pub starts: Vec<Vec<f32>>,
 }
 
 /// What a retry gave: the cell, whether found (its answer) and its cost.
@@ -81,14 +81,12 @@ impl Grid {
     /// each once, as (its bit, its flat index).
     #[must_use]
     pub fn neighbours(&self, i: usize) -> Vec<(u8, usize)> {
-        let [ix, iy, iz, iw] = self.at(i);
+        let here = self.at(i);
         let shape = self.shape();
         let mut out: Vec<(u8, usize)> = Vec::with_capacity(8);
-        let mut at = [ix, iy, iz, iw];
         for axis in 0..4 {
-            let n = shape[axis];
+            let (n, c) = (shape[axis], here[axis]);
             for (k, up) in [false, true].into_iter().enumerate() {
-                let c = [ix, iy, iz, iw][axis];
                 let next = match (up, axis == 3) {
                     (false, false) if c > 0 => c - 1,
                     (true, false) if c + 1 < n => c + 1,
@@ -96,9 +94,9 @@ impl Grid {
                     (true, true) if n > 1 => (c + 1) % n,
                     _ => continue,
                 };
+                let mut at = here;
                 at[axis] = next;
                 let j = self.index(at[0], at[1], at[2], at[3]);
-                at[axis] = c;
                 if j != i && !out.iter().any(|&(_, o)| o == j) {
                     out.push(((2 * axis + k) as u8, j));
                 }
@@ -148,7 +146,7 @@ impl Flood {
     /// The next round's retries in index order (none: the pass is over), each from the found
     /// neighbours it has not been started from yet, which are marked tried.
     pub fn round(&mut self, grid: &Grid, m: &Arrays) -> Vec<Retry> {
-        let dof = m.joints.len() / m.status.len().max(1);
+        let dof = m.dof();
         let mut cells = std::mem::take(&mut self.next);
         cells.sort_unstable();
         cells.dedup();
@@ -160,7 +158,7 @@ impl Flood {
                 let found = m.status[j] == CellStatus::Found as u8 && self.holds(grid, j);
                 if found && self.tried[i] & (1 << bit) == 0 {
                     self.tried[i] |= 1 << bit;
-                    starts.push((j, m.joints[j * dof..(j + 1) * dof].to_vec()));
+                    starts.push(m.joints[j * dof..(j + 1) * dof].to_vec());
                 }
             }
             if !starts.is_empty() {
@@ -174,7 +172,7 @@ impl Flood {
     /// open neighbours of the cells found join the next round. A round's answers may be
     /// written all at once or one by one: its retries' starts were taken when it began.
     pub fn apply(&mut self, grid: &Grid, m: &mut Arrays, done: &[Retried]) {
-        let dof = m.joints.len() / m.status.len().max(1);
+        let dof = m.dof();
         for r in done {
             m.iterations[r.cell] = m.iterations[r.cell].saturating_add(r.iterations);
             m.micros[r.cell] += r.micros;
@@ -213,7 +211,7 @@ impl ReachMap<'_> {
             iterations: 0,
             micros: 0.0,
         };
-        for (_, q) in &r.starts {
+        for q in &r.starts {
             for start in std::iter::once(q.clone()).chain(unwound(self.model, q)) {
                 let cell = short.cell(&grasp, Some(start))?;
                 out.iterations = out.iterations.saturating_add(cell.iterations);
