@@ -263,6 +263,11 @@ pub struct ReachMap<'a> {
     /// a third of a fast map's time; a cell after a found one is tested after
     /// `certify_after` iterations, one after an unreachable one after its first.
     pub certify_every_cell: bool,
+    /// The iteration budget of a cell after one that nothing reached (not found or
+    /// unreachable) on its serpentine, from 1 to the method's (`None`: the method's). Such a
+    /// cell is most likely out of reach too, and a cell that is not is mostly found within a
+    /// few iterations of its warm start or later by the second pass from a found neighbour.
+    pub miss_iterations: Option<u32>,
 }
 
 impl ReachMap<'_> {
@@ -311,7 +316,7 @@ impl ReachMap<'_> {
         // solver's certificate runs after its first iteration, not after `certify_after`
         // (what it proves is the same, sooner), or, after a cell not found and unless every
         // cell is to be tested, not at all.
-        let config = match self.config {
+        let mut config = match self.config {
             SolverConfig::Fast(mut f) if nothing_reached && f.certify_after > 0 => {
                 let skip = previous == Some(CellStatus::NotFound) && !self.certify_every_cell;
                 f.certify_after = if skip { 0 } else { 1 };
@@ -319,6 +324,10 @@ impl ReachMap<'_> {
             }
             c => c,
         };
+        if let Some(n) = self.miss_iterations.filter(|_| nothing_reached) {
+            let budget = config.tolerances().max_iterations;
+            config = config.with_max_iterations(n.clamp(1, budget.max(1)));
+        }
         let start = || warm.clone().map_or(Start::Sequence, Start::From);
         let deadline = || {
             self.budget_ms

@@ -110,6 +110,7 @@ fn map_cells_agree_with_independent_checks() {
         budget_ms: None,
         clock,
         certify_every_cell: false,
+        miss_iterations: None,
     };
     let slabs = map.run().unwrap();
     let arrays = Arrays::gather(&grid, model.dof(), &slabs);
@@ -210,6 +211,7 @@ fn fast_map_in<'a>(
         budget_ms: None,
         clock,
         certify_every_cell: false,
+        miss_iterations: None,
     }
 }
 

@@ -77,6 +77,7 @@ fn map_of<'a>(
         budget_ms: None,
         clock,
         certify_every_cell: false,
+        miss_iterations: None,
     }
 }
 
@@ -174,4 +175,62 @@ fn a_rounds_answers_do_not_depend_on_the_order_its_retries_are_solved_in() {
         .zip(&backwards.joints)
         .all(|(x, y)| x.to_bits() == y.to_bits());
     assert!(same, "the joints differ");
+}
+
+#[test]
+fn a_smaller_budget_after_a_miss_holds_only_for_cells_after_a_miss() {
+    // 40 iterations a cell, 5 after a cell nothing reached: along each slab's serpentine the
+    // map is the same as without the smaller budget up to and including its first miss; a
+    // cell after a miss spends at most 5 iterations; every cell found is on its targets.
+    let (model, grasp, grid, config) = setup(40);
+    let plain = map_of(&model, &grasp, &grid, config);
+    let short = ReachMap {
+        miss_iterations: Some(5),
+        ..map_of(&model, &grasp, &grid, config)
+    };
+    let (a, b) = (plain.run().unwrap(), short.run().unwrap());
+    let [nx, ny, _, _] = grid.shape();
+    let (mut misses, mut capped) = (0, 0);
+    for (s, (pa, pb)) in a.iter().zip(&b).enumerate() {
+        // The serpentine: row ix along iy, every other row backwards.
+        let order = (0..nx * ny).map(|k| {
+            let (ix, j) = (k / ny, k % ny);
+            ix * ny + if ix % 2 == 0 { j } else { ny - 1 - j }
+        });
+        let mut missed = false;
+        let mut previous: Option<CellStatus> = None;
+        for k in order {
+            let (ca, cb) = (&pa[k], &pb[k]);
+            let nothing_reached = matches!(
+                previous,
+                Some(CellStatus::NotFound | CellStatus::Unreachable)
+            );
+            if !missed {
+                assert_eq!(
+                    (ca.status, ca.iterations, &ca.joints),
+                    (cb.status, cb.iterations, &cb.joints),
+                    "slab {s} cell {k} before its first miss"
+                );
+            }
+            if nothing_reached {
+                assert!(cb.iterations <= 5, "slab {s} cell {k}: {}", cb.iterations);
+                capped += 1;
+            }
+            if cb.status == CellStatus::Found {
+                let (ix, iy) = (k / ny, k % ny);
+                let (iz, iw) = (s / grid.yaw_deg.len(), s % grid.yaw_deg.len());
+                let g = place(&grasp, &grid.pose(ix, iy, iz, iw)).unwrap();
+                let q = cb.joints.as_ref().unwrap();
+                let err = finger_errors(&model, g.targets(), q, 80.0);
+                let f = err.iter().map(|e| e.objective).sum::<f32>() / err.len() as f32;
+                assert!(f < 1e-5, "slab {s} cell {k} found with F = {f}");
+            }
+            if cb.status != CellStatus::Found {
+                missed = true;
+                misses += 1;
+            }
+            previous = Some(cb.status);
+        }
+    }
+    assert!(misses > 0 && capped > 0, "{misses} misses, {capped} capped");
 }

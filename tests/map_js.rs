@@ -76,6 +76,7 @@ fn library_map<'a>(inner: &'a graspik::HandArm, grasp: &'a Grasp, grid: &'a Grid
         budget_ms: None,
         clock: || 0.0,
         certify_every_cell: false,
+        miss_iterations: None,
     }
 }
 
@@ -247,6 +248,50 @@ fn workers_that_split_the_slabs_paint_the_whole_map() {
 }
 
 #[wasm_bindgen_test]
+fn a_smaller_budget_after_a_miss_is_the_librarys() {
+    // A grid 1.2 m across at 300 mm, so that slabs miss: `missIterations` caps the cells after
+    // a miss in the page's map as `ReachMap::miss_iterations` does in the library's.
+    let model = Model::new();
+    let (local, c) = grasp_in_object_frame(&model);
+    let json = format!(
+        r#"{{"x": [{}, {}], "y": [{}, {}], "z": [{}, {}], "stepMm": 300, "missIterations": 3}}"#,
+        c.x - 600.0,
+        c.x + 600.0,
+        c.y - 600.0,
+        c.y + 600.0,
+        c.z,
+        c.z
+    );
+    let grid_js = js_sys::JSON::parse(&json).unwrap();
+    let mut run = model
+        .reach_map(floats(&local), grid_js, &SolveOptions::new(), None)
+        .unwrap();
+    while !run.finished() {
+        run.step(JsValue::from(50)).unwrap();
+    }
+    let inner = graspik::rx90_mai();
+    let grasp = Grasp::new(targets_of(&local)).unwrap();
+    let grid = Grid::new(
+        (c.x - 600.0, c.x + 600.0),
+        (c.y - 600.0, c.y + 600.0),
+        (c.z, c.z),
+        300.0,
+        1,
+    )
+    .unwrap();
+    let map = ReachMap {
+        miss_iterations: Some(3),
+        ..library_map(&inner, &grasp, &grid)
+    };
+    let mut arrays = Arrays::gather(&grid, inner.dof(), &map.run().unwrap());
+    map.flood(&mut arrays).unwrap();
+    assert_eq!(arrays.status, run.status());
+    assert_eq!(arrays.iterations, run.iterations());
+    let counts = run.counts();
+    assert!(counts[0] + counts[2] > 0 && counts[1] > 0, "{counts:?}");
+}
+
+#[wasm_bindgen_test]
 fn bad_maps_are_errors_naming_what_is_wrong() {
     let model = Model::new();
     let (local, c) = grasp_in_object_frame(&model);
@@ -263,6 +308,8 @@ fn bad_maps_are_errors_naming_what_is_wrong() {
     assert!(e.contains("x"), "{e}");
     let e = bad(r#"{"x": [0, 1], "y": [0, 1], "z": [0, 1], "stepMm": 5, "yawSteps": 0}"#);
     assert!(e.contains("yaw"), "{e}");
+    let e = bad(r#"{"x": [0, 1], "y": [0, 1], "z": [0, 1], "stepMm": 5, "missIterations": 0}"#);
+    assert!(e.contains("missIterations"), "{e}");
     let e = message(
         model
             .reach_map(floats(&local[..12]), grid_js(c), &o, None)

@@ -129,6 +129,7 @@ fn reach_names_what_is_wrong() {
         (with(base(&[]), g, "/nonexistent/g.json"), "cannot read"),
         (base(&["--solver", "all"]), "one solver"),
         (base(&["--budget-ms=-1"]), "budget"),
+        (base(&["--miss-iterations", "0"]), "miss-iterations"),
     ];
     for (args, needle) in cases {
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();

@@ -19,8 +19,10 @@ use crate::PyModel;
 /// (rad), `status` (uint8, `(nx, ny, nz, nyaw)`: 0 not found, 1 found, 2 unreachable by the
 /// reach bounds, 3 reaches but collides), `iterations` (uint32), `seconds` (float64) and `q`
 /// (radians, NaN where not found, `shape + (dof,)`). The same map for any `threads`.
+/// `miss_iterations` caps the budget of a cell after one that nothing reached on its slab
+/// (`graspik reach --miss-iterations`).
 #[pyfunction]
-#[pyo3(signature = (model, targets, x, y, z, step, yaw_steps=1, *, method="fast", max_iterations=None, budget_ms=None, threads=None, scene=None))]
+#[pyo3(signature = (model, targets, x, y, z, step, yaw_steps=1, *, method="fast", max_iterations=None, budget_ms=None, threads=None, scene=None, miss_iterations=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn reach_map<'py>(
     py: Python<'py>,
@@ -36,7 +38,13 @@ pub(crate) fn reach_map<'py>(
     budget_ms: Option<f64>,
     threads: Option<usize>,
     scene: Option<&str>,
+    miss_iterations: Option<u32>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    if miss_iterations == Some(0) {
+        return Err(PyValueError::new_err(
+            "miss_iterations must be at least 1 (or None: the method's budget)",
+        ));
+    }
     let (grasps, batched) = model.grasps_of(&targets)?;
     if batched {
         let k = model.inner.finger_count();
@@ -59,6 +67,7 @@ pub(crate) fn reach_map<'py>(
         budget_ms,
         clock: graspik::solver::system_clock_ms,
         certify_every_cell: false,
+        miss_iterations,
     };
     let slabs = py
         .detach(|| {

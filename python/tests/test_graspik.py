@@ -472,6 +472,18 @@ def test_reach_map_from_python_is_the_command_lines_map(rx90, tmp_path):
     np.testing.assert_allclose(np.degrees(ours["yaw"]), theirs["yaw_deg"], atol=1e-4)
     np.testing.assert_allclose(np.degrees(ours["q"]), theirs["joints"], atol=1e-3)
     assert ours["seconds"].shape == ours["status"].shape
+    # A smaller budget after a miss, on both sides.
+    subprocess.run([exe, "reach", "--grasp", str(grasp), "--x", "-200:3000", "--y", "-100:100", "--z", "0:0",
+                    "--step", "200", "--yaw-steps", "3", "--miss-iterations", "3", "-q", "-o", str(out)],
+                   check=True, capture_output=True)
+    theirs = np.load(out)
+    short = graspik.reach_map(rx90, targets, (-0.2, 3.0), (-0.1, 0.1), (0.0, 0.0), 0.2, 3, threads=2,
+                              miss_iterations=3)
+    np.testing.assert_array_equal(short["status"], theirs["status"])
+    np.testing.assert_array_equal(short["iterations"], theirs["iterations"])
+    assert (short["iterations"] < ours["iterations"]).any()
+    with pytest.raises(ValueError, match="miss_iterations"):
+        graspik.reach_map(rx90, targets, (0, 1), (0, 0), (0, 0), 0.1, miss_iterations=0)
     with pytest.raises(ValueError, match="step"):
         graspik.reach_map(rx90, targets, (0, 1), (0, 0), (0, 0), 0.0)
     with pytest.raises(ValueError, match="one grasp"):

@@ -301,6 +301,7 @@ fn a_map_painted_on_the_table_is_the_librarys_and_a_click_takes_a_tile() {
         budget_ms: None,
         clock,
         certify_every_cell: false,
+        miss_iterations: None,
     };
     let dof = d.model().dof();
     let a = Arrays::gather(&grid, dof, &map.run().unwrap());

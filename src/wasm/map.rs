@@ -49,6 +49,11 @@ pub struct MapGrid {
     #[tsify(optional)]
     #[serde(default)]
     pub slabs: Option<[u32; 2]>,
+    /// The iteration budget of a cell after one that nothing reached on its slab (at least 1;
+    /// default the method's), as `graspik reach --miss-iterations`.
+    #[tsify(optional)]
+    #[serde(default)]
+    pub miss_iterations: Option<u32>,
 }
 
 #[wasm_bindgen]
@@ -72,7 +77,15 @@ impl Model {
         let grasp = grasp_from_flat(&self.inner, &targets).map_err(js)?;
         known_keys(
             &grid,
-            &["x", "y", "z", "stepMm", "yawSteps", "slabs"],
+            &[
+                "x",
+                "y",
+                "z",
+                "stepMm",
+                "yawSteps",
+                "slabs",
+                "missIterations",
+            ],
             "Model.reachMap: grid",
         )?;
         let g: MapGrid = serde_wasm_bindgen::from_value(grid)
@@ -99,6 +112,13 @@ impl Model {
                 .into())
             }
         };
+        if g.miss_iterations == Some(0) {
+            return Err(JsError::new(
+                "Model.reachMap: grid.missIterations: must be at least 1 (or left out: the \
+                 method's budget)",
+            )
+            .into());
+        }
         let object = object_of(object)?;
         let collider = self.collider(options, object.is_some()).map_err(js)?;
         let cells = grid.cells();
@@ -110,6 +130,7 @@ impl Model {
             config: options.config(),
             collider,
             budget_ms: options.budget_ms(),
+            miss_iterations: g.miss_iterations,
             sweep: Sweep::slab(first),
             first,
             end,
@@ -133,6 +154,7 @@ pub struct ReachMapRun {
     config: SolverConfig,
     collider: Option<Arc<Collider>>,
     budget_ms: Option<f64>,
+    miss_iterations: Option<u32>,
     sweep: Sweep,
     /// The slabs it solves: `[first, end)`.
     first: usize,
@@ -166,6 +188,7 @@ impl ReachMapRun {
             budget_ms: self.budget_ms,
             clock: js_clock,
             certify_every_cell: false,
+            miss_iterations: self.miss_iterations,
         };
         let dof = self.model.dof();
         let mut out = Vec::new();

@@ -134,6 +134,7 @@ def reach_map(
     budget_ms: Optional[float] = None,
     threads: Optional[int] = None,
     scene: Optional[str] = None,
+    miss_iterations: Optional[int] = None,
 ) -> Dict[str, npt.NDArray[np.generic]]:
     """A reachability map: the grasp ``targets`` ``(K, 4, 4)``, given in the object's frame,
     with that frame at every (x, y, z) of the ranges (metres, ``step`` apart) turned by
@@ -141,4 +142,6 @@ def reach_map(
     Keys: ``x``, ``y``, ``z`` (m), ``yaw`` (rad), ``status`` (uint8 ``(nx, ny, nz, nyaw)``: 0 not
     found, 1 found, 2 unreachable by the reach bounds, 3 reaches but collides), ``iterations``
     (uint32), ``seconds`` and ``q`` (radians, NaN where not found, ``shape + (dof,)``): what
-    ``graspik reach`` writes, in the package's units. The same map for any ``threads``."""
+    ``graspik reach`` writes, in the package's units. The same map for any ``threads``.
+    ``miss_iterations`` (≥ 1) caps the budget of a cell after one that nothing reached on its
+    slab, as ``graspik reach --miss-iterations`` does."""

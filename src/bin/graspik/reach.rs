@@ -68,6 +68,11 @@ pub struct ReachArgs {
     /// found (by default they are not: few are proved, at a third of the map's time).
     #[arg(long)]
     certify_every_cell: bool,
+    /// The iteration budget of a cell after one that nothing reached on its slab's
+    /// serpentine (at most the method's; default: the method's). Faster maps that miss a few
+    /// cells the second pass does not recover (README, *Reachability maps*).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    miss_iterations: Option<u32>,
     #[command(flatten)]
     opts: SolveOptions,
 }
@@ -120,6 +125,7 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
         budget_ms: runner.budget_ms,
         clock: graspik::solver::system_clock_ms,
         certify_every_cell: a.certify_every_cell,
+        miss_iterations: a.miss_iterations,
     };
     let bar = crate::validate::progress(grid.cells() as u64, a.quiet, "cells");
     let per_slab = (grid.x.len() * grid.y.len()) as u64;
