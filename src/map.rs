@@ -266,7 +266,8 @@ pub struct ReachMap<'a> {
     /// The iteration budget of a cell after one that nothing reached (not found or
     /// unreachable) on its serpentine, from 1 to the method's (`None`: the method's). Such a
     /// cell is most likely out of reach too, and a cell that is not is mostly found within a
-    /// few iterations of its warm start or later by the second pass from a found neighbour.
+    /// few iterations of its warm start or later by the second pass from a found neighbour,
+    /// whose first retry of a cell then has the method's whole budget ([`ReachMap::retry`]).
     pub miss_iterations: Option<u32>,
 }
 

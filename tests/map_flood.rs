@@ -5,7 +5,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use glam::{Mat3, Vec3};
-use graspik::map::{place, Arrays, CellStatus, Grid, ReachMap, Retried};
+use graspik::map::{place, Arrays, CellStatus, Grid, ReachMap, Retried, Retry};
 use graspik::solver::{finger_errors, Method};
 use graspik::{rx90_mai, Grasp, Pose};
 
@@ -233,4 +233,42 @@ fn a_smaller_budget_after_a_miss_holds_only_for_cells_after_a_miss() {
         }
     }
     assert!(misses > 0 && capped > 0, "{misses} misses, {capped} capped");
+}
+
+#[test]
+fn after_a_smaller_budget_a_cells_first_retry_has_the_whole_budget() {
+    // A map of 40 iterations, 5 after a miss: a cell's first retry solves from its first
+    // start with all 40 (its first pass may have had 5), later ones with RETRY_ITERATIONS;
+    // without the smaller budget every retry has RETRY_ITERATIONS. Counted on a cell that no
+    // retry finds, started twice from the mid configuration (every joint within ±180°, so no
+    // whole-turn start is added): each solve then runs out its budget.
+    let (model, grasp, grid, config) = setup(40);
+    let short = ReachMap {
+        miss_iterations: Some(5),
+        ..map_of(&model, &grasp, &grid, config)
+    };
+    let plain = map_of(&model, &grasp, &grid, config);
+    let mid = model.mid_configuration();
+    assert!(mid.iter().all(|v| v.abs() <= std::f32::consts::PI));
+    let retry = |map: &ReachMap, cell: usize, first: bool| {
+        map.retry(&Retry {
+            cell,
+            starts: vec![mid.clone(), mid.clone()],
+            first,
+        })
+        .unwrap()
+    };
+    let m = Arrays::gather(&grid, model.dof(), &short.run().unwrap());
+    let cell = (0..grid.cells())
+        .filter(|&i| m.status[i] == CellStatus::NotFound as u8)
+        .find(|&i| {
+            retry(&short, i, true).joints.is_none()
+                && retry(&short, i, false).joints.is_none()
+                && retry(&plain, i, true).joints.is_none()
+        })
+        .expect("a cell no retry finds");
+    let r = graspik::map::RETRY_ITERATIONS;
+    assert_eq!(retry(&short, cell, true).iterations, 40 + r);
+    assert_eq!(retry(&short, cell, false).iterations, 2 * r);
+    assert_eq!(retry(&plain, cell, true).iterations, 2 * r);
 }

@@ -23,6 +23,8 @@ pub struct Retry {
     pub cell: usize,
     /// The found neighbours' answers (radians), in order.
     pub starts: Vec<Vec<f32>>,
+    /// Whether this is the cell's first retry.
+    pub first: bool,
 }
 
 /// What a retry gave: the cell, whether found (its answer) and its cost.
@@ -154,6 +156,7 @@ impl Flood {
         // A cell found since it was added is not open any more.
         for i in cells.into_iter().filter(|&i| open(m.status[i])) {
             let mut starts = Vec::new();
+            let first = self.tried[i] == 0;
             for (bit, j) in grid.neighbours(i) {
                 let found = m.status[j] == CellStatus::Found as u8 && self.holds(grid, j);
                 if found && self.tried[i] & (1 << bit) == 0 {
@@ -162,7 +165,11 @@ impl Flood {
                 }
             }
             if !starts.is_empty() {
-                out.push(Retry { cell: i, starts });
+                out.push(Retry {
+                    cell: i,
+                    starts,
+                    first,
+                });
             }
         }
         out
@@ -192,7 +199,8 @@ impl Flood {
 impl ReachMap<'_> {
     /// One retry: a solve of the cell from each found neighbour's answer in turn,
     /// [`RETRY_ITERATIONS`] each (at most the map's budget) and no certificate, until one is
-    /// found.
+    /// found. With [`ReachMap::miss_iterations`], a cell's first retry solves from its first
+    /// start with the map's whole budget: its first pass may have had the smaller one.
     pub fn retry(&self, r: &Retry) -> Result<Retried> {
         let [ix, iy, iz, iyaw] = self.grid.at(r.cell);
         let grasp = super::place(self.grasp, &self.grid.pose(ix, iy, iz, iyaw))?;
@@ -211,9 +219,21 @@ impl ReachMap<'_> {
             iterations: 0,
             micros: 0.0,
         };
-        for q in &r.starts {
+        // A map whose cells after a miss had a smaller budget gives each cell's first retry
+        // the whole budget, from its first neighbour's answer.
+        let whole = ReachMap {
+            config: self.config.with_certify_after(0),
+            collider: self.collider.clone(),
+            ..*self
+        };
+        for (k, q) in r.starts.iter().enumerate() {
             for start in std::iter::once(q.clone()).chain(unwound(self.model, q)) {
-                let cell = short.cell(&grasp, Some(start))?;
+                let solver = if k == 0 && r.first && self.miss_iterations.is_some() {
+                    &whole
+                } else {
+                    &short
+                };
+                let cell = solver.cell(&grasp, Some(start))?;
                 out.iterations = out.iterations.saturating_add(cell.iterations);
                 out.micros += cell.micros;
                 if cell.status == CellStatus::Found {

@@ -69,8 +69,9 @@ pub struct ReachArgs {
     #[arg(long)]
     certify_every_cell: bool,
     /// The iteration budget of a cell after one that nothing reached on its slab's
-    /// serpentine (at most the method's; default: the method's). Faster maps that miss a few
-    /// cells the second pass does not recover (README, *Reachability maps*).
+    /// serpentine (at most the method's; default: the method's); each cell's first retry in
+    /// the second pass then has the method's whole budget. Faster maps (README,
+    /// *Reachability maps*).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     miss_iterations: Option<u32>,
     #[command(flatten)]
