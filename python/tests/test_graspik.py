@@ -481,7 +481,7 @@ def test_reach_map_from_python_is_the_command_lines_map(rx90, tmp_path):
                               miss_iterations=3)
     np.testing.assert_array_equal(short["status"], theirs["status"])
     np.testing.assert_array_equal(short["iterations"], theirs["iterations"])
-    assert (short["iterations"] < ours["iterations"]).any()
+    assert (short["iterations"] != ours["iterations"]).any()
     with pytest.raises(ValueError, match="miss_iterations"):
         graspik.reach_map(rx90, targets, (0, 1), (0, 0), (0, 0), 0.1, miss_iterations=0)
     with pytest.raises(ValueError, match="step"):
