@@ -271,6 +271,32 @@ pub struct ReachMap<'a> {
     pub miss_iterations: Option<u32>,
 }
 
+impl<'a> ReachMap<'a> {
+    /// The map of `grasp` (in its object's frame) over `grid` with `config`, timed by
+    /// `clock`: no scene, no time budget per cell, the certificate's default rule and the
+    /// method's budget after a miss. Change a field to change one of them.
+    #[must_use]
+    pub fn new(
+        model: &'a HandArm,
+        grasp: &'a Grasp,
+        grid: &'a Grid,
+        config: SolverConfig,
+        clock: fn() -> f64,
+    ) -> ReachMap<'a> {
+        ReachMap {
+            model,
+            grasp,
+            grid,
+            config,
+            collider: None,
+            budget_ms: None,
+            clock,
+            certify_every_cell: false,
+            miss_iterations: None,
+        }
+    }
+}
+
 impl ReachMap<'_> {
     /// The cells of slab `s` (height `s / nyaw`, yaw `s % nyaw`), in the order `(ix, iy)`
     /// (row-major), solved along a serpentine, each warm-started from the last found one.

@@ -101,17 +101,7 @@ fn map_cells_agree_with_independent_checks() {
     assert_eq!(grid.x[2], 400.0);
     assert_eq!(grid.y[2], 0.0);
     let config = Method::Fast.default_config();
-    let map = ReachMap {
-        model: &model,
-        grasp: &grasp,
-        grid: &grid,
-        config,
-        collider: None,
-        budget_ms: None,
-        clock,
-        certify_every_cell: false,
-        miss_iterations: None,
-    };
+    let map = ReachMap::new(&model, &grasp, &grid, config, clock);
     let slabs = map.run().unwrap();
     let arrays = Arrays::gather(&grid, model.dof(), &slabs);
     let counts = arrays.counts();
@@ -203,15 +193,8 @@ fn fast_map_in<'a>(
     collider: &Arc<Collider>,
 ) -> ReachMap<'a> {
     ReachMap {
-        model,
-        grasp,
-        grid,
-        config: Method::Fast.default_config(),
         collider: Some(collider.clone()),
-        budget_ms: None,
-        clock,
-        certify_every_cell: false,
-        miss_iterations: None,
+        ..ReachMap::new(model, grasp, grid, Method::Fast.default_config(), clock)
     }
 }
 

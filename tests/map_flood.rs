@@ -68,17 +68,7 @@ fn map_of<'a>(
     grid: &'a Grid,
     config: graspik::SolverConfig,
 ) -> ReachMap<'a> {
-    ReachMap {
-        model,
-        grasp,
-        grid,
-        config,
-        collider: None,
-        budget_ms: None,
-        clock,
-        certify_every_cell: false,
-        miss_iterations: None,
-    }
+    ReachMap::new(model, grasp, grid, config, clock)
 }
 
 #[test]

@@ -67,17 +67,7 @@ fn library_grid(c: Vec3) -> Grid {
 
 /// The library's map of `grasp` over `grid`, as `Model.reachMap` solves it by default.
 fn library_map<'a>(inner: &'a graspik::HandArm, grasp: &'a Grasp, grid: &'a Grid) -> ReachMap<'a> {
-    ReachMap {
-        model: inner,
-        grasp,
-        grid,
-        config: Method::Fast.default_config(),
-        collider: None,
-        budget_ms: None,
-        clock: || 0.0,
-        certify_every_cell: false,
-        miss_iterations: None,
-    }
+    ReachMap::new(inner, grasp, grid, Method::Fast.default_config(), || 0.0)
 }
 
 fn grid_js(c: Vec3) -> JsValue {

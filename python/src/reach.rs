@@ -59,15 +59,16 @@ pub(crate) fn reach_map<'py>(
     let pool = pool_of(threads)?;
     let inner = &model.inner;
     let map = ReachMap {
-        model: inner,
-        grasp: &grasps[0],
-        grid: &grid,
-        config,
         collider,
         budget_ms,
-        clock: graspik::solver::system_clock_ms,
-        certify_every_cell: false,
         miss_iterations,
+        ..ReachMap::new(
+            inner,
+            &grasps[0],
+            &grid,
+            config,
+            graspik::solver::system_clock_ms,
+        )
     };
     let slabs = py
         .detach(|| {

@@ -292,17 +292,13 @@ fn a_map_painted_on_the_table_is_the_librarys_and_a_click_takes_a_tile() {
         2,
     )
     .unwrap();
-    let map = ReachMap {
-        model: d.model(),
-        grasp: &grasp,
-        grid: &grid,
-        config: crate::Method::Fast.default_config(),
-        collider: None,
-        budget_ms: None,
+    let map = ReachMap::new(
+        d.model(),
+        &grasp,
+        &grid,
+        crate::Method::Fast.default_config(),
         clock,
-        certify_every_cell: false,
-        miss_iterations: None,
-    };
+    );
     let dof = d.model().dof();
     let a = Arrays::gather(&grid, dof, &map.run().unwrap());
     let top = c.z - d.scene.object.half.z;

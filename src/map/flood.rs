@@ -221,18 +221,14 @@ impl ReachMap<'_> {
         };
         // A map whose cells after a miss had a smaller budget gives each cell's first retry
         // the whole budget, from its first neighbour's answer.
-        let whole = ReachMap {
+        let whole = (r.first && self.miss_iterations.is_some()).then(|| ReachMap {
             config: self.config.with_certify_after(0),
             collider: self.collider.clone(),
             ..*self
-        };
+        });
         for (k, q) in r.starts.iter().enumerate() {
+            let solver = whole.as_ref().filter(|_| k == 0).unwrap_or(&short);
             for start in std::iter::once(q.clone()).chain(unwound(self.model, q)) {
-                let solver = if k == 0 && r.first && self.miss_iterations.is_some() {
-                    &whole
-                } else {
-                    &short
-                };
                 let cell = solver.cell(&grasp, Some(start))?;
                 out.iterations = out.iterations.saturating_add(cell.iterations);
                 out.micros += cell.micros;

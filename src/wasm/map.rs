@@ -180,15 +180,10 @@ impl ReachMapRun {
     ) -> Result<Vec<u32>, JsValue> {
         let n = whole(&n, "ReachMapRun.step: n", 0.0, 1e9)? as usize;
         let map = ReachMap {
-            model: &self.model,
-            grasp: &self.grasp,
-            grid: &self.grid,
-            config: self.config,
             collider: self.collider.clone(),
             budget_ms: self.budget_ms,
-            clock: js_clock,
-            certify_every_cell: false,
             miss_iterations: self.miss_iterations,
+            ..ReachMap::new(&self.model, &self.grasp, &self.grid, self.config, js_clock)
         };
         let dof = self.model.dof();
         let mut out = Vec::new();
