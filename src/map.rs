@@ -25,7 +25,9 @@ use crate::kinematics::{HandArm, Pose};
 use crate::solver::{Deadline, Ending, SolverConfig, Start};
 
 mod flood;
+mod turns;
 pub use flood::{Flood, Retried, Retry, RETRY_ITERATIONS};
+pub use turns::{turns_about_base_z, Turns};
 
 /// The most cells a map may have.
 pub const MAX_CELLS: usize = 50_000_000;
@@ -269,12 +271,16 @@ pub struct ReachMap<'a> {
     /// few iterations of its warm start or later by the second pass from a found neighbour,
     /// whose first retry of a cell then has the method's whole budget ([`ReachMap::retry`]).
     pub miss_iterations: Option<u32>,
+    /// Whether the second pass retries a cell from its images turned about the base's z axis
+    /// by steps of the yaw too, where the arm allows it ([`Turns`]).
+    pub turns: bool,
 }
 
 impl<'a> ReachMap<'a> {
     /// The map of `grasp` (in its object's frame) over `grid` with `config`, timed by
     /// `clock`: no scene, no time budget per cell, the certificate's default rule and the
-    /// method's budget after a miss. Change a field to change one of them.
+    /// method's budget after a miss, the second pass turning where it can. Change a field to
+    /// change one of them.
     #[must_use]
     pub fn new(
         model: &'a HandArm,
@@ -293,6 +299,7 @@ impl<'a> ReachMap<'a> {
             clock,
             certify_every_cell: false,
             miss_iterations: None,
+            turns: true,
         }
     }
 }

@@ -68,6 +68,13 @@ fn reach_writes_a_map_and_a_summary() {
     );
     let bytes = std::fs::read(&out).unwrap();
     assert_eq!(&bytes[..2], b"PK", "an .npz is a zip archive");
+    // Without the turned retries the first pass is the same; only the second may differ.
+    let (t, _) = reach_map("reach-no-turns", &["--no-turns"]);
+    assert_eq!(t["found_first_pass"], s["found_first_pass"], "{t} {s}");
+    assert_eq!(
+        t["unreachable_by_bounds"], s["unreachable_by_bounds"],
+        "{t} {s}"
+    );
 }
 
 #[test]

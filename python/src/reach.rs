@@ -83,7 +83,7 @@ pub(crate) fn reach_map<'py>(
     let dof = inner.dof();
     let mut a = Arrays::gather(&grid, dof, &slabs);
     // The second pass, as `graspik reach` runs it: each cell not found retried from its
-    // found neighbours, a round at a time.
+    // found neighbours (and turned images), a round at a time.
     py.detach(|| {
         map.flood_with(&mut a, |round| {
             pool.install(|| round.par_iter().map(|r| map.retry(r)).collect())

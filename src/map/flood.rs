@@ -8,7 +8,11 @@
 //! Each retry is a short warm-started solve without the certificate (the first pass ran it).
 //! A round's retries start only from answers found before the round, so the threads that
 //! share a round out cannot change its answers: the map is the same for any number.
+//!
+//! Where the arm allows it ([`Turns`]), a cell's images turned about the base's z axis by
+//! steps of the yaw count as neighbours too: their answers, turned back, take it.
 
+use super::turns::Turns;
 use super::{Arrays, CellStatus, Grid, ReachMap};
 use crate::error::Result;
 use crate::kinematics::{HandArm, JointKind};
@@ -44,12 +48,15 @@ pub struct Retried {
 /// cells of the next round.
 #[derive(Clone, Debug, Default)]
 pub struct Flood {
-    /// Per cell, a bit per neighbour (in [`Grid::neighbours`] order) already started from.
-    tried: Vec<u8>,
+    /// Per cell, a bit per neighbour (in [`Grid::neighbours`] order, then bit 8 + t for its
+    /// image under the t-th of [`Turns::steps`]) already started from.
+    tried: Vec<u16>,
     /// The cells of the next round so far (unsorted, maybe repeated or found since).
     next: Vec<usize>,
     /// The slabs it may retry cells of: `[first, end)`.
     slabs: (usize, usize),
+    /// The turns that map the problem onto itself, if any ([`Flood::turning`]).
+    turns: Option<Turns>,
 }
 
 /// Whether a cell may be found by a retry: not found, or (in a scene) reaching but colliding.
@@ -124,18 +131,60 @@ impl Flood {
             tried: vec![0; status.len()],
             next: Vec::new(),
             slabs,
+            turns: None,
         };
-        flood.next = (0..status.len())
-            .filter(|&i| {
-                flood.holds(grid, i)
-                    && open(status[i])
-                    && grid
-                        .neighbours(i)
-                        .iter()
-                        .any(|&(_, j)| flood.holds(grid, j) && status[j] == CellStatus::Found as u8)
-            })
-            .collect();
+        flood.next = flood.first_round(grid, status);
         flood
+    }
+
+    /// This pass with each cell's images under the turns of `model` on the grid
+    /// ([`Turns::of`]) as neighbours too, when there are any.
+    #[must_use]
+    pub fn turning(mut self, model: &HandArm, grid: &Grid, status: &[u8]) -> Flood {
+        self.turns = Turns::of(model, grid);
+        self.next = self.first_round(grid, status);
+        self
+    }
+
+    /// Every open cell of its slabs with a found neighbour (or image).
+    fn first_round(&self, grid: &Grid, status: &[u8]) -> Vec<usize> {
+        (0..status.len())
+            .filter(|&i| {
+                self.holds(grid, i)
+                    && open(status[i])
+                    && self
+                        .sources(grid, i)
+                        .any(|(_, j)| self.holds(grid, j) && status[j] == CellStatus::Found as u8)
+            })
+            .collect()
+    }
+
+    /// The cells that may start from cell `c`'s answer: its neighbours, and the cells whose
+    /// images it is ([`Grid::turned_from`]).
+    fn starters(&self, grid: &Grid, c: usize) -> Vec<usize> {
+        let mut out: Vec<usize> = grid.neighbours(c).into_iter().map(|(_, j)| j).collect();
+        if let Some(t) = &self.turns {
+            for &m in &t.steps {
+                out.extend(grid.turned_from(c, m).into_iter().filter(|&i| i != c));
+            }
+        }
+        out
+    }
+
+    /// The cells whose answers cell `i` may start from, each with its bit: its neighbours,
+    /// then its images under the turns (bit 8 + t for the t-th turn).
+    fn sources<'s>(&'s self, grid: &'s Grid, i: usize) -> impl Iterator<Item = (u16, usize)> + 's {
+        let images = self.turns.iter().flat_map(move |t| {
+            t.steps
+                .iter()
+                .enumerate()
+                .filter_map(move |(k, &m)| Some((8 + k as u16, grid.turned(i, m)?)))
+        });
+        grid.neighbours(i)
+            .into_iter()
+            .map(|(b, j)| (u16::from(b), j))
+            .chain(images)
+            .filter(move |&(_, j)| j != i)
     }
 
     /// Whether cell `i` is in its slabs.
@@ -157,11 +206,18 @@ impl Flood {
         for i in cells.into_iter().filter(|&i| open(m.status[i])) {
             let mut starts = Vec::new();
             let first = self.tried[i] == 0;
-            for (bit, j) in grid.neighbours(i) {
+            let sources: Vec<(u16, usize)> = self.sources(grid, i).collect();
+            for (bit, j) in sources {
                 let found = m.status[j] == CellStatus::Found as u8 && self.holds(grid, j);
                 if found && self.tried[i] & (1 << bit) == 0 {
                     self.tried[i] |= 1 << bit;
-                    starts.push(m.joints[j * dof..(j + 1) * dof].to_vec());
+                    let q = &m.joints[j * dof..(j + 1) * dof];
+                    // An image's answer, turned back.
+                    let start = match (bit.checked_sub(8), &self.turns) {
+                        (Some(k), Some(t)) => t.start(grid, q, t.steps[usize::from(k)]),
+                        _ => Some(q.to_vec()),
+                    };
+                    starts.extend(start);
                 }
             }
             if !starts.is_empty() {
@@ -186,7 +242,7 @@ impl Flood {
             if let Some(q) = &r.joints {
                 m.status[r.cell] = CellStatus::Found as u8;
                 m.joints[r.cell * dof..(r.cell + 1) * dof].copy_from_slice(q);
-                for (_, j) in grid.neighbours(r.cell) {
+                for j in self.starters(grid, r.cell) {
                     if open(m.status[j]) && self.holds(grid, j) {
                         self.next.push(j);
                     }
@@ -248,6 +304,9 @@ impl ReachMap<'_> {
         F: FnMut(&[Retry]) -> Result<Vec<Retried>>,
     {
         let mut flood = Flood::new(self.grid, &m.status);
+        if self.turns {
+            flood = flood.turning(self.model, self.grid, &m.status);
+        }
         let mut rounds = 0;
         loop {
             let round = flood.round(self.grid, m);

@@ -198,7 +198,11 @@ impl ReachMapRun {
         // Then the second pass, as `graspik reach` runs it, over these slabs: a retry a step.
         while out.len() < n && self.sweep.slab >= self.end && !self.flooded {
             let flood = self.flood.get_or_insert_with(|| {
-                Flood::within(&self.grid, &self.arrays.status, (self.first, self.end))
+                Flood::within(&self.grid, &self.arrays.status, (self.first, self.end)).turning(
+                    &self.model,
+                    &self.grid,
+                    &self.arrays.status,
+                )
             });
             if self.round.is_empty() {
                 self.round = flood.round(&self.grid, &self.arrays);

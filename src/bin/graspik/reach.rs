@@ -64,6 +64,11 @@ pub struct ReachArgs {
     /// (`graspik::map::Flood`).
     #[arg(long)]
     no_flood: bool,
+    /// In the second pass, no retries from a cell's images turned about the base's z axis
+    /// (by default, for an arm whose first joint turns about that axis, the answer of the
+    /// cell nearest a cell turned by a step of the yaws, turned back, is a start too).
+    #[arg(long)]
+    no_turns: bool,
     /// Test every cell not found by the rigid palm's certificate, also those after a cell not
     /// found (by default they are not: few are proved, at a third of the map's time).
     #[arg(long)]
@@ -127,6 +132,7 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
         clock: graspik::solver::system_clock_ms,
         certify_every_cell: a.certify_every_cell,
         miss_iterations: a.miss_iterations,
+        turns: !a.no_turns,
     };
     let bar = crate::validate::progress(grid.cells() as u64, a.quiet, "cells");
     let per_slab = (grid.x.len() * grid.y.len()) as u64;
