@@ -4,10 +4,13 @@
 //! itself solved in another order (what threads change).
 #![cfg(not(target_arch = "wasm32"))]
 
-use glam::{Mat3, Vec3};
+mod support;
+
+use glam::Vec3;
 use graspik::map::{place, Arrays, CellStatus, Grid, ReachMap, Retried, Retry};
 use graspik::solver::{finger_errors, Method};
-use graspik::{rx90_mai, Grasp, Pose};
+use graspik::{rx90_mai, Grasp};
+use support::grasp_in_frame;
 
 fn clock() -> f64 {
     0.0
@@ -50,10 +53,7 @@ fn neighbours_are_one_step_along_one_axis_and_the_yaw_wraps_around() {
 /// around it at 4 yaws, and the fast solver with `iterations` a cell.
 fn setup(iterations: u32) -> (graspik::HandArm, Grasp, Grid, graspik::SolverConfig) {
     let model = rx90_mai();
-    let object = Pose::new(Mat3::IDENTITY, Vec3::new(400.0, 0.0, 300.0));
-    let (_, g) = graspik::experiment::random_grasps(&model, 4, 1).remove(0);
-    let inv = object.inverse();
-    let grasp = Grasp::new(g.targets().iter().map(|t| inv.mul(t)).collect()).unwrap();
+    let (_, grasp) = grasp_in_frame(&model, 4, Vec3::new(400.0, 0.0, 300.0));
     let grid = Grid::new((-200.0, 1000.0), (-600.0, 600.0), (300.0, 300.0), 150.0, 4).unwrap();
     let config = Method::Fast
         .default_config()

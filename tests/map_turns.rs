@@ -4,6 +4,8 @@
 //! the turned targets; every cell found) and the pass without turns (the first pass equal).
 #![cfg(not(target_arch = "wasm32"))]
 
+mod support;
+
 use std::f32::consts::TAU;
 
 use glam::{Mat3, Vec3};
@@ -11,6 +13,7 @@ use graspik::kinematics::HandArm;
 use graspik::map::{place, turns_about_base_z, Arrays, CellStatus, Flood, Grid, ReachMap, Turns};
 use graspik::solver::{finger_errors, Method};
 use graspik::{rx90_mai, Grasp, Pose};
+use support::grasp_in_frame;
 
 /// Pseudo-random numbers in [0, 1) (a fixed LCG: the test is the same every run).
 fn lcg(seed: &mut u64) -> f32 {
@@ -30,21 +33,7 @@ fn random_q(model: &HandArm, seed: &mut u64) -> Vec<f32> {
 }
 
 #[cfg(feature = "urdf")]
-fn ur5_allegro() -> HandArm {
-    use graspik::kinematics::urdf::{from_urdf_mounted, Mount, UrdfOptions};
-    from_urdf_mounted(
-        include_str!("../robots/ur5/ur5.urdf"),
-        include_str!("../robots/allegro_hand_right/allegro_hand_description_right.urdf"),
-        &Mount {
-            link: "ee_link".into(),
-            xyz_mm: [0.0; 3],
-            rpy_deg: [0.0, 90.0, 0.0],
-        },
-        &UrdfOptions::default(),
-    )
-    .and_then(|s| s.build())
-    .expect("the UR5 + Allegro import")
-}
+use support::ur5_allegro;
 
 /// The largest distance (mm) between `a`'s fingertips turned by Rz(`turn`) and `b`'s, and
 /// the largest distance between their frames' axes (unit vectors; about the angle between
@@ -203,10 +192,7 @@ fn ring() -> (HandArm, Grasp, Grid) {
 /// [`ring`], and the configuration the grasp was made from (it takes cell (500, 0, 300, 0°)).
 fn ring_with_answer() -> (HandArm, Grasp, Grid, Vec<f32>) {
     let model = rx90_mai();
-    let object = Pose::new(Mat3::IDENTITY, Vec3::new(500.0, 0.0, 300.0));
-    let (q, g) = graspik::experiment::random_grasps(&model, 4, 1).remove(0);
-    let inv = object.inverse();
-    let grasp = Grasp::new(g.targets().iter().map(|t| inv.mul(t)).collect()).unwrap();
+    let (q, grasp) = grasp_in_frame(&model, 4, Vec3::new(500.0, 0.0, 300.0));
     let grid = Grid::new((-500.0, 500.0), (-500.0, 500.0), (300.0, 300.0), 250.0, 8).unwrap();
     (model, grasp, grid, q)
 }

@@ -97,24 +97,8 @@ graspik_test! {
     }
 }
 
-/// The UR5 + Allegro from their URDF files: every joint about an arbitrary axis, contact joints
-/// on the fingertip spheres.
 #[cfg(feature = "urdf")]
-fn ur5_allegro() -> HandArm {
-    use graspik::kinematics::urdf::{from_urdf_mounted, Mount, UrdfOptions};
-    from_urdf_mounted(
-        include_str!("../robots/ur5/ur5.urdf"),
-        include_str!("../robots/allegro_hand_right/allegro_hand_description_right.urdf"),
-        &Mount {
-            link: "ee_link".into(),
-            xyz_mm: [0.0; 3],
-            rpy_deg: [0.0, 90.0, 0.0],
-        },
-        &UrdfOptions::default(),
-    )
-    .and_then(|s| s.build())
-    .expect("the UR5 + Allegro import")
-}
+use support::ur5_allegro;
 
 #[cfg(feature = "urdf")]
 graspik_test! {

@@ -2,6 +2,7 @@
 //! Node.js (`wasm-pack test --node`): mark tests with [`graspik_test!`].
 #![allow(dead_code)]
 
+#[allow(unused_imports)]
 pub use graspik::experiment::random_configuration;
 
 /// Declares a test that runs natively and as a `wasm_bindgen_test` under Node.js.
@@ -44,4 +45,37 @@ pub fn varied_models(seed: u64, twist_fingers: bool) -> Vec<graspik::HandArm> {
         out.push(spec.build().unwrap());
     }
     out
+}
+
+/// The UR5 + Allegro from their URDF files: every joint about an arbitrary axis, contact joints
+/// on the fingertip spheres.
+#[cfg(feature = "urdf")]
+pub fn ur5_allegro() -> graspik::HandArm {
+    use graspik::kinematics::urdf::{from_urdf_mounted, Mount, UrdfOptions};
+    from_urdf_mounted(
+        include_str!("../../robots/ur5/ur5.urdf"),
+        include_str!("../../robots/allegro_hand_right/allegro_hand_description_right.urdf"),
+        &Mount {
+            link: "ee_link".into(),
+            xyz_mm: [0.0; 3],
+            rpy_deg: [0.0, 90.0, 0.0],
+        },
+        &UrdfOptions::default(),
+    )
+    .and_then(|s| s.build())
+    .expect("the UR5 + Allegro import")
+}
+
+/// The first forward-kinematics grasp of `graspik::experiment::random_grasps(model, seed, 1)`
+/// given in an object frame at `at` (not turned), and the configuration it was made from:
+/// a map cell that puts the object's frame at `at` is that grasp.
+pub fn grasp_in_frame(
+    model: &graspik::HandArm,
+    seed: u64,
+    at: glam::Vec3,
+) -> (Vec<f32>, graspik::Grasp) {
+    let (q, g) = graspik::experiment::random_grasps(model, seed, 1).remove(0);
+    let inv = graspik::Pose::new(glam::Mat3::IDENTITY, at).inverse();
+    let targets = g.targets().iter().map(|t| inv.mul(t)).collect();
+    (q, graspik::Grasp::new(targets).unwrap())
 }
