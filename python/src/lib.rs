@@ -597,7 +597,11 @@ impl PyModel {
         params.tolerances.max_iterations =
             max_iterations.unwrap_or(method.default_max_iterations());
         params.tolerances.validate().map_err(value_error)?;
-        let config: SolverConfig = method.like(&params);
+        // `like` gives the fast solver and DLS their own I_max: the one asked for replaces it.
+        let mut config: SolverConfig = method.like(&params);
+        if let Some(n) = max_iterations {
+            config = config.with_max_iterations(n);
+        }
         if let Some(ms) = budget_ms {
             Deadline::after_ms(ms, graspik::solver::system_clock_ms).map_err(value_error)?;
         }

@@ -20,9 +20,10 @@ use crate::PyModel;
 /// reach bounds, 3 reaches but collides), `iterations` (uint32), `seconds` (float64) and `q`
 /// (radians, NaN where not found, `shape + (dof,)`). The same map for any `threads`.
 /// `miss_iterations` caps the budget of a cell after one that nothing reached on its slab
-/// (`graspik reach --miss-iterations`).
+/// (`graspik reach --miss-iterations`); `turns=False` leaves out the second pass's retries
+/// from turned cells (`graspik reach --no-turns`).
 #[pyfunction]
-#[pyo3(signature = (model, targets, x, y, z, step, yaw_steps=1, *, method="fast", max_iterations=None, budget_ms=None, threads=None, scene=None, miss_iterations=None))]
+#[pyo3(signature = (model, targets, x, y, z, step, yaw_steps=1, *, method="fast", max_iterations=None, budget_ms=None, threads=None, scene=None, miss_iterations=None, turns=true))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn reach_map<'py>(
     py: Python<'py>,
@@ -39,6 +40,7 @@ pub(crate) fn reach_map<'py>(
     threads: Option<usize>,
     scene: Option<&str>,
     miss_iterations: Option<u32>,
+    turns: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     if miss_iterations == Some(0) {
         return Err(PyValueError::new_err(
@@ -62,6 +64,7 @@ pub(crate) fn reach_map<'py>(
         collider,
         budget_ms,
         miss_iterations,
+        turns,
         ..ReachMap::new(
             inner,
             &grasps[0],

@@ -181,6 +181,14 @@ def test_unreachable_grasps_are_not_found_with_a_reason(rx90):
     assert all(r and "mm" in r for r in sol.reason)
 
 
+def test_max_iterations_caps_every_method(rx90):
+    _, targets = rx90.random_grasps(3, 5)
+    for method in ("fast", "dls", "paper"):
+        sol = rx90.solve(targets, method=method, max_iterations=2)
+        assert (sol.iterations <= 2).all(), (method, sol.iterations)
+        assert (sol.iterations >= 1).all(), (method, sol.iterations)
+
+
 def test_bad_input_is_an_exception_naming_the_argument(rx90):
     _, targets = rx90.random_grasps(3, 1)
     with pytest.raises(ValueError, match=r"targets must have shape \(4, 4, 4\) or \(N, 4, 4, 4\)"):
@@ -484,6 +492,20 @@ def test_reach_map_from_python_is_the_command_lines_map(rx90, tmp_path):
     assert (short["iterations"] != ours["iterations"]).any()
     with pytest.raises(ValueError, match="miss_iterations"):
         graspik.reach_map(rx90, targets, (0, 1), (0, 0), (0, 0), 0.1, miss_iterations=0)
+    # The turned retries, on a grid symmetric about the base's z axis, on both sides.
+    ring = ["--x", "-500:500", "--y", "-500:500", "--z", "300:300", "--step", "250", "--yaw-steps", "8",
+            "--fast-max-iterations", "5", "-q"]
+    maps = {}
+    for turns in (True, False):
+        subprocess.run([exe, "reach", "--grasp", str(grasp), *ring, "-o", str(out)]
+                       + ([] if turns else ["--no-turns"]), check=True, capture_output=True)
+        theirs = np.load(out)
+        maps[turns] = graspik.reach_map(rx90, targets, (-0.5, 0.5), (-0.5, 0.5), (0.3, 0.3), 0.25, 8,
+                                        max_iterations=5, threads=2, turns=turns)
+        np.testing.assert_array_equal(maps[turns]["status"], theirs["status"])
+        np.testing.assert_array_equal(maps[turns]["iterations"], theirs["iterations"])
+    # Five iterations a cell: the turned answers find cells the neighbours' do not.
+    assert (maps[True]["status"] == 1).sum() > (maps[False]["status"] == 1).sum()
     with pytest.raises(ValueError, match="step"):
         graspik.reach_map(rx90, targets, (0, 1), (0, 0), (0, 0), 0.0)
     with pytest.raises(ValueError, match="one grasp"):
