@@ -283,6 +283,48 @@ fn a_smaller_budget_after_a_miss_is_the_librarys() {
 }
 
 #[wasm_bindgen_test]
+fn the_turned_retries_are_the_librarys_and_turn_off() {
+    // A grid symmetric about the base's z axis, 5 iterations a cell: the turned answers find
+    // cells that the neighbours' do not, in the page's map as in the library's.
+    let model = Model::new();
+    let (local, c) = grasp_in_object_frame(&model);
+    let mut o = SolveOptions::new();
+    o.set_max_iterations(JsValue::from(5)).unwrap();
+    let inner = graspik::rx90_mai();
+    let grasp = Grasp::new(targets_of(&local)).unwrap();
+    let grid = Grid::new((-500.0, 500.0), (-500.0, 500.0), (c.z, c.z), 250.0, 8).unwrap();
+    let mut found = Vec::new();
+    for turns in [true, false] {
+        let json = format!(
+            r#"{{"x": [-500, 500], "y": [-500, 500], "z": [{0}, {0}], "stepMm": 250,
+                "yawSteps": 8, "turns": {turns}}}"#,
+            c.z
+        );
+        let mut run = model
+            .reach_map(
+                floats(&local),
+                js_sys::JSON::parse(&json).unwrap(),
+                &o,
+                None,
+            )
+            .unwrap();
+        while !run.finished() {
+            run.step(JsValue::from(50)).unwrap();
+        }
+        let map = ReachMap {
+            turns,
+            ..ReachMap::new(&inner, &grasp, &grid, o.config(), || 0.0)
+        };
+        let mut arrays = Arrays::gather(&grid, inner.dof(), &map.run().unwrap());
+        map.flood(&mut arrays).unwrap();
+        assert_eq!(arrays.status, run.status(), "turns {turns}");
+        assert_eq!(arrays.iterations, run.iterations(), "turns {turns}");
+        found.push(run.counts()[1]);
+    }
+    assert!(found[0] > found[1], "{found:?}");
+}
+
+#[wasm_bindgen_test]
 fn bad_maps_are_errors_naming_what_is_wrong() {
     let model = Model::new();
     let (local, c) = grasp_in_object_frame(&model);
@@ -301,6 +343,8 @@ fn bad_maps_are_errors_naming_what_is_wrong() {
     assert!(e.contains("yaw"), "{e}");
     let e = bad(r#"{"x": [0, 1], "y": [0, 1], "z": [0, 1], "stepMm": 5, "missIterations": 0}"#);
     assert!(e.contains("missIterations"), "{e}");
+    let e = bad(r#"{"x": [0, 1], "y": [0, 1], "z": [0, 1], "stepMm": 5, "turns": 1}"#);
+    assert!(e.contains("grid") && e.contains("bool"), "{e}");
     let e = message(
         model
             .reach_map(floats(&local[..12]), grid_js(c), &o, None)

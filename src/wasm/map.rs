@@ -54,6 +54,11 @@ pub struct MapGrid {
     #[tsify(optional)]
     #[serde(default)]
     pub miss_iterations: Option<u32>,
+    /// Whether the second pass retries a cell from cells turned about the base's z axis too
+    /// (default true; false is `graspik reach --no-turns`).
+    #[tsify(optional)]
+    #[serde(default)]
+    pub turns: Option<bool>,
 }
 
 #[wasm_bindgen]
@@ -85,6 +90,7 @@ impl Model {
                 "yawSteps",
                 "slabs",
                 "missIterations",
+                "turns",
             ],
             "Model.reachMap: grid",
         )?;
@@ -131,6 +137,7 @@ impl Model {
             collider,
             budget_ms: options.budget_ms(),
             miss_iterations: g.miss_iterations,
+            turns: g.turns.unwrap_or(true),
             sweep: Sweep::slab(first),
             first,
             end,
@@ -155,6 +162,8 @@ pub struct ReachMapRun {
     collider: Option<Arc<Collider>>,
     budget_ms: Option<f64>,
     miss_iterations: Option<u32>,
+    /// Whether its second pass turns ([`Flood::turning`]).
+    turns: bool,
     sweep: Sweep,
     /// The slabs it solves: `[first, end)`.
     first: usize,
@@ -198,11 +207,12 @@ impl ReachMapRun {
         // Then the second pass, as `graspik reach` runs it, over these slabs: a retry a step.
         while out.len() < n && self.sweep.slab >= self.end && !self.flooded {
             let flood = self.flood.get_or_insert_with(|| {
-                Flood::within(&self.grid, &self.arrays.status, (self.first, self.end)).turning(
-                    &self.model,
-                    &self.grid,
-                    &self.arrays.status,
-                )
+                let flood = Flood::within(&self.grid, &self.arrays.status, (self.first, self.end));
+                if self.turns {
+                    flood.turning(&self.model, &self.grid, &self.arrays.status)
+                } else {
+                    flood
+                }
             });
             if self.round.is_empty() {
                 self.round = flood.round(&self.grid, &self.arrays);
