@@ -196,8 +196,7 @@ fn workers_that_split_the_slabs_paint_the_whole_map() {
     let dof = model.dof();
     let mut lib = Arrays::gather(&grid, dof, &map.run().unwrap());
     for slab in 0..2 {
-        let mut flood =
-            Flood::within(&grid, &lib.status, (slab, slab + 1)).turning(&inner, &grid, &lib.status);
+        let mut flood = map.flood_within(&lib.status, (slab, slab + 1));
         loop {
             let round = flood.round(&grid, &lib);
             if round.is_empty() {

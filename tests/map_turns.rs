@@ -207,10 +207,7 @@ fn the_first_round_retries_a_found_cells_neighbours_and_images_from_its_answer()
     m.joints[home * dof..(home + 1) * dof].copy_from_slice(&q);
     let turns = Turns::of(&model, &grid).unwrap();
     for turning in [false, true] {
-        let mut flood = Flood::new(&grid, &m.status);
-        if turning {
-            flood = flood.turning(&model, &grid, &m.status);
-        }
+        let mut flood = Flood::new(&grid, &m.status, turning.then(|| turns.clone()));
         let round = flood.round(&grid, &m);
         // By brute force: each neighbour from q itself, and (turning) each cell whose
         // turn by m steps is the home cell from q turned back, where its range allows.

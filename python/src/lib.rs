@@ -597,11 +597,9 @@ impl PyModel {
         params.tolerances.max_iterations =
             max_iterations.unwrap_or(method.default_max_iterations());
         params.tolerances.validate().map_err(value_error)?;
-        // `like` gives the fast solver and DLS their own I_max: the one asked for replaces it.
-        let mut config: SolverConfig = method.like(&params);
-        if let Some(n) = max_iterations {
-            config = config.with_max_iterations(n);
-        }
+        // These tolerances as they are, I_max too (`Method::like`, the teaching view's, would
+        // give the fast solver and DLS their own I_max).
+        let config: SolverConfig = method.config(params.tolerances, params.limits);
         if let Some(ms) = budget_ms {
             Deadline::after_ms(ms, graspik::solver::system_clock_ms).map_err(value_error)?;
         }

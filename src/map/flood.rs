@@ -55,7 +55,7 @@ pub struct Flood {
     next: Vec<usize>,
     /// The slabs it may retry cells of: `[first, end)`.
     slabs: (usize, usize),
-    /// The turns that map the problem onto itself, if any ([`Flood::turning`]).
+    /// The turns that map the problem onto itself, if any ([`ReachMap::flood_within`]).
     turns: Option<Turns>,
 }
 
@@ -116,34 +116,31 @@ impl Grid {
 }
 
 impl Flood {
-    /// The first round: every open cell with a found neighbour.
+    /// The first round: every open cell with a found neighbour (or, with `turns`, a found
+    /// image).
     #[must_use]
-    pub fn new(grid: &Grid, status: &[u8]) -> Flood {
-        Flood::within(grid, status, (0, grid.slabs()))
+    pub fn new(grid: &Grid, status: &[u8], turns: Option<Turns>) -> Flood {
+        Flood::within(grid, status, (0, grid.slabs()), turns)
     }
 
     /// [`Flood::new`] for the cells of slabs `[first, end)` alone (slab `iz · nyaw + iyaw`),
     /// retried from their neighbours in those slabs alone: what a page's worker that solves
     /// those slabs has.
     #[must_use]
-    pub fn within(grid: &Grid, status: &[u8], slabs: (usize, usize)) -> Flood {
+    pub fn within(
+        grid: &Grid,
+        status: &[u8],
+        slabs: (usize, usize),
+        turns: Option<Turns>,
+    ) -> Flood {
         let mut flood = Flood {
             tried: vec![0; status.len()],
             next: Vec::new(),
             slabs,
-            turns: None,
+            turns,
         };
         flood.next = flood.first_round(grid, status);
         flood
-    }
-
-    /// This pass with each cell's images under the turns of `model` on the grid
-    /// ([`Turns::of`]) as neighbours too, when there are any.
-    #[must_use]
-    pub fn turning(mut self, model: &HandArm, grid: &Grid, status: &[u8]) -> Flood {
-        self.turns = Turns::of(model, grid);
-        self.next = self.first_round(grid, status);
-        self
     }
 
     /// Every open cell of its slabs with a found neighbour (or image).
@@ -297,16 +294,24 @@ impl ReachMap<'_> {
         Ok(out)
     }
 
+    /// The second pass over slabs `[first, end)` of a map whose first pass gave `status`
+    /// ([`Flood::within`]), turning where [`ReachMap::turns`] asks and the arm allows it.
+    #[must_use]
+    pub fn flood_within(&self, status: &[u8], slabs: (usize, usize)) -> Flood {
+        let turns = self
+            .turns
+            .then(|| Turns::of(self.model, self.grid))
+            .flatten();
+        Flood::within(self.grid, status, slabs, turns)
+    }
+
     /// The whole second pass, each round's retries solved by `solve` (in order; the command
     /// line shares them out to threads): the number of rounds.
     pub fn flood_with<F>(&self, m: &mut Arrays, mut solve: F) -> Result<usize>
     where
         F: FnMut(&[Retry]) -> Result<Vec<Retried>>,
     {
-        let mut flood = Flood::new(self.grid, &m.status);
-        if self.turns {
-            flood = flood.turning(self.model, self.grid, &m.status);
-        }
+        let mut flood = self.flood_within(&m.status, (0, self.grid.slabs()));
         let mut rounds = 0;
         loop {
             let round = flood.round(self.grid, m);

@@ -162,7 +162,7 @@ pub struct ReachMapRun {
     collider: Option<Arc<Collider>>,
     budget_ms: Option<f64>,
     miss_iterations: Option<u32>,
-    /// Whether its second pass turns ([`Flood::turning`]).
+    /// Whether its second pass turns ([`ReachMap::turns`]).
     turns: bool,
     sweep: Sweep,
     /// The slabs it solves: `[first, end)`.
@@ -192,6 +192,7 @@ impl ReachMapRun {
             collider: self.collider.clone(),
             budget_ms: self.budget_ms,
             miss_iterations: self.miss_iterations,
+            turns: self.turns,
             ..ReachMap::new(&self.model, &self.grasp, &self.grid, self.config, js_clock)
         };
         let dof = self.model.dof();
@@ -207,12 +208,7 @@ impl ReachMapRun {
         // Then the second pass, as `graspik reach` runs it, over these slabs: a retry a step.
         while out.len() < n && self.sweep.slab >= self.end && !self.flooded {
             let flood = self.flood.get_or_insert_with(|| {
-                let flood = Flood::within(&self.grid, &self.arrays.status, (self.first, self.end));
-                if self.turns {
-                    flood.turning(&self.model, &self.grid, &self.arrays.status)
-                } else {
-                    flood
-                }
+                map.flood_within(&self.arrays.status, (self.first, self.end))
             });
             if self.round.is_empty() {
                 self.round = flood.round(&self.grid, &self.arrays);

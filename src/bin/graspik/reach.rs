@@ -123,16 +123,18 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
     let file = std::fs::File::create(&a.out)
         .map_err(|e| format!("cannot create {}: {e}", a.out.display()))?;
     let map = ReachMap {
-        model: &model,
-        grasp: &grasp,
-        grid: &grid,
-        config: runner.config,
         collider,
         budget_ms: runner.budget_ms,
-        clock: graspik::solver::system_clock_ms,
         certify_every_cell: a.certify_every_cell,
         miss_iterations: a.miss_iterations,
         turns: !a.no_turns,
+        ..ReachMap::new(
+            &model,
+            &grasp,
+            &grid,
+            runner.config,
+            graspik::solver::system_clock_ms,
+        )
     };
     let bar = crate::validate::progress(grid.cells() as u64, a.quiet, "cells");
     let per_slab = (grid.x.len() * grid.y.len()) as u64;
