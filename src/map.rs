@@ -9,7 +9,9 @@
 //! solved along a serpentine over x and y, each warm-started from the last cell found before
 //! it, so that most cells cost a few iterations; slabs are independent, so that threads can
 //! split them and the map is the same for any number of threads. A second pass ([`Flood`])
-//! then retries every cell not found from each neighbour that was found, round after round.
+//! then retries every cell not found from each neighbour that was found, round after round,
+//! and cold (from the method's own starts) those deep among found cells when the warm retries
+//! are spent.
 //! The command line (`graspik reach`) runs the slabs and the rounds on threads and writes the
 //! map as `.npz`.
 
@@ -26,7 +28,10 @@ use crate::solver::{Deadline, Ending, SolverConfig, Start};
 
 mod flood;
 mod turns;
-pub use flood::{Flood, Retried, Retry, RETRY_ITERATIONS};
+pub use flood::{
+    Flood, Retried, Retry, RETRY_ITERATIONS, SEED_ITERATIONS, SEED_NEIGHBOURS, SEED_STRIDE,
+    SEED_YIELD,
+};
 pub use turns::{turns_about_base_z, Turns};
 
 /// The most cells a map may have.
@@ -274,13 +279,17 @@ pub struct ReachMap<'a> {
     /// Whether the second pass retries a cell from its images turned about the base's z axis
     /// by steps of the yaw too, where the arm allows it ([`Turns`]).
     pub turns: bool,
+    /// The iterations of the second pass's cold retries ([`Flood`]; 0: none), whatever the
+    /// method's budget: a cell retried cold sits among found ones, so a longer solve of it is
+    /// more often worth it than one of the first pass.
+    pub seed_iterations: u32,
 }
 
 impl<'a> ReachMap<'a> {
     /// The map of `grasp` (in its object's frame) over `grid` with `config`, timed by
     /// `clock`: no scene, no time budget per cell, the certificate's default rule and the
-    /// method's budget after a miss, the second pass turning where it can. Change a field to
-    /// change one of them.
+    /// method's budget after a miss, the second pass turning where it can and retrying cold
+    /// with [`SEED_ITERATIONS`]. Change a field to change one of them.
     #[must_use]
     pub fn new(
         model: &'a HandArm,
@@ -300,6 +309,7 @@ impl<'a> ReachMap<'a> {
             certify_every_cell: false,
             miss_iterations: None,
             turns: true,
+            seed_iterations: SEED_ITERATIONS,
         }
     }
 }

@@ -245,6 +245,7 @@ fn after_a_smaller_budget_a_cells_first_retry_has_the_whole_budget() {
             cell,
             starts: vec![mid.clone(), mid.clone()],
             first,
+            cold: false,
         })
         .unwrap()
     };

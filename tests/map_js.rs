@@ -4,7 +4,7 @@
 #![cfg(all(target_arch = "wasm32", feature = "wasm"))]
 
 use glam::{Mat3, Vec3};
-use graspik::map::{Arrays, Flood, Grid, ReachMap};
+use graspik::map::{Arrays, Grid, ReachMap};
 use graspik::wasm::{Model, SolveOptions};
 use graspik::{Grasp, Method, Pose};
 use wasm_bindgen::JsValue;
@@ -324,6 +324,55 @@ fn the_turned_retries_are_the_librarys_and_turn_off() {
 }
 
 #[wasm_bindgen_test]
+fn the_cold_retries_are_the_librarys_and_turn_off() {
+    // 5 iterations a cell on a 300 mm grid: the warm rounds stall where cold solves reach,
+    // in the page's map as in the library's.
+    let model = Model::new();
+    let (local, _) = grasp_in_object_frame(&model);
+    let mut o = SolveOptions::new();
+    o.set_max_iterations(JsValue::from(5)).unwrap();
+    let inner = graspik::rx90_mai();
+    let grasp = Grasp::new(targets_of(&local)).unwrap();
+    let grid = Grid::new((-200.0, 1000.0), (-600.0, 600.0), (0.0, 600.0), 300.0, 4).unwrap();
+    let mut found = Vec::new();
+    for seeds in [None, Some(0)] {
+        let json = format!(
+            r#"{{"x": [-200, 1000], "y": [-600, 600], "z": [0, 600], "stepMm": 300,
+                "yawSteps": 4{}}}"#,
+            seeds.map_or(String::new(), |n| format!(r#", "seedIterations": {n}"#))
+        );
+        let mut run = model
+            .reach_map(
+                floats(&local),
+                js_sys::JSON::parse(&json).unwrap(),
+                &o,
+                None,
+            )
+            .unwrap();
+        while !run.finished() {
+            run.step(JsValue::from(50)).unwrap();
+        }
+        let map = ReachMap {
+            seed_iterations: seeds.unwrap_or(graspik::map::SEED_ITERATIONS),
+            ..ReachMap::new(&inner, &grasp, &grid, o.config(), || 0.0)
+        };
+        let mut arrays = Arrays::gather(&grid, inner.dof(), &map.run().unwrap());
+        map.flood(&mut arrays).unwrap();
+        assert_eq!(arrays.status, run.status(), "seeds {seeds:?}");
+        assert_eq!(arrays.iterations, run.iterations(), "seeds {seeds:?}");
+        // Its counts of cold retries, apart from the warm ones.
+        let cold = (run.cold_retried(), run.found_by_cold_retry());
+        if seeds.is_none() {
+            assert!(cold.0 >= cold.1 && cold.1 > 0, "{cold:?}");
+        } else {
+            assert_eq!(cold, (0, 0));
+        }
+        found.push(run.counts()[1]);
+    }
+    assert!(found[0] > found[1], "{found:?}");
+}
+
+#[wasm_bindgen_test]
 fn bad_maps_are_errors_naming_what_is_wrong() {
     let model = Model::new();
     let (local, c) = grasp_in_object_frame(&model);
@@ -344,6 +393,8 @@ fn bad_maps_are_errors_naming_what_is_wrong() {
     assert!(e.contains("missIterations"), "{e}");
     let e = bad(r#"{"x": [0, 1], "y": [0, 1], "z": [0, 1], "stepMm": 5, "turns": 1}"#);
     assert!(e.contains("grid") && e.contains("bool"), "{e}");
+    let e = bad(r#"{"x": [0, 1], "y": [0, 1], "z": [0, 1], "stepMm": 5, "seedIterations": -1}"#);
+    assert!(e.contains("grid") && e.contains("-1"), "{e}");
     let e = message(
         model
             .reach_map(floats(&local[..12]), grid_js(c), &o, None)

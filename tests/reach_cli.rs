@@ -68,13 +68,22 @@ fn reach_writes_a_map_and_a_summary() {
     );
     let bytes = std::fs::read(&out).unwrap();
     assert_eq!(&bytes[..2], b"PK", "an .npz is a zip archive");
-    // Without the turned retries the first pass is the same; only the second may differ.
-    let (t, _) = reach_map("reach-no-turns", &["--no-turns"]);
-    assert_eq!(t["found_first_pass"], s["found_first_pass"], "{t} {s}");
-    assert_eq!(
-        t["unreachable_by_bounds"], s["unreachable_by_bounds"],
-        "{t} {s}"
-    );
+    // Without the turned retries, or without the cold retries (which only add cells), the
+    // first pass is the same; only the second may differ.
+    for (dir, flags) in [
+        ("reach-no-turns", &["--no-turns"][..]),
+        ("reach-no-seeds", &["--seed-iterations", "0"][..]),
+    ] {
+        let (t, _) = reach_map(dir, flags);
+        assert_eq!(t["found_first_pass"], s["found_first_pass"], "{t} {s}");
+        assert_eq!(
+            t["unreachable_by_bounds"], s["unreachable_by_bounds"],
+            "{t} {s}"
+        );
+        if dir == "reach-no-seeds" {
+            assert!(t["found"].as_u64() <= s["found"].as_u64(), "{t} {s}");
+        }
+    }
 }
 
 #[test]
@@ -137,6 +146,7 @@ fn reach_names_what_is_wrong() {
         (base(&["--solver", "all"]), "one solver"),
         (base(&["--budget-ms=-1"]), "budget"),
         (base(&["--miss-iterations", "0"]), "miss-iterations"),
+        (base(&["--seed-iterations=-5"]), "seed-iterations"),
     ];
     for (args, needle) in cases {
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();

@@ -43,7 +43,7 @@ export function attachReach($, api) {
     let map = null;
     let lastPaint = 0;
     let finished = 0;
-    let retried = 0, foundByRetry = 0;
+    let retried = 0, foundByRetry = 0, coldRetried = 0, foundByColdRetry = 0;
     const solved = new Array(count).fill(0);
     const paint = (force) => {
       const now = performance.now();
@@ -81,6 +81,8 @@ export function attachReach($, api) {
         finished++;
         retried += d.retried;
         foundByRetry += d.foundByRetry;
+        coldRetried += d.coldRetried;
+        foundByColdRetry += d.foundByColdRetry;
         if (finished < count) return;
         paint(true);
         const wallMs = performance.now() - t0;
@@ -89,7 +91,7 @@ export function attachReach($, api) {
         const counts = [0, 0, 0, 0];
         for (const c of map.status) if (c < 4) counts[c]++;
         workers = [];
-        api.reach = { ...api.reach, running: false, done: true, counts, tiles, wallMs, cells: map.cells, retried, foundByRetry };
+        api.reach = { ...api.reach, running: false, done: true, counts, tiles, wallMs, cells: map.cells, retried, foundByRetry, coldRetried, foundByColdRetry };
         status.textContent = caption(map, counts, tiles, wallMs, api.reach);
       } else if (d.type === 'error') {
         fail(d.message);
@@ -121,7 +123,8 @@ function caption(map, counts, tiles, wallMs, r) {
   const where = `${map.x.length} × ${map.y.length} places on the table × ${map.yawDeg.length} yaw${map.yawDeg.length > 1 ? 's' : ''}`;
   return `${where} (${map.cells} cells) in ${(wallMs / 1000).toFixed(1)} s by the fast solver in ${r.workers} worker${r.workers > 1 ? 's' : ''}, ` +
     `${r.budgetMs} ms a cell, the hand kept out of the box${r.collisions ? ' and the robot off the table and the obstacle' : ' (the table and the obstacle not checked: collisions are off)'}: ` +
-    `${found} cells found (${r.foundByRetry} of them by a retry from a neighbour found, after ${r.retried} retries), ` +
+    `${found} cells found (${r.foundByRetry} of them by a retry from a neighbour found, after ${r.retried} retries` +
+    `${r.coldRetried ? `, ${r.foundByColdRetry} by a cold retry among found cells, of ${r.coldRetried}` : ''}), ` +
     `${unreachable} proved unreachable, ${notFound} not found within the budget` +
     `, ${collides} reach only through a collision. ` +
     `Tiles: ${t[0]} green (found at some yaw), ${t[1]} grey (unreachable at every yaw), ${t[2]} amber (not found)` +

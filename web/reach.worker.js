@@ -3,8 +3,9 @@
 // it) with Model.reachMap (the library's map, the computation of `graspik reach`: cells along
 // a serpentine per yaw, each warm-started from the last found, the fast solver with a time
 // budget per cell, then every cell not found retried from its found neighbours among these
-// slabs), posting the cells as they are solved or retried and, at the end, that it is done
-// and how many cells its retries found (the page counts the cells of every worker).
+// slabs, and cold those with 4 found neighbours when no neighbour's answer is left), posting the cells as they are solved or retried and, at the end, that it is done
+// and how many cells its retries and cold retries found (the page counts the cells of every
+// worker).
 import init, { Model, SolveOptions } from './pkg/graspik.js';
 
 self.onmessage = async (e) => {
@@ -23,7 +24,8 @@ self.onmessage = async (e) => {
       const cells = Array.from(idx, (i) => ({ i, status: status[i], joints: status[i] === 1 ? run.cellJointsDeg(i) : null }));
       self.postMessage({ type: 'cells', cells, solved: run.solved });
     }
-    self.postMessage({ type: 'done', retried: run.retried, foundByRetry: run.foundByRetry });
+    self.postMessage({ type: 'done', retried: run.retried, foundByRetry: run.foundByRetry,
+      coldRetried: run.coldRetried, foundByColdRetry: run.foundByColdRetry });
     run.free();
   } catch (err) {
     self.postMessage({ type: 'error', message: err && err.message ? err.message : String(err) });

@@ -21,9 +21,10 @@ use crate::PyModel;
 /// (radians, NaN where not found, `shape + (dof,)`). The same map for any `threads`.
 /// `miss_iterations` caps the budget of a cell after one that nothing reached on its slab
 /// (`graspik reach --miss-iterations`); `turns=False` leaves out the second pass's retries
-/// from turned cells (`graspik reach --no-turns`).
+/// from turned cells (`graspik reach --no-turns`); `seed_iterations` are those of its cold
+/// retries (`graspik reach --seed-iterations`, 0: none).
 #[pyfunction]
-#[pyo3(signature = (model, targets, x, y, z, step, yaw_steps=1, *, method="fast", max_iterations=None, budget_ms=None, threads=None, scene=None, miss_iterations=None, turns=true))]
+#[pyo3(signature = (model, targets, x, y, z, step, yaw_steps=1, *, method="fast", max_iterations=None, budget_ms=None, threads=None, scene=None, miss_iterations=None, turns=true, seed_iterations=i64::from(graspik::map::SEED_ITERATIONS)))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn reach_map<'py>(
     py: Python<'py>,
@@ -41,12 +42,19 @@ pub(crate) fn reach_map<'py>(
     scene: Option<&str>,
     miss_iterations: Option<u32>,
     turns: bool,
+    seed_iterations: i64,
 ) -> PyResult<Bound<'py, PyDict>> {
     if miss_iterations == Some(0) {
         return Err(PyValueError::new_err(
             "miss_iterations must be at least 1 (or None: the method's budget)",
         ));
     }
+    let seed_iterations = u32::try_from(seed_iterations).map_err(|_| {
+        PyValueError::new_err(format!(
+            "seed_iterations must be from 0 (no cold retries) to {}, not {seed_iterations}",
+            u32::MAX
+        ))
+    })?;
     let (grasps, batched) = model.grasps_of(&targets)?;
     if batched {
         let k = model.inner.finger_count();
@@ -65,6 +73,7 @@ pub(crate) fn reach_map<'py>(
         budget_ms,
         miss_iterations,
         turns,
+        seed_iterations,
         ..ReachMap::new(
             inner,
             &grasps[0],

@@ -492,20 +492,40 @@ def test_reach_map_from_python_is_the_command_lines_map(rx90, tmp_path):
     assert (short["iterations"] != ours["iterations"]).any()
     with pytest.raises(ValueError, match="miss_iterations"):
         graspik.reach_map(rx90, targets, (0, 1), (0, 0), (0, 0), 0.1, miss_iterations=0)
-    # The turned retries, on a grid symmetric about the base's z axis, on both sides.
+    # The turned retries, on a grid symmetric about the base's z axis, on both sides (without
+    # the cold retries, which would find the cells the turns find).
     ring = ["--x", "-500:500", "--y", "-500:500", "--z", "300:300", "--step", "250", "--yaw-steps", "8",
-            "--fast-max-iterations", "5", "-q"]
+            "--fast-max-iterations", "5", "--seed-iterations", "0", "-q"]
     maps = {}
     for turns in (True, False):
         subprocess.run([exe, "reach", "--grasp", str(grasp), *ring, "-o", str(out)]
                        + ([] if turns else ["--no-turns"]), check=True, capture_output=True)
         theirs = np.load(out)
         maps[turns] = graspik.reach_map(rx90, targets, (-0.5, 0.5), (-0.5, 0.5), (0.3, 0.3), 0.25, 8,
-                                        max_iterations=5, threads=2, turns=turns)
+                                        max_iterations=5, threads=2, turns=turns, seed_iterations=0)
         np.testing.assert_array_equal(maps[turns]["status"], theirs["status"])
         np.testing.assert_array_equal(maps[turns]["iterations"], theirs["iterations"])
     # Five iterations a cell: the turned answers find cells the neighbours' do not.
     assert (maps[True]["status"] == 1).sum() > (maps[False]["status"] == 1).sum()
+    # The cold retries, on both sides: five iterations a cell on a 300 mm grid, where the warm
+    # rounds stall. The map without them keeps every cell it finds, with the same joints.
+    box = ["--x", "-200:1000", "--y", "-600:600", "--z", "0:600", "--step", "300", "--yaw-steps", "4",
+           "--fast-max-iterations", "5", "-q"]
+    maps = {}
+    for seeds in (1000, 0):
+        subprocess.run([exe, "reach", "--grasp", str(grasp), *box, "--seed-iterations", str(seeds),
+                        "-o", str(out)], check=True, capture_output=True)
+        theirs = np.load(out)
+        maps[seeds] = graspik.reach_map(rx90, targets, (-0.2, 1.0), (-0.6, 0.6), (0.0, 0.6), 0.3, 4,
+                                        max_iterations=5, threads=2, seed_iterations=seeds)
+        np.testing.assert_array_equal(maps[seeds]["status"], theirs["status"])
+        np.testing.assert_array_equal(maps[seeds]["iterations"], theirs["iterations"])
+    kept = maps[0]["status"] == 1
+    assert (maps[1000]["status"][kept] == 1).all()
+    np.testing.assert_array_equal(maps[1000]["q"][kept], maps[0]["q"][kept])
+    assert (maps[1000]["status"] == 1).sum() > kept.sum()
+    with pytest.raises(ValueError, match="seed_iterations"):
+        graspik.reach_map(rx90, targets, (0, 1), (0, 0), (0, 0), 0.1, seed_iterations=-1)
     with pytest.raises(ValueError, match="step"):
         graspik.reach_map(rx90, targets, (0, 1), (0, 0), (0, 0), 0.0)
     with pytest.raises(ValueError, match="one grasp"):

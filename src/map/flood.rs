@@ -11,6 +11,15 @@
 //!
 //! Where the arm allows it ([`Turns`]), a cell's images turned about the base's z axis by
 //! steps of the yaw count as neighbours too: their answers, turned back, take it.
+//!
+//! When a round has no warm retries left, some of the cells still open with at least
+//! [`SEED_NEIGHBOURS`] found neighbours are solved once more, cold: from the method's own
+//! starts, with [`ReachMap::seed_iterations`]. Such a cell sits in a found region whose
+//! answers lie on another branch than the one it needs (at the edge of the reach, the wrist
+//! turned and the fingers folded otherwise); one cold answer there opens its neighbours to
+//! the warm rounds again, and they fill the rest of that branch. A cold round takes every
+//! [`SEED_STRIDE`]-th such cell; the cold rounds end when one finds fewer than one cell in
+//! [`SEED_YIELD`], where the rest would mostly cost their whole budget for nothing.
 
 use super::turns::Turns;
 use super::{Arrays, CellStatus, Grid, ReachMap};
@@ -19,6 +28,29 @@ use crate::kinematics::{HandArm, JointKind};
 
 /// Iterations of each retry: the warm start's lead alone and a short race after it.
 pub const RETRY_ITERATIONS: u32 = 30;
+
+/// Iterations of a cold retry, by default ([`ReachMap::seed_iterations`]).
+pub const SEED_ITERATIONS: u32 = 1000;
+
+/// The found neighbours (of a cell's eight on the grid) that make an open cell worth a cold
+/// retry. Fewer are mostly cells past the edge of the reach: of 300 cold solves of the
+/// UR5 + Allegro's 50 mm map with 10,000 iterations, those with 1, 2, 3 and 4 or more found
+/// neighbours were found 2%, 5%, 13% and 31% of the time.
+pub const SEED_NEIGHBOURS: usize = 4;
+
+/// A cold round takes every `SEED_STRIDE`-th cell (in index order) of those it may take, so
+/// that the warm rounds after it reach the rest of a branch it opens before they are retried
+/// cold themselves, and so that a round that finds little costs little.
+pub const SEED_STRIDE: usize = 8;
+
+/// The cold rounds end after one that finds fewer than one cell in `SEED_YIELD` of those it
+/// retried. On the 50 mm maps of the README, cold solves of 400 cells with 4 found neighbours
+/// found 24 (6%) for the UR5 + Allegro, each then opening several more to the warm rounds,
+/// and 6 (1.5%) for the RX90 + MA-I.
+pub const SEED_YIELD: usize = 50;
+
+/// The bit of [`Flood`]'s `tried` that marks a cell retried cold.
+const SEEDED: u16 = 1 << 15;
 
 /// One retry: a cell and, in order, the found neighbours' answers it starts from.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,6 +61,9 @@ pub struct Retry {
     pub starts: Vec<Vec<f32>>,
     /// Whether this is the cell's first retry.
     pub first: bool,
+    /// Whether it is a cold retry: from the method's own starts (`starts` is empty), with
+    /// [`ReachMap::seed_iterations`].
+    pub cold: bool,
 }
 
 /// What a retry gave: the cell, whether found (its answer) and its cost.
@@ -49,7 +84,7 @@ pub struct Retried {
 #[derive(Clone, Debug, Default)]
 pub struct Flood {
     /// Per cell, a bit per neighbour (in [`Grid::neighbours`] order, then bit 8 + t for its
-    /// image under the t-th of [`Turns::steps`]) already started from.
+    /// image under the t-th of [`Turns::steps`]) already started from, and [`SEEDED`].
     tried: Vec<u16>,
     /// The cells of the next round so far (unsorted, maybe repeated or found since).
     next: Vec<usize>,
@@ -57,6 +92,11 @@ pub struct Flood {
     slabs: (usize, usize),
     /// The turns that map the problem onto itself, if any ([`ReachMap::flood_within`]).
     turns: Option<Turns>,
+    /// Whether a round that has no warm retries retries cells cold ([`Flood::with_seeds`]):
+    /// false again once a cold round found too few.
+    seeds: bool,
+    /// The cells of the last cold round (sorted) and how many of them were found.
+    cold: (Vec<usize>, usize),
 }
 
 /// Whether a cell may be found by a retry: not found, or (in a scene) reaching but colliding.
@@ -138,9 +178,19 @@ impl Flood {
             next: Vec::new(),
             slabs,
             turns,
+            seeds: false,
+            cold: (Vec::new(), 0),
         };
         flood.next = flood.first_round(grid, status);
         flood
+    }
+
+    /// This flood, with cold retries when `on` (the rounds without warm retries: every
+    /// [`SEED_STRIDE`]-th open cell of its slabs with [`SEED_NEIGHBOURS`] found neighbours
+    /// there, each once, until a cold round finds fewer than one in [`SEED_YIELD`]).
+    #[must_use]
+    pub fn with_seeds(self, on: bool) -> Flood {
+        Flood { seeds: on, ..self }
     }
 
     /// Every open cell of its slabs with a found neighbour (or image).
@@ -192,8 +242,58 @@ impl Flood {
     }
 
     /// The next round's retries in index order (none: the pass is over), each from the found
-    /// neighbours it has not been started from yet, which are marked tried.
+    /// neighbours it has not been started from yet, which are marked tried; when there are
+    /// none and it seeds, the cold retries of every [`SEED_STRIDE`]-th cell of those that
+    /// have [`SEED_NEIGHBOURS`] found neighbours and were not retried cold yet, unless the
+    /// last cold round found fewer than one in [`SEED_YIELD`] of its cells.
     pub fn round(&mut self, grid: &Grid, m: &Arrays) -> Vec<Retry> {
+        let warm = self.warm_round(grid, m);
+        if !warm.is_empty() || !self.seeds {
+            return warm;
+        }
+        let (last, found) = &self.cold;
+        if !last.is_empty() && found * SEED_YIELD < last.len() {
+            self.seeds = false;
+            return Vec::new();
+        }
+        self.cold_round(grid, m)
+    }
+
+    /// The cold retries of a round ([`Flood::round`]), marked, and kept to count what they
+    /// find.
+    fn cold_round(&mut self, grid: &Grid, m: &Arrays) -> Vec<Retry> {
+        let found = |j: usize| m.status[j] == CellStatus::Found as u8 && self.holds(grid, j);
+        let cells: Vec<usize> = (0..m.status.len())
+            .filter(|&i| {
+                self.holds(grid, i)
+                    && open(m.status[i])
+                    && self.tried[i] & SEEDED == 0
+                    && grid
+                        .neighbours(i)
+                        .iter()
+                        .filter(|&&(_, j)| found(j))
+                        .count()
+                        >= SEED_NEIGHBOURS
+            })
+            .step_by(SEED_STRIDE)
+            .collect();
+        self.cold = (cells.clone(), 0);
+        cells
+            .into_iter()
+            .map(|i| {
+                self.tried[i] |= SEEDED;
+                Retry {
+                    cell: i,
+                    starts: Vec::new(),
+                    first: false,
+                    cold: true,
+                }
+            })
+            .collect()
+    }
+
+    /// The warm retries of a round ([`Flood::round`]).
+    fn warm_round(&mut self, grid: &Grid, m: &Arrays) -> Vec<Retry> {
         let dof = m.dof();
         let mut cells = std::mem::take(&mut self.next);
         cells.sort_unstable();
@@ -202,7 +302,7 @@ impl Flood {
         // A cell found since it was added is not open any more.
         for i in cells.into_iter().filter(|&i| open(m.status[i])) {
             let mut starts = Vec::new();
-            let first = self.tried[i] == 0;
+            let first = self.tried[i] & !SEEDED == 0;
             let sources: Vec<(u16, usize)> = self.sources(grid, i).collect();
             for (bit, j) in sources {
                 let found = m.status[j] == CellStatus::Found as u8 && self.holds(grid, j);
@@ -222,6 +322,7 @@ impl Flood {
                     cell: i,
                     starts,
                     first,
+                    cold: false,
                 });
             }
         }
@@ -237,6 +338,9 @@ impl Flood {
             m.iterations[r.cell] = m.iterations[r.cell].saturating_add(r.iterations);
             m.micros[r.cell] += r.micros;
             if let Some(q) = &r.joints {
+                if self.cold.0.binary_search(&r.cell).is_ok() {
+                    self.cold.1 += 1;
+                }
                 m.status[r.cell] = CellStatus::Found as u8;
                 m.joints[r.cell * dof..(r.cell + 1) * dof].copy_from_slice(q);
                 for j in self.starters(grid, r.cell) {
@@ -253,7 +357,9 @@ impl ReachMap<'_> {
     /// One retry: a solve of the cell from each found neighbour's answer in turn,
     /// [`RETRY_ITERATIONS`] each (at most the map's budget) and no certificate, until one is
     /// found. With [`ReachMap::miss_iterations`], a cell's first retry solves from its first
-    /// start with the map's whole budget: its first pass may have had the smaller one.
+    /// start with the map's whole budget: its first pass may have had the smaller one. A cold
+    /// retry is one solve from the method's own starts with [`ReachMap::seed_iterations`] (at
+    /// least 1) and no certificate.
     pub fn retry(&self, r: &Retry) -> Result<Retried> {
         let [ix, iy, iz, iyaw] = self.grid.at(r.cell);
         let grasp = super::place(self.grasp, &self.grid.pose(ix, iy, iz, iyaw))?;
@@ -272,6 +378,21 @@ impl ReachMap<'_> {
             iterations: 0,
             micros: 0.0,
         };
+        if r.cold {
+            let cold = ReachMap {
+                config: self
+                    .config
+                    .with_certify_after(0)
+                    .with_max_iterations(self.seed_iterations.max(1)),
+                collider: self.collider.clone(),
+                ..*self
+            };
+            let cell = cold.cell(&grasp, None)?;
+            out.iterations = cell.iterations;
+            out.micros = cell.micros;
+            out.joints = cell.joints.filter(|_| cell.status == CellStatus::Found);
+            return Ok(out);
+        }
         // A map whose cells after a miss had a smaller budget gives each cell's first retry
         // the whole budget, from its first neighbour's answer.
         let whole = (r.first && self.miss_iterations.is_some()).then(|| ReachMap {
@@ -295,14 +416,15 @@ impl ReachMap<'_> {
     }
 
     /// The second pass over slabs `[first, end)` of a map whose first pass gave `status`
-    /// ([`Flood::within`]), turning where [`ReachMap::turns`] asks and the arm allows it.
+    /// ([`Flood::within`]), turning where [`ReachMap::turns`] asks and the arm allows it, and
+    /// retrying cold unless [`ReachMap::seed_iterations`] is 0.
     #[must_use]
     pub fn flood_within(&self, status: &[u8], slabs: (usize, usize)) -> Flood {
         let turns = self
             .turns
             .then(|| Turns::of(self.model, self.grid))
             .flatten();
-        Flood::within(self.grid, status, slabs, turns)
+        Flood::within(self.grid, status, slabs, turns).with_seeds(self.seed_iterations > 0)
     }
 
     /// The whole second pass, each round's retries solved by `solve` (in order; the command

@@ -59,6 +59,11 @@ pub struct MapGrid {
     #[tsify(optional)]
     #[serde(default)]
     pub turns: Option<bool>,
+    /// The iterations of the second pass's cold retries (default 1000; 0: none), as
+    /// `graspik reach --seed-iterations`.
+    #[tsify(optional)]
+    #[serde(default)]
+    pub seed_iterations: Option<u32>,
 }
 
 #[wasm_bindgen]
@@ -91,6 +96,7 @@ impl Model {
                 "slabs",
                 "missIterations",
                 "turns",
+                "seedIterations",
             ],
             "Model.reachMap: grid",
         )?;
@@ -138,6 +144,7 @@ impl Model {
             budget_ms: options.budget_ms(),
             miss_iterations: g.miss_iterations,
             turns: g.turns.unwrap_or(true),
+            seed_iterations: g.seed_iterations.unwrap_or(crate::map::SEED_ITERATIONS),
             sweep: Sweep::slab(first),
             first,
             end,
@@ -146,6 +153,8 @@ impl Model {
             round: Vec::new(),
             retried: 0,
             found_by_retry: 0,
+            cold_retried: 0,
+            found_by_cold_retry: 0,
             flooded: false,
         })
     }
@@ -164,6 +173,8 @@ pub struct ReachMapRun {
     miss_iterations: Option<u32>,
     /// Whether its second pass turns ([`ReachMap::turns`]).
     turns: bool,
+    /// Its cold retries' iterations ([`ReachMap::seed_iterations`]).
+    seed_iterations: u32,
     sweep: Sweep,
     /// The slabs it solves: `[first, end)`.
     first: usize,
@@ -176,6 +187,8 @@ pub struct ReachMapRun {
     round: Vec<Retry>,
     retried: u32,
     found_by_retry: u32,
+    cold_retried: u32,
+    found_by_cold_retry: u32,
     /// Whether the second pass is over.
     flooded: bool,
 }
@@ -193,6 +206,7 @@ impl ReachMapRun {
             budget_ms: self.budget_ms,
             miss_iterations: self.miss_iterations,
             turns: self.turns,
+            seed_iterations: self.seed_iterations,
             ..ReachMap::new(&self.model, &self.grasp, &self.grid, self.config, js_clock)
         };
         let dof = self.model.dof();
@@ -220,9 +234,13 @@ impl ReachMapRun {
             }
             let retry = self.round.pop().expect("a retry");
             let done = map.retry(&retry).map_err(js)?;
-            self.retried += 1;
-            if done.joints.is_some() {
-                self.found_by_retry += 1;
+            let found = u32::from(done.joints.is_some());
+            if retry.cold {
+                self.cold_retried += 1;
+                self.found_by_cold_retry += found;
+            } else {
+                self.retried += 1;
+                self.found_by_retry += found;
             }
             flood.apply(&self.grid, &mut self.arrays, &[done]);
             out.push(retry.cell as u32);
@@ -236,16 +254,29 @@ impl ReachMapRun {
         self.sweep.slab >= self.end && self.flooded
     }
 
-    /// Cells of the second pass retried so far (each from its found neighbours).
+    /// Retries of the second pass so far from found neighbours (a cell's from one round).
     #[wasm_bindgen(getter)]
     pub fn retried(&self) -> u32 {
         self.retried
     }
 
-    /// Cells of the second pass found so far: not found by the sweep, found from a neighbour.
+    /// Cells of the second pass found so far from a neighbour: not found by the sweep.
     #[wasm_bindgen(getter, js_name = foundByRetry)]
     pub fn found_by_retry(&self) -> u32 {
         self.found_by_retry
+    }
+
+    /// Cold retries of the second pass so far ([`ReachMap::seed_iterations`]): cells among
+    /// found ones solved again from the method's own starts, each once.
+    #[wasm_bindgen(getter, js_name = coldRetried)]
+    pub fn cold_retried(&self) -> u32 {
+        self.cold_retried
+    }
+
+    /// Cells of the second pass found so far by a cold retry.
+    #[wasm_bindgen(getter, js_name = foundByColdRetry)]
+    pub fn found_by_cold_retry(&self) -> u32 {
+        self.found_by_cold_retry
     }
 
     /// Cells solved so far (of its slabs).

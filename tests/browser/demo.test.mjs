@@ -574,8 +574,10 @@ async function runBackend(browserName, url) {
     check(paintedWhileRunning < tilesTotal, `the map painted as it filled (${paintedWhileRunning} of ${tilesTotal} tiles shown at the first poll that saw any)`);
     check(reachPolls > 3 && reachGap < 500, `the page answered ${reachPolls} polls during the sweep (slowest ${reachGap} ms)`);
     const reachText = await page.textContent('#reach-status');
-    check(reach.counts && reachText.includes(`${reach.counts[1]} cells found (${reach.foundByRetry} of them by a retry from a neighbour found, after ${reach.retried} retries)`)
-      && reach.foundByRetry <= reach.retried && reach.foundByRetry <= reach.counts[1]
+    const cold = reach.coldRetried ? `, ${reach.foundByColdRetry} by a cold retry among found cells, of ${reach.coldRetried}` : '';
+    check(reach.counts && reachText.includes(`${reach.counts[1]} cells found (${reach.foundByRetry} of them by a retry from a neighbour found, after ${reach.retried} retries${cold})`)
+      && reach.foundByRetry <= reach.retried && reach.foundByColdRetry <= reach.coldRetried
+      && reach.foundByRetry + reach.foundByColdRetry <= reach.counts[1]
       && reachText.includes(`${reach.counts[2]} proved unreachable`) && reachText.includes(`${reach.tiles[0]} green`),
       `the map's caption follows its cells ("${reachText.slice(0, 100)}…")`);
     // A green tile is drawn green where the page says it is, and a click on it takes it.

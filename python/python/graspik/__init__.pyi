@@ -135,6 +135,8 @@ def reach_map(
     threads: Optional[int] = None,
     scene: Optional[str] = None,
     miss_iterations: Optional[int] = None,
+    turns: bool = True,
+    seed_iterations: int = 1000,
 ) -> Dict[str, npt.NDArray[np.generic]]:
     """A reachability map: the grasp ``targets`` ``(K, 4, 4)``, given in the object's frame,
     with that frame at every (x, y, z) of the ranges (metres, ``step`` apart) turned by
@@ -144,4 +146,6 @@ def reach_map(
     (uint32), ``seconds`` and ``q`` (radians, NaN where not found, ``shape + (dof,)``): what
     ``graspik reach`` writes, in the package's units. The same map for any ``threads``.
     ``miss_iterations`` (≥ 1) caps the budget of a cell after one that nothing reached on its
-    slab, as ``graspik reach --miss-iterations`` does."""
+    slab, as ``graspik reach --miss-iterations`` does; ``turns=False`` leaves out the second
+    pass's retries from turned cells (``--no-turns``); ``seed_iterations`` are those of its cold
+    retries (``--seed-iterations``; 0: none)."""

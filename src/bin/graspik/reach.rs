@@ -69,6 +69,11 @@ pub struct ReachArgs {
     /// cell nearest a cell turned by a step of the yaws, turned back, is a start too).
     #[arg(long)]
     no_turns: bool,
+    /// The iterations of the second pass's cold retries (0: none). When its warm retries are
+    /// spent, each cell still open with 4 found neighbours is solved once from the method's
+    /// own starts: at the edge of the reach the neighbours' answers may be on another branch.
+    #[arg(long, value_name = "N", default_value_t = graspik::map::SEED_ITERATIONS)]
+    seed_iterations: u32,
     /// Test every cell not found by the rigid palm's certificate, also those after a cell not
     /// found (by default they are not: few are proved, at a third of the map's time).
     #[arg(long)]
@@ -128,6 +133,7 @@ pub fn run(a: &ReachArgs) -> Result<ExitCode, Failure> {
         certify_every_cell: a.certify_every_cell,
         miss_iterations: a.miss_iterations,
         turns: !a.no_turns,
+        seed_iterations: a.seed_iterations,
         ..ReachMap::new(
             &model,
             &grasp,
