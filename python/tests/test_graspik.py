@@ -507,16 +507,16 @@ def test_reach_map_from_python_is_the_command_lines_map(rx90, tmp_path):
         np.testing.assert_array_equal(maps[turns]["iterations"], theirs["iterations"])
     # Five iterations a cell: the turned answers find cells the neighbours' do not.
     assert (maps[True]["status"] == 1).sum() > (maps[False]["status"] == 1).sum()
-    # The cold retries, on both sides: five iterations a cell on a 300 mm grid, where the warm
+    # The cold retries, on both sides: five iterations a cell on a 200 mm grid, where the warm
     # rounds stall. The map without them keeps every cell it finds, with the same joints.
-    box = ["--x", "-200:1000", "--y", "-600:600", "--z", "0:600", "--step", "300", "--yaw-steps", "4",
+    box = ["--x", "-200:1000", "--y", "-600:600", "--z", "0:600", "--step", "200", "--yaw-steps", "4",
            "--fast-max-iterations", "5", "-q"]
     maps = {}
     for seeds in (1000, 0):
         subprocess.run([exe, "reach", "--grasp", str(grasp), *box, "--seed-iterations", str(seeds),
                         "-o", str(out)], check=True, capture_output=True)
         theirs = np.load(out)
-        maps[seeds] = graspik.reach_map(rx90, targets, (-0.2, 1.0), (-0.6, 0.6), (0.0, 0.6), 0.3, 4,
+        maps[seeds] = graspik.reach_map(rx90, targets, (-0.2, 1.0), (-0.6, 0.6), (0.0, 0.6), 0.2, 4,
                                         max_iterations=5, threads=2, seed_iterations=seeds)
         np.testing.assert_array_equal(maps[seeds]["status"], theirs["status"])
         np.testing.assert_array_equal(maps[seeds]["iterations"], theirs["iterations"])
