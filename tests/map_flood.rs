@@ -10,7 +10,7 @@ use glam::Vec3;
 use graspik::map::{place, Arrays, CellStatus, Grid, ReachMap, Retried, Retry};
 use graspik::solver::{finger_errors, Method};
 use graspik::{rx90_mai, Grasp};
-use support::grasp_in_frame;
+use support::{brute_neighbours, grasp_in_frame};
 
 fn clock() -> f64 {
     0.0
@@ -23,22 +23,7 @@ fn neighbours_are_one_step_along_one_axis_and_the_yaw_wraps_around() {
         let shape = grid.shape();
         for i in 0..grid.cells() {
             let a = grid.at(i);
-            let mut want: Vec<usize> = (0..grid.cells())
-                .filter(|&j| {
-                    let b = grid.at(j);
-                    let steps: Vec<usize> = (0..4)
-                        .map(|k| {
-                            let d = a[k].abs_diff(b[k]);
-                            if k == 3 {
-                                d.min(shape[3] - d)
-                            } else {
-                                d
-                            }
-                        })
-                        .collect();
-                    steps.iter().sum::<usize>() == 1
-                })
-                .collect();
+            let mut want = brute_neighbours(&grid, i);
             let mut got: Vec<usize> = grid.neighbours(i).into_iter().map(|(_, j)| j).collect();
             got.sort_unstable();
             want.sort_unstable();

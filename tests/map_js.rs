@@ -281,6 +281,28 @@ fn a_smaller_budget_after_a_miss_is_the_librarys() {
     assert!(counts[0] + counts[2] > 0 && counts[1] > 0, "{counts:?}");
 }
 
+/// The page's map of `local` over `json` with `o`, solved to the end, and the library's map
+/// `map` of the same grid (both passes): their statuses and iterations must agree.
+fn js_and_library(
+    model: &Model,
+    local: &[f32],
+    json: &str,
+    o: &SolveOptions,
+    map: &ReachMap,
+) -> graspik::wasm::ReachMapRun {
+    let mut run = model
+        .reach_map(floats(local), js_sys::JSON::parse(json).unwrap(), o, None)
+        .unwrap();
+    while !run.finished() {
+        run.step(JsValue::from(50)).unwrap();
+    }
+    let mut arrays = Arrays::gather(map.grid, map.model.dof(), &map.run().unwrap());
+    map.flood(&mut arrays).unwrap();
+    assert_eq!(arrays.status, run.status(), "{json}");
+    assert_eq!(arrays.iterations, run.iterations(), "{json}");
+    run
+}
+
 #[wasm_bindgen_test]
 fn the_turned_retries_are_the_librarys_and_turn_off() {
     // A grid symmetric about the base's z axis, 5 iterations a cell: the turned answers find
@@ -299,25 +321,11 @@ fn the_turned_retries_are_the_librarys_and_turn_off() {
                 "yawSteps": 8, "turns": {turns}}}"#,
             c.z
         );
-        let mut run = model
-            .reach_map(
-                floats(&local),
-                js_sys::JSON::parse(&json).unwrap(),
-                &o,
-                None,
-            )
-            .unwrap();
-        while !run.finished() {
-            run.step(JsValue::from(50)).unwrap();
-        }
         let map = ReachMap {
             turns,
             ..ReachMap::new(&inner, &grasp, &grid, o.config(), || 0.0)
         };
-        let mut arrays = Arrays::gather(&grid, inner.dof(), &map.run().unwrap());
-        map.flood(&mut arrays).unwrap();
-        assert_eq!(arrays.status, run.status(), "turns {turns}");
-        assert_eq!(arrays.iterations, run.iterations(), "turns {turns}");
+        let run = js_and_library(&model, &local, &json, &o, &map);
         found.push(run.counts()[1]);
     }
     assert!(found[0] > found[1], "{found:?}");
@@ -341,25 +349,11 @@ fn the_cold_retries_are_the_librarys_and_turn_off() {
                 "yawSteps": 4{}}}"#,
             seeds.map_or(String::new(), |n| format!(r#", "seedIterations": {n}"#))
         );
-        let mut run = model
-            .reach_map(
-                floats(&local),
-                js_sys::JSON::parse(&json).unwrap(),
-                &o,
-                None,
-            )
-            .unwrap();
-        while !run.finished() {
-            run.step(JsValue::from(50)).unwrap();
-        }
         let map = ReachMap {
             seed_iterations: seeds.unwrap_or(graspik::map::SEED_ITERATIONS),
             ..ReachMap::new(&inner, &grasp, &grid, o.config(), || 0.0)
         };
-        let mut arrays = Arrays::gather(&grid, inner.dof(), &map.run().unwrap());
-        map.flood(&mut arrays).unwrap();
-        assert_eq!(arrays.status, run.status(), "seeds {seeds:?}");
-        assert_eq!(arrays.iterations, run.iterations(), "seeds {seeds:?}");
+        let run = js_and_library(&model, &local, &json, &o, &map);
         // Its counts of cold retries, apart from the warm ones.
         let cold = (run.cold_retried(), run.found_by_cold_retry());
         if seeds.is_none() {

@@ -17,31 +17,10 @@ use graspik::map::{
 use graspik::solver::sampling::SplitMix64;
 use graspik::solver::{finger_errors, Method};
 use graspik::{rx90_mai, Start};
-use support::grasp_in_frame;
+use support::{brute_neighbours, grasp_in_frame};
 
 fn clock() -> f64 {
     0.0
-}
-
-/// The cells one step from `i` along x, y, z or the yaw (which wraps), by their coordinates.
-fn brute_neighbours(grid: &Grid, i: usize) -> Vec<usize> {
-    let (a, shape) = (grid.at(i), grid.shape());
-    (0..grid.cells())
-        .filter(|&j| {
-            let b = grid.at(j);
-            let steps: usize = (0..4)
-                .map(|k| {
-                    let d = a[k].abs_diff(b[k]);
-                    if k == 3 {
-                        d.min(shape[3] - d)
-                    } else {
-                        d
-                    }
-                })
-                .sum();
-            steps == 1
-        })
-        .collect()
 }
 
 #[test]

@@ -79,3 +79,25 @@ pub fn grasp_in_frame(
     let targets = g.targets().iter().map(|t| inv.mul(t)).collect();
     (q, graspik::Grasp::new(targets).unwrap())
 }
+
+/// The cells one step from cell `i` of `grid` along x, y, z or the yaw (which wraps), found by
+/// their coordinates among all cells: the brute force `Grid::neighbours` is checked against.
+pub fn brute_neighbours(grid: &graspik::map::Grid, i: usize) -> Vec<usize> {
+    let (a, shape) = (grid.at(i), grid.shape());
+    (0..grid.cells())
+        .filter(|&j| {
+            let b = grid.at(j);
+            let steps: usize = (0..4)
+                .map(|k| {
+                    let d = a[k].abs_diff(b[k]);
+                    if k == 3 {
+                        d.min(shape[3] - d)
+                    } else {
+                        d
+                    }
+                })
+                .sum();
+            steps == 1
+        })
+        .collect()
+}
