@@ -3,9 +3,9 @@
 // it) with Model.reachMap (the library's map, the computation of `graspik reach`: cells along
 // a serpentine per yaw, each warm-started from the last found, the fast solver with a time
 // budget per cell, then every cell not found retried from its found neighbours among these
-// slabs, and cold those with 4 found neighbours when no neighbour's answer is left), posting the cells as they are solved or retried and, at the end, that it is done
-// and how many cells its retries and cold retries found (the page counts the cells of every
-// worker).
+// slabs, and cold some with 4 found neighbours when no neighbour's answer is left), posting
+// the cells as they are solved or retried and, at the end, that it is done and how many cells
+// its retries and cold retries found (the page counts the cells of every worker).
 import init, { Model, SolveOptions } from './pkg/graspik.js';
 
 self.onmessage = async (e) => {

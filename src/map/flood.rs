@@ -95,8 +95,10 @@ pub struct Flood {
     /// Whether a round that has no warm retries retries cells cold ([`Flood::with_seeds`]):
     /// false again once a cold round found too few.
     seeds: bool,
-    /// The cells of the last cold round (sorted) and how many of them were found.
-    cold: (Vec<usize>, usize),
+    /// The last cold round's retries and how many of them found their cells.
+    cold: (usize, usize),
+    /// Whether the round being applied is a cold one.
+    cold_now: bool,
 }
 
 /// Whether a cell may be found by a retry: not found, or (in a scene) reaching but colliding.
@@ -179,7 +181,8 @@ impl Flood {
             slabs,
             turns,
             seeds: false,
-            cold: (Vec::new(), 0),
+            cold: (0, 0),
+            cold_now: false,
         };
         flood.next = flood.first_round(grid, status);
         flood
@@ -247,20 +250,20 @@ impl Flood {
     /// have [`SEED_NEIGHBOURS`] found neighbours and were not retried cold yet, unless the
     /// last cold round found fewer than one in [`SEED_YIELD`] of its cells.
     pub fn round(&mut self, grid: &Grid, m: &Arrays) -> Vec<Retry> {
+        self.cold_now = false;
         let warm = self.warm_round(grid, m);
         if !warm.is_empty() || !self.seeds {
             return warm;
         }
-        let (last, found) = &self.cold;
-        if !last.is_empty() && found * SEED_YIELD < last.len() {
+        let (last, found) = self.cold;
+        if last > 0 && found * SEED_YIELD < last {
             self.seeds = false;
             return Vec::new();
         }
         self.cold_round(grid, m)
     }
 
-    /// The cold retries of a round ([`Flood::round`]), marked, and kept to count what they
-    /// find.
+    /// The cold retries of a round ([`Flood::round`]), marked, and counted.
     fn cold_round(&mut self, grid: &Grid, m: &Arrays) -> Vec<Retry> {
         let found = |j: usize| m.status[j] == CellStatus::Found as u8 && self.holds(grid, j);
         let cells: Vec<usize> = (0..m.status.len())
@@ -277,7 +280,8 @@ impl Flood {
             })
             .step_by(SEED_STRIDE)
             .collect();
-        self.cold = (cells.clone(), 0);
+        self.cold = (cells.len(), 0);
+        self.cold_now = true;
         cells
             .into_iter()
             .map(|i| {
@@ -338,7 +342,7 @@ impl Flood {
             m.iterations[r.cell] = m.iterations[r.cell].saturating_add(r.iterations);
             m.micros[r.cell] += r.micros;
             if let Some(q) = &r.joints {
-                if self.cold.0.binary_search(&r.cell).is_ok() {
+                if self.cold_now {
                     self.cold.1 += 1;
                 }
                 m.status[r.cell] = CellStatus::Found as u8;
@@ -363,15 +367,6 @@ impl ReachMap<'_> {
     pub fn retry(&self, r: &Retry) -> Result<Retried> {
         let [ix, iy, iz, iyaw] = self.grid.at(r.cell);
         let grasp = super::place(self.grasp, &self.grid.pose(ix, iy, iz, iyaw))?;
-        let budget = self.config.tolerances().max_iterations;
-        let short = ReachMap {
-            config: self
-                .config
-                .with_certify_after(0)
-                .with_max_iterations(RETRY_ITERATIONS.min(budget)),
-            collider: self.collider.clone(),
-            ..*self
-        };
         let mut out = Retried {
             cell: r.cell,
             joints: None,
@@ -393,6 +388,15 @@ impl ReachMap<'_> {
             out.joints = cell.joints.filter(|_| cell.status == CellStatus::Found);
             return Ok(out);
         }
+        let budget = self.config.tolerances().max_iterations;
+        let short = ReachMap {
+            config: self
+                .config
+                .with_certify_after(0)
+                .with_max_iterations(RETRY_ITERATIONS.min(budget)),
+            collider: self.collider.clone(),
+            ..*self
+        };
         // A map whose cells after a miss had a smaller budget gives each cell's first retry
         // the whole budget, from its first neighbour's answer.
         let whole = (r.first && self.miss_iterations.is_some()).then(|| ReachMap {
