@@ -43,6 +43,41 @@ fn the_rigid_palm_never_rejects_a_reachable_grasp() {
     assert_eq!(checked, 120_000);
 }
 
+#[test]
+fn the_workspace_tables_never_reject_a_reachable_grasp() {
+    // The same for the search against the fingers' voxel tables of their real workspaces
+    // (PalmBounds::certify_workspaces), which every grasp the rigid palm lets through takes.
+    let none = Slack {
+        position_mm: 0.0,
+        chord: 0.0,
+    };
+    let mut rng = SplitMix64::new(2028);
+    let mut models = support::varied_models(79, true);
+    #[cfg(feature = "urdf")]
+    models.push(support::ur5_allegro());
+    let per = 120_000 / models.len();
+    let mut checked = 0;
+    for model in models {
+        let palm = model.palm_bounds();
+        let mut undecided = 0;
+        for _ in 0..per {
+            let q = random_configuration(&model, &mut rng);
+            let tips = model.fingertips(&q);
+            match palm.certify_workspaces(&tips, none) {
+                PalmVerdict::Unreachable { cells, .. } => panic!(
+                    "{}: a reachable grasp proved unreachable over {cells} cells: {q:?}",
+                    model.name()
+                ),
+                PalmVerdict::Undecided => undecided += 1,
+                PalmVerdict::Possible => {}
+            }
+            checked += 1;
+        }
+        eprintln!("{}: {undecided} of {per} undecided", model.name());
+    }
+    assert!(checked >= 120_000, "{checked}");
+}
+
 /// Up to `take` nudged grasps (one fingertip moved 100-300 mm) inside the distance bounds that
 /// the rigid palm proves unreachable (`normals`: only those whose proof needed the contact
 /// normals).
@@ -118,6 +153,61 @@ fn what_the_contact_normals_prove_no_method_reaches() {
     let proved = proved_nudges_where(&model, 3, true);
     assert!(proved.len() >= 3, "only {} proved", proved.len());
     assert_no_method_reaches(&model, &proved, "contact normal");
+}
+
+#[test]
+fn what_the_workspace_tables_prove_no_method_reaches() {
+    // Nudged grasps that neither of the rigid palm's first two searches proves unreachable,
+    // and the search against the fingers' voxel tables does: no method finds them with ten
+    // times its budget, the fast solver with FastParams::certify_workspaces answers each
+    // "unreachable" naming the workspaces, and without it does not.
+    let model = rx90_mai();
+    let slack = graspik::solver::Tolerances::default().slack(model.finger_count());
+    let bounds = ReachBounds::of(&model);
+    let palm = model.palm_bounds();
+    let proved: Vec<graspik::Grasp> = unreachable_grasps(&model, 3, 60)
+        .into_iter()
+        .filter(|(kind, g)| {
+            *kind == Unreachable::FingerNudged
+                && bounds.check(g.targets(), slack.position_mm).is_none()
+                && !matches!(
+                    palm.certify(g.targets(), slack),
+                    PalmVerdict::Unreachable { .. }
+                )
+                && matches!(
+                    palm.certify_workspaces(g.targets(), slack),
+                    PalmVerdict::Unreachable {
+                        workspaces: true,
+                        ..
+                    }
+                )
+        })
+        .map(|(_, g)| g)
+        .take(3)
+        .collect();
+    assert!(proved.len() >= 3, "only {} proved", proved.len());
+    for grasp in &proved {
+        for method in Method::ALL {
+            let config = method
+                .default_config()
+                .with_certify_after(0)
+                .with_max_iterations(10 * method.default_max_iterations());
+            let sol = config.solve(&model, grasp, Start::Sequence).unwrap();
+            assert!(
+                !sol.found,
+                "{method:?} found a grasp the tables proved unreachable"
+            );
+        }
+        let on = Method::Fast.default_config().with_certify_workspaces(true);
+        let sol = on.solve(&model, grasp, Start::Sequence).unwrap();
+        assert_eq!(sol.ended.name(), "unreachable");
+        let said = sol.ended.reason().unwrap();
+        assert!(said.contains("in its finger's workspace"), "{said}");
+        let off = Method::Fast.default_config();
+        let sol = off.solve(&model, grasp, Start::Sequence).unwrap();
+        assert!(!sol.found);
+        assert_ne!(sol.ended.name(), "unreachable", "{:?}", sol.ended);
+    }
 }
 
 #[test]

@@ -16,6 +16,7 @@ mod spec;
 mod tip_bins;
 #[cfg(test)]
 mod tip_tests;
+mod tip_voxels;
 mod tree;
 #[cfg(feature = "urdf")]
 pub mod urdf;

@@ -66,6 +66,9 @@ pub enum PalmVerdict {
         /// Whether it took the second search, with each finger's point coupled to where its
         /// tip's z axis (the contact normal) points.
         normals: bool,
+        /// Whether that search tested each finger's voxel table of its real workspace
+        /// ([`PalmBounds::certify_workspaces`]).
+        workspaces: bool,
     },
     /// Some palm pose satisfies them all: the test proves nothing.
     Possible,

@@ -46,6 +46,7 @@ use super::model::{Finger, HandArm};
 use super::palm_data::{FingerHull, PalmBounds, PalmVerdict, Slack};
 use super::pose::Pose;
 use super::tip_bins::{ChainJoint, FieldCache, TipBins, TipChain, TipSource};
+use super::tip_voxels::{TipVoxels, LEVELS};
 
 /// Cubes per axis of the first level (half-width π/4).
 const FIRST_LEVEL: i32 = 4;
@@ -54,6 +55,10 @@ const MAX_DEPTH: u8 = 5;
 /// The search with the tip-axis bins goes one split deeper (θ ≈ 1.2°): its tests stay
 /// informative there.
 const COUPLED_DEPTH: u8 = MAX_DEPTH + 1;
+/// The search with the fingers' voxel tables goes two splits deeper (θ ≈ 0.6°), and may
+/// test more cubes: its tests cut most of them.
+const VOXEL_DEPTH: u8 = MAX_DEPTH + 2;
+const VOXEL_CELLS: u32 = 100_000;
 /// At most this many cubes are tested before the certificate gives up.
 const MAX_CELLS: u32 = 20_000;
 /// Cubes within this angle (radians, 19.5°: depth 2 and deeper) of their centre use the
@@ -117,6 +122,7 @@ impl PalmBounds {
             tips: TipSource {
                 fingers: tips,
                 bins: std::sync::OnceLock::new(),
+                voxels: std::sync::OnceLock::new(),
             },
         }
     }
@@ -135,6 +141,18 @@ impl PalmBounds {
                     bins.shift(self.pivot, &directions);
                     Some(bins)
                 })
+                .collect()
+        })
+    }
+
+    /// Each finger's voxel table, in the hulls' coordinates (computed on first use).
+    fn tip_voxels(&self) -> &[Option<TipVoxels>] {
+        self.tips.voxels.get_or_init(|| {
+            let mut fields = FieldCache::default();
+            self.tips
+                .fingers
+                .iter()
+                .map(|chain| TipVoxels::of(chain, self.pivot, &mut fields))
                 .collect()
         })
     }
@@ -182,11 +200,13 @@ impl PalmBounds {
                 PalmVerdict::Unreachable {
                     cells: 1,
                     normals: false,
+                    workspaces: false,
                 }
             } else if normals && !inside(Some(self.tip_bins())) {
                 PalmVerdict::Unreachable {
                     cells: 1,
                     normals: true,
+                    workspaces: false,
                 }
             } else {
                 PalmVerdict::Possible
@@ -197,9 +217,41 @@ impl PalmBounds {
         // finger's point coupled to where its tip's z axis points.
         match self.search(&fingers, wrist, None) {
             PalmVerdict::Undecided if normals => {
-                self.search(&fingers, wrist, Some(self.tip_bins()))
+                let cut = Cut {
+                    bins: self.tip_bins(),
+                    voxels: None,
+                };
+                self.search(&fingers, wrist, Some(&cut))
             }
             verdict => verdict,
+        }
+    }
+
+    /// [`PalmBounds::certify`], then, for a grasp the rigid palm does not prove unreachable
+    /// (possible or undecided), a search with each finger's point and contact normal in its
+    /// real, non-convex workspace ([`super::tip_voxels`]): proves more grasps, at the price of
+    /// building the fingers' tables on first use (about a second a finger natively) and of
+    /// tens of ms a grasp. Never rejects a grasp the solvers could find.
+    #[must_use]
+    pub fn certify_workspaces(&self, targets: &[Pose], slack: Slack) -> PalmVerdict {
+        if self.fixed.is_some() {
+            return self.certify_with(targets, slack, true);
+        }
+        let fingers = self.targets(targets, slack);
+        let wrist = self.wrist * (1.0 + 1e-5) + 1e-3;
+        match self.search(&fingers, wrist, None) {
+            PalmVerdict::Unreachable { cells, .. } => PalmVerdict::Unreachable {
+                cells,
+                normals: false,
+                workspaces: false,
+            },
+            _ => {
+                let cut = Cut {
+                    bins: self.tip_bins(),
+                    voxels: Some(Voxels::new(self.tip_voxels(), &fingers)),
+                };
+                self.search(&fingers, wrist, Some(&cut))
+            }
         }
     }
 
@@ -225,19 +277,17 @@ impl PalmBounds {
     }
 
     /// The branch-and-bound over H's rotations, the cubes' tests cut by `bins` when given.
-    fn search(
-        &self,
-        fingers: &[Target],
-        wrist: f64,
-        bins: Option<&[Option<TipBins>]>,
-    ) -> PalmVerdict {
+    fn search(&self, fingers: &[Target], wrist: f64, cut: Option<&Cut>) -> PalmVerdict {
         let mut test = Test::default();
         // The rotations the targets suggest: H's rotation if fingertip k were at its target
         // with the finger at mid-range.
         for (k, t) in fingers.iter().enumerate() {
             let r = orthonormal(t.rot * self.tip_rot[k].transpose());
             test.set(self, fingers, &r, wrist, None);
-            if test.solve() == Outcome::Meet {
+            let voxels = cut.and_then(|c| c.voxels.as_ref());
+            if test.solve() == Outcome::Meet
+                && voxels.is_none_or(|v| !v.exclude(self, fingers, &r, 0.0, wrist))
+            {
                 return PalmVerdict::Possible;
             }
         }
@@ -259,7 +309,7 @@ impl PalmBounds {
         }
         loop {
             for cube in queue.drain(..) {
-                match self.visit(&cube, fingers, wrist, bins, &mut test, &mut cells) {
+                match self.visit(&cube, fingers, wrist, cut, &mut test, &mut cells) {
                     Visit::Possible => return PalmVerdict::Possible,
                     Visit::Open(key) => heap.push(Open { key, cube }),
                     Visit::Done => {}
@@ -268,15 +318,18 @@ impl PalmBounds {
             let Some(Open { cube, .. }) = heap.pop() else {
                 return PalmVerdict::Unreachable {
                     cells,
-                    normals: bins.is_some(),
+                    normals: cut.is_some(),
+                    workspaces: cut.is_some_and(|c| c.voxels.is_some()),
                 };
             };
-            let depth = if bins.is_some() {
-                COUPLED_DEPTH
-            } else {
-                MAX_DEPTH
+            let (depth, budget) = match cut {
+                Some(Cut {
+                    voxels: Some(_), ..
+                }) => (VOXEL_DEPTH, VOXEL_CELLS),
+                Some(_) => (COUPLED_DEPTH, MAX_CELLS),
+                None => (MAX_DEPTH, MAX_CELLS),
             };
-            if cube.depth >= depth || cells >= MAX_CELLS {
+            if cube.depth >= depth || cells >= budget {
                 return PalmVerdict::Undecided;
             }
             let half = 0.5 * cube.half;
@@ -298,10 +351,11 @@ impl PalmBounds {
         cube: &Cube,
         fingers: &[Target],
         wrist: f64,
-        bins: Option<&[Option<TipBins>]>,
+        cut: Option<&Cut>,
         test: &mut Test,
         cells: &mut u32,
     ) -> Visit {
+        let bins = cut.map(|c| c.bins);
         // Rotation vectors beyond π repeat rotations inside the π ball.
         let nearest = cube.centre.abs() - DVec3::splat(cube.half);
         if nearest.max(DVec3::ZERO).length() > std::f64::consts::PI {
@@ -312,21 +366,27 @@ impl PalmBounds {
         let theta = (3f64.sqrt() * cube.half).min(std::f64::consts::PI);
         // The cube's test couples each finger's point with where its tip's z axis points; the
         // centre's does not, so that "possible" comes as soon as the positions alone allow.
-        let cut = bins.filter(|_| theta <= BINS_BELOW).map(|b| (b, theta));
-        if !test.set(self, fingers, &r, wrist, cut) {
+        let bin_cut = bins.filter(|_| theta <= BINS_BELOW).map(|b| (b, theta));
+        if !test.set(self, fingers, &r, wrist, bin_cut) {
             return Visit::Done;
         }
         test.grow(2.0 * libm::sin(0.5 * theta));
         if test.solve() == Outcome::Disjoint {
             return Visit::Done;
         }
-        if cut.is_some() {
+        let voxels = cut.and_then(|c| c.voxels.as_ref());
+        if voxels.is_some_and(|v| v.exclude(self, fingers, &r, theta, wrist)) {
+            return Visit::Done;
+        }
+        if bin_cut.is_some() {
             test.set(self, fingers, &r, wrist, None);
         } else {
             test.grow(0.0);
         }
         match test.solve() {
-            Outcome::Meet => Visit::Possible,
+            Outcome::Meet if voxels.is_none_or(|v| !v.exclude(self, fingers, &r, 0.0, wrist)) => {
+                Visit::Possible
+            }
             _ => Visit::Open(test.violation),
         }
     }
@@ -352,6 +412,112 @@ pub(super) fn tip_chain(f: &Finger, root: DPose) -> TipChain {
             .collect(),
         root,
         tracked,
+    }
+}
+
+/// What the second search adds to the first: the tip-axis bins and the voxel tables.
+struct Cut<'a> {
+    bins: &'a [Option<TipBins>],
+    voxels: Option<Voxels<'a>>,
+}
+
+/// The fingers' voxel tables and the finger whose cells the test visits (the anchor).
+struct Voxels<'a> {
+    tables: &'a [Option<TipVoxels>],
+    anchor: Option<usize>,
+}
+
+impl<'a> Voxels<'a> {
+    /// The anchor is the finger with a table nearest, at its farthest, to the others' targets.
+    fn new(tables: &'a [Option<TipVoxels>], fingers: &[Target]) -> Voxels<'a> {
+        let anchor = (0..fingers.len().min(tables.len()))
+            .filter(|&a| tables[a].is_some())
+            .map(|a| {
+                let far = fingers
+                    .iter()
+                    .map(|t| t.w.distance(fingers[a].w))
+                    .fold(0.0, f64::max);
+                (a, far)
+            })
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .map(|(a, _)| a);
+        Voxels { tables, anchor }
+    }
+
+    /// Whether no rotation within `theta` (radians) of `r` lets every finger with a table put
+    /// its point in one of its cells, its tip's z axis in one of the cell's bins, with the
+    /// wrist within reach. The anchor's point `y_a` fixes H's position; finger k's point is
+    /// then `y_a + Rᵀ·(w_k − w_a)`, within `|e| + δ·|w_k − w_a|` of `c + R₀ᵀ·(w_k − w_a)` for
+    /// a cell of centre `c` holding `y_a = c + e` (δ = 2·sin(θ/2)), and H's origin
+    /// `w_a − R·(y_a + pivot)` within `|e| + δ·|c + pivot|` of its value at `R₀` and `c`.
+    fn exclude(
+        &self,
+        bounds: &PalmBounds,
+        fingers: &[Target],
+        r: &DMat3,
+        theta: f64,
+        wrist: f64,
+    ) -> bool {
+        let Some(a) = self.anchor else {
+            return false;
+        };
+        let Some(anchor) = &self.tables[a] else {
+            return false;
+        };
+        let delta = 2.0 * libm::sin(0.5 * theta.min(std::f64::consts::PI));
+        let rt = r.transpose();
+        let ta = &fingers[a];
+        let mask_a = anchor.bins_near((rt * ta.z).normalize_or(DVec3::Z), theta + ta.phi);
+        if mask_a == 0 {
+            return true;
+        }
+        // The other fingers: table, R₀ᵀ·(w_k − w_a), its lever, the slack, the bins.
+        let mut others: Vec<(&TipVoxels, DVec3, f64, f64, u128)> = Vec::new();
+        for (k, (t, table)) in fingers.iter().zip(self.tables).enumerate() {
+            let Some(table) = table.as_ref().filter(|_| k != a) else {
+                continue;
+            };
+            let mask = table.bins_near((rt * t.z).normalize_or(DVec3::Z), theta + t.phi);
+            if mask == 0 {
+                return true;
+            }
+            let d = t.w - ta.w;
+            others.push((table, rt * d, delta * d.length(), t.s + ta.s, mask));
+        }
+        let pass = |centre: DVec3, bins: u128, level: usize| {
+            if bins & mask_a == 0 {
+                return false;
+            }
+            let half = 0.5 * 3f64.sqrt() * anchor.edge(level);
+            let arm = centre + bounds.pivot;
+            if ta.w.distance(*r * arm) > wrist + ta.s + delta * arm.length() + half {
+                return false;
+            }
+            others.iter().all(|&(table, e, lever, s, mask)| {
+                table
+                    .near(centre + e, half + lever + s)
+                    .is_none_or(|m| m & mask != 0)
+            })
+        };
+        let top = LEVELS - 1;
+        let mut stack: Vec<([usize; 3], usize)> = Vec::new();
+        for (ijk, centre, bins) in anchor.cells(top) {
+            if !pass(centre, bins, top) {
+                continue;
+            }
+            stack.push((ijk, top));
+            while let Some((ijk, level)) = stack.pop() {
+                if level == 0 {
+                    return false;
+                }
+                for (child, centre, bins) in anchor.children(level, ijk) {
+                    if pass(centre, bins, level - 1) {
+                        stack.push((child, level - 1));
+                    }
+                }
+            }
+        }
+        true
     }
 }
 

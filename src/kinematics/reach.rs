@@ -65,9 +65,15 @@ impl PalmVerdict {
     #[must_use]
     pub fn proof(self) -> Option<OutOfReach> {
         match self {
-            PalmVerdict::Unreachable { cells, normals } => {
-                Some(OutOfReach::Palm { cells, normals })
-            }
+            PalmVerdict::Unreachable {
+                cells,
+                normals,
+                workspaces,
+            } => Some(OutOfReach::Palm {
+                cells,
+                normals,
+                workspaces,
+            }),
             PalmVerdict::Possible | PalmVerdict::Undecided => None,
         }
     }
@@ -117,6 +123,9 @@ pub enum OutOfReach {
         cells: u32,
         /// Whether the proof needed the fingers' contact normals (the tip-axis bins).
         normals: bool,
+        /// Whether it took the fingers' voxel tables of their real workspaces
+        /// ([`PalmBounds::certify_workspaces`]).
+        workspaces: bool,
     },
 }
 
@@ -142,11 +151,17 @@ impl std::fmt::Display for OutOfReach {
                 j + 1,
                 k + 1
             ),
-            OutOfReach::Palm { cells, normals } => write!(
+            OutOfReach::Palm {
+                cells,
+                normals,
+                workspaces,
+            } => write!(
                 f,
                 "no pose of the palm puts every fingertip within its finger's reach with the wrist \
                  within the arm's (proved over {cells} cells of palm orientations{})",
-                if *normals {
+                if *workspaces {
+                    ", each fingertip in its finger's workspace with its target's contact normal"
+                } else if *normals {
                     ", each fingertip with its target's contact normal"
                 } else {
                     ""

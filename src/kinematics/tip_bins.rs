@@ -69,6 +69,8 @@ pub(super) struct TipChain {
 pub(super) struct TipSource {
     pub fingers: Vec<TipChain>,
     pub bins: std::sync::OnceLock<Vec<Option<TipBins>>>,
+    /// The fingers' voxel tables ([`super::tip_voxels`]), computed on first use.
+    pub voxels: std::sync::OnceLock<Vec<Option<super::tip_voxels::TipVoxels>>>,
 }
 
 impl PartialEq for TipSource {
@@ -423,7 +425,7 @@ pub(super) fn grid_counts(
 pub(super) struct FieldCache(Vec<(Vec<ChainJoint>, f64, Field)>);
 
 impl FieldCache {
-    fn get(&mut self, o: &[ChainJoint], wobble: f64) -> &Field {
+    pub(super) fn get(&mut self, o: &[ChainJoint], wobble: f64) -> &Field {
         let at = match self.0.iter().position(|(k, w, _)| k == o && *w == wobble) {
             Some(at) => at,
             None => {

@@ -98,3 +98,63 @@ fn the_grid_fits_its_budget_even_for_prismatic_joints_alone() {
     assert_eq!(counts[2], 10);
     assert!(counts[0] > 1 && counts[0] == counts[1], "{counts:?}");
 }
+
+#[test]
+fn every_configuration_is_in_its_cell_with_its_tip_axis_bin() {
+    // Forward kinematics of random configurations of each MA-I finger: the finest cell holding
+    // the tracked point has the bin of the tip's z axis, so does each coarser level's cell and
+    // the dilated table's cell of any point within each radius of it; and the table is not
+    // everything (most cells of its grid are empty, most bins unset in the cells it has).
+    use super::tip_voxels::{TipVoxels, LEVELS};
+    let model = rx90_mai();
+    let pivot = DVec3::new(3.0, -2.0, 40.0);
+    for f in model.fingers() {
+        let root = DPose::of(&JointKind::Revolute.then(f.wrist_offset + f.mount_offset, &f.mount));
+        let hull = FingerHull::of(f, root);
+        let chain = tip_chain(f, root);
+        let started = std::time::Instant::now();
+        let vox = TipVoxels::of(&chain, pivot, &mut FieldCache::default()).expect("a table");
+        eprintln!(
+            "table: {:.0} ms, {:.1} MB, edge {:.2} mm",
+            started.elapsed().as_secs_f64() * 1e3,
+            vox.bytes() as f64 / 1e6,
+            vox.edge(0)
+        );
+        let mut seed = 17u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut joints_seed = 29u64;
+        for _ in 0..20_000 {
+            let q = random_joints(&f.joints, &mut joints_seed);
+            let tip = chain_frame(root, &chain.joints, &q);
+            let y = tip.pos + tip.rot * hull.in_tip - pivot;
+            let bit = 1u128 << vox.bin(tip.rot * DVec3::Z);
+            assert_ne!(vox.at(y) & bit, 0, "cell {q:?}");
+            for level in 1..LEVELS {
+                let e = vox.edge(level);
+                let held = vox
+                    .cells(level)
+                    .any(|(_, c, m)| ((y - c).abs().max_element() <= 0.5 * e) && m & bit != 0);
+                assert!(held, "level {level} {q:?}");
+            }
+            let off = DVec3::new(next(), next(), next()).normalize_or(DVec3::X);
+            for rho in [0.5, 1.0, 3.0, 5.5, 8.0] {
+                let rho = rho * vox.edge(0);
+                let x = y + off * rho * (0.2 + next().abs() * 1.6).min(1.0);
+                let m = vox.near(x, rho).expect("a radius kept");
+                assert_ne!(m & bit, 0, "near {rho} {q:?}");
+            }
+            assert_eq!(vox.near(y, 100.0 * vox.edge(0)), None);
+        }
+        let cells = vox.cells(0).count();
+        let bins: u32 = vox.cells(0).map(|(_, _, m)| m.count_ones()).sum();
+        eprintln!(
+            "{cells} cells, {:.1} bins a cell",
+            f64::from(bins) / cells as f64
+        );
+        assert!(bins < 80 * cells as u32, "{bins} bins in {cells} cells");
+        assert_eq!(vox.near(DVec3::splat(1e4), vox.edge(0)), Some(0));
+    }
+}

@@ -430,11 +430,12 @@ impl<M: Borrow<HandArm>> IkSolver for FastSolver<M> {
             // Not found yet: a grasp the rigid palm proves unreachable ends here (the distance
             // bounds were tested before the first iteration).
             let slack = self.params.tolerances.slack(self.targets.len());
-            let verdict = self.model.borrow().palm_bounds().certify_with(
-                &self.targets,
-                slack,
-                self.params.certify_normals,
-            );
+            let palm = self.model.borrow().palm_bounds();
+            let verdict = if self.params.certify_workspaces {
+                palm.certify_workspaces(&self.targets, slack)
+            } else {
+                palm.certify_with(&self.targets, slack, self.params.certify_normals)
+            };
             let proved = verdict.proof();
             self.outline.events.push(FastEvent::Certificate {
                 proved: proved.is_some(),

@@ -49,6 +49,11 @@ pub struct FastParams {
     /// proofs, each costing up to tens of ms (worth it with the default budget, not always
     /// with a small one).
     pub certify_normals: bool,
+    /// Whether a grasp neither search proves unreachable is searched once more against each
+    /// finger's voxel table of its real workspace
+    /// ([`crate::kinematics::PalmBounds::certify_workspaces`]): more proofs again, but the
+    /// tables take about a second a finger to build on first use, so it is off by default.
+    pub certify_workspaces: bool,
 }
 
 /// The default [`FastParams::certify_after`]: most reachable grasps are found within it, so
@@ -112,6 +117,7 @@ impl FastParams {
             lead: 30,
             certify_after: CERTIFY_AFTER,
             certify_normals: true,
+            certify_workspaces: false,
             lambda_start: 1e-1,
             lambda_min: 1e-9,
             lambda_max: 1e4,

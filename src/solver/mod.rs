@@ -183,6 +183,13 @@ impl SolverConfig {
         self.with_fast(|f| f.certify_normals = on)
     }
 
+    /// The fast solver with its rigid palm's search against the fingers' voxel tables on or
+    /// off ([`FastParams::certify_workspaces`]); other methods unchanged.
+    #[must_use]
+    pub fn with_certify_workspaces(self, on: bool) -> SolverConfig {
+        self.with_fast(|f| f.certify_workspaces = on)
+    }
+
     /// The fast solver with `change` made to its parameters; other methods unchanged.
     fn with_fast(self, change: impl FnOnce(&mut FastParams)) -> SolverConfig {
         match self {

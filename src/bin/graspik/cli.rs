@@ -152,6 +152,11 @@ pub struct SolveOptions {
     /// with a small budget).
     #[arg(long, value_name = "BOOL", default_value_t = FastParams::default().certify_normals, action = clap::ArgAction::Set)]
     pub fast_certify_normals: bool,
+    /// Whether a grasp the rigid palm's searches leave open is searched once more against each
+    /// finger's voxel table of its real workspace (more proofs; the tables take about a second
+    /// a finger to build on first use).
+    #[arg(long, value_name = "BOOL", default_value_t = FastParams::default().certify_workspaces, action = clap::ArgAction::Set)]
+    pub fast_certify_workspaces: bool,
     /// Wall-clock budget of each solve (ms), beside the iteration budgets: a solve that runs
     /// out of it answers "not found" with `"ended": "time"`.
     #[arg(long, value_name = "MS")]
@@ -353,7 +358,8 @@ pub fn runners(
                     .config(fast, LimitMode::Exact)
                     .with_give_up_after(opts.fast_give_up_after)
                     .with_certify_after(opts.fast_certify_after)
-                    .with_certify_normals(opts.fast_certify_normals),
+                    .with_certify_normals(opts.fast_certify_normals)
+                    .with_certify_workspaces(opts.fast_certify_workspaces),
                 budget_ms,
             }),
         }

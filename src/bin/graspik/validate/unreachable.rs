@@ -17,6 +17,9 @@ use crate::stats::Table;
 enum Proof {
     Distances,
     Palm,
+    /// By the rigid palm's search against the fingers' voxel tables alone
+    /// (`--fast-certify-workspaces true`).
+    Workspaces,
     None,
 }
 
@@ -55,6 +58,13 @@ pub(super) fn run(
                     palm.certify_with(g.targets(), slack, a.opts.fast_certify_normals)
                 {
                     Proof::Palm
+                } else if a.opts.fast_certify_workspaces
+                    && matches!(
+                        palm.certify_workspaces(g.targets(), slack),
+                        PalmVerdict::Unreachable { .. }
+                    )
+                {
+                    Proof::Workspaces
                 } else {
                     Proof::None
                 }
@@ -101,11 +111,13 @@ pub(super) fn run(
         experiment::NUDGE_MM.1,
         a.seed
     )?;
-    let mut proved = Table::new(vec![
-        "distance bounds".into(),
-        "rigid palm".into(),
-        "neither".into(),
-    ]);
+    let workspaces = a.opts.fast_certify_workspaces;
+    let mut columns = vec!["distance bounds".into(), "rigid palm".into()];
+    if workspaces {
+        columns.push("workspaces".into());
+    }
+    columns.push("none".into());
+    let mut proved = Table::new(columns);
     for (kind, words) in KINDS {
         let count = |p: Proof| {
             let n = cases
@@ -117,11 +129,16 @@ pub(super) fn run(
         };
         proved.row(
             &format!("proved before iterating: {words}"),
-            vec![
-                count(Proof::Distances),
-                count(Proof::Palm),
-                count(Proof::None),
-            ],
+            [
+                Proof::Distances,
+                Proof::Palm,
+                Proof::Workspaces,
+                Proof::None,
+            ]
+            .into_iter()
+            .filter(|p| workspaces || *p != Proof::Workspaces)
+            .map(count)
+            .collect(),
         );
     }
     crate::outln!("{}", proved.render())?;
