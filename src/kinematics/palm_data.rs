@@ -37,6 +37,8 @@ pub struct PalmBounds {
     /// suggest for H are tried first.
     pub(super) tip_rot: Vec<DMat3>,
     pub(super) tips: super::tip_bins::TipSource,
+    /// The fingers' voxel tables, computed on first use.
+    pub(super) workspaces: super::tip_voxels::Workspaces,
 }
 
 /// [`PalmBounds`] computed once per model, on first use (a clone carries it; models compare

@@ -46,7 +46,7 @@ use super::model::{Finger, HandArm};
 use super::palm_data::{FingerHull, PalmBounds, PalmVerdict, Slack};
 use super::pose::Pose;
 use super::tip_bins::{ChainJoint, FieldCache, TipBins, TipChain, TipSource};
-use super::tip_voxels::{TipVoxels, LEVELS};
+use super::tip_voxels::{TipVoxels, Workspaces, LEVELS};
 
 /// Cubes per axis of the first level (half-width π/4).
 const FIRST_LEVEL: i32 = 4;
@@ -122,8 +122,8 @@ impl PalmBounds {
             tips: TipSource {
                 fingers: tips,
                 bins: std::sync::OnceLock::new(),
-                voxels: std::sync::OnceLock::new(),
             },
+            workspaces: Workspaces::default(),
         }
     }
 
@@ -147,7 +147,7 @@ impl PalmBounds {
 
     /// Each finger's voxel table, in the hulls' coordinates (computed on first use).
     fn tip_voxels(&self) -> &[Option<TipVoxels>] {
-        self.tips.voxels.get_or_init(|| {
+        self.workspaces.0.get_or_init(|| {
             let mut fields = FieldCache::default();
             self.tips
                 .fingers

@@ -69,8 +69,6 @@ pub(super) struct TipChain {
 pub(super) struct TipSource {
     pub fingers: Vec<TipChain>,
     pub bins: std::sync::OnceLock<Vec<Option<TipBins>>>,
-    /// The fingers' voxel tables ([`super::tip_voxels`]), computed on first use.
-    pub voxels: std::sync::OnceLock<Vec<Option<super::tip_voxels::TipVoxels>>>,
 }
 
 impl PartialEq for TipSource {

@@ -46,6 +46,17 @@ pub(super) const LEVELS: usize = 3;
 /// tip-axis bins).
 const GROUP_SIDE: f64 = 0.007_5;
 
+/// Every finger's table (`None`: a finger without one), computed on first use; bounds compare
+/// equal whether computed or not.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Workspaces(pub std::sync::OnceLock<Vec<Option<TipVoxels>>>);
+
+impl PartialEq for Workspaces {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
 /// One finger's voxel table (H less the pivot, mm).
 #[derive(Clone, Debug, PartialEq)]
 pub(super) struct TipVoxels {
