@@ -158,3 +158,49 @@ fn every_configuration_is_in_its_cell_with_its_tip_axis_bin() {
         assert_eq!(vox.near(DVec3::splat(1e4), vox.edge(0)), Some(0));
     }
 }
+
+#[test]
+fn the_box_bound_holds_every_configuration_of_its_box() {
+    // Boxes of each MA-I finger's P joints, three a joint: the point of random configurations
+    // in a box is within the box's bound τ of its point at the centre, and the bound is not
+    // loose beyond reason (at most 4× the farthest sample).
+    use super::tip_voxels::box_bounds;
+    let model = rx90_mai();
+    let mut seed = 41u64;
+    let mut next = || {
+        seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for f in model.fingers() {
+        let root = DPose::of(&JointKind::Revolute.then(f.wrist_offset + f.mount_offset, &f.mount));
+        let chain = tip_chain(f, root);
+        let p = (0..chain.tracked)
+            .rev()
+            .find(|&j| chain.joints[j].reach > 0.0)
+            .expect("a joint moves the point")
+            + 1;
+        let joints = &chain.joints[..p];
+        let lo: Vec<f64> = joints.iter().map(|j| j.min).collect();
+        let half: Vec<f64> = joints.iter().map(|j| (j.max - j.min) / 6.0).collect();
+        let boxes = box_bounds(root, joints, &lo, &half, &vec![3; p]);
+        assert_eq!(boxes.len(), 3usize.pow(p as u32));
+        for (centre_q, centre, tau) in boxes {
+            let mut far: f64 = 0.0;
+            for _ in 0..200 {
+                let q: Vec<f64> = centre_q
+                    .iter()
+                    .zip(&half)
+                    .map(|(c, w)| c + (2.0 * next() - 1.0) * w)
+                    .collect();
+                let y = chain_frame(root, joints, &q).pos;
+                far = far.max(y.distance(centre));
+                assert!(
+                    y.distance(centre) <= tau,
+                    "{q:?}: {} > {tau}",
+                    y.distance(centre)
+                );
+            }
+            assert!(tau <= 4.0 * far + 0.01, "τ {tau} against {far}");
+        }
+    }
+}

@@ -9,12 +9,13 @@
 //! `e`; each cell carries a bit per direction bin (a cube map of 96 bins) that is set when
 //! some configuration may put the point in the cell with the tip's z axis in the bin.
 //!
-//! * The joints that move the point (P) are gridded into boxes, as for the tip-axis bins:
-//!   within a box the point stays within `τ` of its value at the box's centre and the frame
-//!   after P turns at most `ω`. A box can point the tip into bin `b` only if the angle from
-//!   `Rᵀ·u_b` to the contact joints' directions (a lower bound from the bins' field) is at
-//!   most `ρ_b + ω`; its bins are set in every cell the ball of radius `τ` about its point
-//!   meets.
+//! * The joints that move the point (P) are gridded into about a million boxes, shared out
+//!   among the joints in proportion to their range times their lever ([`box_counts`]). Within
+//!   a box the point stays within a per-box bound `τ` of its value at the box's centre
+//!   ([`Boxes::each`]) and the frame after P turns at most `ω`. A box can point the tip into
+//!   bin `b` only if the angle from `Rᵀ·u_b` to the contact joints' directions (a lower bound
+//!   from the tip-axis bins' field) is at most `ρ_b + ω`; its bins are set in every cell the
+//!   ball of radius `τ` about its point meets.
 //! * For each of a few radii `n·e`, a dilated table holds in each cell the bins of every cell
 //!   within that distance of it (cell to cell), so that "is there a cell within ρ of x with
 //!   one of these bins" is one lookup.
@@ -28,7 +29,7 @@ use glam::DVec3;
 use super::cube_map::{CubeMap, ANGLE_EPS};
 use super::dpose::DPose;
 use super::spec::JointKind;
-use super::tip_bins::{grid_counts, ChainJoint, FieldCache, TipChain};
+use super::tip_bins::{ChainJoint, FieldCache, TipChain};
 
 /// Cells per face edge of the normals' cube map: 96 bins, one bit each of a `u128`.
 const NORMAL_EDGE: usize = 4;
@@ -42,6 +43,9 @@ const MIN_EDGE: f64 = 2.0;
 const RADII: [f64; 7] = [1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0];
 /// Levels of the coarse-to-fine copies (edges e, 2e, 4e).
 pub(super) const LEVELS: usize = 3;
+/// What a radian of a revolute joint's width costs beside its lever (mm) when boxes are
+/// shared out: the normals' slack is the sum of the widths.
+const NORMAL_LEVER: f64 = 30.0;
 /// The side of the cells of unit quaternions whose boxes share one bin test (as in the
 /// tip-axis bins).
 const GROUP_SIDE: f64 = 0.007_5;
@@ -101,7 +105,7 @@ impl TipVoxels {
         let lo: Vec<f64> = joints[..p_end].iter().map(|j| j.min).collect();
         let hi: Vec<f64> = joints[..p_end].iter().map(|j| j.max).collect();
         let kinds: Vec<JointKind> = joints[..p_end].iter().map(|j| j.kind).collect();
-        let counts = grid_counts(&lo, &hi, &kinds, P_BOXES);
+        let counts = box_counts(root, &joints[..p_end], &lo, &hi, P_BOXES);
         let half: Vec<f64> = (0..p_end)
             .map(|j| 0.5 * (hi[j] - lo[j]) / counts[j] as f64)
             .collect();
@@ -110,21 +114,40 @@ impl TipVoxels {
             .map(|j| half[j])
             .sum::<f64>()
             + ANGLE_EPS;
-        // Every box: its point and the bins it may point the tip into.
+        let boxes = Boxes {
+            root,
+            joints: &joints[..p_end],
+            lo: &lo,
+            half: &half,
+            counts: &counts,
+        };
+        // The grid holds every box's ball.
+        let (mut min, mut max) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        boxes.each(|frame, tau| {
+            let y = frame.pos - pivot;
+            min = min.min(y - DVec3::splat(tau));
+            max = max.max(y + DVec3::splat(tau));
+        });
+        if !(min.is_finite() && max.is_finite()) {
+            return None;
+        }
+        let extent = (max - min).max_element();
+        let edge = (extent / CELLS_ACROSS).max(MIN_EDGE);
+        // A margin of the largest radius and one cell more: a point outside the grid is
+        // farther than any radius from every cell set.
+        let margin = (RADII[RADII.len() - 1] + 2.0) * edge;
+        let corner = min - DVec3::splat(margin);
+        let step = 1usize << (LEVELS - 1);
+        let span = (max - min) + DVec3::splat(2.0 * margin);
+        let dim = |s: f64| ((s / edge).ceil() as usize).div_ceil(step) * step;
+        let dims = [dim(span.x), dim(span.y), dim(span.z)];
+        let mut fine = vec![0u128; dims[0] * dims[1] * dims[2]];
+        let at = |i: usize, j: usize, k: usize| (i * dims[1] + j) * dims[2] + k;
+        // Every box's bins, set in every cell its ball meets.
         let slack = omega + 4.0 * libm::asin(GROUP_SIDE) + 1e-6;
-        let mut group_of: std::collections::BTreeMap<[i64; 4], u128> =
-            std::collections::BTreeMap::new();
-        let boxes: usize = counts.iter().product();
-        let mut points: Vec<(DVec3, f64, u128)> = Vec::with_capacity(boxes);
-        let mut q = vec![0.0; p_end];
-        for index in 0..boxes {
-            let mut rest = index;
-            for j in 0..p_end {
-                let i = rest % counts[j];
-                rest /= counts[j];
-                q[j] = lo[j] + half[j] * (2 * i + 1) as f64;
-            }
-            let (frame, tau) = box_point(root, &joints[..p_end], &q, &half);
+        let mut group_of: std::collections::HashMap<[i64; 4], u128> =
+            std::collections::HashMap::new();
+        boxes.each(|frame, tau| {
             let mut k = glam::DQuat::from_mat3(&frame.rot);
             if k.w < 0.0 {
                 k = -k;
@@ -141,48 +164,24 @@ impl TipVoxels {
                     }
                 })
             });
-            if mask != 0 {
-                points.push((frame.pos - pivot, tau, mask));
+            if mask == 0 {
+                return;
             }
-        }
-        if points.is_empty() {
-            return None;
-        }
-        let (mut min, mut max) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        let mut tau = 0.0f64;
-        for (y, t, _) in &points {
-            min = min.min(*y - DVec3::splat(*t));
-            max = max.max(*y + DVec3::splat(*t));
-            tau = tau.max(*t);
-        }
-        let extent = (max - min).max_element();
-        let edge = (extent / CELLS_ACROSS).max(MIN_EDGE);
-        // A margin of the largest radius and one cell more: a point outside the grid is
-        // farther than any radius from every cell set.
-        let margin = (RADII[RADII.len() - 1] + 2.0) * edge;
-        let corner = min - DVec3::splat(margin);
-        let step = 1usize << (LEVELS - 1);
-        let span = (max - min) + DVec3::splat(2.0 * margin);
-        let dim = |s: f64| ((s / edge).ceil() as usize).div_ceil(step) * step;
-        let dims = [dim(span.x), dim(span.y), dim(span.z)];
-        let mut fine = vec![0u128; dims[0] * dims[1] * dims[2]];
-        let at = |i: usize, j: usize, k: usize| (i * dims[1] + j) * dims[2] + k;
-        for &(ref y, tau, mask) in &points {
-            // Every cell the ball of radius τ about y meets.
-            let lo = ((*y - DVec3::splat(tau) - corner) / edge).floor();
-            let hi = ((*y + DVec3::splat(tau) - corner) / edge).floor();
+            let y = frame.pos - pivot;
+            let lo = ((y - DVec3::splat(tau) - corner) / edge).floor();
+            let hi = ((y + DVec3::splat(tau) - corner) / edge).floor();
             for i in lo.x as usize..=hi.x as usize {
                 for j in lo.y as usize..=hi.y as usize {
                     for k in lo.z as usize..=hi.z as usize {
                         let cell_lo = corner + DVec3::new(i as f64, j as f64, k as f64) * edge;
                         let nearest = y.clamp(cell_lo, cell_lo + DVec3::splat(edge));
-                        if nearest.distance(*y) <= tau {
+                        if nearest.distance(y) <= tau {
                             fine[at(i, j, k)] |= mask;
                         }
                     }
                 }
             }
-        }
+        });
         let occupied: Vec<(usize, usize, usize, u128)> = (0..dims[0])
             .flat_map(|i| (0..dims[1]).flat_map(move |j| (0..dims[2]).map(move |k| (i, j, k))))
             .filter_map(|(i, j, k)| {
@@ -376,32 +375,165 @@ impl TipVoxels {
     }
 }
 
-/// The frame after the P joints `joints` from `root` at box centre `q`, and how far (mm) the
-/// frame's origin can be from its value there over the box of half-widths `half`: backwards
-/// from the last joint, `T_j = T_{j+1} + w_j·(d_j + T_{j+1})` for a revolute joint whose axis
-/// is `d_j` from the point (the point, in the frame the joint turns, is within `T_{j+1}` of
-/// its place at the centre, so within `d_j + T_{j+1}` of the axis), `T_j = T_{j+1} + w_j` for
-/// a prismatic one.
-fn box_point(root: DPose, joints: &[ChainJoint], q: &[f64], half: &[f64]) -> (DPose, f64) {
-    let mut f = root;
-    let mut axes = [(DVec3::ZERO, DVec3::Z); super::limits::MAX_CHAIN_JOINTS];
-    for (n, (j, &v)) in joints.iter().zip(q).enumerate() {
-        axes[n] = (f.pos, f.rot.z_axis);
-        f = f.mul(&j.fixed.after(j.kind, v + j.offset));
-    }
-    let y = f.pos;
-    let mut t = 0.0;
-    for (n, j) in joints.iter().enumerate().rev() {
-        t += match j.kind {
-            JointKind::Prismatic => half[n],
-            JointKind::Revolute => {
-                let (o, a) = axes[n];
-                let v = y - o;
-                let d = (v - a * v.dot(a)).length();
-                half[n] * (d + t)
+/// The boxes of the P joints: `counts[j]` per joint across `[lo_j, lo_j + 2·counts[j]·half_j]`.
+struct Boxes<'a> {
+    root: DPose,
+    joints: &'a [ChainJoint],
+    lo: &'a [f64],
+    half: &'a [f64],
+    counts: &'a [usize],
+}
+
+impl Boxes<'_> {
+    /// Calls `f` with each box's frame after the joints at its centre, and how far (mm) the
+    /// frame's origin can be from there over the box: backwards from the last joint,
+    /// `T_j = T_{j+1} + w_j·(d_j + T_{j+1})` for a revolute joint whose axis is `d_j` from the
+    /// point (the point, in the frame the joint turns, is within `T_{j+1}` of its place at the
+    /// centre, so within `d_j + T_{j+1}` of the axis), `T_j = T_{j+1} + w_j` for a prismatic
+    /// one. The last joint varies fastest, so only the frames after a changed joint are
+    /// recomputed.
+    fn each(&self, mut f: impl FnMut(&DPose, f64)) {
+        let n = self.joints.len();
+        if n == 0 || self.counts.contains(&0) {
+            return;
+        }
+        let mut frames = vec![self.root; n + 1];
+        let mut digits = vec![0usize; n];
+        let mut from = 0;
+        loop {
+            for j in from..n {
+                let joint = &self.joints[j];
+                let q = self.lo[j] + self.half[j] * (2 * digits[j] + 1) as f64;
+                frames[j + 1] = frames[j].mul(&joint.fixed.after(joint.kind, q + joint.offset));
             }
-        };
+            let y = frames[n].pos;
+            let mut t = 0.0;
+            for j in (0..n).rev() {
+                t += match self.joints[j].kind {
+                    JointKind::Prismatic => self.half[j],
+                    JointKind::Revolute => {
+                        let v = y - frames[j].pos;
+                        let a = frames[j].rot.z_axis;
+                        self.half[j] * ((v - a * v.dot(a)).length() + t)
+                    }
+                };
+            }
+            // Rounding: a micrometre more.
+            f(&frames[n], t * (1.0 + 1e-9) + 1e-3);
+            let mut j = n;
+            loop {
+                if j == 0 {
+                    return;
+                }
+                j -= 1;
+                digits[j] += 1;
+                if digits[j] < self.counts[j] {
+                    break;
+                }
+                digits[j] = 0;
+            }
+            from = j;
+        }
     }
-    // Rounding: a micrometre more.
-    (f, t * (1.0 + 1e-9) + 1e-3)
+}
+
+/// Boxes per P joint, at most `budget` in all: in proportion to how much each joint's width
+/// costs, its range times (for a revolute joint) the farthest its axis is from the point plus
+/// [`NORMAL_LEVER`] for the normals, so that the box bound `Σ w_j·L_j` is least for the
+/// budget.
+fn box_counts(
+    root: DPose,
+    joints: &[ChainJoint],
+    lo: &[f64],
+    hi: &[f64],
+    budget: usize,
+) -> Vec<usize> {
+    let n = joints.len();
+    // The lever of joint j: the farthest the point is from its axis over 2,048 random
+    // configurations (it only shares the boxes out: any value is sound).
+    let mut lever = vec![0.0f64; n];
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    for _ in 0..2_048 {
+        let mut f = root;
+        let mut axes = Vec::with_capacity(n);
+        for (j, joint) in joints.iter().enumerate() {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
+            axes.push((f.pos, f.rot.z_axis));
+            let q = lo[j] + u * (hi[j] - lo[j]);
+            f = f.mul(&joint.fixed.after(joint.kind, q + joint.offset));
+        }
+        for (j, &(o, a)) in axes.iter().enumerate() {
+            let v = f.pos - o;
+            lever[j] = lever[j].max((v - a * v.dot(a)).length());
+        }
+    }
+    let cost: Vec<f64> = (0..n)
+        .map(|j| {
+            let span = (hi[j] - lo[j]).max(0.0);
+            match joints[j].kind {
+                JointKind::Prismatic => span,
+                JointKind::Revolute => span * (lever[j] + NORMAL_LEVER),
+            }
+        })
+        .collect();
+    // The largest scale whose counts fit the budget (bisection on it).
+    let counts = |k: f64| -> Vec<usize> {
+        cost.iter()
+            .map(|c| ((k * c).ceil() as usize).clamp(1, budget.max(1)))
+            .collect()
+    };
+    let fits = |c: &[usize]| {
+        c.iter()
+            .try_fold(1usize, |a, &n| a.checked_mul(n))
+            .is_some_and(|t| t <= budget)
+    };
+    let (mut lo_k, mut hi_k) = (0.0f64, 1.0f64);
+    while fits(&counts(hi_k)) && hi_k < 1e12 {
+        hi_k *= 2.0;
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo_k + hi_k);
+        if fits(&counts(mid)) {
+            lo_k = mid;
+        } else {
+            hi_k = mid;
+        }
+    }
+    counts(lo_k)
+}
+
+/// Every box of the grid: its joint values at the centre, its point there and its bound.
+#[cfg(test)]
+pub(super) fn box_bounds(
+    root: DPose,
+    joints: &[ChainJoint],
+    lo: &[f64],
+    half: &[f64],
+    counts: &[usize],
+) -> Vec<(Vec<f64>, DVec3, f64)> {
+    let boxes = Boxes {
+        root,
+        joints,
+        lo,
+        half,
+        counts,
+    };
+    let mut points = Vec::new();
+    boxes.each(|frame, tau| points.push((frame.pos, tau)));
+    // The order of `each`: the last joint fastest.
+    let mut out = Vec::new();
+    for (n, (y, tau)) in points.into_iter().enumerate() {
+        let mut rest = n;
+        let mut q = vec![0.0; joints.len()];
+        for j in (0..joints.len()).rev() {
+            let i = rest % counts[j];
+            rest /= counts[j];
+            q[j] = lo[j] + half[j] * (2 * i + 1) as f64;
+        }
+        out.push((q, y, tau));
+    }
+    out
 }
