@@ -7,55 +7,25 @@ mod support;
 
 use glam::Vec3;
 use graspik::experiment::{unreachable_grasps, Unreachable};
-use graspik::kinematics::{PalmVerdict, ReachBounds, Slack};
+use graspik::kinematics::{PalmBounds, PalmVerdict, ReachBounds, Slack};
 use graspik::solver::sampling::SplitMix64;
 use graspik::{rx90_mai, Method, Start};
 use support::random_configuration;
 
-#[test]
-fn the_rigid_palm_never_rejects_a_reachable_grasp() {
-    // Forward kinematics of random configurations inside the limits: every one is reachable
-    // exactly, so no slack at all may be needed for the certificate to let it through.
+/// Forward kinematics of `per` random configurations inside the limits of each of `models`:
+/// every one is reachable exactly, so no slack at all may be needed for `certify` to let it
+/// through. Returns how many were checked.
+fn assert_never_rejected(
+    models: Vec<graspik::HandArm>,
+    per: usize,
+    seed: u64,
+    certify: impl Fn(&PalmBounds, &[graspik::kinematics::Pose], Slack) -> PalmVerdict,
+) -> usize {
     let none = Slack {
         position_mm: 0.0,
         chord: 0.0,
     };
-    let mut rng = SplitMix64::new(2027);
-    let mut checked = 0;
-    for model in support::varied_models(78, true) {
-        let palm = model.palm_bounds();
-        let mut undecided = 0;
-        for _ in 0..30_000 {
-            let q = random_configuration(&model, &mut rng);
-            let tips = model.fingertips(&q);
-            match palm.certify(&tips, none) {
-                PalmVerdict::Unreachable { cells, .. } => panic!(
-                    "{}: a reachable grasp proved unreachable over {cells} cells: {q:?}",
-                    model.name()
-                ),
-                PalmVerdict::Undecided => undecided += 1,
-                PalmVerdict::Possible => {}
-            }
-            checked += 1;
-        }
-        eprintln!("{}: {undecided} of 30,000 undecided", model.name());
-    }
-    assert_eq!(checked, 120_000);
-}
-
-#[test]
-fn the_workspace_tables_never_reject_a_reachable_grasp() {
-    // The same for the search against the fingers' voxel tables of their real workspaces
-    // (PalmBounds::certify_workspaces), which every grasp the rigid palm lets through takes.
-    let none = Slack {
-        position_mm: 0.0,
-        chord: 0.0,
-    };
-    let mut rng = SplitMix64::new(2028);
-    let mut models = support::varied_models(79, true);
-    #[cfg(feature = "urdf")]
-    models.push(support::ur5_allegro());
-    let per = 120_000 / models.len();
+    let mut rng = SplitMix64::new(seed);
     let mut checked = 0;
     for model in models {
         let palm = model.palm_bounds();
@@ -63,7 +33,7 @@ fn the_workspace_tables_never_reject_a_reachable_grasp() {
         for _ in 0..per {
             let q = random_configuration(&model, &mut rng);
             let tips = model.fingertips(&q);
-            match palm.certify_workspaces(&tips, none) {
+            match certify(palm, &tips, none) {
                 PalmVerdict::Unreachable { cells, .. } => panic!(
                     "{}: a reachable grasp proved unreachable over {cells} cells: {q:?}",
                     model.name()
@@ -75,6 +45,27 @@ fn the_workspace_tables_never_reject_a_reachable_grasp() {
         }
         eprintln!("{}: {undecided} of {per} undecided", model.name());
     }
+    checked
+}
+
+#[test]
+fn the_rigid_palm_never_rejects_a_reachable_grasp() {
+    let checked =
+        assert_never_rejected(support::varied_models(78, true), 30_000, 2027, |p, t, s| {
+            p.certify(t, s)
+        });
+    assert_eq!(checked, 120_000);
+}
+
+#[test]
+fn the_workspace_tables_never_reject_a_reachable_grasp() {
+    // The same for the search against the fingers' voxel tables of their real workspaces
+    // (PalmBounds::certify_workspaces), which every grasp the rigid palm lets through takes.
+    let mut models = support::varied_models(79, true);
+    #[cfg(feature = "urdf")]
+    models.push(support::ur5_allegro());
+    let per = 120_000 / models.len();
+    let checked = assert_never_rejected(models, per, 2028, |p, t, s| p.certify_workspaces(t, s));
     assert!(checked >= 120_000, "{checked}");
 }
 

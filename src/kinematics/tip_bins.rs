@@ -63,6 +63,38 @@ pub(super) struct TipChain {
     pub tracked: usize,
 }
 
+impl TipChain {
+    /// Where P ends (after the last joint with a link that carries the point), and the field
+    /// of the O joints after it, up to trailing joints whose motion leaves the tip's z axis
+    /// where it is; `None` when no joint moves the point.
+    pub(super) fn split<'f>(&self, fields: &'f mut FieldCache) -> Option<(usize, &'f Field)> {
+        let joints = &self.joints;
+        let p_end = (0..self.tracked).rev().find(|&j| joints[j].reach > 0.0)? + 1;
+        let mut o_end = joints.len();
+        let mut roll_wobble = 0.0;
+        while o_end > p_end {
+            let z = joints[o_end - 1].fixed.rot * DVec3::Z;
+            let off = angle(z, DVec3::Z);
+            if off > 1e-6 {
+                break;
+            }
+            roll_wobble += 2.0 * off;
+            o_end -= 1;
+        }
+        Some((p_end, fields.get(&joints[p_end..o_end], roll_wobble)))
+    }
+
+    /// The first `p_end` joints' lower and upper limits and kinds.
+    pub(super) fn ranges(&self, p_end: usize) -> (Vec<f64>, Vec<f64>, Vec<JointKind>) {
+        let p = &self.joints[..p_end];
+        (
+            p.iter().map(|j| j.min).collect(),
+            p.iter().map(|j| j.max).collect(),
+            p.iter().map(|j| j.kind).collect(),
+        )
+    }
+}
+
 /// The fingers' chains and their bins, computed on first use: only a grasp the plain test
 /// leaves undecided needs them.
 #[derive(Clone, Debug)]
@@ -118,25 +150,9 @@ impl TipBins {
             .map(|b| (map.centre(b), map.radius(b)))
             .collect();
         let (joints, root) = (&chain.joints, chain.root);
-        // P: up to the last joint with a link that carries the point.
-        let p_end = (0..chain.tracked).rev().find(|&j| joints[j].reach > 0.0)? + 1;
-        // Trailing joints whose motion leaves the tip's z axis where it is.
-        let mut o_end = joints.len();
-        let mut roll_wobble = 0.0;
-        while o_end > p_end {
-            let z = joints[o_end - 1].fixed.rot * DVec3::Z;
-            let off = angle(z, DVec3::Z);
-            if off > 1e-6 {
-                break;
-            }
-            roll_wobble += 2.0 * off;
-            o_end -= 1;
-        }
-        let field = fields.get(&joints[p_end..o_end], roll_wobble);
+        let (p_end, field) = chain.split(fields)?;
         // P's boxes.
-        let lo: Vec<f64> = joints[..p_end].iter().map(|j| j.min).collect();
-        let hi: Vec<f64> = joints[..p_end].iter().map(|j| j.max).collect();
-        let kinds: Vec<JointKind> = joints[..p_end].iter().map(|j| j.kind).collect();
+        let (lo, hi, kinds) = chain.ranges(p_end);
         let counts = grid_counts(&lo, &hi, &kinds, P_BOXES);
         let half: Vec<f64> = (0..p_end)
             .map(|j| 0.5 * (hi[j] - lo[j]) / counts[j] as f64)

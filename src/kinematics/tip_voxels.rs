@@ -89,22 +89,8 @@ impl TipVoxels {
             .map(|b| (normals.centre(b), normals.radius(b)))
             .collect();
         let (joints, root) = (&chain.joints, chain.root);
-        let p_end = (0..chain.tracked).rev().find(|&j| joints[j].reach > 0.0)? + 1;
-        let mut o_end = joints.len();
-        let mut roll_wobble = 0.0;
-        while o_end > p_end {
-            let z = joints[o_end - 1].fixed.rot * DVec3::Z;
-            let off = super::cube_map::angle(z, DVec3::Z);
-            if off > 1e-6 {
-                break;
-            }
-            roll_wobble += 2.0 * off;
-            o_end -= 1;
-        }
-        let field = fields.get(&joints[p_end..o_end], roll_wobble);
-        let lo: Vec<f64> = joints[..p_end].iter().map(|j| j.min).collect();
-        let hi: Vec<f64> = joints[..p_end].iter().map(|j| j.max).collect();
-        let kinds: Vec<JointKind> = joints[..p_end].iter().map(|j| j.kind).collect();
+        let (p_end, field) = chain.split(fields)?;
+        let (lo, hi, kinds) = chain.ranges(p_end);
         let counts = box_counts(root, &joints[..p_end], &lo, &hi, P_BOXES);
         let half: Vec<f64> = (0..p_end)
             .map(|j| 0.5 * (hi[j] - lo[j]) / counts[j] as f64)
