@@ -41,6 +41,16 @@ pub struct PalmBounds {
     pub(super) workspaces: super::tip_voxels::Workspaces,
 }
 
+/// One finger's target: its tracked point `w` (base origin at 0), its slack, the target's
+/// rotation, its z axis and how far (radians) the answer's z axis may be from it.
+pub(super) struct Target {
+    pub w: DVec3,
+    pub s: f64,
+    pub rot: DMat3,
+    pub z: DVec3,
+    pub phi: f64,
+}
+
 /// [`PalmBounds`] computed once per model, on first use (a clone carries it; models compare
 /// equal whether computed or not).
 #[derive(Clone, Debug, Default)]

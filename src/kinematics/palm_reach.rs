@@ -35,6 +35,10 @@
 //! cube's angle of the target's (in H), and a cube in which some finger cannot point its tip
 //! there at all is done. The centre tests stay uncoupled, so "possible" is said as soon as
 //! the positions alone allow; this pass goes one split deeper.
+//!
+//! [`PalmBounds::certify_workspaces`] searches instead, for every grasp the first search does
+//! not prove, with the bins and each finger's voxel table of its real, non-convex workspace
+//! ([`super::palm_voxels`]); a centre is then "possible" only when the tables allow it too.
 
 use std::collections::BinaryHeap;
 
@@ -43,10 +47,12 @@ use glam::{DMat3, DQuat, DVec3};
 use super::dpose::DPose;
 use super::finger_hull::{link_reach, tracked_point, travel};
 use super::model::{Finger, HandArm};
-use super::palm_data::{FingerHull, PalmBounds, PalmVerdict, Slack};
+use super::palm_convex::{Outcome, Test};
+use super::palm_data::{FingerHull, PalmBounds, PalmVerdict, Slack, Target};
+use super::palm_voxels::Voxels;
 use super::pose::Pose;
 use super::tip_bins::{ChainJoint, FieldCache, TipBins, TipChain, TipSource};
-use super::tip_voxels::{TipVoxels, Workspaces, LEVELS};
+use super::tip_voxels::{TipVoxels, Workspaces};
 
 /// Cubes per axis of the first level (half-width π/4).
 const FIRST_LEVEL: i32 = 4;
@@ -65,8 +71,6 @@ const MAX_CELLS: u32 = 20_000;
 /// fingers' tip-axis bins; larger ones meet nearly every bin, which would cost more than it
 /// cuts.
 const BINS_BELOW: f64 = 0.341;
-/// Frank–Wolfe iterations per test.
-const ITERATIONS: u32 = 100;
 
 /// The rotation of rotation vector `w` (libm's trigonometry: the same on every target).
 fn rotation(w: DVec3) -> DMat3 {
@@ -212,7 +216,7 @@ impl PalmBounds {
                 PalmVerdict::Possible
             };
         }
-        let wrist = self.wrist * (1.0 + 1e-5) + 1e-3;
+        let wrist = self.wrist_reach();
         // The positions alone first; a grasp they leave undecided is searched again with each
         // finger's point coupled to where its tip's z axis points.
         match self.search(&fingers, wrist, None) {
@@ -230,7 +234,7 @@ impl PalmBounds {
     /// [`PalmBounds::certify`], then, for a grasp the rigid palm does not prove unreachable
     /// (possible or undecided), a search with each finger's point and contact normal in its
     /// real, non-convex workspace ([`super::tip_voxels`]): proves more grasps, at the price of
-    /// building the fingers' tables on first use (about a second a finger natively) and of
+    /// building the fingers' tables on first use (0.7–0.8 s a MA-I finger natively) and of
     /// tens of ms a grasp. Never rejects a grasp the solvers could find.
     #[must_use]
     pub fn certify_workspaces(&self, targets: &[Pose], slack: Slack) -> PalmVerdict {
@@ -238,13 +242,9 @@ impl PalmBounds {
             return self.certify_with(targets, slack, true);
         }
         let fingers = self.targets(targets, slack);
-        let wrist = self.wrist * (1.0 + 1e-5) + 1e-3;
+        let wrist = self.wrist_reach();
         match self.search(&fingers, wrist, None) {
-            PalmVerdict::Unreachable { cells, .. } => PalmVerdict::Unreachable {
-                cells,
-                normals: false,
-                workspaces: false,
-            },
+            proved @ PalmVerdict::Unreachable { .. } => proved,
             _ => {
                 let cut = Cut {
                     bins: self.tip_bins(),
@@ -253,6 +253,11 @@ impl PalmBounds {
                 self.search(&fingers, wrist, Some(&cut))
             }
         }
+    }
+
+    /// The wrist's reach with rounding slack (mm).
+    fn wrist_reach(&self) -> f64 {
+        self.wrist * (1.0 + 1e-5) + 1e-3
     }
 
     /// Each finger's target for `targets` (base frame) and `slack`.
@@ -421,116 +426,6 @@ struct Cut<'a> {
     voxels: Option<Voxels<'a>>,
 }
 
-/// The fingers' voxel tables and the finger whose cells the test visits (the anchor).
-struct Voxels<'a> {
-    tables: &'a [Option<TipVoxels>],
-    anchor: Option<usize>,
-}
-
-impl<'a> Voxels<'a> {
-    /// The anchor is the finger with a table nearest, at its farthest, to the others' targets.
-    fn new(tables: &'a [Option<TipVoxels>], fingers: &[Target]) -> Voxels<'a> {
-        let anchor = (0..fingers.len().min(tables.len()))
-            .filter(|&a| tables[a].is_some())
-            .map(|a| {
-                let far = fingers
-                    .iter()
-                    .map(|t| t.w.distance(fingers[a].w))
-                    .fold(0.0, f64::max);
-                (a, far)
-            })
-            .min_by(|x, y| x.1.total_cmp(&y.1))
-            .map(|(a, _)| a);
-        Voxels { tables, anchor }
-    }
-
-    /// Whether no rotation within `theta` (radians) of `r` lets every finger with a table put
-    /// its point in one of its cells, its tip's z axis in one of the cell's bins, with the
-    /// wrist within reach. The anchor's point `y_a` fixes H's position; finger k's point is
-    /// then `y_a + Rᵀ·(w_k − w_a)`, within `|e| + δ·|w_k − w_a|` of `c + R₀ᵀ·(w_k − w_a)` for
-    /// a cell of centre `c` holding `y_a = c + e` (δ = 2·sin(θ/2)), and H's origin
-    /// `w_a − R·(y_a + pivot)` within `|e| + δ·|c + pivot|` of its value at `R₀` and `c`.
-    fn exclude(
-        &self,
-        bounds: &PalmBounds,
-        fingers: &[Target],
-        r: &DMat3,
-        theta: f64,
-        wrist: f64,
-    ) -> bool {
-        let Some(a) = self.anchor else {
-            return false;
-        };
-        let Some(anchor) = &self.tables[a] else {
-            return false;
-        };
-        let delta = 2.0 * libm::sin(0.5 * theta.min(std::f64::consts::PI));
-        let rt = r.transpose();
-        let ta = &fingers[a];
-        let mask_a = anchor.bins_near((rt * ta.z).normalize_or(DVec3::Z), theta + ta.phi);
-        if mask_a == 0 {
-            return true;
-        }
-        // The other fingers: table, R₀ᵀ·(w_k − w_a), its lever, the slack, the bins.
-        let mut others: Vec<(&TipVoxels, DVec3, f64, f64, u128)> = Vec::new();
-        for (k, (t, table)) in fingers.iter().zip(self.tables).enumerate() {
-            let Some(table) = table.as_ref().filter(|_| k != a) else {
-                continue;
-            };
-            let mask = table.bins_near((rt * t.z).normalize_or(DVec3::Z), theta + t.phi);
-            if mask == 0 {
-                return true;
-            }
-            let d = t.w - ta.w;
-            others.push((table, rt * d, delta * d.length(), t.s + ta.s, mask));
-        }
-        let pass = |centre: DVec3, bins: u128, level: usize| {
-            if bins & mask_a == 0 {
-                return false;
-            }
-            let half = 0.5 * 3f64.sqrt() * anchor.edge(level);
-            let arm = centre + bounds.pivot;
-            if ta.w.distance(*r * arm) > wrist + ta.s + delta * arm.length() + half {
-                return false;
-            }
-            others.iter().all(|&(table, e, lever, s, mask)| {
-                table
-                    .near(centre + e, half + lever + s)
-                    .is_none_or(|m| m & mask != 0)
-            })
-        };
-        let top = LEVELS - 1;
-        let mut stack: Vec<([usize; 3], usize)> = Vec::new();
-        for (ijk, centre, bins) in anchor.cells(top) {
-            if !pass(centre, bins, top) {
-                continue;
-            }
-            stack.push((ijk, top));
-            while let Some((ijk, level)) = stack.pop() {
-                if level == 0 {
-                    return false;
-                }
-                for (child, centre, bins) in anchor.children(level, ijk) {
-                    if pass(centre, bins, level - 1) {
-                        stack.push((child, level - 1));
-                    }
-                }
-            }
-        }
-        true
-    }
-}
-
-/// One finger's target: its tracked point `w` (base origin at 0), its slack, the target's
-/// rotation, its z axis and how far (radians) the answer's z axis may be from it.
-struct Target {
-    w: DVec3,
-    s: f64,
-    rot: DMat3,
-    z: DVec3,
-    phi: f64,
-}
-
 /// Gram–Schmidt on the columns (a target's rotation is orthonormal to f32 rounding).
 fn orthonormal(m: DMat3) -> DMat3 {
     let x = m.x_axis.normalize_or(DVec3::X);
@@ -574,170 +469,6 @@ impl Ord for Open {
     }
 }
 
-/// What a test of one rotation found.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Outcome {
-    /// A positive lower bound: no position meets every constraint.
-    Disjoint,
-    /// A position meets every constraint.
-    Meet,
-    /// Neither within the iterations.
-    Unknown,
-}
-
-/// The constraints on H's position for one rotation: balls `(c, r)` and half-spaces
-/// `n·p ≤ β` (`|n| = 1`), with Frank–Wolfe on their weights. Each keeps its value at the
-/// rotation itself and its lever, so that one rotation serves a cube's grown test and its
-/// centre's exact one.
-#[derive(Default)]
-struct Test {
-    balls: Vec<(DVec3, f64)>,
-    planes: Vec<(DVec3, f64)>,
-    /// Per ball and per plane: the radius or β at the rotation, and the lever that grows it.
-    ball_base: Vec<(f64, f64)>,
-    plane_base: Vec<(f64, f64, f64)>,
-    /// The largest violation at the last minimiser (mm).
-    violation: f64,
-}
-
-impl Test {
-    /// The constraints for H's rotation `r`, not grown (see [`Test::grow`]). With `gamma`,
-    /// each finger's hull is cut by its bins of the directions within `gamma` (radians) of its
-    /// target's z axis in H; false when some finger can point its tip in none of them.
-    fn set(
-        &mut self,
-        bounds: &PalmBounds,
-        fingers: &[Target],
-        r: &DMat3,
-        wrist: f64,
-        cut: Option<(&[Option<TipBins>], f64)>,
-    ) -> bool {
-        self.balls.clear();
-        self.planes.clear();
-        self.ball_base.clear();
-        self.plane_base.clear();
-        // H's origin, `p − R·pivot` with p the pivot's position, within the arm's reach.
-        self.balls.push((*r * bounds.pivot, 0.0));
-        self.ball_base.push((wrist, bounds.pivot.length()));
-        for (k, (hull, t)) in bounds.fingers.iter().zip(fingers).enumerate() {
-            let lever = hull.centre.length();
-            self.balls.push((t.w - *r * hull.centre, 0.0));
-            self.ball_base.push((hull.radius + t.s, lever));
-            let reach = lever + hull.radius + t.s;
-            let bins = cut.and_then(|(bins, gamma)| Some((bins[k].as_ref()?, gamma)));
-            let union =
-                match bins.and_then(|(b, gamma)| b.union(r.transpose() * t.z, gamma + t.phi)) {
-                    Some(Some(u)) => Some(u),
-                    Some(None) => return false,
-                    None => None,
-                };
-            if let Some(u) = union.as_ref().filter(|u| u.radius.is_finite()) {
-                self.balls.push((t.w - *r * u.centre, 0.0));
-                self.ball_base.push((u.radius + t.s, u.centre.length()));
-            }
-            for (i, (d, h)) in hull.faces.iter().enumerate() {
-                // (R·d)·(w − p) ≤ h: −a·p ≤ h' − a·w.
-                let h = union.as_ref().map_or(*h, |u| h.min(u.tops[i]));
-                let a = *r * *d;
-                self.planes.push((-a, 0.0));
-                self.plane_base.push((h + t.s, reach, a.dot(t.w)));
-            }
-        }
-        self.grow(0.0);
-        true
-    }
-
-    /// Grows each constraint by `grow`·(its lever): the rotations within a cube of the set one.
-    fn grow(&mut self, grow: f64) {
-        for (b, &(r, lever)) in self.balls.iter_mut().zip(&self.ball_base) {
-            b.1 = r + grow * lever;
-        }
-        for (p, &(h, reach, aw)) in self.planes.iter_mut().zip(&self.plane_base) {
-            p.1 = h + grow * reach - aw;
-        }
-    }
-
-    /// A scaled ball's constraint value at `p` (mm near its surface).
-    fn ball_value((c, r): (DVec3, f64), p: DVec3) -> f64 {
-        ((p - c).length_squared() - r * r) / (2.0 * r)
-    }
-
-    fn solve(&mut self) -> Outcome {
-        // The weighted sum Σν f = S|p|² − v·p + l: S, v, l of the weights, minimised at
-        // p = v/2S with value l − |v|²/4S. Start from the wrist's ball alone.
-        let (c0, r0) = self.balls[0];
-        let mut s = 1.0 / (2.0 * r0);
-        let mut v = c0 / r0;
-        let mut l = (c0.length_squared() - r0 * r0) / (2.0 * r0);
-        for _ in 0..ITERATIONS {
-            let p = v / (2.0 * s);
-            let dual = l - v.length_squared() / (4.0 * s);
-            if dual > 0.0 {
-                return Outcome::Disjoint;
-            }
-            // The most violated constraint: the Frank–Wolfe vertex.
-            let mut worst = (f64::NEG_INFINITY, 0.0, DVec3::ZERO, 0.0);
-            for &(c, r) in &self.balls {
-                let value = Self::ball_value((c, r), p);
-                if value > worst.0 {
-                    let l_i = (c.length_squared() - r * r) / (2.0 * r);
-                    worst = (value, 1.0 / (2.0 * r), c / r, l_i);
-                }
-            }
-            for &(n, beta) in &self.planes {
-                let value = n.dot(p) - beta;
-                if value > worst.0 {
-                    worst = (value, 0.0, -n, -beta);
-                }
-            }
-            let (value, s_j, v_j, l_j) = worst;
-            self.violation = value;
-            if value <= 0.0 {
-                return Outcome::Meet;
-            }
-            // Exact line search of the concave l(γ) − |v(γ)|²/4S(γ) on [0, γ_max].
-            let (s1, v1, l1) = (s_j - s, v_j - v, l_j - l);
-            let (n0, n1, n2) = (v.length_squared(), v.dot(v1), v1.length_squared());
-            let at = |g: f64| {
-                let sg = s + g * s1;
-                l + g * l1 - (v + g * v1).length_squared() / (4.0 * sg)
-            };
-            let g_max = if s_j > 0.0 { 1.0 } else { 1.0 - 1e-9 };
-            let qa = n2 * s1 - 4.0 * l1 * s1 * s1;
-            let qb = 2.0 * n2 * s - 8.0 * l1 * s * s1;
-            let qc = 2.0 * n1 * s - n0 * s1 - 4.0 * l1 * s * s;
-            let mut best = (0.0, dual);
-            let mut consider = |g: f64| {
-                if g > 0.0 && g <= g_max {
-                    let d = at(g);
-                    if d > best.1 {
-                        best = (g, d);
-                    }
-                }
-            };
-            consider(g_max);
-            if qa.abs() > 1e-300 {
-                let disc = qb * qb - 4.0 * qa * qc;
-                if disc >= 0.0 {
-                    let root = disc.sqrt();
-                    consider((-qb + root) / (2.0 * qa));
-                    consider((-qb - root) / (2.0 * qa));
-                }
-            } else if qb.abs() > 1e-300 {
-                consider(-qc / qb);
-            }
-            let g = best.0;
-            if g == 0.0 {
-                return Outcome::Unknown;
-            }
-            s += g * s1;
-            v += g * v1;
-            l += g * l1;
-        }
-        Outcome::Unknown
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -776,7 +507,7 @@ mod tests {
             let bounds = model.palm_bounds();
             let bins = bounds.tip_bins();
             assert!(bins.iter().all(Option::is_some), "{}", model.name());
-            let wrist = bounds.wrist * (1.0 + 1e-5) + 1e-3;
+            let wrist = bounds.wrist_reach();
             for _ in 0..3_000 {
                 let q: Vec<f32> = (0..model.dof())
                     .map(|j| {
@@ -812,53 +543,5 @@ mod tests {
             }
         }
         assert!(checked >= 3_000 * 4 * models.len(), "{checked}");
-    }
-
-    #[test]
-    fn the_convex_test_agrees_with_brute_force() {
-        // Random balls and half-spaces: proved empty only when no grid point meets them all,
-        // and a point said to meet them does.
-        let mut seed = 12345u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let (mut empty, mut met) = (0, 0);
-        for _ in 0..300 {
-            let mut t = Test::default();
-            for _ in 0..3 {
-                let c = DVec3::new(next(), next(), next()) * 10.0;
-                t.balls.push((c, 2.0 + 4.0 * next()));
-            }
-            for _ in 0..2 {
-                let n = DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
-                t.planes
-                    .push((n, n.dot(DVec3::splat(5.0)) + 4.0 * (next() - 0.5)));
-            }
-            let inside = |p: DVec3| {
-                t.balls.iter().all(|(c, r)| p.distance(*c) <= *r)
-                    && t.planes.iter().all(|(n, b)| n.dot(p) <= *b)
-            };
-            let mut any = false;
-            for i in 0..=40 {
-                for j in 0..=40 {
-                    for k in 0..=40 {
-                        any |= inside(DVec3::new(f64::from(i), f64::from(j), f64::from(k)) * 0.25);
-                    }
-                }
-            }
-            let outcome = t.solve();
-            if outcome == Outcome::Disjoint {
-                empty += 1;
-                assert!(!any, "{:?} {:?} proved empty", t.balls, t.planes);
-            }
-            if any {
-                met += 1;
-                assert_ne!(outcome, Outcome::Disjoint);
-            }
-        }
-        assert!(empty > 30 && met > 30, "empty {empty}, met {met}");
     }
 }

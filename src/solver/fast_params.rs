@@ -52,7 +52,8 @@ pub struct FastParams {
     /// Whether a grasp neither search proves unreachable is searched once more against each
     /// finger's voxel table of its real workspace
     /// ([`crate::kinematics::PalmBounds::certify_workspaces`]): more proofs again, but the
-    /// tables take about a second a finger to build on first use, so it is off by default.
+    /// tables take 0.7–0.8 s a MA-I finger (more for larger hands) to build on first use, so
+    /// it is off by default.
     pub certify_workspaces: bool,
 }
 

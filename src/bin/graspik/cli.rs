@@ -153,8 +153,8 @@ pub struct SolveOptions {
     #[arg(long, value_name = "BOOL", default_value_t = FastParams::default().certify_normals, action = clap::ArgAction::Set)]
     pub fast_certify_normals: bool,
     /// Whether a grasp the rigid palm's searches leave open is searched once more against each
-    /// finger's voxel table of its real workspace (more proofs; the tables take about a second
-    /// a finger to build on first use).
+    /// finger's voxel table of its real workspace (more proofs; the tables take 0.7-0.8 s a
+    /// MA-I finger, more for larger hands, to build on first use).
     #[arg(long, value_name = "BOOL", default_value_t = FastParams::default().certify_workspaces, action = clap::ArgAction::Set)]
     pub fast_certify_workspaces: bool,
     /// Wall-clock budget of each solve (ms), beside the iteration budgets: a solve that runs
