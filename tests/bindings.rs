@@ -133,6 +133,53 @@ fn the_fast_solver_is_the_default_and_says_unreachable_at_once() {
 }
 
 #[wasm_bindgen_test]
+fn the_certify_option_picks_the_fast_solvers_proofs() {
+    // Fingertip 3 moved 100-375 mm along x from a reachable grasp: inside the distance
+    // bounds. The first nudge the default ("normals") proves unreachable after its 60
+    // iterations is proved by the rigid palm; with "bounds" the same grasp runs out its budget.
+    let model = Model::new();
+    let base = model
+        .fingertips(floats(&model.mid_configuration_deg()))
+        .unwrap();
+    let mut o = SolveOptions::new();
+    assert_eq!(o.certify(), "normals");
+    o.set_max_iterations(JsValue::from(200.0)).unwrap();
+    let nudged = |mm: f32| {
+        let mut t = base.clone();
+        t[24] += mm;
+        t
+    };
+    let (targets, r) = (0..12)
+        .map(|i| nudged(100.0 + 25.0 * i as f32))
+        .map(|t| {
+            let r = model.solve(floats(&t), &o, None, None).unwrap();
+            (t, r)
+        })
+        .find(|(_, r)| r.ended() == "unreachable" && r.iterations() > 0)
+        .expect("a nudge the rigid palm proves");
+    assert_eq!(r.iterations(), 60, "proved when the certificate runs");
+    assert!(r.reason().unwrap().contains("pose of the palm"));
+    o.set_certify(JsValue::from("bounds")).unwrap();
+    assert_eq!(o.certify(), "bounds");
+    let r = model.solve(floats(&targets), &o, None, None).unwrap();
+    assert!(!r.found());
+    assert_eq!((r.iterations(), r.ended().as_str()), (200, "iterations"));
+    for level in ["palm", "normals"] {
+        o.set_certify(JsValue::from(level)).unwrap();
+        let r = model.solve(floats(&targets), &o, None, None).unwrap();
+        assert!(!r.found(), "{level}");
+        if r.ended() == "unreachable" {
+            assert!(r.reason().unwrap().contains("pose of the palm"), "{level}");
+        }
+    }
+    // Wrong values are refused by name, and leave the option as it was.
+    assert_thrown(o.set_certify(JsValue::from(5)), "certify", false);
+    assert_thrown(o.set_certify(JsValue::UNDEFINED), "certify", false);
+    assert_thrown(o.set_certify(JsValue::from("all")), "certify", true);
+    assert_eq!(o.certify(), "normals");
+}
+
+#[wasm_bindgen_test]
 fn options_reject_what_is_out_of_their_domain_by_name() {
     let mut o = SolveOptions::new();
     for (v, ok) in [

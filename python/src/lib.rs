@@ -9,7 +9,7 @@ use std::sync::Arc;
 use graspik::collision::{Collider, CollisionTolerances, Scene};
 use graspik::kinematics::urdf::{from_urdf, from_urdf_mounted, Mount, UrdfOptions};
 use graspik::kinematics::JointKind;
-use graspik::solver::{Deadline, Method, Params, SolverConfig, Start};
+use graspik::solver::{Certify, Deadline, Method, Params, SolverConfig, Start};
 use graspik::{Grasp, HandArm};
 use numpy::ndarray::{Array1, Array2, Array4, ArrayViewD, Axis, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn};
@@ -325,10 +325,14 @@ impl PyModel {
     /// homogeneous), from graspik's start sequence or from `q0` (`(dof,)` for every grasp, or
     /// `(N, dof)` one each). `method`: `"fast"` (default), `"paper"` or `"dls"`; `epsilon`,
     /// `max_iterations` override the method's; `budget_ms` bounds each solve's time; `scene`
-    /// (graspik's scene JSON text, mm) makes answers collision-free. Solved on `threads`
+    /// (graspik's scene JSON text, mm) makes answers collision-free. `certify` (the fast
+    /// solver's; default `"normals"`) is how far it goes to prove a grasp unreachable before
+    /// iterating on: `"bounds"` (the distance bounds alone), `"palm"` (and the rigid palm),
+    /// `"normals"` (and the contact normals), `"workspaces"` (and the fingers' voxel tables,
+    /// built on first use: seconds once per model). Solved on `threads`
     /// threads (default: every core) with the GIL released; the answers do not depend on it.
     /// Ctrl-C stops a long batch (KeyboardInterrupt).
-    #[pyo3(signature = (targets, q0=None, *, method="fast", epsilon=None, max_iterations=None, budget_ms=None, threads=None, scene=None))]
+    #[pyo3(signature = (targets, q0=None, *, method="fast", epsilon=None, max_iterations=None, budget_ms=None, threads=None, scene=None, certify=None))]
     #[allow(clippy::too_many_arguments)]
     fn solve(
         &self,
@@ -341,6 +345,7 @@ impl PyModel {
         budget_ms: Option<f64>,
         threads: Option<usize>,
         scene: Option<&str>,
+        certify: Option<&str>,
     ) -> PyResult<PySolutions> {
         let (grasps, batched) = self.grasps_of(&targets)?;
         let n = grasps.len();
@@ -368,7 +373,7 @@ impl PyModel {
             }
         };
         let (config, collider) =
-            self.config_of(method, epsilon, max_iterations, budget_ms, scene)?;
+            self.config_of(method, epsilon, max_iterations, budget_ms, scene, certify)?;
         let pool = pool_of(threads)?;
         let model = &self.inner;
         let mut answers = Vec::with_capacity(n);
@@ -402,7 +407,7 @@ impl PyModel {
     /// returns one JSON line per grasp, exactly as `graspik solve` prints them but without the
     /// timing (so that the same file always gives the same lines). A grasp that cannot be read
     /// gives a line with its `error`. Options as [`Model.solve`].
-    #[pyo3(signature = (text, *, method="fast", epsilon=None, max_iterations=None, budget_ms=None, threads=None, scene=None))]
+    #[pyo3(signature = (text, *, method="fast", epsilon=None, max_iterations=None, budget_ms=None, threads=None, scene=None, certify=None))]
     #[allow(clippy::too_many_arguments)]
     fn solve_grasp_file(
         &self,
@@ -414,13 +419,14 @@ impl PyModel {
         budget_ms: Option<f64>,
         threads: Option<usize>,
         scene: Option<&str>,
+        certify: Option<&str>,
     ) -> PyResult<Vec<String>> {
         let grasps = graspik::io::parse_grasp_file(text).map_err(value_error)?;
         let objects = grasps
             .iter()
             .any(|g| g.as_ref().is_ok_and(|g| g.object().is_some()));
         let (config, mut collider) =
-            self.config_of(method, epsilon, max_iterations, budget_ms, scene)?;
+            self.config_of(method, epsilon, max_iterations, budget_ms, scene, certify)?;
         if collider.is_none() && objects {
             // Grasps that carry their object are checked against it, as `graspik solve` does.
             collider = Some(Arc::new(
@@ -463,7 +469,7 @@ impl PyModel {
     /// motion, without jumps where the previous answer is near. A grasp not found hands on
     /// its best configuration. Options as [`Model.solve`]; one thread (each solve starts from
     /// the one before).
-    #[pyo3(signature = (targets, q0=None, *, method="fast", epsilon=None, max_iterations=None, budget_ms=None, scene=None))]
+    #[pyo3(signature = (targets, q0=None, *, method="fast", epsilon=None, max_iterations=None, budget_ms=None, scene=None, certify=None))]
     #[allow(clippy::too_many_arguments)]
     fn solve_path(
         &self,
@@ -475,6 +481,7 @@ impl PyModel {
         max_iterations: Option<u32>,
         budget_ms: Option<f64>,
         scene: Option<&str>,
+        certify: Option<&str>,
     ) -> PyResult<PySolutions> {
         let (grasps, batched) = self.grasps_of(&targets)?;
         if !batched {
@@ -500,7 +507,7 @@ impl PyModel {
             }
         };
         let (config, collider) =
-            self.config_of(method, epsilon, max_iterations, budget_ms, scene)?;
+            self.config_of(method, epsilon, max_iterations, budget_ms, scene, certify)?;
         let model = &self.inner;
         let mut answers = Vec::with_capacity(grasps.len());
         for (i, g) in grasps.iter().enumerate() {
@@ -584,6 +591,7 @@ impl PyModel {
         max_iterations: Option<u32>,
         budget_ms: Option<f64>,
         scene: Option<&str>,
+        certify: Option<&str>,
     ) -> PyResult<(SolverConfig, Option<Arc<Collider>>)> {
         let method = Method::parse(method).map_err(|_| {
             PyValueError::new_err(format!(
@@ -599,7 +607,17 @@ impl PyModel {
         params.tolerances.validate().map_err(value_error)?;
         // These tolerances as they are, I_max too (`Method::like`, the teaching view's, would
         // give the fast solver and DLS their own I_max).
-        let config: SolverConfig = method.config(params.tolerances, params.limits);
+        let mut config: SolverConfig = method.config(params.tolerances, params.limits);
+        if let Some(level) = certify {
+            let level = Certify::parse(level).map_err(value_error)?;
+            if method != Method::Fast {
+                return Err(PyValueError::new_err(format!(
+                    "certify applies to the fast solver only (method={:?} proves nothing unreachable)",
+                    method.name()
+                )));
+            }
+            config = config.with_certify(level);
+        }
         if let Some(ms) = budget_ms {
             Deadline::after_ms(ms, graspik::solver::system_clock_ms).map_err(value_error)?;
         }

@@ -22,9 +22,9 @@ use crate::PyModel;
 /// `miss_iterations` caps the budget of a cell after one that nothing reached on its slab
 /// (`graspik reach --miss-iterations`); `turns=False` leaves out the second pass's retries
 /// from turned cells (`graspik reach --no-turns`); `seed_iterations` are those of its cold
-/// retries (`graspik reach --seed-iterations`, 0: none).
+/// retries (`graspik reach --seed-iterations`, 0: none); `certify` as [`Model.solve`]'s.
 #[pyfunction]
-#[pyo3(signature = (model, targets, x, y, z, step, yaw_steps=1, *, method="fast", max_iterations=None, budget_ms=None, threads=None, scene=None, miss_iterations=None, turns=true, seed_iterations=i64::from(graspik::map::SEED_ITERATIONS)))]
+#[pyo3(signature = (model, targets, x, y, z, step, yaw_steps=1, *, method="fast", max_iterations=None, budget_ms=None, threads=None, scene=None, miss_iterations=None, turns=true, seed_iterations=i64::from(graspik::map::SEED_ITERATIONS), certify=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn reach_map<'py>(
     py: Python<'py>,
@@ -43,6 +43,7 @@ pub(crate) fn reach_map<'py>(
     miss_iterations: Option<u32>,
     turns: bool,
     seed_iterations: i64,
+    certify: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if miss_iterations == Some(0) {
         return Err(PyValueError::new_err(
@@ -65,7 +66,8 @@ pub(crate) fn reach_map<'py>(
     let mm = |(a, b): (f64, f64)| ((a * MM) as f32, (b * MM) as f32);
     let grid =
         Grid::new(mm(x), mm(y), mm(z), (step * MM) as f32, yaw_steps).map_err(value_error)?;
-    let (config, collider) = model.config_of(method, None, max_iterations, budget_ms, scene)?;
+    let (config, collider) =
+        model.config_of(method, None, max_iterations, budget_ms, scene, certify)?;
     let pool = pool_of(threads)?;
     let inner = &model.inner;
     let map = ReachMap {

@@ -181,6 +181,39 @@ def test_unreachable_grasps_are_not_found_with_a_reason(rx90):
     assert all(r and "mm" in r for r in sol.reason)
 
 
+def test_certify_picks_how_far_the_fast_solver_goes_to_prove(rx90):
+    """Reachable grasps with one fingertip moved 100-300 mm (inside the distance bounds):
+    each level proves at least what the one before it proves, "bounds" proves none of them,
+    "workspaces" proves more than "normals", and the reachable grasps themselves are found at
+    every level; a level's proof names what it used."""
+    _, targets = rx90.random_grasps(40, 11)
+    rng = np.random.default_rng(5)
+    nudged = targets.copy()
+    for i in range(len(nudged)):
+        d = rng.normal(size=3)
+        nudged[i, i % 4, :3, 3] += d / np.linalg.norm(d) * rng.uniform(0.1, 0.3)
+    proved = {}
+    for level in ("bounds", "palm", "normals", "workspaces"):
+        sol = rx90.solve(nudged, max_iterations=100, certify=level)
+        proved[level] = sol.ended == "unreachable"
+        assert not (sol.found & proved[level]).any()
+        reasons = np.asarray(sol.reason, dtype=object)[proved[level]]
+        assert all("pose of the palm" in r for r in reasons), (level, reasons)
+        if level != "workspaces":
+            assert not any("workspace" in r for r in reasons), (level, reasons)
+        else:
+            assert any("workspace" in r for r in reasons), reasons
+        assert rx90.solve(targets[:8], certify=level).found.all(), level
+    assert not proved["bounds"].any()
+    assert (proved["palm"] <= proved["normals"]).all() and (proved["normals"] <= proved["workspaces"]).all()
+    assert proved["palm"].sum() >= 5, proved["palm"].sum()
+    assert proved["workspaces"].sum() > proved["normals"].sum(), {k: int(v.sum()) for k, v in proved.items()}
+    with pytest.raises(ValueError, match="certify"):
+        rx90.solve(targets[:1], certify="all")
+    with pytest.raises(ValueError, match="certify applies to the fast solver only"):
+        rx90.solve(targets[:1], method="dls", certify="palm")
+
+
 def test_max_iterations_caps_every_method(rx90):
     _, targets = rx90.random_grasps(3, 5)
     for method in ("fast", "dls", "paper"):

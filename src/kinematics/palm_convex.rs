@@ -99,7 +99,18 @@ impl Test {
         ((p - c).length_squared() - r * r) / (2.0 * r)
     }
 
+    /// Frank–Wolfe over every constraint: disjoint, met, or neither within its iterations.
     pub(super) fn solve(&mut self) -> Outcome {
+        self.solve_over(true)
+    }
+
+    /// Whether the balls alone are proved disjoint: a subset of the constraints, so a proof for
+    /// them all, and a test of a handful of constraints instead of dozens.
+    pub(super) fn balls_disjoint(&mut self) -> bool {
+        self.solve_over(false) == Outcome::Disjoint
+    }
+
+    fn solve_over(&mut self, with_planes: bool) -> Outcome {
         // The weighted sum Σν f = S|p|² − v·p + l: S, v, l of the weights, minimised at
         // p = v/2S with value l − |v|²/4S. Start from the wrist's ball alone.
         let (c0, r0) = self.balls[0];
@@ -121,7 +132,7 @@ impl Test {
                     worst = (value, 1.0 / (2.0 * r), c / r, l_i);
                 }
             }
-            for &(n, beta) in &self.planes {
+            for &(n, beta) in self.planes.iter().filter(|_| with_planes) {
                 let value = n.dot(p) - beta;
                 if value > worst.0 {
                     worst = (value, 0.0, -n, -beta);

@@ -376,7 +376,8 @@ impl PalmBounds {
             return Visit::Done;
         }
         test.grow(2.0 * libm::sin(0.5 * theta));
-        if test.solve() == Outcome::Disjoint {
+        // The balls alone first: most cubes that are done are done by them.
+        if test.balls_disjoint() || test.solve() == Outcome::Disjoint {
             return Visit::Done;
         }
         let voxels = cut.and_then(|c| c.voxels.as_ref());

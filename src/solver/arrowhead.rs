@@ -30,7 +30,6 @@ pub(super) struct Workspace {
     pub(super) w: Vec<Vec<f64>>,
     pub(super) z: Vec<Vec<f64>>,
     pub(super) rhs: Vec<f64>,
-    pub(super) col: Vec<f64>,
     pub(super) dq: Vec<f64>,
     pub(super) q_try: Vec<f32>,
     pub(super) frames_try: TreeFrames,
@@ -96,18 +95,27 @@ pub(super) fn solve_step(model: &HandArm, w: &mut Workspace, lambda: f64) -> boo
         if !cholesky_factor(d, nk) {
             return false;
         }
-        // W column by column (each column is one arm joint's coupling).
-        for aa in 0..a {
-            let col = &mut w.col[..nk];
-            for (ii, v) in col.iter_mut().enumerate() {
-                *v = dot(&w.arm[k][aa], &cols[ii]);
+        // W = L⁻¹ Bᵀ: Bᵀ (each column one arm joint's coupling), then forward substitution on
+        // every column at once, row by row: each column's operations are `forward`'s, in its
+        // order, while the columns' divisions overlap instead of waiting on each other.
+        for ii in 0..nk {
+            for aa in 0..a {
+                let mut v = dot(&w.arm[k][aa], &cols[ii]);
                 if rows > 0 {
-                    *v += extra(&w.crow, aa, fs + ii);
+                    v += extra(&w.crow, aa, fs + ii);
                 }
+                wk[ii * a + aa] = v;
             }
-            forward(d, col, nk);
-            for ii in 0..nk {
-                wk[ii * a + aa] = col[ii];
+        }
+        for ii in 0..nk {
+            let (done, row) = wk.split_at_mut(ii * a);
+            let l = &d[ii * nk..ii * nk + ii + 1];
+            for (aa, x) in row[..a].iter_mut().enumerate() {
+                let mut v = *x;
+                for (t, lt) in l[..ii].iter().enumerate() {
+                    v -= lt * done[t * a + aa];
+                }
+                *x = v / l[ii];
             }
         }
         zk.copy_from_slice(&w.gf[k]);

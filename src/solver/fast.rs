@@ -28,7 +28,9 @@ use super::common::{Ending, IkSolver, Solution, Start, Status};
 use super::fast_outline::{FastEvent, FastStep};
 
 mod race;
-pub use super::fast_params::{FastParams, FAST_MAX_ITERATIONS, GIVE_UP_AFTER, KINEMATIC_FIRST};
+pub use super::fast_params::{
+    Certify, FastParams, CERTIFY_AFTER, FAST_MAX_ITERATIONS, GIVE_UP_AFTER, KINEMATIC_FIRST,
+};
 use super::fast_params::{BRANCH_STARTS, GAIN, KINEMATIC_PATIENCE};
 use super::lsq::{errors, ROWS};
 use super::palm::grasp_starts;
@@ -146,7 +148,6 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
             w: sizes.iter().map(|&k| vec![0.0; k * a]).collect(),
             z: sizes.iter().map(|&k| vec![0.0; k]).collect(),
             rhs: vec![0.0; a],
-            col: vec![0.0; sizes.iter().copied().max().unwrap_or(0)],
             dq: vec![0.0; n],
             q_try: vec![0.0; n],
             frames_try: TreeFrames::default(),

@@ -178,3 +178,114 @@ pub(super) fn race_start(model: &HandArm, index: u64) -> Vec<f32> {
     }
     q
 }
+
+/// How far the fast solver goes to prove a grasp unreachable, one name for the three
+/// certificate fields of [`FastParams`]: what Python's and JavaScript's `certify` option take.
+/// Every level tests the distance bounds before the first iteration; each next one proves
+/// more grasps and costs more (`validate --unreachable`, README).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Certify {
+    /// The distance bounds alone: no rigid palm (`certify_after` 0).
+    Bounds,
+    /// The rigid palm's search with the fingers' hulls (positions alone).
+    Palm,
+    /// Then, where that proves nothing, with the contact normals (the default).
+    #[default]
+    Normals,
+    /// Then against the fingers' voxel tables of their real workspaces
+    /// ([`FastParams::certify_workspaces`]; built on first use).
+    Workspaces,
+}
+
+impl Certify {
+    /// Every level, from the cheapest.
+    pub const ALL: [Certify; 4] = [
+        Certify::Bounds,
+        Certify::Palm,
+        Certify::Normals,
+        Certify::Workspaces,
+    ];
+
+    /// `bounds`, `palm`, `normals` or `workspaces`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Certify::Bounds => "bounds",
+            Certify::Palm => "palm",
+            Certify::Normals => "normals",
+            Certify::Workspaces => "workspaces",
+        }
+    }
+
+    /// Parses a level's name; the error names `certify` and the levels there are.
+    pub fn parse(text: &str) -> Result<Certify> {
+        Certify::ALL
+            .into_iter()
+            .find(|c| c.name() == text)
+            .ok_or_else(|| {
+                Error::params(
+                    "certify",
+                    format!(
+                        "must be \"bounds\", \"palm\", \"normals\" or \"workspaces\", got {text:?}"
+                    ),
+                )
+            })
+    }
+
+    /// The level these parameters run.
+    #[must_use]
+    pub fn of(p: &FastParams) -> Certify {
+        if p.certify_after == 0 {
+            Certify::Bounds
+        } else if p.certify_workspaces {
+            Certify::Workspaces
+        } else if p.certify_normals {
+            Certify::Normals
+        } else {
+            Certify::Palm
+        }
+    }
+
+    /// `p` with this level: the rigid palm after `p.certify_after` iterations
+    /// ([`CERTIFY_AFTER`] where that was 0), or never for [`Certify::Bounds`].
+    pub fn apply(self, p: &mut FastParams) {
+        if self == Certify::Bounds {
+            p.certify_after = 0;
+            return;
+        }
+        if p.certify_after == 0 {
+            p.certify_after = CERTIFY_AFTER;
+        }
+        p.certify_normals = self != Certify::Palm;
+        p.certify_workspaces = self == Certify::Workspaces;
+    }
+}
+
+#[cfg(test)]
+mod certify_tests {
+    use super::*;
+
+    #[test]
+    fn each_level_is_what_its_fields_run() {
+        for level in Certify::ALL {
+            assert_eq!(Certify::parse(level.name()).unwrap(), level);
+            for start in [0, 1, CERTIFY_AFTER, 500] {
+                let mut p = FastParams {
+                    certify_after: start,
+                    ..FastParams::default()
+                };
+                level.apply(&mut p);
+                assert_eq!(Certify::of(&p), level, "{level:?} from {start}");
+                if level != Certify::Bounds && start > 0 {
+                    assert_eq!(
+                        p.certify_after, start,
+                        "the iteration it runs after is kept"
+                    );
+                }
+            }
+        }
+        assert_eq!(Certify::of(&FastParams::default()), Certify::default());
+        let e = Certify::parse("Normals").unwrap_err().to_string();
+        assert!(e.contains("certify") && e.contains("\"Normals\""), "{e}");
+    }
+}

@@ -31,7 +31,7 @@ pub use common::{
     MAX_ITERATIONS, MAX_WEIGHT_L_MM, MIN_EPSILON, MIN_WEIGHT_L_MM,
 };
 pub use dls::{solve_dls, DlsParams, DlsSolver};
-pub use fast::{solve_fast, FastParams, FastSolver};
+pub use fast::{solve_fast, Certify, FastParams, FastSolver};
 pub use fast_outline::{FastEvent, FastStep};
 pub use objective::{Curve, Fingertip, Harmonic, LimitMode};
 pub use palm::grasp_starts;
@@ -188,6 +188,13 @@ impl SolverConfig {
     #[must_use]
     pub fn with_certify_workspaces(self, on: bool) -> SolverConfig {
         self.with_fast(|f| f.certify_workspaces = on)
+    }
+
+    /// The fast solver with its certificates at `level` ([`Certify::apply`]); other methods,
+    /// which prove nothing unreachable, unchanged.
+    #[must_use]
+    pub fn with_certify(self, level: Certify) -> SolverConfig {
+        self.with_fast(|f| level.apply(f))
     }
 
     /// The fast solver with `change` made to its parameters; other methods unchanged.

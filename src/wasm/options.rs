@@ -91,10 +91,14 @@ pub struct SolveOptions {
     /// The scene answers must stay clear of, with its tolerances; `None` = none.
     scene: Option<std::rc::Rc<Scene>>,
     collision: CollisionTolerances,
+    /// The fast solver's certificates.
+    certify: solver::Certify,
 }
 
 #[wasm_bindgen(typescript_custom_section)]
 const SCENE_TS: &'static str = r#"
+/** How far the fast solver goes to prove a grasp unreachable (`SolveOptions.certify`). */
+export type CertifyLevel = "bounds" | "palm" | "normals" | "workspaces";
 /** A point or vector (mm). */
 export type Xyz = [number, number, number];
 /** An obstacle or a grasped object (mm, degrees): a name and exactly one shape. */
@@ -145,6 +149,7 @@ impl SolveOptions {
             limits: LimitMode::Exact,
             scene: None,
             collision: CollisionTolerances::default(),
+            certify: solver::Certify::default(),
         }
     }
     /// Which solver.
@@ -300,6 +305,36 @@ impl SolveOptions {
         };
         Ok(())
     }
+    /// How far the fast solver goes to prove a grasp unreachable before iterating on (other
+    /// methods prove nothing unreachable): `"bounds"` (the distance bounds alone), `"palm"`
+    /// (and the rigid palm), `"normals"` (and the contact normals; the default) or
+    /// `"workspaces"` (and the fingers' voxel tables, built on the model's first use of them:
+    /// seconds in the page).
+    #[wasm_bindgen(getter, unchecked_return_type = "CertifyLevel")]
+    pub fn certify(&self) -> String {
+        self.certify.name().to_string()
+    }
+    /// See the getter.
+    #[wasm_bindgen(setter)]
+    pub fn set_certify(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "CertifyLevel")] v: JsValue,
+    ) -> Result<(), JsValue> {
+        let levels = "\"bounds\", \"palm\", \"normals\" or \"workspaces\"";
+        let Some(text) = v.as_string() else {
+            return Err(type_error(&format!(
+                "invalid option certify: must be the string {levels}, got {}",
+                what(&v)
+            )));
+        };
+        self.certify = solver::Certify::parse(&text).map_err(|_| {
+            range_error(&format!(
+                "invalid option certify: must be {levels}, got {}",
+                what(&v)
+            ))
+        })?;
+        Ok(())
+    }
     /// A copy, to change without touching this one.
     #[wasm_bindgen(js_name = clone)]
     pub fn duplicate(&self) -> SolveOptions {
@@ -386,13 +421,15 @@ impl SolveOptions {
         let max_iterations = self
             .max_iterations
             .unwrap_or(self.method.default_max_iterations());
-        self.method.config(
-            Tolerances {
-                max_iterations,
-                ..self.tolerances
-            },
-            self.limits,
-        )
+        self.method
+            .config(
+                Tolerances {
+                    max_iterations,
+                    ..self.tolerances
+                },
+                self.limits,
+            )
+            .with_certify(self.certify)
     }
 
     /// The time budget, as a deadline on the page's clock from now, and the same as a
@@ -435,6 +472,7 @@ impl SolveOptions {
             limits: params.limits,
             scene: None,
             collision: CollisionTolerances::default(),
+            certify: solver::Certify::default(),
         }
     }
 

@@ -1,13 +1,14 @@
 """Type stubs of graspik (metres, radians, 4×4 homogeneous matrices, float64)."""
 
 from os import PathLike
-from typing import Dict, Optional, Sequence, Tuple, Union
+from typing import Dict, Literal, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
 _F64 = npt.NDArray[np.float64]
 _Path = Union[str, "PathLike[str]"]
+_Certify = Literal["bounds", "palm", "normals", "workspaces"]
 
 __version__: str
 
@@ -90,9 +91,12 @@ class Model:
         budget_ms: Optional[float] = None,
         threads: Optional[int] = None,
         scene: Optional[str] = None,
+        certify: Optional[_Certify] = None,
     ) -> Solutions:
         """Solves ``(K, 4, 4)`` or ``(N, K, 4, 4)`` targets (metres), from the start sequence
-        or ``q0`` (``(dof,)`` or ``(N, dof)``), on ``threads`` threads with the GIL released."""
+        or ``q0`` (``(dof,)`` or ``(N, dof)``), on ``threads`` threads with the GIL released.
+        ``certify`` (the fast solver's, default ``"normals"``): how far it goes to prove a
+        grasp unreachable (``"bounds"``, ``"palm"``, ``"normals"``, ``"workspaces"``)."""
     def solve_path(
         self,
         targets: npt.ArrayLike,
@@ -103,6 +107,7 @@ class Model:
         max_iterations: Optional[int] = None,
         budget_ms: Optional[float] = None,
         scene: Optional[str] = None,
+        certify: Optional[_Certify] = None,
     ) -> Solutions:
         """Solves a path ``(T, K, 4, 4)`` in order, each grasp warm-started from the previous
         answer (the first from ``q0``, ``(dof,)``)."""
@@ -116,6 +121,7 @@ class Model:
         budget_ms: Optional[float] = None,
         threads: Optional[int] = None,
         scene: Optional[str] = None,
+        certify: Optional[_Certify] = None,
     ) -> list[str]:
         """Solves a grasp file in graspik's format (mm) into JSON lines as ``graspik solve``
         prints them, without the timing."""
@@ -137,6 +143,7 @@ def reach_map(
     miss_iterations: Optional[int] = None,
     turns: bool = True,
     seed_iterations: int = 1000,
+    certify: Optional[_Certify] = None,
 ) -> Dict[str, npt.NDArray[np.generic]]:
     """A reachability map: the grasp ``targets`` ``(K, 4, 4)``, given in the object's frame,
     with that frame at every (x, y, z) of the ranges (metres, ``step`` apart) turned by
