@@ -525,6 +525,20 @@ def test_reach_map_from_python_is_the_command_lines_map(rx90, tmp_path):
     assert (short["iterations"] != ours["iterations"]).any()
     with pytest.raises(ValueError, match="miss_iterations"):
         graspik.reach_map(rx90, targets, (0, 1), (0, 0), (0, 0), 0.1, miss_iterations=0)
+    # certify="palm" is the command line's --fast-certify-normals false, "bounds" its
+    # --fast-certify-after 0 (which proves nothing during the solve: every cell proved has 0
+    # iterations).
+    for level, flags in (("palm", ["--fast-certify-normals", "false"]), ("bounds", ["--fast-certify-after", "0"])):
+        subprocess.run([exe, "reach", "--grasp", str(grasp), "--x", "-200:3000", "--y", "-100:100", "--z", "0:0",
+                        "--step", "200", "--yaw-steps", "3", "-q", "-o", str(out)] + flags,
+                       check=True, capture_output=True)
+        cli_map = np.load(out)
+        by_level = graspik.reach_map(rx90, targets, (-0.2, 3.0), (-0.1, 0.1), (0.0, 0.0), 0.2, 3, threads=2,
+                                     certify=level)
+        np.testing.assert_array_equal(by_level["status"], cli_map["status"])
+        np.testing.assert_array_equal(by_level["iterations"], cli_map["iterations"])
+        if level == "bounds":
+            assert (by_level["iterations"][by_level["status"] == 2] == 0).all()
     # The turned retries, on a grid symmetric about the base's z axis, on both sides (without
     # the cold retries, which would find the cells the turns find).
     ring = ["--x", "-500:500", "--y", "-500:500", "--z", "300:300", "--step", "250", "--yaw-steps", "8",
