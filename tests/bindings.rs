@@ -24,6 +24,13 @@ fn message(e: impl Into<JsValue>) -> String {
 }
 
 /// Floats as JavaScript passes them (a `Float32Array`).
+/// The fingertip frames of `model`'s mid configuration: a reachable grasp.
+fn mid_fingertips(model: &Model) -> Vec<f32> {
+    model
+        .fingertips(floats(&model.mid_configuration_deg()))
+        .expect("fingertips of the mid configuration")
+}
+
 fn floats(v: &[f32]) -> JsValue {
     js_sys::Float32Array::from(v).into()
 }
@@ -52,9 +59,7 @@ fn solve_through_the_js_api_round_trips() {
 #[wasm_bindgen_test]
 fn stepping_through_the_js_api_matches_solve() {
     let model = Model::new();
-    let targets = model
-        .fingertips(floats(&model.mid_configuration_deg()))
-        .unwrap();
+    let targets = mid_fingertips(&model);
     let mut paper = SolveOptions::new();
     paper
         .set_method(JsValue::from(SolverMethod::Paper))
@@ -95,9 +100,7 @@ fn stepping_through_the_js_api_matches_solve() {
 #[wasm_bindgen_test]
 fn every_method_steps_through_the_same_api() {
     let model = Model::new();
-    let targets = model
-        .fingertips(floats(&model.mid_configuration_deg()))
-        .unwrap();
+    let targets = mid_fingertips(&model);
     let mut o = SolveOptions::new();
     o.set_method(JsValue::from(SolverMethod::Dls)).unwrap();
     assert_eq!(o.max_iterations(), 7000, "DLS's own default budget");
@@ -115,9 +118,7 @@ fn every_method_steps_through_the_same_api() {
 #[wasm_bindgen_test]
 fn the_fast_solver_is_the_default_and_says_unreachable_at_once() {
     let model = Model::new();
-    let mut targets = model
-        .fingertips(floats(&model.mid_configuration_deg()))
-        .unwrap();
+    let mut targets = mid_fingertips(&model);
     let o = SolveOptions::new();
     assert_eq!(o.method(), SolverMethod::Fast);
     let r = model.solve(floats(&targets), &o, None, None).unwrap();
@@ -138,9 +139,7 @@ fn the_certify_option_picks_the_fast_solvers_proofs() {
     // bounds. The first nudge the default ("normals") proves unreachable after its 60
     // iterations is proved by the rigid palm; with "bounds" the same grasp runs out its budget.
     let model = Model::new();
-    let base = model
-        .fingertips(floats(&model.mid_configuration_deg()))
-        .unwrap();
+    let base = mid_fingertips(&model);
     let mut o = SolveOptions::new();
     assert_eq!(o.certify(), "normals");
     o.set_max_iterations(JsValue::from(200.0)).unwrap();
@@ -234,9 +233,7 @@ fn options_reject_what_is_out_of_their_domain_by_name() {
     );
     // At the lower ends every method runs and answers with a finite objective.
     let model = Model::new();
-    let targets = model
-        .fingertips(floats(&model.mid_configuration_deg()))
-        .expect("fingertips of the mid configuration");
+    let targets = mid_fingertips(&model);
     for method in [SolverMethod::Fast, SolverMethod::Paper, SolverMethod::Dls] {
         o.set_method(JsValue::from(method)).unwrap();
         o.set_max_iterations(JsValue::from(200.0)).unwrap();
@@ -254,9 +251,7 @@ fn options_reject_what_is_out_of_their_domain_by_name() {
 #[wasm_bindgen_test]
 fn bad_input_is_an_error_not_a_panic() {
     let model = Model::new();
-    let targets = model
-        .fingertips(floats(&model.mid_configuration_deg()))
-        .unwrap();
+    let targets = mid_fingertips(&model);
     let e = message(
         model
             .solve(floats(&targets[..40]), &SolveOptions::new(), None, None)
@@ -516,9 +511,7 @@ fn every_argument_of_the_wrong_type_is_a_type_error_naming_it() {
         );
     }
     let model = Model::new();
-    let targets = model
-        .fingertips(floats(&model.mid_configuration_deg()))
-        .unwrap();
+    let targets = mid_fingertips(&model);
     let mut o = SolveOptions::new();
     for bad in [
         JsValue::from("yes"),
