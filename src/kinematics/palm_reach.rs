@@ -376,7 +376,8 @@ impl PalmBounds {
             return Visit::Done;
         }
         test.grow(2.0 * libm::sin(0.5 * theta));
-        // The balls alone first: most cubes that are done are done by them.
+        // The balls alone first (the wrist's and each finger's, a handful): a cube they rule
+        // out needs no test of the dozens of faces.
         if test.balls_disjoint() || test.solve() == Outcome::Disjoint {
             return Visit::Done;
         }

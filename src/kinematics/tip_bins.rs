@@ -69,7 +69,7 @@ impl TipChain {
     /// where it is; `None` when no joint moves the point.
     pub(super) fn split<'f>(&self, fields: &'f mut FieldCache) -> Option<(usize, &'f Field)> {
         let joints = &self.joints;
-        let p_end = (0..self.tracked).rev().find(|&j| joints[j].reach > 0.0)? + 1;
+        let p_end = self.p_end()?;
         let mut o_end = joints.len();
         let mut roll_wobble = 0.0;
         while o_end > p_end {
@@ -82,6 +82,15 @@ impl TipChain {
             o_end -= 1;
         }
         Some((p_end, fields.get(&joints[p_end..o_end], roll_wobble)))
+    }
+
+    /// Where P ends: after the last joint with a link that carries the point (`None` when no
+    /// joint moves it).
+    pub(super) fn p_end(&self) -> Option<usize> {
+        (0..self.tracked)
+            .rev()
+            .find(|&j| self.joints[j].reach > 0.0)
+            .map(|j| j + 1)
     }
 
     /// The first `p_end` joints' lower and upper limits and kinds.

@@ -174,11 +174,7 @@ fn the_box_bound_holds_every_configuration_of_its_box() {
     for f in model.fingers() {
         let root = DPose::of(&JointKind::Revolute.then(f.wrist_offset + f.mount_offset, &f.mount));
         let chain = tip_chain(f, root);
-        let p = (0..chain.tracked)
-            .rev()
-            .find(|&j| chain.joints[j].reach > 0.0)
-            .expect("a joint moves the point")
-            + 1;
+        let p = chain.p_end().expect("a joint moves the point");
         let joints = &chain.joints[..p];
         let lo: Vec<f64> = joints.iter().map(|j| j.min).collect();
         let half: Vec<f64> = joints.iter().map(|j| (j.max - j.min) / 6.0).collect();

@@ -109,7 +109,7 @@ impl TipVoxels {
         };
         // The grid holds every box's ball.
         let (mut min, mut max) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        boxes.each(|frame, tau| {
+        boxes.each(|_, frame, tau| {
             let y = frame.pos - pivot;
             min = min.min(y - DVec3::splat(tau));
             max = max.max(y + DVec3::splat(tau));
@@ -133,7 +133,7 @@ impl TipVoxels {
         let slack = omega + 4.0 * libm::asin(GROUP_SIDE) + 1e-6;
         let mut group_of: std::collections::HashMap<[i64; 4], u128> =
             std::collections::HashMap::new();
-        boxes.each(|frame, tau| {
+        boxes.each(|_, frame, tau| {
             let mut k = glam::DQuat::from_mat3(&frame.rot);
             if k.w < 0.0 {
                 k = -k;
@@ -371,14 +371,15 @@ struct Boxes<'a> {
 }
 
 impl Boxes<'_> {
-    /// Calls `f` with each box's frame after the joints at its centre, and how far (mm) the
+    /// Calls `f` with each box's index along each joint, its frame after the joints at its
+    /// centre, and how far (mm) the
     /// frame's origin can be from there over the box: backwards from the last joint,
     /// `T_j = T_{j+1} + w_j·(d_j + T_{j+1})` for a revolute joint whose axis is `d_j` from the
     /// point (the point, in the frame the joint turns, is within `T_{j+1}` of its place at the
     /// centre, so within `d_j + T_{j+1}` of the axis), `T_j = T_{j+1} + w_j` for a prismatic
     /// one. The last joint varies fastest, so only the frames after a changed joint are
     /// recomputed.
-    fn each(&self, mut f: impl FnMut(&DPose, f64)) {
+    fn each(&self, mut f: impl FnMut(&[usize], &DPose, f64)) {
         let n = self.joints.len();
         if n == 0 || self.counts.contains(&0) {
             return;
@@ -405,7 +406,7 @@ impl Boxes<'_> {
                 };
             }
             // Rounding: a micrometre more.
-            f(&frames[n], t * (1.0 + 1e-9) + 1e-3);
+            f(&digits, &frames[n], t * (1.0 + 1e-9) + 1e-3);
             let mut j = n;
             loop {
                 if j == 0 {
@@ -507,19 +508,14 @@ pub(super) fn box_bounds(
         half,
         counts,
     };
-    let mut points = Vec::new();
-    boxes.each(|frame, tau| points.push((frame.pos, tau)));
-    // The order of `each`: the last joint fastest.
     let mut out = Vec::new();
-    for (n, (y, tau)) in points.into_iter().enumerate() {
-        let mut rest = n;
-        let mut q = vec![0.0; joints.len()];
-        for j in (0..joints.len()).rev() {
-            let i = rest % counts[j];
-            rest /= counts[j];
-            q[j] = lo[j] + half[j] * (2 * i + 1) as f64;
-        }
-        out.push((q, y, tau));
-    }
+    boxes.each(|digits, frame, tau| {
+        let q = digits
+            .iter()
+            .enumerate()
+            .map(|(j, &i)| lo[j] + half[j] * (2 * i + 1) as f64)
+            .collect();
+        out.push((q, frame.pos, tau));
+    });
     out
 }

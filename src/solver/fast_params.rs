@@ -217,6 +217,17 @@ impl Certify {
         }
     }
 
+    /// The levels' names as an error lists them: `"bounds", "palm", "normals" or "workspaces"`.
+    #[must_use]
+    pub fn choices() -> String {
+        let quoted: Vec<String> = Certify::ALL
+            .iter()
+            .map(|c| format!("{:?}", c.name()))
+            .collect();
+        let (last, rest) = quoted.split_last().expect("levels");
+        format!("{} or {last}", rest.join(", "))
+    }
+
     /// Parses a level's name; the error names `certify` and the levels there are.
     pub fn parse(text: &str) -> Result<Certify> {
         Certify::ALL
@@ -225,9 +236,7 @@ impl Certify {
             .ok_or_else(|| {
                 Error::params(
                     "certify",
-                    format!(
-                        "must be \"bounds\", \"palm\", \"normals\" or \"workspaces\", got {text:?}"
-                    ),
+                    format!("must be {}, got {text:?}", Certify::choices()),
                 )
             })
     }
@@ -285,6 +294,10 @@ mod certify_tests {
             }
         }
         assert_eq!(Certify::of(&FastParams::default()), Certify::default());
+        assert_eq!(
+            Certify::choices(),
+            "\"bounds\", \"palm\", \"normals\" or \"workspaces\""
+        );
         let e = Certify::parse("Normals").unwrap_err().to_string();
         assert!(e.contains("certify") && e.contains("\"Normals\""), "{e}");
     }

@@ -320,7 +320,7 @@ impl SolveOptions {
         &mut self,
         #[wasm_bindgen(unchecked_param_type = "CertifyLevel")] v: JsValue,
     ) -> Result<(), JsValue> {
-        let levels = "\"bounds\", \"palm\", \"normals\" or \"workspaces\"";
+        let levels = solver::Certify::choices();
         let Some(text) = v.as_string() else {
             return Err(type_error(&format!(
                 "invalid option certify: must be the string {levels}, got {}",
