@@ -73,23 +73,25 @@ impl Pose {
     /// Rotation about z by `angle` (radians), computed with `libm`.
     #[must_use]
     pub fn rot_z(angle: f32) -> Mat3 {
-        let (s, c) = (libm::sinf(angle), libm::cosf(angle));
+        let (s, c) = libm::sincosf(angle);
         Mat3::from_cols(Vec3::new(c, s, 0.0), Vec3::new(-s, c, 0.0), Vec3::Z)
     }
 
     /// Rotation about x by `angle` (radians), computed with `libm`.
     #[must_use]
     pub fn rot_x(angle: f32) -> Mat3 {
-        let (s, c) = (libm::sinf(angle), libm::cosf(angle));
+        let (s, c) = libm::sincosf(angle);
         Mat3::from_cols(Vec3::X, Vec3::new(0.0, c, s), Vec3::new(0.0, -s, c))
     }
 
     /// `Rz(angle)·fixed`: a DH joint's transform from its constant part `Tz(d)·Tx(a)·Rx(α)`
-    /// (angle in radians). Rotating about z only mixes the first two rows.
+    /// (angle in radians). Rotating about z only mixes the first two rows. `libm::sincosf`
+    /// gives `sinf`'s and `cosf`'s values bit for bit (all 2³² f32 compared, libm 0.2.16)
+    /// from one range reduction.
     #[inline]
     #[must_use]
     pub fn rz_then(angle: f32, fixed: &Pose) -> Pose {
-        let (s, c) = (libm::sinf(angle), libm::cosf(angle));
+        let (s, c) = libm::sincosf(angle);
         let rz = |v: Vec3| Vec3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z);
         Pose {
             rot: Mat3::from_cols(

@@ -206,7 +206,7 @@ impl Harmonic {
                 quadratic: true,
             };
         }
-        let (s, c) = (libm::sinf(q), libm::cosf(q));
+        let (s, c) = libm::sincosf(q);
         Curve {
             a: self.a * c - self.b * s,
             b: self.a * s + self.b * c,
