@@ -23,7 +23,6 @@ fn message(e: impl Into<JsValue>) -> String {
     js_sys::Error::from(e.into()).message().into()
 }
 
-/// Floats as JavaScript passes them (a `Float32Array`).
 /// The fingertip frames of `model`'s mid configuration: a reachable grasp.
 fn mid_fingertips(model: &Model) -> Vec<f32> {
     model
@@ -31,6 +30,7 @@ fn mid_fingertips(model: &Model) -> Vec<f32> {
         .expect("fingertips of the mid configuration")
 }
 
+/// Floats as JavaScript passes them (a `Float32Array`).
 fn floats(v: &[f32]) -> JsValue {
     js_sys::Float32Array::from(v).into()
 }
