@@ -273,11 +273,11 @@ pub struct ReachMap<'a> {
     /// The iteration budget of a cell after one that nothing reached (not found or
     /// unreachable) on its serpentine, from 1 to the method's (`None`: the method's). Such a
     /// cell is most likely out of reach too, and a cell that is not is mostly found within a
-    /// few iterations of its warm start or later by the second pass from a found neighbour,
-    /// whose first retry of a cell then has the method's whole budget ([`ReachMap::retry`]).
-    /// A slab's cells before its first found one get it too, with no warm start: below about
-    /// 10 iterations they seldom converge, and with 3 the RX90 + MA-I's 50 mm map of the
-    /// README finds no cell at all (with 10, as many as with 30).
+    /// few iterations of its warm start or later by the second pass, from a found neighbour
+    /// with [`RETRY_ITERATIONS`] like every warm retry ([`ReachMap::retry`]). A slab's cells
+    /// before its first found one get it too, with no warm start: below about 10 iterations
+    /// they seldom converge, and with 3 the RX90 + MA-I's 50 mm map of the README finds no
+    /// cell at all (with 10, as many as with 30).
     pub miss_iterations: Option<u32>,
     /// Whether the second pass retries a cell from its images turned about the base's z axis
     /// by steps of the yaw too, where the arm allows it ([`Turns`]).

@@ -211,12 +211,12 @@ fn a_smaller_budget_after_a_miss_holds_only_for_cells_after_a_miss() {
 }
 
 #[test]
-fn after_a_smaller_budget_a_cells_first_retry_has_the_whole_budget() {
-    // A map of 40 iterations, 5 after a miss: a cell's first retry solves from its first
-    // start with all 40 (its first pass may have had 5), later ones with RETRY_ITERATIONS;
-    // without the smaller budget every retry has RETRY_ITERATIONS. Counted on a cell that no
-    // retry finds, started twice from the mid configuration (every joint within ±180°, so no
-    // whole-turn start is added): each solve then runs out its budget.
+fn every_warm_retry_has_retry_iterations_a_start_with_or_without_a_smaller_budget() {
+    // A map of 40 iterations, 5 after a miss: each start of a warm retry has RETRY_ITERATIONS
+    // (not the map's 40, nor the 5 after a miss), as in the map without the smaller budget.
+    // Counted on a cell that no retry finds, started twice from the mid configuration (every
+    // joint within ±180°, so no whole-turn start is added): each solve then runs out its
+    // budget.
     let (model, grasp, grid, config) = setup(40);
     let short = ReachMap {
         miss_iterations: Some(5),
@@ -225,11 +225,10 @@ fn after_a_smaller_budget_a_cells_first_retry_has_the_whole_budget() {
     let plain = map_of(&model, &grasp, &grid, config);
     let mid = model.mid_configuration();
     assert!(mid.iter().all(|v| v.abs() <= std::f32::consts::PI));
-    let retry = |map: &ReachMap, cell: usize, first: bool| {
+    let retry = |map: &ReachMap, cell: usize| {
         map.retry(&Retry {
             cell,
             starts: vec![mid.clone(), mid.clone()],
-            first,
             cold: false,
         })
         .unwrap()
@@ -237,14 +236,10 @@ fn after_a_smaller_budget_a_cells_first_retry_has_the_whole_budget() {
     let m = Arrays::gather(&grid, model.dof(), &short.run().unwrap());
     let cell = (0..grid.cells())
         .filter(|&i| m.status[i] == CellStatus::NotFound as u8)
-        .find(|&i| {
-            retry(&short, i, true).joints.is_none()
-                && retry(&short, i, false).joints.is_none()
-                && retry(&plain, i, true).joints.is_none()
-        })
+        .find(|&i| retry(&short, i).joints.is_none() && retry(&plain, i).joints.is_none())
         .expect("a cell no retry finds");
     let r = graspik::map::RETRY_ITERATIONS;
-    assert_eq!(retry(&short, cell, true).iterations, 40 + r);
-    assert_eq!(retry(&short, cell, false).iterations, 2 * r);
-    assert_eq!(retry(&plain, cell, true).iterations, 2 * r);
+    assert!(r < 40 && r != 5);
+    assert_eq!(retry(&short, cell).iterations, 2 * r);
+    assert_eq!(retry(&plain, cell).iterations, 2 * r);
 }

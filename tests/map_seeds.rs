@@ -92,7 +92,7 @@ fn cold_rounds_come_after_the_warm_ones_take_every_eighth_cell_with_enough_found
                 if cold.iter().any(|&c| c) {
                     assert!(seeds, "trial {trial}: a cold round without seeds");
                     assert!(cold.iter().all(|&c| c), "trial {trial}: a mixed round");
-                    assert!(r.iter().all(|r| r.starts.is_empty() && !r.first));
+                    assert!(r.iter().all(|r| r.starts.is_empty()));
                     let cells: Vec<usize> = r.iter().map(|r| r.cell).collect();
                     assert_eq!(cells, want, "trial {trial} round {round}");
                     assert!(
@@ -156,7 +156,6 @@ fn a_cold_retry_is_a_cold_solve_of_its_cell() {
                 .retry(&Retry {
                     cell,
                     starts: Vec::new(),
-                    first: false,
                     cold: true,
                 })
                 .unwrap();

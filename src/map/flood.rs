@@ -59,8 +59,6 @@ pub struct Retry {
     pub cell: usize,
     /// The found neighbours' answers (radians), in order.
     pub starts: Vec<Vec<f32>>,
-    /// Whether this is the cell's first retry.
-    pub first: bool,
     /// Whether it is a cold retry: from the method's own starts (`starts` is empty), with
     /// [`ReachMap::seed_iterations`].
     pub cold: bool,
@@ -289,7 +287,6 @@ impl Flood {
                 Retry {
                     cell: i,
                     starts: Vec::new(),
-                    first: false,
                     cold: true,
                 }
             })
@@ -306,7 +303,6 @@ impl Flood {
         // A cell found since it was added is not open any more.
         for i in cells.into_iter().filter(|&i| open(m.status[i])) {
             let mut starts = Vec::new();
-            let first = self.tried[i] & !SEEDED == 0;
             let sources: Vec<(u16, usize)> = self.sources(grid, i).collect();
             for (bit, j) in sources {
                 let found = m.status[j] == CellStatus::Found as u8 && self.holds(grid, j);
@@ -325,7 +321,6 @@ impl Flood {
                 out.push(Retry {
                     cell: i,
                     starts,
-                    first,
                     cold: false,
                 });
             }
@@ -360,10 +355,9 @@ impl Flood {
 impl ReachMap<'_> {
     /// One retry: a solve of the cell from each found neighbour's answer in turn,
     /// [`RETRY_ITERATIONS`] each (at most the map's budget) and no certificate, until one is
-    /// found. With [`ReachMap::miss_iterations`], a cell's first retry solves from its first
-    /// start with the map's whole budget: its first pass may have had the smaller one. A cold
-    /// retry is one solve from the method's own starts with [`ReachMap::seed_iterations`] (at
-    /// least 1) and no certificate.
+    /// found, with or without [`ReachMap::miss_iterations`]. A cold retry is one solve from
+    /// the method's own starts with [`ReachMap::seed_iterations`] (at least 1) and no
+    /// certificate.
     pub fn retry(&self, r: &Retry) -> Result<Retried> {
         let [ix, iy, iz, iyaw] = self.grid.at(r.cell);
         let grasp = super::place(self.grasp, &self.grid.pose(ix, iy, iz, iyaw))?;
@@ -397,17 +391,9 @@ impl ReachMap<'_> {
             collider: self.collider.clone(),
             ..*self
         };
-        // A map whose cells after a miss had a smaller budget gives each cell's first retry
-        // the whole budget, from its first neighbour's answer.
-        let whole = (r.first && self.miss_iterations.is_some()).then(|| ReachMap {
-            config: self.config.with_certify_after(0),
-            collider: self.collider.clone(),
-            ..*self
-        });
-        for (k, q) in r.starts.iter().enumerate() {
-            let solver = whole.as_ref().filter(|_| k == 0).unwrap_or(&short);
+        for q in &r.starts {
             for start in std::iter::once(q.clone()).chain(unwound(self.model, q)) {
-                let cell = solver.cell(&grasp, Some(start))?;
+                let cell = short.cell(&grasp, Some(start))?;
                 out.iterations = out.iterations.saturating_add(cell.iterations);
                 out.micros += cell.micros;
                 if cell.status == CellStatus::Found {

@@ -79,8 +79,7 @@ pub struct ReachArgs {
     #[arg(long)]
     certify_every_cell: bool,
     /// The iteration budget of a cell after one that nothing reached on its slab's
-    /// serpentine (at most the method's; default: the method's); each cell's first retry in
-    /// the second pass then has the method's whole budget. Faster maps (README,
+    /// serpentine (at most the method's; default: the method's). Faster maps (README,
     /// *Reachability maps*). Below about 10 a slab's cells before its first found one (solved
     /// cold, each after a miss) seldom converge: with 3 the RX90 + MA-I's 50 mm map of the
     /// README finds no cell at all.
