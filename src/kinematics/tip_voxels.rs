@@ -376,8 +376,8 @@ impl Boxes<'_> {
     /// from the last joint, `T_j = T_{j+1} + w_j·(d_j + T_{j+1})` for a revolute joint whose
     /// axis is `d_j` from the point (the point, in the frame the joint turns, is within
     /// `T_{j+1}` of its place at the centre, so within `d_j + T_{j+1}` of the axis),
-    /// `T_j = T_{j+1} + w_j` for a prismatic one. The last joint varies fastest, so only the frames after a changed joint are
-    /// recomputed.
+    /// `T_j = T_{j+1} + w_j` for a prismatic one. The last joint varies fastest, so only the
+    /// frames after a changed joint are recomputed.
     fn each(&self, mut f: impl FnMut(&[usize], &DPose, f64)) {
         let n = self.joints.len();
         if n == 0 || self.counts.contains(&0) {
