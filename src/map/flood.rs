@@ -32,6 +32,20 @@ pub const RETRY_ITERATIONS: u32 = 30;
 /// Iterations of a cold retry, by default ([`ReachMap::seed_iterations`]).
 pub const SEED_ITERATIONS: u32 = 1000;
 
+/// λ of every start of a cold retry with the fast solver ([`FastParams::lambda_start`]:
+/// 0.1 by default). A cold retry's cell is a hard one, mostly at the edge of the reach, and
+/// its starts are far from any answer, where a step damped this much (nearly a gradient
+/// step) gets further than a Gauss–Newton one. On the first cold round of the README's
+/// UR5 + Allegro 50 mm map (758 cells, 1,000 iterations each), λ = 0.1, 1, 10, 100 and 300
+/// found 47, 69, 111, 122 and 123 of them; of the RX90 + MA-I's (708 cells) λ = 0.1, 10
+/// and 100 found 14, 16 and 16. It is no default for every solve: on 300 reachable grasps
+/// of `graspik gen` (seed 1) λ = 100 took a quarter fewer iterations in all, but the median
+/// solve 14 iterations against 10 (UR5 + Allegro) and 18 against 15 (RX90 + MA-I), and a
+/// map solved with it throughout found fewer cells.
+///
+/// [`FastParams::lambda_start`]: crate::solver::FastParams::lambda_start
+pub const SEED_LAMBDA: f32 = 100.0;
+
 /// The found neighbours (of a cell's eight on the grid) that make an open cell worth a cold
 /// retry. Fewer are mostly cells past the edge of the reach: of 300 cold solves of the
 /// UR5 + Allegro's 50 mm map with 10,000 iterations, those with 1, 2, 3 and 4 or more found
@@ -356,8 +370,8 @@ impl ReachMap<'_> {
     /// One retry: a solve of the cell from each found neighbour's answer in turn,
     /// [`RETRY_ITERATIONS`] each (at most the map's budget) and no certificate, until one is
     /// found, with or without [`ReachMap::miss_iterations`]. A cold retry is one solve from
-    /// the method's own starts with [`ReachMap::seed_iterations`] (at least 1) and no
-    /// certificate.
+    /// the method's own starts with [`ReachMap::seed_iterations`] (at least 1), no
+    /// certificate and, for the fast solver, [`SEED_LAMBDA`].
     pub fn retry(&self, r: &Retry) -> Result<Retried> {
         let [ix, iy, iz, iyaw] = self.grid.at(r.cell);
         let grasp = super::place(self.grasp, &self.grid.pose(ix, iy, iz, iyaw))?;
@@ -372,6 +386,7 @@ impl ReachMap<'_> {
                 config: self
                     .config
                     .with_certify_after(0)
+                    .with_lambda_start(SEED_LAMBDA)
                     .with_max_iterations(self.seed_iterations.max(1)),
                 collider: self.collider.clone(),
                 ..*self
