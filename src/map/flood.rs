@@ -14,7 +14,8 @@
 //!
 //! When a round has no warm retries left, some of the cells still open with at least
 //! [`SEED_NEIGHBOURS`] found neighbours are solved once more, cold: from the method's own
-//! starts, with [`ReachMap::seed_iterations`]. Such a cell sits in a found region whose
+//! starts, with [`ReachMap::seed_iterations`] (and the fast solver's first steps damped
+//! more, [`SEED_LAMBDA`]). Such a cell sits in a found region whose
 //! answers lie on another branch than the one it needs (at the edge of the reach, the wrist
 //! turned and the fingers folded otherwise); one cold answer there opens its neighbours to
 //! the warm rounds again, and they fill the rest of that branch. A cold round takes every
