@@ -15,10 +15,10 @@
 //! When a round has no warm retries left, some of the cells still open with at least
 //! [`SEED_NEIGHBOURS`] found neighbours are solved once more, cold: from the method's own
 //! starts, with [`ReachMap::seed_iterations`] (and the fast solver's first steps damped
-//! more, [`SEED_LAMBDA`]). Such a cell sits in a found region whose
-//! answers lie on another branch than the one it needs (at the edge of the reach, the wrist
-//! turned and the fingers folded otherwise); one cold answer there opens its neighbours to
-//! the warm rounds again, and they fill the rest of that branch. A cold round takes every
+//! more, [`SEED_LAMBDA`]). Such a cell sits in a found region whose answers lie on another
+//! branch than the one it needs (at the edge of the reach, the wrist turned and the fingers
+//! folded otherwise); one cold answer there opens its neighbours to the warm rounds again,
+//! and they fill the rest of that branch. A cold round takes every
 //! [`SEED_STRIDE`]-th such cell; the cold rounds end when one finds fewer than one cell in
 //! [`SEED_YIELD`], where the rest would mostly cost their whole budget for nothing.
 
@@ -36,13 +36,9 @@ pub const SEED_ITERATIONS: u32 = 1000;
 /// λ of every start of a cold retry with the fast solver ([`FastParams::lambda_start`]:
 /// 0.1 by default). A cold retry's cell is a hard one, mostly at the edge of the reach, and
 /// its starts are far from any answer, where a step damped this much (nearly a gradient
-/// step) gets further than a Gauss–Newton one. On the first cold round of the README's
-/// UR5 + Allegro 50 mm map (758 cells, 1,000 iterations each), λ = 0.1, 1, 10, 100 and 300
-/// found 47, 69, 111, 122 and 123 of them; of the RX90 + MA-I's (708 cells) λ = 0.1, 10
-/// and 100 found 14, 16 and 16. It is no default for every solve: on 300 reachable grasps
-/// of `graspik gen` (seed 1) λ = 100 took a quarter fewer iterations in all, but the median
-/// solve 14 iterations against 10 (UR5 + Allegro) and 18 against 15 (RX90 + MA-I), and a
-/// map solved with it throughout found fewer cells.
+/// step) gets further than a Gauss–Newton one: on the first cold round of the README's
+/// UR5 + Allegro 50 mm map, 122 of 758 cells found against 47 with 0.1. It is no default
+/// for every solve, since it slows the median one (README, *Cold retries*, "Why λ = 100").
 ///
 /// [`FastParams::lambda_start`]: crate::solver::FastParams::lambda_start
 pub const SEED_LAMBDA: f32 = 100.0;
