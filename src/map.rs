@@ -29,8 +29,8 @@ use crate::solver::{Deadline, Ending, SolverConfig, Start};
 mod flood;
 mod turns;
 pub use flood::{
-    Flood, Retried, Retry, RETRY_ITERATIONS, SEED_ITERATIONS, SEED_LAMBDA, SEED_NEIGHBOURS,
-    SEED_STRIDE, SEED_YIELD,
+    Flood, Retried, Retry, RETRY_ITERATIONS, SEED_ITERATIONS, SEED_NEIGHBOURS, SEED_STRIDE,
+    SEED_YIELD,
 };
 pub use turns::{turns_about_base_z, Turns};
 

@@ -160,3 +160,115 @@ fn a_time_budget_ends_a_long_solve() {
     assert!(Deadline::after_ms(-1.0, system_clock_ms).is_err());
     assert!(Deadline::after_ms(f64::NAN, system_clock_ms).is_err());
 }
+
+#[test]
+fn each_start_begins_with_its_own_damping() {
+    // The starts given to the race (here the starts fitted to the grasp, which lead) begin
+    // with λ = lambda_start and every point drawn from the start sequence with
+    // lambda_sequence: the first LM step each start takes after its trial begins, read off
+    // the solver's own step reports, uses exactly that λ; and the page's outline of each
+    // trial shows the λ its new starts begin with.
+    use graspik::demo::outline::{fast_iteration_lines, fast_line};
+    use graspik::solver::{FastEvent, FastSolver, IkSolver};
+    use graspik::Status;
+    let model = rx90_mai();
+    let mut rng = SplitMix64::new(3);
+    let reachable = Grasp::from_configuration(&model, &random_configuration(&model, &mut rng));
+    // One fingertip moved 200 mm: a grasp that takes many trials.
+    let grasp = Grasp::new(
+        reachable
+            .targets()
+            .iter()
+            .enumerate()
+            .map(|(k, t)| {
+                if k == 0 {
+                    Pose {
+                        pos: t.pos + Vec3::new(200.0, 0.0, 0.0),
+                        ..*t
+                    }
+                } else {
+                    *t
+                }
+            })
+            .collect(),
+    )
+    .unwrap();
+    let params = FastParams {
+        lambda_start: 0.5,
+        lambda_sequence: 7.0,
+        certify_after: 0,
+        tolerances: graspik::solver::Tolerances {
+            max_iterations: 400,
+            ..FastParams::default().tolerances
+        },
+        ..FastParams::default()
+    };
+    let batch = params.batch as usize;
+    let mut s = FastSolver::new(&model, &grasp, params, Start::Sequence).unwrap();
+    // Per slot, the λ its next first step must use (None: a start carried on, or stepped
+    // already in this trial).
+    let mut expect: Vec<Option<f32>> = vec![None; batch];
+    let (mut leads, mut drawn_checked, mut given_checked) = (0, 0, 0);
+    let (mut first, mut shown_checked) = (true, 0);
+    while s.status() == Status::Running {
+        s.step();
+        let lines = fast_iteration_lines(s.last_step(), &params, first, 0);
+        first = false;
+        let mut shown = lines
+            .iter()
+            .filter(|r| r.line == fast_line::TRIAL)
+            .filter_map(|r| r.watch.iter().find(|(k, _)| k.starts_with("λ of each")));
+        for e in &s.last_step().events {
+            match *e {
+                FastEvent::Trial {
+                    lead,
+                    starts,
+                    drawn,
+                    ..
+                } => {
+                    if lead || drawn > 0 {
+                        let want = if lead {
+                            params.lambda_start
+                        } else {
+                            params.lambda_sequence
+                        };
+                        let (_, v) = shown.next().expect("the trial's λ shown");
+                        assert_eq!(v.parse::<f32>().unwrap(), want, "{v}");
+                        shown_checked += 1;
+                    }
+                    expect = vec![None; batch.max(starts)];
+                    if lead {
+                        leads += 1;
+                        for x in expect.iter_mut().take(starts) {
+                            *x = Some(params.lambda_start);
+                        }
+                    } else {
+                        // A race's drawn points fill its last slots.
+                        let size = batch.max(starts);
+                        for x in expect.iter_mut().skip(size - drawn) {
+                            *x = Some(params.lambda_sequence);
+                        }
+                    }
+                }
+                FastEvent::Lm { slot, lambda, .. } => {
+                    if let Some(want) = expect[slot].take() {
+                        assert_eq!(lambda, want, "slot {slot}");
+                        if want == params.lambda_sequence {
+                            drawn_checked += 1;
+                        } else {
+                            given_checked += 1;
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    assert!(!s.solution().found);
+    assert!(
+        leads >= 1 && given_checked >= 2,
+        "{leads} leads, {given_checked} given starts"
+    );
+    assert!(drawn_checked >= 3 * batch, "{drawn_checked} drawn starts");
+    assert!(shown_checked >= 4, "{shown_checked} trials' λ shown");
+}

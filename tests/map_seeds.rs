@@ -11,7 +11,7 @@ mod support;
 
 use glam::Vec3;
 use graspik::map::{
-    place, Arrays, CellStatus, Flood, Grid, ReachMap, Retried, Retry, SEED_ITERATIONS, SEED_LAMBDA,
+    place, Arrays, CellStatus, Flood, Grid, ReachMap, Retried, Retry, SEED_ITERATIONS,
     SEED_NEIGHBOURS, SEED_STRIDE, SEED_YIELD,
 };
 use graspik::solver::sampling::SplitMix64;
@@ -149,10 +149,7 @@ fn a_cold_retry_is_a_cold_solve_of_its_cell() {
             seed_iterations: n,
             ..ReachMap::new(&model, &grasp, &grid, config, clock)
         };
-        let direct = config
-            .with_certify_after(0)
-            .with_lambda_start(SEED_LAMBDA)
-            .with_max_iterations(n);
+        let direct = config.with_certify_after(0).with_max_iterations(n);
         let mut found = 0;
         for cell in 0..grid.cells() {
             let got = map

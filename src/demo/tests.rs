@@ -454,7 +454,8 @@ fn the_fast_outline_follows_the_fast_solvers_run() {
     let n = d.pseudocode_iterations();
     assert_eq!(n as u32, sol.iterations, "one recorded step per iteration");
     let rec = &d.run().recording;
-    let (mut newest, mut trials) = (0u32, 0u32);
+    let (mut newest, mut trials, mut lambdas) = (0u32, 0u32, 0u32);
+    let mut lead_lambda = None;
     for i in 1..=n {
         let lines = d.pseudocode_lines(i).unwrap();
         let lit = |l: u8| lines.iter().filter(|r| r.line == l).count();
@@ -473,6 +474,24 @@ fn the_fast_outline_follows_the_fast_solvers_run() {
         if let Some(&t) = begun.last() {
             newest = t;
             trials += 1;
+        }
+        // The λ a lead says its starts begin with is the λ its first LM step uses. (A race's
+        // start sequence points: `tests/fast.rs`, each_start_begins_with_its_own_damping.)
+        let shown = |r: &crate::demo::pseudocode::LineRun, k: &str| {
+            r.watch
+                .iter()
+                .find(|(n, _)| n == k)
+                .map(|(_, v)| v.parse::<f32>().unwrap())
+        };
+        for r in &lines {
+            if r.line == fast_line::TRIAL {
+                lead_lambda = shown(r, "λ of each start");
+            } else if r.line == fast_line::STEP {
+                if let Some(want) = lead_lambda.take() {
+                    assert_eq!(shown(r, "λ"), Some(want), "step {i}");
+                    lambdas += 1;
+                }
+            }
         }
         let retrial_here = rec.retrials.contains(&(i as u32));
         assert_eq!(
@@ -505,6 +524,7 @@ fn the_fast_outline_follows_the_fast_solvers_run() {
         assert_eq!(lit(fast_line::NOT_FOUND), usize::from(last && !sol.found));
     }
     assert_eq!(trials, sol.retrials + 1, "every trial shown once");
+    assert!(lambdas >= 1, "{lambdas} leads' λ checked");
     assert!(sol.retrials >= 1, "a run with a retrial");
     assert!(sol.found);
 }

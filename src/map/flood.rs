@@ -14,11 +14,10 @@
 //!
 //! When a round has no warm retries left, some of the cells still open with at least
 //! [`SEED_NEIGHBOURS`] found neighbours are solved once more, cold: from the method's own
-//! starts, with [`ReachMap::seed_iterations`] (and the fast solver's first steps damped
-//! more, [`SEED_LAMBDA`]). Such a cell sits in a found region whose answers lie on another
-//! branch than the one it needs (at the edge of the reach, the wrist turned and the fingers
-//! folded otherwise); one cold answer there opens its neighbours to the warm rounds again,
-//! and they fill the rest of that branch. A cold round takes every
+//! starts, with [`ReachMap::seed_iterations`]. Such a cell sits in a found region whose
+//! answers lie on another branch than the one it needs (at the edge of the reach, the wrist
+//! turned and the fingers folded otherwise); one cold answer there opens its neighbours to
+//! the warm rounds again, and they fill the rest of that branch. A cold round takes every
 //! [`SEED_STRIDE`]-th such cell; the cold rounds end when one finds fewer than one cell in
 //! [`SEED_YIELD`], where the rest would mostly cost their whole budget for nothing.
 
@@ -32,16 +31,6 @@ pub const RETRY_ITERATIONS: u32 = 30;
 
 /// Iterations of a cold retry, by default ([`ReachMap::seed_iterations`]).
 pub const SEED_ITERATIONS: u32 = 1000;
-
-/// λ of every start of a cold retry with the fast solver ([`FastParams::lambda_start`]:
-/// 0.1 by default). A cold retry's cell is a hard one, mostly at the edge of the reach, and
-/// its starts are far from any answer, where a step damped this much (nearly a gradient
-/// step) gets further than a Gauss–Newton one: on the first cold round of the README's
-/// UR5 + Allegro 50 mm map, 122 of 758 cells found against 47 with 0.1. It is no default
-/// for every solve, since it slows the median one (README, *Cold retries*, "Why λ = 100").
-///
-/// [`FastParams::lambda_start`]: crate::solver::FastParams::lambda_start
-pub const SEED_LAMBDA: f32 = 100.0;
 
 /// The found neighbours (of a cell's eight on the grid) that make an open cell worth a cold
 /// retry. Fewer are mostly cells past the edge of the reach: of 300 cold solves of the
@@ -367,8 +356,8 @@ impl ReachMap<'_> {
     /// One retry: a solve of the cell from each found neighbour's answer in turn,
     /// [`RETRY_ITERATIONS`] each (at most the map's budget) and no certificate, until one is
     /// found, with or without [`ReachMap::miss_iterations`]. A cold retry is one solve from
-    /// the method's own starts with [`ReachMap::seed_iterations`] (at least 1), no
-    /// certificate and, for the fast solver, [`SEED_LAMBDA`].
+    /// the method's own starts with [`ReachMap::seed_iterations`] (at least 1) and no
+    /// certificate.
     pub fn retry(&self, r: &Retry) -> Result<Retried> {
         let [ix, iy, iz, iyaw] = self.grid.at(r.cell);
         let grasp = super::place(self.grasp, &self.grid.pose(ix, iy, iz, iyaw))?;
@@ -383,7 +372,6 @@ impl ReachMap<'_> {
                 config: self
                     .config
                     .with_certify_after(0)
-                    .with_lambda_start(SEED_LAMBDA)
                     .with_max_iterations(self.seed_iterations.max(1)),
                 collider: self.collider.clone(),
                 ..*self

@@ -78,7 +78,12 @@ impl DlsParams {
     /// Checks every parameter's domain.
     pub fn validate(&self) -> Result<()> {
         self.tolerances.validate()?;
-        check_damping(self.lambda_start, self.lambda_min, self.lambda_max)?;
+        check_damping(
+            "lambda_start",
+            self.lambda_start,
+            self.lambda_min,
+            self.lambda_max,
+        )?;
         Ok(())
     }
 }

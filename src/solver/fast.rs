@@ -30,6 +30,7 @@ use super::fast_outline::{FastEvent, FastStep};
 mod race;
 pub use super::fast_params::{
     Certify, FastParams, CERTIFY_AFTER, FAST_MAX_ITERATIONS, GIVE_UP_AFTER, KINEMATIC_FIRST,
+    SEQUENCE_LAMBDA,
 };
 use super::fast_params::{BRANCH_STARTS, GAIN, KINEMATIC_PATIENCE};
 use super::lsq::{errors, ROWS};
@@ -227,8 +228,8 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         )
     }
 
-    /// Puts a fresh start `q` in pool slot `slot`.
-    fn load(&mut self, slot: usize, q: &[f32]) {
+    /// Puts a fresh start `q` in pool slot `slot`, its λ `lambda`.
+    fn load(&mut self, slot: usize, q: &[f32], lambda: f32) {
         let model: &HandArm = self.model.borrow();
         if slot == self.candidates.len() {
             self.candidates.push(Candidate {
@@ -259,7 +260,7 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         );
         c.e2 = e2;
         c.f = f;
-        c.lambda = self.params.lambda_start;
+        c.lambda = lambda;
         c.f_ant = None;
         c.age = 0;
         c.stalled = !f.is_finite();

@@ -24,8 +24,12 @@ pub struct FastParams {
     pub grasp_starts: bool,
     /// Iterations the warm start and the grasp's starts get alone before the race (0: none).
     pub lead: u32,
-    /// λ of every new start.
+    /// λ of the starts given to the race: the warm start, the starts fitted to the grasp and,
+    /// in a scene, the lead's arm branches. Each is near an answer, where a Gauss–Newton step
+    /// is the fast one.
     pub lambda_start: f32,
+    /// λ of every start drawn from the race's start sequence ([`SEQUENCE_LAMBDA`] by default).
+    pub lambda_sequence: f32,
     /// λ never goes below this.
     pub lambda_min: f32,
     /// A start whose λ grows past this has stalled.
@@ -74,6 +78,14 @@ pub const CERTIFY_AFTER: u32 = 60;
 /// kinematic race giving up after 4, 6, 8 and 12 retrials; the UR5 + Allegro 977 each time.
 pub const KINEMATIC_FIRST: u32 = FAST_MAX_ITERATIONS;
 
+/// The default [`FastParams::lambda_sequence`]. A point of the start sequence is far from any
+/// answer, where a step damped this much (nearly a gradient step, a short one) gets further
+/// than a Gauss–Newton step, which jumps across the joint box. On the 300 grasps of
+/// `graspik gen --n 300` (seed 1), against 0.1 (the given starts' λ): 30% fewer iterations in
+/// all for the UR5 + Allegro and 20% fewer for the RX90 + MA-I, the median solve's unchanged
+/// and every grasp found (README, *The start sequence damped more*).
+pub const SEQUENCE_LAMBDA: f32 = 100.0;
+
 /// How many times [`FastParams::give_up_after`] the kinematic race of a scene's solve waits.
 pub(super) const KINEMATIC_PATIENCE: u32 = 2;
 
@@ -120,6 +132,7 @@ impl FastParams {
             certify_normals: true,
             certify_workspaces: false,
             lambda_start: 1e-1,
+            lambda_sequence: SEQUENCE_LAMBDA,
             lambda_min: 1e-9,
             lambda_max: 1e4,
             kinematic_first: KINEMATIC_FIRST,
@@ -145,7 +158,18 @@ impl FastParams {
                 ),
             ));
         }
-        check_damping(self.lambda_start, self.lambda_min, self.lambda_max)?;
+        check_damping(
+            "lambda_start",
+            self.lambda_start,
+            self.lambda_min,
+            self.lambda_max,
+        )?;
+        check_damping(
+            "lambda_sequence",
+            self.lambda_sequence,
+            self.lambda_min,
+            self.lambda_max,
+        )?;
         Ok(())
     }
 }

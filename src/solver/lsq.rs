@@ -99,19 +99,20 @@ pub(crate) fn jacobian(model: &HandArm, frames: &TreeFrames, weight_l: f32, jac:
 }
 
 /// Checks a Levenberg–Marquardt damping schedule: λ's start, floor and ceiling positive,
-/// finite and ordered (`floor ≤ start ≤ ceiling`). The error names `lambda`.
-pub(crate) fn check_damping(start: f32, min: f32, max: f32) -> Result<()> {
+/// finite and ordered (`floor ≤ start ≤ ceiling`). The error names `lambda`; `name` is the
+/// start's field.
+pub(crate) fn check_damping(name: &str, start: f32, min: f32, max: f32) -> Result<()> {
     let ok = |v: f32| v.is_finite() && v > 0.0;
     if !(ok(start) && ok(min) && ok(max)) {
         return Err(Error::params(
             "lambda",
-            "λ start, min and max must be positive",
+            format!("{name}, lambda_min and lambda_max must be positive and finite, got {start}, {min} and {max}"),
         ));
     }
     if !(min <= start && start <= max) {
         return Err(Error::params(
             "lambda",
-            format!("need lambda_min ≤ lambda_start ≤ lambda_max, got {min} ≤ {start} ≤ {max}"),
+            format!("need lambda_min ≤ {name} ≤ lambda_max, got {min} ≤ {start} ≤ {max}"),
         ));
     }
     Ok(())

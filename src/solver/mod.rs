@@ -197,13 +197,6 @@ impl SolverConfig {
         self.with_fast(|f| level.apply(f))
     }
 
-    /// The fast solver with every start's λ set to `lambda` ([`FastParams::lambda_start`]);
-    /// other methods unchanged.
-    #[must_use]
-    pub fn with_lambda_start(self, lambda: f32) -> SolverConfig {
-        self.with_fast(|f| f.lambda_start = lambda)
-    }
-
     /// The fast solver with `change` made to its parameters; other methods unchanged.
     fn with_fast(self, change: impl FnOnce(&mut FastParams)) -> SolverConfig {
         match self {

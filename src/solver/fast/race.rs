@@ -144,16 +144,20 @@ impl<M: Borrow<HandArm>> FastSolver<M> {
         self.trial_event(true, 0, branches);
     }
 
-    /// Loads pool slots `from..size`: the `given` starts first, then points of the race's
-    /// sequence; the live ones join the members.
+    /// Loads pool slots `from..size`: the `given` starts first ([`FastParams::lambda_start`]),
+    /// then points of the race's sequence ([`FastParams::lambda_sequence`]); the live ones join
+    /// the members.
+    ///
+    /// [`FastParams::lambda_start`]: crate::solver::FastParams::lambda_start
+    /// [`FastParams::lambda_sequence`]: crate::solver::FastParams::lambda_sequence
     pub(super) fn load_starts(&mut self, from: usize, given: &[Vec<f32>], size: usize) {
         for slot in from..size {
             match given.get(slot - from) {
-                Some(q) => self.load(slot, q),
+                Some(q) => self.load(slot, q, self.params.lambda_start),
                 None => {
                     self.next_start += 1;
                     let q = race_start(self.model.borrow(), self.next_start - 1);
-                    self.load(slot, &q);
+                    self.load(slot, &q, self.params.lambda_sequence);
                 }
             }
             if !self.candidates[slot].stalled {
