@@ -71,8 +71,8 @@ pub struct ReachArgs {
     no_turns: bool,
     /// The iterations of the second pass's cold retries (0: none). When its warm retries are
     /// spent, every 8th cell still open with 4 found neighbours is solved once from the
-    /// method's own starts (the fast solver's damped more, λ = 100), and so on while they
-    /// find cells: at the edge of the reach the neighbours' answers may be on another branch.
+    /// method's own starts, and so on while they find cells: at the edge of the reach the
+    /// neighbours' answers may be on another branch.
     #[arg(long, value_name = "N", default_value_t = graspik::map::SEED_ITERATIONS)]
     seed_iterations: u32,
     /// Test every cell not found by the rigid palm's certificate, also those after a cell not
