@@ -272,3 +272,32 @@ fn each_start_begins_with_its_own_damping() {
     assert!(drawn_checked >= 3 * batch, "{drawn_checked} drawn starts");
     assert!(shown_checked >= 4, "{shown_checked} trials' λ shown");
 }
+
+#[test]
+fn a_bad_sequence_lambda_is_rejected_by_name() {
+    let model = rx90_mai();
+    let mut rng = SplitMix64::new(5);
+    let grasp = Grasp::from_configuration(&model, &random_configuration(&model, &mut rng));
+    for (bad, says) in [
+        (f32::NAN, "positive and finite"),
+        (-1.0, "positive and finite"),
+        (1e5, "lambda_min ≤ lambda_sequence ≤ lambda_max"),
+        (1e-12, "lambda_min ≤ lambda_sequence ≤ lambda_max"),
+    ] {
+        let params = FastParams {
+            lambda_sequence: bad,
+            ..FastParams::default()
+        };
+        let err = solve_fast(&model, &grasp, params, Start::Sequence)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("lambda_sequence") && err.contains(says),
+            "{bad}: {err}"
+        );
+    }
+    // The default is inside the default bounds, and a solve with it is found.
+    let sol = solve_fast(&model, &grasp, FastParams::default(), Start::Sequence).unwrap();
+    assert_true(&model, &grasp, &sol);
+    assert!(sol.found);
+}

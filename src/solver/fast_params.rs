@@ -158,18 +158,12 @@ impl FastParams {
                 ),
             ));
         }
-        check_damping(
-            "lambda_start",
-            self.lambda_start,
-            self.lambda_min,
-            self.lambda_max,
-        )?;
-        check_damping(
-            "lambda_sequence",
-            self.lambda_sequence,
-            self.lambda_min,
-            self.lambda_max,
-        )?;
+        for (name, start) in [
+            ("lambda_start", self.lambda_start),
+            ("lambda_sequence", self.lambda_sequence),
+        ] {
+            check_damping(name, start, self.lambda_min, self.lambda_max)?;
+        }
         Ok(())
     }
 }
