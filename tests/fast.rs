@@ -175,24 +175,7 @@ fn each_start_begins_with_its_own_damping() {
     let mut rng = SplitMix64::new(3);
     let reachable = Grasp::from_configuration(&model, &random_configuration(&model, &mut rng));
     // One fingertip moved 200 mm: a grasp that takes many trials.
-    let grasp = Grasp::new(
-        reachable
-            .targets()
-            .iter()
-            .enumerate()
-            .map(|(k, t)| {
-                if k == 0 {
-                    Pose {
-                        pos: t.pos + Vec3::new(200.0, 0.0, 0.0),
-                        ..*t
-                    }
-                } else {
-                    *t
-                }
-            })
-            .collect(),
-    )
-    .unwrap();
+    let grasp = support::moved(&reachable, 0, Vec3::new(200.0, 0.0, 0.0));
     let params = FastParams {
         lambda_start: 0.5,
         lambda_sequence: 7.0,

@@ -12,7 +12,7 @@ use graspik::{
     rx90_mai, solve, Error, Grasp, HandArm, IkSolver, LimitMode, Params, Pose, Solution, Start,
     Tolerances,
 };
-use support::random_configuration;
+use support::{moved, random_configuration};
 
 /// Independent check of an answer: the joints are inside the limits, and forward kinematics of
 /// them, evaluated here, meets ε and agrees with the reported errors.
@@ -114,12 +114,6 @@ graspik_test! {
         let stats = round_trips(LimitMode::Paper, 100);
         assert!(stats.found >= 30, "only {} of 100 solved", stats.found);
     }
-}
-
-fn moved(grasp: &Grasp, k: usize, by: Vec3) -> Grasp {
-    let mut t = grasp.targets().to_vec();
-    t[k].pos += by;
-    Grasp::new(t).unwrap()
 }
 
 graspik_test! {

@@ -322,22 +322,22 @@ fn trial_lines(s: &mut Lines, e: &FastEvent) {
                     "a race of {starts} starts, {drawn} of them the start sequence's next points"
                 )
             };
-            // The λ each new start begins with (a lead's survivor keeps its own).
-            let lambda = if lead {
-                kv("λ of each start", format!("{:.3e}", s.params.lambda_start))
-            } else {
-                kv(
-                    "λ of each start sequence point",
-                    format!("{:.3e}", s.params.lambda_sequence),
-                )
-            };
             let mut watch = vec![
                 kv("trial", trial.to_string()),
                 kv("starts", what),
                 kv("round", round_words(round)),
             ];
-            if lead || drawn > 0 {
-                watch.push(lambda);
+            // The λ each new start begins with (a lead's survivor keeps its own).
+            if lead {
+                watch.push(kv(
+                    "λ of each start",
+                    format!("{:.3e}", s.params.lambda_start),
+                ));
+            } else if drawn > 0 {
+                watch.push(kv(
+                    "λ of each start sequence point",
+                    format!("{:.3e}", s.params.lambda_sequence),
+                ));
             }
             s.push(fast_line::TRIAL, watch);
         }

@@ -456,6 +456,13 @@ fn the_fast_outline_follows_the_fast_solvers_run() {
     let rec = &d.run().recording;
     let (mut newest, mut trials, mut lambdas) = (0u32, 0u32, 0u32);
     let mut lead_lambda = None;
+    // The number a line's watch shows under `k`.
+    let shown = |r: &crate::demo::pseudocode::LineRun, k: &str| {
+        r.watch
+            .iter()
+            .find(|(n, _)| n == k)
+            .map(|(_, v)| v.parse::<f32>().unwrap())
+    };
     for i in 1..=n {
         let lines = d.pseudocode_lines(i).unwrap();
         let lit = |l: u8| lines.iter().filter(|r| r.line == l).count();
@@ -477,12 +484,6 @@ fn the_fast_outline_follows_the_fast_solvers_run() {
         }
         // The λ a lead says its starts begin with is the λ its first LM step uses. (A race's
         // start sequence points: `tests/fast.rs`, each_start_begins_with_its_own_damping.)
-        let shown = |r: &crate::demo::pseudocode::LineRun, k: &str| {
-            r.watch
-                .iter()
-                .find(|(n, _)| n == k)
-                .map(|(_, v)| v.parse::<f32>().unwrap())
-        };
         for r in &lines {
             if r.line == fast_line::TRIAL {
                 lead_lambda = shown(r, "λ of each start");
@@ -501,15 +502,7 @@ fn the_fast_outline_follows_the_fast_solvers_run() {
         );
         // What the step shows of its LM iteration agrees with the values it shows.
         let keep = lines.iter().find(|r| r.line == fast_line::KEEP).unwrap();
-        let value = |k: &str| -> f32 {
-            keep.watch
-                .iter()
-                .find(|(n, _)| n == k)
-                .unwrap()
-                .1
-                .parse()
-                .unwrap()
-        };
+        let value = |k: &str| shown(keep, k).unwrap();
         let kept = keep.watch[1].1 == "yes";
         if kept {
             assert!(value("F_s now") <= value("F_s before"), "step {i}");

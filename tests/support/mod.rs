@@ -80,6 +80,13 @@ pub fn grasp_in_frame(
     (q, graspik::Grasp::new(targets).unwrap())
 }
 
+/// `grasp` with fingertip `k`'s target moved by `by` (mm), its rotation kept.
+pub fn moved(grasp: &graspik::Grasp, k: usize, by: glam::Vec3) -> graspik::Grasp {
+    let mut t = grasp.targets().to_vec();
+    t[k].pos += by;
+    graspik::Grasp::new(t).unwrap()
+}
+
 /// The cells one step from cell `i` of `grid` along x, y, z or the yaw (which wraps), found by
 /// their coordinates among all cells: the brute force `Grid::neighbours` is checked against.
 pub fn brute_neighbours(grid: &graspik::map::Grid, i: usize) -> Vec<usize> {
